@@ -1,0 +1,42 @@
+// A scenario: everything one run needs, read from a TOML file by the schema in scenario_schema.cpp.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "core/settings.h"
+#include "lab/settings.h"
+
+namespace bpm2d {
+
+struct OutputSettings {
+  std::string dir;  ///< empty = captures/<name>
+};
+
+struct Scenario {
+  std::string name = "scenario";
+  std::string description;
+  std::uint64_t seed = 1;
+  MaterialSettings material;
+  GenesisSettings genesis;
+  StepSettings step;
+  WallSettings wall;
+  TestKind test = TestKind::Uniaxial;
+  LoadingSettings loading;
+  OutputSettings output;
+  std::string source;  ///< file the scenario came from ("<embedded:...>" for built-ins)
+};
+
+/// A refused scenario: the message names the file, line and key.
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Parse and validate. Throws ScenarioError; never returns a half-read scenario.
+Scenario load_scenario_file(const std::filesystem::path& file);
+Scenario load_scenario_string(const std::string& text, const std::string& source_name);
+
+}  // namespace bpm2d

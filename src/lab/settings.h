@@ -1,0 +1,19 @@
+// Settings of the laboratory procedures: plain structs, SI units, defaults on every field.
+#pragma once
+
+#include <cstdint>
+
+namespace bpm2d {
+
+enum class TestKind : std::uint8_t { Uniaxial, Brazilian };
+
+/// Uniaxial compression (UCS) and Brazilian loading: both platens move towards each other.
+struct LoadingSettings {
+  double platen_velocity = 0.02;   ///< m/s, each platen (closing speed is twice this)
+  double ramp_strain = 2e-4;       ///< platen velocity ramps up linearly over this axial strain
+  double stop_fraction = 0.8;      ///< stop once stress falls below this fraction of peak (post-peak)
+  double max_axial_strain = 0.03;  ///< hard stop
+  int record_every = 50;           ///< steps between samples of the time series
+};
+
+}  // namespace bpm2d
