@@ -52,6 +52,7 @@ struct StepSettings {
   double mass_scale = 1.0;    ///< density scaling for quasi-static runs (>= 1; 1 = off)
   bool fix_rotation = false;  ///< freeze all particle rotations (paper Fig. 8)
   int threads = 0;            ///< OpenMP threads; 0 = all cores
+  int parallel_min_particles = 2000;  ///< below this the step runs serially (same results)
 };
 
 /// Rigid walls (platens and genesis box): linear normal springs, frictionless.

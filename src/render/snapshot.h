@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "core/kinds.h"
+
 namespace bpm2d {
 
-enum class CrackMode : std::uint8_t { Tension = 0, Shear = 1 };
-/// What a contact or bond joins: within the soft matrix (mica), at a clump interface, on a joint plane.
-enum class ContactKind : std::uint8_t { Matrix = 0, ClumpInterface = 1, Joint = 2, Wall = 3 };
+// CrackMode and ContactKind live in core/kinds.h (shared with the simulation's crack log).
 
 struct SnapshotParticle {
   float x = 0, y = 0, r = 0;

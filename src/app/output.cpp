@@ -1,0 +1,103 @@
+#include "app/output.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <unistd.h>
+
+namespace bpm2d {
+
+void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  std::filesystem::path tmp = path;
+  tmp += ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    if (!out) {
+      std::filesystem::remove(tmp);
+      throw std::runtime_error("write failed for '" + tmp.string() + "'");
+    }
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+namespace {
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+}  // namespace
+
+std::string series_csv(const PlatenTestResult& r) {
+  std::ostringstream o;
+  o << "# compression positive; lateral expansion negative; volumetric_2d = axial + lateral;"
+       " volumetric_eq5 = axial + 2 lateral (paper eq. 5, cylinder form)\n";
+  o << "step,time_s,axial_strain,lateral_strain,volumetric_strain_2d,volumetric_strain_eq5,"
+       "axial_stress_MPa,platen_force_N_per_m,cracks_tension,cracks_shear,cracks_total\n";
+  for (const Sample& s : r.series) {
+    o << s.step << ',' << fmt("%.9g", s.time) << ',' << fmt("%.9g", s.axial_strain) << ','
+      << fmt("%.9g", s.lateral_strain) << ',' << fmt("%.9g", s.volumetric_2d()) << ','
+      << fmt("%.9g", s.volumetric_eq5()) << ',' << fmt("%.9g", s.axial_stress / 1e6) << ','
+      << fmt("%.9g", s.platen_force) << ',' << s.cracks_tension << ',' << s.cracks_shear << ','
+      << s.cracks() << '\n';
+  }
+  return o.str();
+}
+
+std::string cracks_csv(const World& w) {
+  std::ostringstream o;
+  o << "step,time_s,x_mm,y_mm,normal_x,normal_y,length_mm,type,contact_kind,particle_a,particle_b\n";
+  for (const CrackEvent& c : w.cracks) {
+    o << c.step << ',' << fmt("%.9g", c.time) << ',' << fmt("%.6f", c.position.x() * 1e3) << ','
+      << fmt("%.6f", c.position.y() * 1e3) << ',' << fmt("%.6f", c.normal.x()) << ','
+      << fmt("%.6f", c.normal.y()) << ',' << fmt("%.6f", c.length * 1e3) << ',' << to_string(c.mode)
+      << ',' << to_string(c.kind) << ',' << c.a << ',' << c.b << '\n';
+  }
+  return o.str();
+}
+
+nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
+  const Metrics& m = r.metrics;
+  nlohmann::json j;
+  j["test"] = r.kind == TestKind::Uniaxial ? "uniaxial" : "brazilian";
+  j["particles"] = w.p.size();
+  j["bonds_at_start"] = w.bonds.size();
+  j["bonds_intact_at_end"] = w.bonds.count_intact();
+  j["specimen_width_mm"] = r.width * 1e3;
+  j["specimen_height_mm"] = r.height * 1e3;
+  j["time_step_s"] = r.dt;
+  j["steps"] = r.steps;
+  j["stop_reason"] = r.stop_reason;
+  j["youngs_modulus_GPa"] = m.youngs_modulus / 1e9;
+  j["poisson_ratio"] = m.poisson_ratio;
+  j["peak_strength_MPa"] = m.peak_stress / 1e6;
+  j["peak_axial_strain"] = m.peak_strain;
+  j["crack_initiation_MPa"] = m.crack_initiation / 1e6;
+  j["crack_damage_MPa"] = m.crack_damage / 1e6;
+  j["crack_damage_volumetric_MPa"] = m.crack_damage_volumetric_2d / 1e6;
+  j["crack_damage_volumetric_eq5_MPa"] = m.crack_damage_volumetric_eq5 / 1e6;
+  j["crack_initiation_over_peak"] = m.peak_stress > 0 ? m.crack_initiation / m.peak_stress : 0.0;
+  j["crack_damage_over_peak"] = m.peak_stress > 0 ? m.crack_damage / m.peak_stress : 0.0;
+  j["cracks_at_peak"] = m.cracks_at_peak;
+  j["cracks_tension"] = m.cracks_tension;
+  j["cracks_shear"] = m.cracks_shear;
+  j["post_peak_drop_seen"] = m.has_peak;
+  if (r.kind == TestKind::Brazilian) j["tensile_strength_MPa"] = r.tensile_strength / 1e6;
+  j["definitions"] = {
+      {"youngs_modulus_GPa", "secant, first sample to first sample at 50 % of peak"},
+      {"poisson_ratio", "-d(lateral)/d(axial) over the same range (2D, lateral gauges at mid-height)"},
+      {"crack_initiation_MPa", "axial stress when the crack count reaches 2 % of the count at peak"},
+      {"crack_damage_MPa", "hinge of a continuous two-segment fit of crack count vs axial strain, crack initiation to peak"},
+      {"crack_damage_volumetric_MPa", "axial stress at the largest 2D volumetric strain (axial + lateral) before peak"},
+      {"crack_damage_volumetric_eq5_MPa", "the same with the paper's eq. 5, axial + 2 lateral"},
+      {"tensile_strength_MPa", "Brazilian: 2 F / (pi D t)"}};
+  return j;
+}
+
+}  // namespace bpm2d

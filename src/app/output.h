@@ -1,0 +1,24 @@
+// Result files. Every file is written to a temporary name beside its target and renamed, so a
+// reader never sees a half-written output and a failed run leaves the previous result intact.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/world.h"
+#include "lab/platen_test.h"
+
+namespace bpm2d {
+
+/// Writes `content` to `path` atomically (temporary file + rename). Throws std::runtime_error.
+void write_file_atomic(const std::filesystem::path& path, const std::string& content);
+
+std::string series_csv(const PlatenTestResult& r);
+std::string cracks_csv(const World& w);
+
+/// summary.json: the keys the engine issue defines (particles, youngs_modulus_GPa, ...).
+nlohmann::json summary_json(const World& w, const PlatenTestResult& r);
+
+}  // namespace bpm2d

@@ -1,0 +1,22 @@
+// Figures of a test's curves, drawn by gnuplot (Debian's gnuplot-nox) until the renderer draws its
+// own plots: stress against axial, lateral and volumetric strain (the paper's Figs. 18-20) and
+// stress with crack count against axial strain (Figs. 24-25).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "lab/platen_test.h"
+
+namespace bpm2d {
+
+/// Writes a PNG atomically. Returns false (with a reason) when gnuplot is missing or fails; the run
+/// itself does not fail for a figure.
+bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& r,
+                      const std::string& title, std::string& why_not);
+
+/// Runs gnuplot on a script; the script writes to `tmp_png`, renamed to `png` on success.
+bool run_gnuplot(const std::string& script, const std::filesystem::path& tmp_png,
+                 const std::filesystem::path& png, std::string& why_not);
+
+}  // namespace bpm2d

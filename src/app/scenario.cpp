@@ -1,0 +1,123 @@
+// Loading a scenario: read the file, apply the keys through the schema (scenario_schema.cpp), then
+// the checks that need several keys at once. Any problem throws ScenarioError listing every problem
+// found, one per line, each as "file:line:col: message"; a half-read scenario is never returned.
+#include "app/scenario.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <initializer_list>
+#include <numbers>
+#include <sstream>
+#include <system_error>
+#include <vector>
+
+#include "app/scenario_schema.h"
+
+namespace bpm2d {
+namespace {
+
+constexpr double kMinSizeOverRmax = 10.0;    ///< a specimen at least 10 particles across
+constexpr double kMaxParticles = 2'000'000;  ///< beyond this a run is a mistake, not a study
+constexpr double kMinParticles = 20;
+
+std::string num(double v, const char* fmt = "%.4g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+/// The place of the first of `keys` that the file gave (a cross-field error names that line).
+SourcePlace first_given(const ScenarioKeysRead& r, std::initializer_list<const char*> keys) {
+  for (const char* k : keys) {
+    if (const auto it = r.given.find(k); it != r.given.end()) return it->second;
+  }
+  return {};
+}
+
+bool is_given(const ScenarioKeysRead& r, const char* key) { return r.given.count(key) != 0; }
+
+/// Checks across keys: specimen size against particle size, particle count, test against shape.
+void check_whole(ScenarioKeysRead& r) {
+  const Scenario& s = r.scenario;
+  const GenesisSettings& g = s.genesis;
+  const double rmax = g.rmin * g.rmax_over_rmin;
+  const bool disk = g.shape == SpecimenShape::Disk;
+
+  // At least kMinSizeOverRmax x Rmax across in each direction.
+  struct Dim {
+    const char* key;
+    double value;
+  };
+  const std::vector<Dim> dims =
+      disk ? std::vector<Dim>{{"specimen.diameter_mm", g.diameter}}
+           : std::vector<Dim>{{"specimen.width_mm", g.width}, {"specimen.height_mm", g.height}};
+  for (const Dim& d : dims) {
+    if (d.value >= kMinSizeOverRmax * rmax) continue;
+    const SourcePlace at = first_given(r, {d.key, "specimen.Rmin_mm", "specimen.Rmax_over_Rmin"});
+    r.issues.push_back({at, "key '" + std::string(d.key) + "'" + (is_given(r, d.key) ? "" : " (default)") +
+                                " must be at least " + num(kMinSizeOverRmax, "%g") +
+                                " x Rmax = " + num(kMinSizeOverRmax * rmax * 1e3) +
+                                " mm (Rmax = Rmin_mm x Rmax_over_Rmin = " + num(g.rmin * 1e3) + " x " +
+                                num(g.rmax_over_rmin) + "), got " + num(d.value * 1e3)});
+  }
+
+  // Particle count: N = (1 - porosity) area / (pi E[R^2]), radii uniform in [Rmin, Rmax].
+  const double area = disk ? std::numbers::pi * g.diameter * g.diameter / 4.0 : g.width * g.height;
+  const double mean_r2 = (g.rmin * g.rmin + g.rmin * rmax + rmax * rmax) / 3.0;
+  const double n = (1.0 - g.porosity) * area / (std::numbers::pi * mean_r2);
+  if (n > kMaxParticles || n < kMinParticles) {
+    const bool many = n > kMaxParticles;
+    const SourcePlace at =
+        first_given(r, {"specimen.Rmin_mm", disk ? "specimen.diameter_mm" : "specimen.width_mm",
+                        "specimen.height_mm", "specimen.Rmax_over_Rmin", "specimen.porosity"});
+    const std::string size = disk ? num(g.diameter * 1e3) + " mm disk"
+                                  : num(g.width * 1e3) + " x " + num(g.height * 1e3) + " mm specimen";
+    r.issues.push_back({at, "key 'specimen.Rmin_mm' = " + num(g.rmin * 1e3) + " gives about " +
+                                num(n, n < 1e7 ? "%.0f" : "%.3g") + " particles in a " + size +
+                                " (estimate (1 - porosity) area / (pi E[R^2])); " +
+                                (many ? "more than 2,000,000: raise specimen.Rmin_mm or shrink the specimen"
+                                      : "fewer than 20: lower specimen.Rmin_mm or enlarge the specimen")});
+  }
+
+  // The procedure needs its specimen: a Brazilian test loads a disk across a diameter, a uniaxial
+  // test a rectangle between its short sides.
+  const bool brazilian = s.test == TestKind::Brazilian;
+  if (brazilian != disk) {
+    const SourcePlace at = first_given(r, {"test.kind", "specimen.shape"});
+    r.issues.push_back({at, std::string("key 'test.kind' = ") +
+                                (brazilian ? "\"brazilian\" needs specimen.shape = \"disk\""
+                                           : "\"uniaxial\" needs specimen.shape = \"rectangle\"") +
+                                ", got \"" + (disk ? "disk" : "rectangle") + "\""});
+  }
+}
+
+}  // namespace
+
+Scenario load_scenario_string(const std::string& text, const std::string& source_name) {
+  ScenarioKeysRead r = read_scenario_keys(text, source_name);
+  if (r.issues.empty()) check_whole(r);  // cross-field checks only on values that passed their own
+  if (!r.issues.empty()) {
+    std::string message;
+    for (const ScenarioIssue& issue : r.issues) {
+      if (!message.empty()) message += "\n";
+      message += format_scenario_issue(source_name, issue);
+    }
+    throw ScenarioError(message);
+  }
+  r.scenario.source = source_name;
+  return std::move(r.scenario);
+}
+
+Scenario load_scenario_file(const std::filesystem::path& file) {
+  std::error_code ec;
+  std::ifstream in;
+  if (!std::filesystem::is_directory(file, ec)) in.open(file, std::ios::binary);
+  if (!in) throw ScenarioError("cannot open scenario file '" + file.string() + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ScenarioError("cannot read scenario file '" + file.string() + "'");
+  return load_scenario_string(text.str(), file.string());
+}
+
+}  // namespace bpm2d

@@ -1,0 +1,57 @@
+// The scenario schema: one table of keys (src/app/scenario_schema.cpp) that drives parsing, defaults,
+// validation messages, the `bpm2d keys` documentation and the saved, fully-resolved scenario.
+//
+// Every key carries its unit in its name (Ec_GPa, Rmin_mm, platen_velocity_m_s); the table holds the
+// scale to SI, so the structs in core/settings.h and lab/settings.h stay SI and hold the defaults.
+// PFC users' names (emod, kratio, fric, pb_emod, ...) are accepted as aliases with their own units.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "app/scenario.h"
+
+namespace bpm2d {
+
+/// Where something sits in a scenario file; line 0 = nowhere (a default, or the whole file).
+struct SourcePlace {
+  std::uint32_t line = 0;    ///< 1-based
+  std::uint32_t column = 0;  ///< 1-based; 0 = unknown
+};
+
+/// One refused key: the place and the message (without the "file:line:col: " prefix).
+struct ScenarioIssue {
+  SourcePlace place;
+  std::string message;
+};
+
+/// What reading the keys of one TOML text gave: the scenario (defaults, then the keys given), where
+/// each canonical key was written (by its canonical path, aliases included), and what was refused.
+/// The scenario is only meaningful when `issues` is empty.
+struct ScenarioKeysRead {
+  Scenario scenario;
+  std::map<std::string, SourcePlace> given;
+  std::vector<ScenarioIssue> issues;  ///< sorted by place
+};
+
+/// Parse TOML text and apply every key through the schema (types, ranges, enums, aliases,
+/// duplicates, unknown keys with near-miss suggestions). Never throws for bad input; the
+/// whole-scenario checks (specimen size, particle count) are made by load_scenario_string.
+ScenarioKeysRead read_scenario_keys(const std::string& text, const std::string& source_name);
+
+/// Canonical key paths ("material.Ec_GPa", "name", ...) in table order.
+std::vector<std::string> scenario_keys();
+
+/// A Markdown table of every key: key, type, unit, default, allowed range, aliases, description.
+std::string scenario_keys_markdown();
+
+/// The fully-resolved scenario as TOML: every canonical key, in scenario units (GPa, mm, ...), so
+/// that load_scenario_string(scenario_to_toml(s), ...) gives back s field by field.
+std::string scenario_to_toml(const Scenario& scenario);
+
+/// "file:line:col: message" (or "file:line:" / "file:" where the place is less known).
+std::string format_scenario_issue(const std::string& source_name, const ScenarioIssue& issue);
+
+}  // namespace bpm2d

@@ -1,0 +1,316 @@
+#include "core/genesis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+
+#include "core/neighbor_grid.h"
+#include "core/random.h"
+
+namespace bpm2d {
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+
+double mean_r2(const GenesisSettings& g) {
+  const double a = g.rmin, b = g.rmin * g.rmax_over_rmin;
+  return (a * a + a * b + b * b) / 3.0;
+}
+
+struct Box {
+  double w = 0.0, h = 0.0;
+};
+
+Box box_of(const GenesisSettings& g) {
+  if (g.shape == SpecimenShape::Disk) return {g.diameter, g.diameter};
+  return {g.width, g.height};
+}
+
+/// Mean stress on the box walls: (sxx + syy) / 2 with sxx = (F_left + F_right) / (2 H t).
+double wall_stress(const World& w, const Box& box) {
+  const double syy = (w.walls[0].force + w.walls[1].force) / (2.0 * box.w);
+  const double sxx = (w.walls[2].force + w.walls[3].force) / (2.0 * box.h);
+  return 0.5 * (sxx + syy);
+}
+
+Box box_now(const World& w) {
+  return {w.walls[3].point.x() - w.walls[2].point.x(), w.walls[1].point.y() - w.walls[0].point.y()};
+}
+
+void scale_radii(World& w, double factor) {
+  for (std::size_t i = 0; i < w.p.size(); ++i)
+    w.set_radius(static_cast<std::int32_t>(i), w.p.r[i] * factor);
+}
+
+/// Random non-overlapping placement at radius scale `s` with a bucket grid for the overlap test.
+void place_particles(World& w, const std::vector<double>& radii, const Box& box, double s,
+                     Random& rng) {
+  const double rmax = *std::max_element(radii.begin(), radii.end()) * s;
+  const double cell = 2.0 * rmax;
+  const int nx = std::max(1, static_cast<int>(box.w / cell) + 1);
+  const int ny = std::max(1, static_cast<int>(box.h / cell) + 1);
+  std::vector<std::vector<std::int32_t>> buckets(static_cast<std::size_t>(nx) * ny);
+  std::vector<Vec2> placed;
+  std::vector<double> placed_r;
+  for (double r0 : radii) {
+    const double r = r0 * s;
+    bool ok = false;
+    Vec2 x;
+    for (int attempt = 0; attempt < 100000 && !ok; ++attempt) {
+      x = Vec2(rng.uniform(r, box.w - r), rng.uniform(r, box.h - r));
+      const int cx = std::min(nx - 1, static_cast<int>(x.x() / cell));
+      const int cy = std::min(ny - 1, static_cast<int>(x.y() / cell));
+      ok = true;
+      for (int dy = -1; dy <= 1 && ok; ++dy)
+        for (int dx = -1; dx <= 1 && ok; ++dx) {
+          const int xx = cx + dx, yy = cy + dy;
+          if (xx < 0 || yy < 0 || xx >= nx || yy >= ny) continue;
+          for (auto j : buckets[static_cast<std::size_t>(yy) * nx + xx]) {
+            const double reach = r + placed_r[j];
+            if ((placed[j] - x).squaredNorm() < reach * reach) {
+              ok = false;
+              break;
+            }
+          }
+        }
+    }
+    if (!ok) throw std::runtime_error("genesis: could not place particles at half size (box too small)");
+    const int cx = std::min(nx - 1, static_cast<int>(x.x() / cell));
+    const int cy = std::min(ny - 1, static_cast<int>(x.y() / cell));
+    buckets[static_cast<std::size_t>(cy) * nx + cx].push_back(static_cast<std::int32_t>(placed.size()));
+    placed.push_back(x);
+    placed_r.push_back(r);
+  }
+  for (std::size_t i = 0; i < placed.size(); ++i) w.add_particle(placed[i], placed_r[i], 0);
+}
+
+/// The disk touching three given disks from outside (Apollonius): centre x = p + q r from the two
+/// differences of |x - c_i| = r + r_i, then a quadratic in r. Returns false if there is no
+/// positive solution.
+bool tangent_disk(const Vec2 c[3], const double rr[3], Vec2& centre, double& radius) {
+  Eigen::Matrix2d a;
+  Eigen::Vector2d b0, b1;
+  for (int k = 0; k < 2; ++k) {
+    const Vec2& ci = c[k + 1];
+    a.row(k) = 2.0 * (ci - c[0]).transpose();
+    b0[k] = ci.squaredNorm() - c[0].squaredNorm() - (rr[k + 1] * rr[k + 1] - rr[0] * rr[0]);
+    b1[k] = -2.0 * (rr[k + 1] - rr[0]);
+  }
+  if (std::fabs(a.determinant()) < 1e-30) return false;
+  const Eigen::Matrix2d inv = a.inverse();
+  const Vec2 p = inv * b0, q = inv * b1;
+  const Vec2 d = p - c[0];
+  const double qa = q.squaredNorm() - 1.0;
+  const double qb = 2.0 * (q.dot(d) - rr[0]);
+  const double qc = d.squaredNorm() - rr[0] * rr[0];
+  double r = -1.0;
+  if (std::fabs(qa) < 1e-14) {
+    if (std::fabs(qb) > 0.0) r = -qc / qb;
+  } else {
+    const double disc = qb * qb - 4.0 * qa * qc;
+    if (disc < 0.0) return false;
+    const double s = std::sqrt(disc);
+    const double r1 = (-qb - s) / (2.0 * qa), r2 = (-qb + s) / (2.0 * qa);
+    // the smallest positive root is the disk in the pore between the three
+    if (r1 > 0.0 && (r2 <= 0.0 || r1 < r2)) r = r1;
+    else if (r2 > 0.0) r = r2;
+  }
+  if (r <= 0.0) return false;
+  centre = p + q * r;
+  radius = r;
+  return true;
+}
+
+/// Floater elimination: a particle with fewer than min_contacts contacts (particles and walls) is
+/// replaced in its pore by the largest disk there that touches three neighbours, with a tiny
+/// overlap, provided that disk is 1 to 1.5 times its radius and overlaps nothing else. This
+/// adds contacts without pushing the neighbours (growing a rattler would load its cage far above
+/// the installed isotropic stress). Returns the number of particles changed.
+std::size_t eliminate_floaters(World& w, int min_contacts, double search) {
+  const std::vector<int> counts = w.contact_counts();
+  std::vector<std::int32_t> pa, pb;
+  NeighborGrid grid;
+  grid.find_pairs(w.p.x, w.p.r, w.rmax(), search, pa, pb);
+  std::vector<std::vector<std::int32_t>> near(w.p.size());
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    if (counts[pa[k]] < min_contacts) near[pa[k]].push_back(pb[k]);
+    if (counts[pb[k]] < min_contacts) near[pb[k]].push_back(pa[k]);
+  }
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < w.p.size(); ++i) {
+    if (counts[i] >= min_contacts || near[i].size() < 3) continue;
+    const Vec2 xi = w.p.x[i];
+    const double ri = w.p.r[i];
+    auto& nb = near[i];
+    // nearest surfaces first, at most 8 of them
+    std::sort(nb.begin(), nb.end(), [&](std::int32_t a, std::int32_t b) {
+      const double ga = (w.p.x[a] - xi).norm() - w.p.r[a], gb = (w.p.x[b] - xi).norm() - w.p.r[b];
+      return ga < gb || (ga == gb && a < b);
+    });
+    if (nb.size() > 8) nb.resize(8);
+    double best_r = 0.0;
+    Vec2 best_x = xi;
+    for (std::size_t a = 0; a < nb.size(); ++a)
+      for (std::size_t b = a + 1; b < nb.size(); ++b)
+        for (std::size_t c = b + 1; c < nb.size(); ++c) {
+          const Vec2 cs[3] = {w.p.x[nb[a]], w.p.x[nb[b]], w.p.x[nb[c]]};
+          const double rs[3] = {w.p.r[nb[a]], w.p.r[nb[b]], w.p.r[nb[c]]};
+          Vec2 x;
+          double r;
+          if (!tangent_disk(cs, rs, x, r)) continue;
+          if (r < ri || r > 1.5 * ri || r <= best_r) continue;
+          if ((x - xi).norm() > ri) continue;  // stay in the particle's own pore
+          bool clear = true;
+          for (auto j : nb)
+            if ((w.p.x[j] - x).norm() < r + w.p.r[j] - 1e-9 * r) {
+              clear = false;
+              break;
+            }
+          for (const Wall& wall : w.walls)
+            if (wall.active && (x - wall.point).dot(wall.normal) < r) clear = false;
+          if (!clear) continue;
+          best_r = r;
+          best_x = x;
+        }
+    if (best_r <= 0.0) continue;
+    w.p.x[i] = best_x;
+    w.p.v[i].setZero();
+    w.set_radius(static_cast<std::int32_t>(i), best_r * (1.0 + 1e-4));
+    ++changed;
+  }
+  w.invalidate_neighbours();
+  return changed;
+}
+}  // namespace
+
+std::size_t estimate_particle_count(const GenesisSettings& g) {
+  const Box box = box_of(g);
+  return static_cast<std::size_t>(
+      std::llround((1.0 - g.porosity) * box.w * box.h / (kPi * mean_r2(g))));
+}
+
+std::int64_t cycle_to_equilibrium(World& world, double ratio, std::int64_t max_steps,
+                                  std::int64_t every) {
+  std::int64_t done = 0;
+  while (done < max_steps) {
+    world.run(every);
+    done += every;
+    if (world.unbalanced_force_ratio() < ratio) break;
+  }
+  return done;
+}
+
+GenesisReport generate_specimen(World& world, const GenesisSettings& g,
+                                const MaterialSettings& material, const StepSettings& step,
+                                const WallSettings& wall, std::uint64_t seed,
+                                const ProgressFn& progress) {
+  auto report_progress = [&](std::string_view stage, double f) {
+    if (progress) progress(stage, f);
+  };
+  GenesisReport rep;
+  const Box box = box_of(g);
+  world.add_material(material);
+  world.set_step_settings(step);
+  world.set_wall_settings(wall);
+  const double kw = wall.kn_factor * 2.0 * material.Ec;
+  world.add_wall({Vec2(0, 0), Vec2(0, 1), Vec2(0, 0), kw});        // 0 bottom
+  world.add_wall({Vec2(0, box.h), Vec2(0, -1), Vec2(0, 0), kw});   // 1 top
+  world.add_wall({Vec2(0, 0), Vec2(1, 0), Vec2(0, 0), kw});        // 2 left
+  world.add_wall({Vec2(box.w, 0), Vec2(-1, 0), Vec2(0, 0), kw});   // 3 right
+
+  // 1. Radii uniform in [Rmin, Rmax], scaled so the solid area is exactly (1 - n) of the box.
+  Random rng(seed);
+  const std::size_t n = estimate_particle_count(g);
+  std::vector<double> radii(n);
+  double area = 0.0;
+  for (auto& r : radii) {
+    r = rng.uniform(g.rmin, g.rmin * g.rmax_over_rmin);
+    area += kPi * r * r;
+  }
+  const double fit = std::sqrt((1.0 - g.porosity) * box.w * box.h / area);
+  for (auto& r : radii) r *= fit;
+  report_progress("placing particles", 0.0);
+  place_particles(world, radii, box, 0.5, rng);
+
+  // 2. Expansion in stages, frictionless so the packing gets dense and isotropic.
+  world.set_friction_override(0.0);
+  const int stages = 5;
+  const std::int64_t stage_steps = 20000;
+  for (int s = 1; s <= stages; ++s) {
+    const double target = 0.5 + 0.5 * s / stages;
+    const double prev = 0.5 + 0.5 * (s - 1) / stages;
+    scale_radii(world, target / prev);
+    world.update_dt();
+    rep.steps += cycle_to_equilibrium(world, 1e-2, stage_steps);
+    report_progress("radius expansion", 0.5 * s / stages);
+  }
+
+  // 3. Isotropic stress: scale radii with a secant estimate of the packing stiffness.
+  double modulus = material.Ec;  // first guess of d(stress)/d(strain)
+  double sigma = wall_stress(world, box);
+  for (int it = 0; it < 30; ++it) {
+    if (std::fabs(sigma - g.isotropic_stress) <= g.isotropic_tolerance * g.isotropic_stress) break;
+    double strain = (g.isotropic_stress - sigma) / modulus;
+    strain = std::clamp(strain, -2e-3, 2e-3);
+    scale_radii(world, 1.0 + strain);
+    world.update_dt();
+    rep.steps += cycle_to_equilibrium(world, 1e-2, 10000);
+    const double next = wall_stress(world, box);
+    if (std::fabs(next - sigma) > 1e-9 * material.Ec && std::fabs(strain) > 0.0) {
+      const double secant = (next - sigma) / strain;
+      if (secant > 1e-4 * material.Ec && secant < 10.0 * material.Ec) modulus = secant;
+    }
+    sigma = next;
+    report_progress("isotropic stress", 0.5 + 0.02 * it);
+  }
+
+  // 4. Floater elimination, then a short settle (the re-seated floaters carry almost no force).
+  for (int pass = 0; pass < 4; ++pass) {
+    world.rebuild_neighbours();
+    if (eliminate_floaters(world, g.min_contacts, 2.0 * world.rmax()) == 0) break;
+    world.update_dt();
+    rep.steps += cycle_to_equilibrium(world, 1e-2, 2000);
+    report_progress("floater elimination", 0.7 + 0.03 * pass);
+  }
+  rep.isotropic_stress = wall_stress(world, box_now(world));
+  {
+    const auto counts = world.contact_counts();
+    rep.floaters = static_cast<std::size_t>(std::count_if(
+        counts.begin(), counts.end(), [&](int c) { return c < g.min_contacts; }));
+  }
+  double solid = 0.0;
+  for (double r : world.p.r) solid += kPi * r * r;
+  const Box final_box = box_now(world);
+  rep.porosity = 1.0 - solid / (final_box.w * final_box.h);
+  report_progress("bonding", 0.85);
+
+  // 5. Bonds, installed with zero force.
+  world.set_friction_override(-1.0);
+  rep.bonds = world.install_bonds(g.bond_gap_ratio, seed);
+
+  // 6. Carve the disk, remove the walls, relax.
+  if (g.shape == SpecimenShape::Disk) {
+    const Vec2 c(0.5 * (world.walls[2].point.x() + world.walls[3].point.x()),
+                 0.5 * (world.walls[0].point.y() + world.walls[1].point.y()));
+    std::vector<std::uint8_t> keep(world.p.size());
+    for (std::size_t i = 0; i < world.p.size(); ++i)
+      keep[i] = (world.p.x[i] - c).norm() + world.p.r[i] <= 0.5 * g.diameter ? 1 : 0;
+    world.compact(keep);
+  }
+  for (auto& w : world.walls) w.active = false;
+  world.invalidate_neighbours();
+  world.update_dt();
+  rep.steps += cycle_to_equilibrium(world, 1e-3, 20000);
+  for (auto& v : world.p.v) v.setZero();
+  for (auto& w : world.p.w) w = 0.0;
+  rep.particles = world.p.size();
+  rep.bonds = world.bonds.count_intact();
+  world.cracks.clear();  // relaxation may break a few bonds; the test starts with an empty log
+  report_progress("genesis done", 1.0);
+  return rep;
+}
+
+}  // namespace bpm2d

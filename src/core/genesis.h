@@ -1,0 +1,47 @@
+// Specimen genesis, the Potyondy & Cundall (2004, section 3.1) procedure:
+//   1. a walled box; particles at half size at random non-overlapping positions, radii uniform in
+//      [Rmin, Rmax] scaled so that the solid area gives the target porosity;
+//   2. radius expansion to full size in stages, frictionless, cycling to equilibrium;
+//   3. isotropic stress installation: all radii scaled until the wall stress is the target;
+//   4. floater elimination: a particle with fewer than min_contacts contacts grows until it touches
+//      that many neighbours (at most by half its radius);
+//   5. parallel bonds between all pairs in contact or within bond_gap_ratio * min(RA, RB);
+//   6. (disk) particles outside the disk removed; walls removed; relaxation to equilibrium.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string_view>
+
+#include "core/settings.h"
+#include "core/world.h"
+
+namespace bpm2d {
+
+struct GenesisReport {
+  std::size_t particles = 0;
+  std::size_t bonds = 0;
+  std::size_t floaters = 0;            ///< particles still below min_contacts after elimination
+  double isotropic_stress = 0.0;       ///< Pa, measured before bonding
+  double porosity = 0.0;               ///< of the box before bonding (overlaps not subtracted)
+  std::int64_t steps = 0;              ///< cycles spent in genesis
+};
+
+/// Called with a stage name and a fraction in [0, 1] of genesis done.
+using ProgressFn = std::function<void(std::string_view stage, double fraction)>;
+
+/// Estimated particle count for a box of the given area.
+std::size_t estimate_particle_count(const GenesisSettings& g);
+
+/// Builds the specimen into an empty World (material 0 = `material`).
+GenesisReport generate_specimen(World& world, const GenesisSettings& g,
+                                const MaterialSettings& material, const StepSettings& step,
+                                const WallSettings& wall, std::uint64_t seed,
+                                const ProgressFn& progress = {});
+
+/// Cycles until the unbalanced-force ratio falls below `ratio` (checked every `every` steps) or
+/// max_steps pass. Returns the steps taken.
+std::int64_t cycle_to_equilibrium(World& world, double ratio, std::int64_t max_steps,
+                                  std::int64_t every = 200);
+
+}  // namespace bpm2d

@@ -1,0 +1,71 @@
+#include "core/neighbor_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace bpm2d {
+
+void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<double>& r,
+                              double rmax, double skin, std::vector<std::int32_t>& a,
+                              std::vector<std::int32_t>& b) {
+  a.clear();
+  b.clear();
+  const std::int32_t n = static_cast<std::int32_t>(x.size());
+  if (n < 2) return;
+  double xmin = std::numeric_limits<double>::max(), ymin = xmin;
+  double xmax = -xmin, ymax = -xmin;
+  for (const auto& p : x) {
+    xmin = std::min(xmin, p.x());
+    xmax = std::max(xmax, p.x());
+    ymin = std::min(ymin, p.y());
+    ymax = std::max(ymax, p.y());
+  }
+  // A cell at least one largest interaction range wide: neighbours lie in the 3 x 3 block.
+  const double cell = 2.0 * rmax + skin;
+  const auto nx = static_cast<std::int32_t>(std::max(1.0, std::floor((xmax - xmin) / cell) + 1));
+  const auto ny = static_cast<std::int32_t>(std::max(1.0, std::floor((ymax - ymin) / cell) + 1));
+  const std::size_t ncell = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  cell_start_.assign(ncell + 1, 0);
+  cell_of_.resize(n);
+  for (std::int32_t i = 0; i < n; ++i) {
+    auto cx = static_cast<std::int32_t>((x[i].x() - xmin) / cell);
+    auto cy = static_cast<std::int32_t>((x[i].y() - ymin) / cell);
+    cx = std::clamp(cx, 0, nx - 1);
+    cy = std::clamp(cy, 0, ny - 1);
+    cell_of_[i] = cy * nx + cx;
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_items_.resize(n);
+  scratch_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::int32_t i = 0; i < n; ++i) cell_items_[scratch_[cell_of_[i]]++] = i;  // ascending ids
+
+  std::vector<std::int32_t> found;
+  for (std::int32_t i = 0; i < n; ++i) {
+    found.clear();
+    const std::int32_t cx = cell_of_[i] % nx, cy = cell_of_[i] / nx;
+    for (std::int32_t dy = -1; dy <= 1; ++dy) {
+      const std::int32_t yy = cy + dy;
+      if (yy < 0 || yy >= ny) continue;
+      for (std::int32_t dx = -1; dx <= 1; ++dx) {
+        const std::int32_t xx = cx + dx;
+        if (xx < 0 || xx >= nx) continue;
+        const std::int32_t c = yy * nx + xx;
+        for (std::int32_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
+          const std::int32_t j = cell_items_[s];
+          if (j <= i) continue;
+          const double reach = r[i] + r[j] + skin;
+          if ((x[j] - x[i]).squaredNorm() < reach * reach) found.push_back(j);
+        }
+      }
+    }
+    std::sort(found.begin(), found.end());
+    for (std::int32_t j : found) {
+      a.push_back(i);
+      b.push_back(j);
+    }
+  }
+}
+
+}  // namespace bpm2d

@@ -1,0 +1,470 @@
+#include "core/world.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/random.h"
+
+namespace bpm2d {
+
+namespace {
+constexpr double kThickness = 1.0;  // t: disks of unit thickness (m)
+constexpr double kPi = std::numbers::pi;
+
+}  // namespace
+
+std::size_t Bonds::count_intact() const {
+  return static_cast<std::size_t>(std::count(intact.begin(), intact.end(), std::uint8_t{1}));
+}
+
+void Adjacency::build(std::size_t n, const std::vector<std::int32_t>& a,
+                      const std::vector<std::int32_t>& b) {
+  offset.assign(n + 1, 0);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ++offset[a[k] + 1];
+    ++offset[b[k] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
+  entry.resize(offset[n]);
+  std::vector<std::int32_t> fill(offset.begin(), offset.end() - 1);
+  // Interactions are visited in index order, so each particle's list is in ascending order:
+  // the gather sums in a fixed order whatever the thread count.
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const auto kk = static_cast<std::int32_t>(k);
+    entry[fill[a[k]]++] = kk << 1;
+    entry[fill[b[k]]++] = (kk << 1) | 1;
+  }
+}
+
+std::int32_t World::add_material(const MaterialSettings& m) {
+  materials.push_back(m);
+  return static_cast<std::int32_t>(materials.size() - 1);
+}
+
+std::int32_t World::add_wall(const Wall& w) {
+  walls.push_back(w);
+  need_rebuild_ = true;
+  return static_cast<std::int32_t>(walls.size() - 1);
+}
+
+std::int32_t World::add_particle(const Vec2& x, double r, std::int32_t material) {
+  p.x.push_back(x);
+  p.v.emplace_back(0.0, 0.0);
+  p.f.emplace_back(0.0, 0.0);
+  p.w.push_back(0.0);
+  p.moment.push_back(0.0);
+  p.rot.push_back(0.0);
+  p.r.push_back(0.0);
+  p.mass.push_back(0.0);
+  p.inertia.push_back(0.0);
+  const MaterialSettings& m = materials.at(static_cast<std::size_t>(material));
+  p.kn.push_back(2.0 * kThickness * m.Ec);
+  p.ks.push_back(2.0 * kThickness * m.Ec / m.kn_ks);
+  p.mu.push_back(m.mu);
+  p.material.push_back(material);
+  p.fixed.push_back(0);
+  p.x_ref.push_back(x);
+  const auto i = static_cast<std::int32_t>(p.x.size() - 1);
+  set_radius(i, r);
+  bond_adj_dirty_ = true;
+  return i;
+}
+
+void World::set_radius(std::int32_t i, double r) {
+  const double rho = materials[static_cast<std::size_t>(p.material[i])].density * step_.mass_scale;
+  p.r[i] = r;
+  p.mass[i] = rho * kPi * r * r * kThickness;
+  p.inertia[i] = 0.5 * p.mass[i] * r * r;
+  rmax_ = std::max(rmax_, r);
+  need_rebuild_ = true;
+}
+
+void World::set_step_settings(const StepSettings& s) {
+  step_ = s;
+  for (std::size_t i = 0; i < p.size(); ++i) set_radius(static_cast<std::int32_t>(i), p.r[i]);
+  if (step_.threads > 0) omp_set_num_threads(step_.threads);
+}
+
+void World::set_friction_override(double mu) {
+  friction_override_ = mu;
+  // Contact laws take their friction when the list is built: rebuild now so it applies at once.
+  need_rebuild_ = true;
+  if (!p.x.empty()) rebuild_neighbours();
+}
+
+void World::compact(const std::vector<std::uint8_t>& keep) {
+  const std::size_t n = p.size();
+  std::vector<std::int32_t> remap(n, -1);
+  std::int32_t next = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (keep[i]) remap[i] = next++;
+  auto pick = [&](auto& vec) {
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (keep[i]) vec[k++] = vec[i];
+    vec.resize(k);
+  };
+  pick(p.x); pick(p.v); pick(p.f); pick(p.w); pick(p.moment); pick(p.rot); pick(p.r);
+  pick(p.mass); pick(p.inertia); pick(p.kn); pick(p.ks); pick(p.mu); pick(p.material); pick(p.fixed);
+  pick(p.x_ref);
+  Bonds nb;
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    const std::int32_t a = remap[bonds.a[k]], b = remap[bonds.b[k]];
+    if (a < 0 || b < 0) continue;
+    nb.a.push_back(a);
+    nb.b.push_back(b);
+    nb.law.push_back(bonds.law[k]);
+    nb.state.push_back(bonds.state[k]);
+    nb.intact.push_back(bonds.intact[k]);
+    nb.kind.push_back(bonds.kind[k]);
+  }
+  nb.result.resize(nb.size());
+  nb.broke.assign(nb.size(), BondBreak::None);
+  bonds = std::move(nb);
+  contacts = Contacts{};
+  cracks.clear();
+  bond_adj_dirty_ = true;
+  need_rebuild_ = true;
+  rmax_ = 0.0;
+  for (double r : p.r) rmax_ = std::max(rmax_, r);
+}
+
+std::size_t World::install_bonds(double gap_ratio, std::uint64_t seed) {
+  rebuild_neighbours();
+  Random rng(seed ^ 0xb0d5b0d5ULL);
+  remove_all_bonds();
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const std::int32_t a = contacts.a[k], b = contacts.b[k];
+    const double ra = p.r[a], rb = p.r[b];
+    const double gap = (p.x[b] - p.x[a]).norm() - ra - rb;
+    if (gap >= gap_ratio * std::min(ra, rb)) continue;
+    // The pair takes the properties of the material of its first particle when both agree; mixed
+    // pairs (clump interfaces) are the schist issue's rule and are not built here yet.
+    const MaterialSettings& m = materials[static_cast<std::size_t>(p.material[a])];
+    const double sc = rng.positive_normal(m.pb_tensile.mean, m.pb_tensile.std);
+    const double tc = rng.positive_normal(m.pb_shear.mean, m.pb_shear.std);
+    bonds.a.push_back(a);
+    bonds.b.push_back(b);
+    bonds.law.push_back(make_parallel_bond(ra, rb, m.pb_Ec, m.pb_kn_ks, m.pb_lambda, sc, tc));
+    bonds.state.emplace_back();
+    bonds.intact.push_back(1);
+    bonds.kind.push_back(ContactKind::Matrix);
+  }
+  bonds.result.resize(bonds.size());
+  bonds.broke.assign(bonds.size(), BondBreak::None);
+  bond_adj_dirty_ = true;
+  return bonds.size();
+}
+
+void World::remove_all_bonds() {
+  bonds = Bonds{};
+  bond_adj_dirty_ = true;
+}
+
+void World::rebuild_neighbours() {
+  const std::size_t n = p.size();
+  if (rmax_ <= 0.0) return;
+  skin_ = 0.2 * rmax_;
+  // Merge with the old list (both sorted by (a, b)) so existing contacts keep their shear force.
+  Contacts next;
+  grid_.find_pairs(p.x, p.r, rmax_, skin_, next.a, next.b);
+  const std::size_t m = next.a.size();
+  next.law.resize(m);
+  next.fs.assign(m, 0.0);
+  next.fn.assign(m, 0.0);
+  next.result.resize(m);
+  std::size_t o = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::int32_t a = next.a[k], b = next.b[k];
+    while (o < contacts.size() &&
+           (contacts.a[o] < a || (contacts.a[o] == a && contacts.b[o] < b)))
+      ++o;
+    if (o < contacts.size() && contacts.a[o] == a && contacts.b[o] == b) {
+      next.fs[k] = contacts.fs[o];
+      next.fn[k] = contacts.fn[o];
+    }
+    LinearContact& law = next.law[k];
+    law.kn = series_stiffness(p.kn[a], p.kn[b]);
+    law.ks = series_stiffness(p.ks[a], p.ks[b]);
+    law.mu = friction_override_ >= 0.0 ? friction_override_ : std::min(p.mu[a], p.mu[b]);
+  }
+  contacts = std::move(next);
+  contact_adj_.build(n, contacts.a, contacts.b);
+  if (bond_adj_dirty_) {
+    bond_adj_.build(n, bonds.a, bonds.b);
+    bond_adj_dirty_ = false;
+  }
+  // Wall candidates: particles within reach of each wall.
+  const std::size_t nw = walls.size();
+  wall_candidates_.assign(nw, {});
+  wall_mask_.assign(n, 0);
+  wall_fn_.assign(nw * n, 0.0);
+  for (std::size_t w = 0; w < nw; ++w) {
+    if (!walls[w].active) continue;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dist = (p.x[i] - walls[w].point).dot(walls[w].normal);
+      if (dist < p.r[i] + skin_) {
+        wall_candidates_[w].push_back(static_cast<std::int32_t>(i));
+        wall_mask_[i] |= static_cast<std::uint8_t>(1u << w);
+      }
+    }
+  }
+  x_build_ = p.x;
+  wall_build_.resize(nw);
+  for (std::size_t w = 0; w < nw; ++w) wall_build_[w] = walls[w].point;
+  max_disp2_ = 0.0;
+  need_rebuild_ = false;
+}
+
+double World::critical_dt() {
+  if (need_rebuild_ || bond_adj_dirty_) rebuild_neighbours();
+  const std::size_t n = p.size();
+  std::vector<double> ktran(n, 0.0), krot(n, 0.0);
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const auto a = contacts.a[k], b = contacts.b[k];
+    const double kk = contacts.law[k].kn + contacts.law[k].ks;
+    ktran[a] += kk;
+    ktran[b] += kk;
+    krot[a] += contacts.law[k].ks * p.r[a] * p.r[a];
+    krot[b] += contacts.law[k].ks * p.r[b] * p.r[b];
+  }
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    if (!bonds.intact[k]) continue;
+    const auto a = bonds.a[k], b = bonds.b[k];
+    const ParallelBond& pb = bonds.law[k];
+    const double kk = (pb.kn + pb.ks) * pb.area;
+    ktran[a] += kk;
+    ktran[b] += kk;
+    krot[a] += pb.kn * pb.inertia + pb.ks * pb.area * p.r[a] * p.r[a];
+    krot[b] += pb.kn * pb.inertia + pb.ks * pb.area * p.r[b] * p.r[b];
+  }
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    if (walls[w].active)
+      for (auto i : wall_candidates_[w]) ktran[i] += walls[w].kn;
+  double dt = 1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (ktran[i] > 0.0) dt = std::min(dt, std::sqrt(p.mass[i] / ktran[i]));
+    if (krot[i] > 0.0) dt = std::min(dt, std::sqrt(p.inertia[i] / krot[i]));
+  }
+  return dt;
+}
+
+void World::update_dt() { dt_ = step_.dt > 0.0 ? step_.dt : step_.dt_safety * critical_dt(); }
+
+void World::step() {
+  if (need_rebuild_ || bond_adj_dirty_) rebuild_neighbours();
+  compute_interactions();
+  integrate_particles();
+  collect_breaks();
+  for (auto& w : walls) w.point += w.velocity * dt_;
+  // Verlet-list criterion: two particles approaching each other close the skin at twice the
+  // largest displacement; a wall and a particle at the sum of the two displacements.
+  const double dmax = std::sqrt(max_disp2_);
+  double wmax = 0.0;
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    wmax = std::max(wmax, (walls[w].point - wall_build_[w]).norm());
+  if (2.0 * dmax > skin_ || dmax + wmax > skin_) need_rebuild_ = true;
+  ++step_count_;
+  time_ += dt_;
+}
+
+void World::compute_interactions() {
+  const double dt = dt_;
+  const auto nc = static_cast<std::int64_t>(contacts.size());
+  const auto nb = static_cast<std::int64_t>(bonds.size());
+  const Vec2* x = p.x.data();
+  const Vec2* v = p.v.data();
+  const double* w = p.w.data();
+  const double* r = p.r.data();
+  const bool par = parallel_worthwhile();
+#pragma omp parallel if (par)
+  {
+#pragma omp for schedule(static) nowait
+    for (std::int64_t k = 0; k < nc; ++k) {
+      const std::int32_t a = contacts.a[k], b = contacts.b[k];
+      const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
+      contacts.result[k] = linear_contact(contacts.law[k], contacts.fs[k], kin, contacts.fn[k]);
+    }
+#pragma omp for schedule(static)
+    for (std::int64_t k = 0; k < nb; ++k) {
+      if (!bonds.intact[k]) {
+        bonds.result[k] = PairForce{};
+        continue;
+      }
+      const std::int32_t a = bonds.a[k], b = bonds.b[k];
+      const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
+      bonds.result[k] = parallel_bond(bonds.law[k], bonds.state[k], kin, bonds.broke[k]);
+    }
+  }
+}
+
+void World::integrate_particles() {
+  const auto n = static_cast<std::int64_t>(p.size());
+  const double dt = dt_;
+  const double alpha = step_.damping;
+  const bool fix_rot = step_.fix_rotation;
+  const std::size_t nw = walls.size();
+  double maxd2 = max_disp2_;
+#pragma omp parallel for schedule(static) reduction(max : maxd2) if (parallel_worthwhile())
+  for (std::int64_t i = 0; i < n; ++i) {
+    Vec2 f(0.0, 0.0);
+    double m = 0.0;
+    for (std::int32_t s = contact_adj_.offset[i]; s < contact_adj_.offset[i + 1]; ++s) {
+      const std::int32_t e = contact_adj_.entry[s];
+      const PairForce& pf = contacts.result[e >> 1];
+      if (e & 1) {
+        f += pf.force_b;
+        m += pf.moment_b;
+      } else {
+        f -= pf.force_b;
+        m += pf.moment_a;
+      }
+    }
+    for (std::int32_t s = bond_adj_.offset[i]; s < bond_adj_.offset[i + 1]; ++s) {
+      const std::int32_t e = bond_adj_.entry[s];
+      const PairForce& pf = bonds.result[e >> 1];
+      if (e & 1) {
+        f += pf.force_b;
+        m += pf.moment_b;
+      } else {
+        f -= pf.force_b;
+        m += pf.moment_a;
+      }
+    }
+    if (wall_mask_[i]) {
+      for (std::size_t wi = 0; wi < nw; ++wi) {
+        if (!(wall_mask_[i] & (1u << wi))) continue;
+        const Wall& wall = walls[wi];
+        const double pen = p.r[i] - (p.x[i] - wall.point).dot(wall.normal);
+        const double fn = pen > 0.0 ? wall.kn * pen : 0.0;
+        wall_fn_[wi * p.size() + i] = fn;
+        f += fn * wall.normal;
+      }
+    }
+    p.f[i] = f;
+    p.moment[i] = m;
+    // Local non-viscous damping (PFC): each component's force reduced by alpha |F| against the
+    // velocity; the central-difference update then advances v by half-steps and x by full steps.
+    Vec2& vi = p.v[i];
+    const double inv_m = 1.0 / p.mass[i];
+    const std::uint8_t fixed = p.fixed[i];
+    for (int c = 0; c < 2; ++c) {
+      if (fixed & (1u << c)) continue;
+      const double fc = f[c];
+      const double damp = vi[c] > 0.0 ? -alpha * std::fabs(fc) : (vi[c] < 0.0 ? alpha * std::fabs(fc) : 0.0);
+      vi[c] += (fc + damp) * inv_m * dt;
+    }
+    p.x[i] += vi * dt;
+    if (fixed & 4u) {
+      p.rot[i] += p.w[i] * dt;
+    } else if (!fix_rot) {
+      const double wv = p.w[i];
+      const double damp = wv > 0.0 ? -alpha * std::fabs(m) : (wv < 0.0 ? alpha * std::fabs(m) : 0.0);
+      p.w[i] += (m + damp) / p.inertia[i] * dt;
+      p.rot[i] += p.w[i] * dt;
+    } else {
+      p.w[i] = 0.0;
+    }
+    const double d2 = (p.x[i] - x_build_[i]).squaredNorm();
+    if (d2 > maxd2) maxd2 = d2;
+  }
+  max_disp2_ = maxd2;
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    double sum = 0.0;
+    for (auto i : wall_candidates_[wi]) sum += wall_fn_[wi * p.size() + i];
+    walls[wi].force = sum;
+  }
+}
+
+void World::collect_breaks() {
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    if (bonds.broke[k] == BondBreak::None) continue;
+    const std::int32_t a = bonds.a[k], b = bonds.b[k];
+    const Vec2 d = p.x[b] - p.x[a];
+    const double len = d.norm();
+    const Vec2 n = len > 0.0 ? Vec2(d / len) : Vec2(1.0, 0.0);
+    const double overlap = p.r[a] + p.r[b] - len;
+    CrackEvent ev;
+    ev.step = step_count_;
+    ev.time = time_;
+    ev.a = a;
+    ev.b = b;
+    ev.position = p.x[a] + (p.r[a] - 0.5 * overlap) * n;
+    ev.normal = n;
+    ev.length = 2.0 * bonds.law[k].radius;
+    ev.mode = bonds.broke[k] == BondBreak::Tension ? CrackMode::Tension : CrackMode::Shear;
+    ev.kind = bonds.kind[k];
+    cracks.push_back(ev);
+    bonds.intact[k] = 0;
+    bonds.broke[k] = BondBreak::None;
+  }
+}
+
+double World::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    e += 0.5 * p.mass[i] * p.v[i].squaredNorm() + 0.5 * p.inertia[i] * p.w[i] * p.w[i];
+  return e;
+}
+
+double World::strain_energy() const {
+  double e = 0.0;
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const LinearContact& c = contacts.law[k];
+    if (c.kn > 0.0) e += 0.5 * contacts.fn[k] * contacts.fn[k] / c.kn;
+    if (c.ks > 0.0) e += 0.5 * contacts.fs[k] * contacts.fs[k] / c.ks;
+  }
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    if (!bonds.intact[k]) continue;
+    const ParallelBond& b = bonds.law[k];
+    const ParallelBondState& s = bonds.state[k];
+    e += 0.5 * s.fn * s.fn / (b.kn * b.area) + 0.5 * s.fs * s.fs / (b.ks * b.area) +
+         0.5 * s.m * s.m / (b.kn * b.inertia);
+  }
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    if (walls[w].active && walls[w].kn > 0.0)
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const double pen = p.r[i] - (p.x[i] - walls[w].point).dot(walls[w].normal);
+        if (pen > 0.0) e += 0.5 * walls[w].kn * pen * pen;
+      }
+  return e;
+}
+
+double World::unbalanced_force_ratio() const {
+  double fu = 0.0, fc = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) fu += p.f[i].norm();
+  std::size_t nc = 0;
+  for (std::size_t k = 0; k < contacts.size(); ++k)
+    if (contacts.fn[k] > 0.0) {
+      fc += contacts.result[k].force_b.norm();
+      ++nc;
+    }
+  for (std::size_t k = 0; k < bonds.size(); ++k)
+    if (bonds.intact[k]) {
+      fc += bonds.result[k].force_b.norm();
+      ++nc;
+    }
+  if (nc == 0 || fc <= 0.0) return fu > 0.0 ? 1.0 : 0.0;
+  return (fu / static_cast<double>(p.size())) / (fc / static_cast<double>(nc));
+}
+
+std::vector<int> World::contact_counts() const {
+  std::vector<int> n(p.size(), 0);
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const auto a = contacts.a[k], b = contacts.b[k];
+    if ((p.x[b] - p.x[a]).squaredNorm() < (p.r[a] + p.r[b]) * (p.r[a] + p.r[b])) {
+      ++n[a];
+      ++n[b];
+    }
+  }
+  for (const Wall& wall : walls)
+    if (wall.active)
+      for (std::size_t i = 0; i < p.size(); ++i)
+        if ((p.x[i] - wall.point).dot(wall.normal) < p.r[i]) ++n[i];
+  return n;
+}
+
+}  // namespace bpm2d

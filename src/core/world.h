@@ -1,0 +1,195 @@
+// The World: particles, walls, contacts and parallel bonds as structures of arrays, and the time step.
+//
+// Layout (STYLE.md habits 1-3): what the force loop touches every step (positions, velocities,
+// forces) is kept apart from properties (radius, mass, stiffness) and bookkeeping (ids). Contacts and
+// bonds are each one array of their own, swept by one loop; each law is a pure function of its
+// parameters, its stored state and the relative motion (linear_contact.h, parallel_bond.h).
+//
+// The step (World::step), in order:
+//   1. if any particle or wall has moved more than half the skin since the last neighbour build,
+//      rebuild the contact list from the cell grid (contacts keep their shear force across rebuilds);
+//   2. contact law over the contact array, parallel bond law over the bond array (parallel loops;
+//      each interaction writes only its own result slot, so no race and no order dependence);
+//   3. per particle (parallel): gather its interactions' results through a fixed adjacency list, add
+//      wall forces, apply local non-viscous damping, integrate by central differences;
+//   4. serially, in index order: sum wall reactions, append broken bonds to the crack log.
+// Rejected alternatives: atomics or per-thread force buffers for the scatter (either depends on the
+// thread count or costs a reduction over N per thread); a merged contact+bond array (bonds are fixed
+// at genesis while contacts change; one array each keeps both loops branch-free). Because every sum
+// runs in a fixed order independent of the thread partition, results are bit-identical for any number
+// of threads, not only for a fixed one (tests/test_determinism.cpp checks 1 vs 2 threads).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/kinds.h"
+#include "core/linear_contact.h"
+#include "core/neighbor_grid.h"
+#include "core/parallel_bond.h"
+#include "core/settings.h"
+#include "core/vec2.h"
+
+namespace bpm2d {
+
+/// A rigid, frictionless line: the points p with (p - point).normal = 0; particles live on the side
+/// the normal points to. Moves with a prescribed velocity.
+struct Wall {
+  Vec2 point{0.0, 0.0};
+  Vec2 normal{0.0, 1.0};
+  Vec2 velocity{0.0, 0.0};
+  double kn = 0.0;        ///< N/m
+  bool active = true;
+  double force = 0.0;     ///< N, normal reaction summed over its contacts in the last step (>= 0)
+};
+
+/// A broken bond, as appended to the crack log.
+struct CrackEvent {
+  std::int64_t step = 0;
+  double time = 0.0;      ///< s
+  std::int32_t a = 0, b = 0;
+  Vec2 position{0.0, 0.0};  ///< contact point
+  Vec2 normal{1.0, 0.0};    ///< bond normal (A to B)
+  double length = 0.0;      ///< m, 2 R_bar
+  CrackMode mode = CrackMode::Tension;
+  ContactKind kind = ContactKind::Matrix;
+};
+
+struct Particles {
+  // hot: touched by every step
+  std::vector<Vec2> x, v, f;
+  std::vector<double> w, moment, rot;
+  // properties
+  std::vector<double> r, mass, inertia;  ///< mass and inertia include mass scaling
+  std::vector<double> kn, ks, mu;        ///< particle stiffnesses kn_p = 2 t Ec, ks_p, friction
+  std::vector<std::int32_t> material;    ///< index into World::materials
+  /// Degrees of freedom whose velocity is prescribed (PFC's "fix"): bit 0 x, bit 1 y, bit 2 rotation.
+  std::vector<std::uint8_t> fixed;
+  // bookkeeping
+  std::vector<Vec2> x_ref;               ///< reference position for displacement output
+  std::size_t size() const { return x.size(); }
+};
+
+struct Contacts {
+  std::vector<std::int32_t> a, b;       ///< a < b, sorted by (a, b)
+  std::vector<LinearContact> law;
+  std::vector<double> fs;               ///< stored shear force
+  std::vector<double> fn;               ///< last normal force (output)
+  std::vector<PairForce> result;
+  std::size_t size() const { return a.size(); }
+};
+
+struct Bonds {
+  std::vector<std::int32_t> a, b;       ///< a < b, sorted by (a, b)
+  std::vector<ParallelBond> law;
+  std::vector<ParallelBondState> state;
+  std::vector<std::uint8_t> intact;
+  std::vector<ContactKind> kind;
+  std::vector<PairForce> result;
+  std::vector<BondBreak> broke;         ///< set in the step in which the bond broke
+  std::size_t size() const { return a.size(); }
+  std::size_t count_intact() const;
+};
+
+/// Per-particle list of interaction slots: entry = (index << 1) | (1 if the particle is side B).
+struct Adjacency {
+  std::vector<std::int32_t> offset;  ///< size N + 1
+  std::vector<std::int32_t> entry;
+  void build(std::size_t n, const std::vector<std::int32_t>& a, const std::vector<std::int32_t>& b);
+};
+
+class World {
+ public:
+  World() = default;
+
+  // --- construction ---
+  /// Add a particle of the given material; returns its index (its stable id).
+  std::int32_t add_particle(const Vec2& x, double r, std::int32_t material);
+  std::int32_t add_material(const MaterialSettings& m);
+  std::int32_t add_wall(const Wall& w);
+  /// Set a particle's radius (genesis), updating mass, inertia and neighbour bookkeeping.
+  void set_radius(std::int32_t i, double r);
+  /// Keep only particles with keep[i] != 0, remapping bonds; contacts are rebuilt.
+  void compact(const std::vector<std::uint8_t>& keep);
+  /// Bond every pair whose gap is below gap_ratio * min(RA, RB), strengths drawn from the
+  /// material's distributions with the given seed. Returns the number of bonds.
+  std::size_t install_bonds(double gap_ratio, std::uint64_t seed);
+  void remove_all_bonds();
+
+  // --- settings ---
+  void set_step_settings(const StepSettings& s);
+  const StepSettings& step_settings() const { return step_; }
+  void set_wall_settings(const WallSettings& s) { wall_settings_ = s; }
+  const WallSettings& wall_settings() const { return wall_settings_; }
+  /// Critical time step estimate: min over particles of sqrt(m / k_tran) and sqrt(I / k_rot), with
+  /// k summed over all candidate contacts (within the skin) and intact bonds.
+  double critical_dt();
+  /// Set dt from the settings (fixed or safety * critical).
+  void update_dt();
+  double dt() const { return dt_; }
+  void set_dt(double dt) { dt_ = dt; }
+  /// Override the friction of all contacts (genesis packs frictionless); restore with -1.
+  void set_friction_override(double mu);
+
+  // --- stepping ---
+  void step();
+  void run(std::int64_t steps) {
+    for (std::int64_t i = 0; i < steps; ++i) step();
+  }
+  std::int64_t step_count() const { return step_count_; }
+  double time() const { return time_; }
+
+  // --- measures ---
+  double kinetic_energy() const;
+  /// Mean |unbalanced force| over particles divided by mean |contact+bond force|: the usual
+  /// equilibrium ratio. Computed from the last step's forces.
+  double unbalanced_force_ratio() const;
+  /// Number of contacts with overlap > 0 per particle, with particles and active walls.
+  std::vector<int> contact_counts() const;
+  /// Strain energy stored in contacts and intact bonds (for the energy tests).
+  double strain_energy() const;
+  void reset_reference_positions() { p.x_ref = p.x; }
+  /// Force the next step to rebuild the neighbour list (after radii or positions were edited).
+  void invalidate_neighbours() { need_rebuild_ = true; }
+  void rebuild_neighbours();
+
+  Particles p;
+  Contacts contacts;
+  Bonds bonds;
+  std::vector<Wall> walls;
+  std::vector<MaterialSettings> materials;
+  std::vector<CrackEvent> cracks;
+  double rmax() const { return rmax_; }
+
+ private:
+  void compute_interactions();
+  void integrate_particles();
+  void collect_breaks();
+  /// Below a few thousand particles the fork/join of a parallel loop costs more than it saves
+  /// (and an oversubscribed core makes it far worse); results do not depend on this choice.
+  bool parallel_worthwhile() const {
+    return p.size() >= static_cast<std::size_t>(step_.parallel_min_particles);
+  }
+
+  StepSettings step_;
+  WallSettings wall_settings_;
+  double dt_ = 1e-7;
+  double time_ = 0.0;
+  std::int64_t step_count_ = 0;
+  double skin_ = 0.0;
+  double rmax_ = 0.0;
+  double friction_override_ = -1.0;
+  bool need_rebuild_ = true;
+  double max_disp2_ = 0.0;  ///< largest squared particle displacement since the last build
+  std::vector<Vec2> x_build_;
+  std::vector<Vec2> wall_build_;
+  NeighborGrid grid_;
+  Adjacency contact_adj_, bond_adj_;
+  bool bond_adj_dirty_ = true;
+  // per wall: candidate particles and the force each received in the last step
+  std::vector<std::vector<std::int32_t>> wall_candidates_;
+  std::vector<std::uint8_t> wall_mask_;   ///< per particle: bit w set if near wall w
+  std::vector<double> wall_fn_;           ///< [w * N + i]
+};
+
+}  // namespace bpm2d

@@ -1,0 +1,120 @@
+#include "lab/platen_test.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace bpm2d {
+
+namespace {
+
+/// Lateral strain gauges: the outermost particles on each side in a band at mid-height.
+struct LateralGauge {
+  std::vector<std::int32_t> left, right;
+  double width0 = 0.0;
+
+  static double mean_x(const World& w, const std::vector<std::int32_t>& ids) {
+    double s = 0.0;
+    for (auto i : ids) s += w.p.x[i].x();
+    return ids.empty() ? 0.0 : s / static_cast<double>(ids.size());
+  }
+  void init(const World& w, double ymid) {
+    const double band = 3.0 * w.rmax();
+    double xmin = std::numeric_limits<double>::max(), xmax = -xmin;
+    for (std::size_t i = 0; i < w.p.size(); ++i) {
+      if (std::fabs(w.p.x[i].y() - ymid) > band) continue;
+      xmin = std::min(xmin, w.p.x[i].x() - w.p.r[i]);
+      xmax = std::max(xmax, w.p.x[i].x() + w.p.r[i]);
+    }
+    for (std::size_t i = 0; i < w.p.size(); ++i) {
+      if (std::fabs(w.p.x[i].y() - ymid) > band) continue;
+      if (w.p.x[i].x() - w.p.r[i] < xmin + w.rmax()) left.push_back(static_cast<std::int32_t>(i));
+      if (w.p.x[i].x() + w.p.r[i] > xmax - w.rmax()) right.push_back(static_cast<std::int32_t>(i));
+    }
+    width0 = mean_x(w, right) - mean_x(w, left);
+  }
+  /// Compression positive: a widening specimen gives a negative lateral strain.
+  double strain(const World& w) const {
+    if (width0 <= 0.0) return 0.0;
+    return -((mean_x(w, right) - mean_x(w, left)) - width0) / width0;
+  }
+};
+
+}  // namespace
+
+PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
+                                 const SampleObserver& observer) {
+  PlatenTestResult res;
+  res.kind = kind;
+  const std::size_t n = world.p.size();
+  double ymin = std::numeric_limits<double>::max(), ymax = -ymin, xmin = ymin, xmax = -ymin;
+  for (std::size_t i = 0; i < n; ++i) {
+    ymin = std::min(ymin, world.p.x[i].y() - world.p.r[i]);
+    ymax = std::max(ymax, world.p.x[i].y() + world.p.r[i]);
+    xmin = std::min(xmin, world.p.x[i].x() - world.p.r[i]);
+    xmax = std::max(xmax, world.p.x[i].x() + world.p.r[i]);
+  }
+  res.width = xmax - xmin;
+  res.height = ymax - ymin;
+  const double kw = world.wall_settings().kn_factor * 2.0 * world.materials.at(0).Ec;
+  for (auto& w : world.walls) w.active = false;
+  const auto bottom = world.add_wall({Vec2(0, ymin), Vec2(0, 1), Vec2(0, 0), kw});
+  const auto top = world.add_wall({Vec2(0, ymax), Vec2(0, -1), Vec2(0, 0), kw});
+  world.invalidate_neighbours();
+  world.update_dt();
+  res.dt = world.dt();
+  world.reset_reference_positions();
+  world.cracks.clear();
+
+  LateralGauge gauge;
+  gauge.init(world, 0.5 * (ymin + ymax));
+  const double h0 = res.height;
+  const double ramp_time = loading.ramp_strain * h0 / (2.0 * loading.platen_velocity);
+  const double force_to_stress =
+      kind == TestKind::Uniaxial ? 1.0 / res.width : 2.0 / (std::numbers::pi * res.width);
+
+  double peak = 0.0, peak_strain = 0.0;
+  const std::int64_t start = world.step_count();
+  const double t0 = world.time();
+  for (;;) {
+    const double t = world.time() - t0;
+    const double v = loading.platen_velocity * (ramp_time > 0.0 ? std::min(1.0, t / ramp_time) : 1.0);
+    world.walls[bottom].velocity = Vec2(0, v);
+    world.walls[top].velocity = Vec2(0, -v);
+    world.run(loading.record_every);
+
+    Sample s;
+    s.step = world.step_count() - start;
+    s.time = world.time() - t0;
+    const double gap = world.walls[top].point.y() - world.walls[bottom].point.y();
+    s.axial_strain = (h0 - gap) / h0;
+    s.lateral_strain = gauge.strain(world);
+    s.platen_force = 0.5 * (world.walls[top].force + world.walls[bottom].force);
+    s.axial_stress = s.platen_force * force_to_stress;
+    for (const auto& c : world.cracks) (c.mode == CrackMode::Tension ? s.cracks_tension : s.cracks_shear)++;
+    res.series.push_back(s);
+    if (s.axial_stress > peak) {
+      peak = s.axial_stress;
+      peak_strain = s.axial_strain;
+    }
+    if (observer && !observer(world, s)) {
+      res.stop_reason = "stopped by observer";
+      break;
+    }
+    if (s.cracks() > 0 && s.axial_strain > peak_strain && s.axial_stress < loading.stop_fraction * peak) {
+      res.stop_reason = "post-peak";
+      break;
+    }
+    if (s.axial_strain >= loading.max_axial_strain) {
+      res.stop_reason = "max axial strain";
+      break;
+    }
+  }
+  res.steps = world.step_count() - start;
+  res.metrics = analyze(res.series);
+  res.tensile_strength = kind == TestKind::Brazilian ? res.metrics.peak_stress : 0.0;
+  return res;
+}
+
+}  // namespace bpm2d

@@ -1,0 +1,36 @@
+// Laboratory procedures that load a specimen between two rigid platens under velocity control:
+// uniaxial compression (UCS) and the Brazilian (indirect tension) test.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/world.h"
+#include "lab/metrics.h"
+#include "lab/settings.h"
+
+namespace bpm2d {
+
+struct PlatenTestResult {
+  TestKind kind = TestKind::Uniaxial;
+  std::vector<Sample> series;
+  Metrics metrics;
+  double width = 0.0;            ///< m, specimen extent across the loading direction at the start
+  double height = 0.0;           ///< m, initial platen gap
+  double tensile_strength = 0.0; ///< Pa, Brazilian: 2 F_peak / (pi D t)
+  double dt = 0.0;               ///< s, time step used
+  std::int64_t steps = 0;
+  std::string stop_reason;
+};
+
+/// Called after every recorded sample (progress lines, captures). Return false to stop the test.
+using SampleObserver = std::function<bool(const World&, const Sample&)>;
+
+/// Places platens on the specimen's top and bottom, moves them towards each other at the loading
+/// velocity (ramped up over ramp_strain), records a sample every record_every steps and stops at the
+/// post-peak fraction or the strain limit. The World must come from genesis (walls inactive).
+PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
+                                 const SampleObserver& observer = {});
+
+}  // namespace bpm2d

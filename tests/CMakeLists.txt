@@ -1,0 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Physics: closed-form checks of each law, energy and period, time step, genesis, determinism.
+add_executable(test_physics test_laws.cpp test_dynamics.cpp test_genesis.cpp test_metrics.cpp)
+target_link_libraries(test_physics PRIVATE bpm2d_lab GTest::gtest_main)
+gtest_discover_tests(test_physics DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+
+# Scenario files, the command line and the whole chain end to end.
+add_executable(test_app test_scenario.cpp test_end_to_end.cpp)
+target_link_libraries(test_app PRIVATE bpm2d_app GTest::gtest_main)
+target_compile_definitions(test_app PRIVATE BPM2D_TEST_BINARY="$<TARGET_FILE:bpm2d>")
+add_dependencies(test_app bpm2d)
+gtest_discover_tests(test_app DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "e2e")
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
+  add_subdirectory(render)
+endif()

@@ -1,0 +1,182 @@
+// Whole-World checks against closed-form answers: bond breaking in tension, shear and bending,
+// energy conservation and the oscillation period of an undamped bonded pair, the critical time step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/world.h"
+
+namespace bpm2d {
+namespace {
+
+constexpr double kR = 0.5e-3;
+
+MaterialSettings test_material(double sigma_c, double tau_c) {
+  MaterialSettings m;
+  m.Ec = 10e9;
+  m.pb_Ec = 10e9;
+  m.kn_ks = 2.5;
+  m.pb_kn_ks = 2.5;
+  m.pb_tensile = {sigma_c, 0.0};
+  m.pb_shear = {tau_c, 0.0};
+  return m;
+}
+
+/// Two equal disks touching along x, bonded, with A held fixed and B's motion prescribed.
+World bonded_pair(const MaterialSettings& m, double gap = 0.0) {
+  World w;
+  StepSettings st;
+  st.damping = 0.0;
+  st.threads = 1;
+  w.add_material(m);
+  w.set_step_settings(st);
+  w.add_particle(Vec2(0, 0), kR, 0);
+  w.add_particle(Vec2(2 * kR + gap, 0), kR, 0);
+  EXPECT_EQ(w.install_bonds(0.1, 1), 1u);
+  w.update_dt();
+  return w;
+}
+
+/// Moves B (and rotates A, B) at the given velocities until the bond breaks; returns B's
+/// displacement and the relative rotation at the break.
+struct BreakResult {
+  Vec2 displacement;
+  double rotation = 0.0;
+  CrackMode mode = CrackMode::Tension;
+  bool broke = false;
+};
+BreakResult drive_until_break(World& w, const Vec2& vb, double wa, double wb) {
+  w.p.fixed[0] = 7;
+  w.p.fixed[1] = 7;
+  const Vec2 x0 = w.p.x[1];
+  for (int i = 0; i < 2'000'000 && w.cracks.empty(); ++i) {
+    w.p.v[0].setZero();
+    w.p.v[1] = vb;
+    w.p.w[0] = wa;
+    w.p.w[1] = wb;
+    w.step();
+  }
+  BreakResult r;
+  r.broke = !w.cracks.empty();
+  // With the velocity prescribed before each step, the law's increments and the positions both
+  // advance by v dt a step, so the bond's stretch at the break is the displacement so far.
+  r.displacement = w.p.x[1] - x0;
+  r.rotation = w.p.rot[1] - w.p.rot[0];
+  if (r.broke) r.mode = w.cracks.front().mode;
+  return r;
+}
+
+TEST(ParallelBondBreak, TensionAtTensileStrength) {
+  const double sigma_c = 20e6;
+  World w = bonded_pair(test_material(sigma_c, 1e12));
+  const double kn_bar = 10e9 / (2 * kR);
+  const double expected = sigma_c / kn_bar;  // fn/A = kn_bar * stretch
+  const BreakResult r = drive_until_break(w, Vec2(expected / (5000 * w.dt()), 0), 0, 0);
+  ASSERT_TRUE(r.broke);
+  EXPECT_EQ(r.mode, CrackMode::Tension);
+  EXPECT_NEAR(r.displacement.x(), expected, 0.01 * expected);
+}
+
+TEST(ParallelBondBreak, ShearAtShearStrength) {
+  const double tau_c = 15e6;
+  World w = bonded_pair(test_material(1e12, tau_c));
+  const double ks_bar = 10e9 / (2 * kR) / 2.5;
+  const double expected = tau_c / ks_bar;  // |V|/A = ks_bar * slip
+  const BreakResult r = drive_until_break(w, Vec2(0, expected / (5000 * w.dt())), 0, 0);
+  ASSERT_TRUE(r.broke);
+  EXPECT_EQ(r.mode, CrackMode::Shear);
+  EXPECT_NEAR(r.displacement.y(), expected, 0.01 * expected);
+}
+
+TEST(ParallelBondBreak, BendingAtMomentTermStrength) {
+  // Opposite rotations of equal disks give no slip at the contact point: pure bending, so the bond
+  // breaks when |M| R_bar / I = sigma_c with M = kn_bar I dtheta, i.e. dtheta = sigma_c / (kn_bar R).
+  const double sigma_c = 25e6;
+  World w = bonded_pair(test_material(sigma_c, 1e12));
+  const double kn_bar = 10e9 / (2 * kR);
+  const double expected = sigma_c / (kn_bar * kR);
+  const double omega = expected / (2 * 5000 * w.dt());
+  const BreakResult r = drive_until_break(w, Vec2(0, 0), -omega, omega);
+  ASSERT_TRUE(r.broke);
+  EXPECT_EQ(r.mode, CrackMode::Tension);
+  EXPECT_NEAR(std::fabs(r.rotation), expected, 0.01 * expected);
+}
+
+/// Leapfrog's conserved energy for a linear system: 1/2 m v(n-1/2).v(n+1/2) + strain energy(x(n)).
+double leapfrog_energy(const World& w, const std::vector<Vec2>& v_before,
+                       const std::vector<double>& w_before) {
+  double e = w.strain_energy();
+  for (std::size_t i = 0; i < w.p.size(); ++i)
+    e += 0.5 * w.p.mass[i] * v_before[i].dot(w.p.v[i]) + 0.5 * w.p.inertia[i] * w_before[i] * w.p.w[i];
+  return e;
+}
+
+TEST(Dynamics, UndampedBondedPairConservesEnergyAndHasAnalyticPeriod) {
+  // Bond installed across a small gap so the disks never touch: the bond alone acts (linear).
+  const double gap = 2e-6;
+  World w = bonded_pair(test_material(1e12, 1e12), gap);
+  w.set_dt(0.05 * w.critical_dt());  // small enough that leapfrog's period error is < 0.02 %
+  w.p.v[1] = Vec2(0.5e-2, 0.0);      // amplitude well below the gap
+  w.p.w[1] = 2.0;                    // and some bending
+  const double d0 = 2 * kR + gap;
+  const int steps = 100000;
+  std::vector<double> energy(steps);
+  std::vector<double> crossings;
+  double prev = 0.0;
+  for (int i = 0; i < steps; ++i) {
+    const std::vector<Vec2> vb = w.p.v;
+    const std::vector<double> wb = w.p.w;
+    w.step();
+    energy[i] = leapfrog_energy(w, vb, wb);
+    const double s = (w.p.x[1] - w.p.x[0]).norm() - d0;
+    if (i > 0 && prev < 0.0 && s >= 0.0) crossings.push_back(w.time() - w.dt() * s / (s - prev));
+    prev = s;
+  }
+  ASSERT_LT(w.p.x[1].x() - w.p.x[0].x(), d0 + gap);  // never touched in compression either
+  double first = 0.0, last = 0.0;
+  for (int i = 0; i < 1000; ++i) {
+    first += energy[i];
+    last += energy[steps - 1000 + i];
+  }
+  EXPECT_NEAR(last / first, 1.0, 1e-6);
+
+  ASSERT_GE(crossings.size(), 10u);
+  const double period = (crossings.back() - crossings.front()) / (crossings.size() - 1);
+  const double mass = w.p.mass[0];
+  const double k = 10e9 / (2 * kR) * (2 * kR);  // kn_bar * A
+  const double analytic = 2 * std::numbers::pi * std::sqrt(0.5 * mass / k);
+  EXPECT_NEAR(period / analytic, 1.0, 0.01);
+}
+
+TEST(Dynamics, CriticalTimeStepGrowsWhenStiffnessFalls) {
+  auto dt_for = [](double Ec) {
+    MaterialSettings m = test_material(1e9, 1e9);
+    m.Ec = Ec;
+    m.pb_Ec = Ec;
+    World w;
+    w.add_material(m);
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 4; ++i) w.add_particle(Vec2(2 * kR * i, 2 * kR * j), kR, 0);
+    w.install_bonds(0.01, 1);
+    return w.critical_dt();
+  };
+  const double stiff = dt_for(20e9), soft = dt_for(5e9);
+  EXPECT_GT(soft, stiff);
+  EXPECT_NEAR(soft / stiff, 2.0, 1e-9);  // dt ~ 1/sqrt(k)
+}
+
+TEST(Dynamics, DampingRemovesKineticEnergy) {
+  World w = bonded_pair(test_material(1e12, 1e12), 1e-6);
+  StepSettings st;
+  st.damping = 0.7;
+  st.threads = 1;
+  w.set_step_settings(st);
+  w.p.v[1] = Vec2(1e-2, 0);
+  const double e0 = w.kinetic_energy();
+  w.run(2000);
+  EXPECT_LT(w.kinetic_energy(), 1e-6 * e0);
+}
+
+}  // namespace
+}  // namespace bpm2d

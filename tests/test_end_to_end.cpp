@@ -1,0 +1,125 @@
+// The whole chain on a small specimen: scenario -> genesis -> UCS -> measurements -> files, and the
+// command line's handling of a refused scenario.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "app/run.h"
+
+namespace bpm2d {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("bpm2d_e2e_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+RunReport run_small(const fs::path& dir, int threads = 2) {
+  Scenario s = builtin_scenario("small_ucs");
+  s.step.threads = threads;
+  RunOptions opt;
+  opt.out_dir = dir;
+  opt.progress = false;
+  opt.figures = false;
+  return run_scenario(s, opt);
+}
+
+class SmallUcs : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fresh_dir("a"));
+    report_ = new RunReport(run_small(*dir_));
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    delete report_;
+  }
+  static fs::path* dir_;
+  static RunReport* report_;
+};
+fs::path* SmallUcs::dir_ = nullptr;
+RunReport* SmallUcs::report_ = nullptr;
+
+TEST_F(SmallUcs, WritesEveryOutputWithTheDefinedKeys) {
+  for (const char* f : {"series.csv", "cracks.csv", "summary.json", "scenario.toml", "timing.json"})
+    EXPECT_TRUE(fs::exists(*dir_ / f)) << f;
+  const auto j = nlohmann::json::parse(slurp(*dir_ / "summary.json"));
+  for (const char* k : {"particles", "youngs_modulus_GPa", "poisson_ratio", "peak_strength_MPa",
+                        "crack_initiation_MPa", "crack_damage_MPa", "cracks_tension", "cracks_shear"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  for (const auto& e : fs::directory_iterator(*dir_))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left a temporary file";
+}
+
+TEST_F(SmallUcs, StressStrainCurveHasPeakAndPostPeakDrop) {
+  const PlatenTestResult& t = report_->test;
+  EXPECT_EQ(t.stop_reason, "post-peak");
+  EXPECT_TRUE(t.metrics.has_peak);
+  EXPECT_LT(t.series.back().axial_stress, 0.85 * t.metrics.peak_stress);
+  // Table 2 biotite: a plain assembly of E about 20 GPa (paper section 2.2.1); a small specimen
+  // is looser at its boundaries, so only a broad band is asserted here.
+  EXPECT_GT(t.metrics.youngs_modulus, 10e9);
+  EXPECT_LT(t.metrics.youngs_modulus, 30e9);
+  EXPECT_GT(t.metrics.poisson_ratio, 0.0);
+  EXPECT_GT(t.metrics.peak_stress, 10e6);
+  EXPECT_GT(t.metrics.crack_initiation, 0.0);
+  EXPECT_LT(t.metrics.crack_initiation, t.metrics.peak_stress);
+  EXPECT_GT(t.metrics.cracks_tension + t.metrics.cracks_shear, 0);
+}
+
+TEST_F(SmallUcs, SameSeedGivesIdenticalSummaryAlsoOnOneThread) {
+  const fs::path again = fresh_dir("b");
+  run_small(again, 1);
+  EXPECT_EQ(slurp(*dir_ / "summary.json"), slurp(again / "summary.json"));
+  EXPECT_EQ(slurp(*dir_ / "series.csv"), slurp(again / "series.csv"));
+}
+
+int run_cli(const std::string& args, std::string& output) {
+  const std::string cmd = std::string(BPM2D_TEST_BINARY) + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) output += buf;
+  const int rc = ::pclose(p);
+  return WEXITSTATUS(rc);
+}
+
+TEST(Cli, MisspelledKeyIsRefusedWithFileLineKeyAndNothingIsWritten) {
+  const fs::path dir = fresh_dir("bad");
+  fs::create_directories(dir);
+  const fs::path file = dir / "typo.toml";
+  std::ofstream(file) << "name = \"typo\"\n[material]\nEc_Gpa = 16.9\n";
+  std::string out;
+  const int rc = run_cli("run " + file.string() + " --out " + (dir / "out").string(), out);
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(out.find("typo.toml:3"), std::string::npos) << out;
+  EXPECT_NE(out.find("material.Ec_Gpa"), std::string::npos) << out;
+  EXPECT_NE(out.find("material.Ec_GPa"), std::string::npos) << out;  // the suggestion
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Cli, UnknownBuiltinAndMissingFileAreClearErrors) {
+  std::string out;
+  EXPECT_EQ(run_cli("run no_such_scenario", out), 2);
+  EXPECT_NE(out.find("biotite_ucs"), std::string::npos) << out;  // lists the built-ins
+  out.clear();
+  EXPECT_EQ(run_cli("run /nonexistent/x.toml", out), 2);
+  EXPECT_NE(out.find("cannot open scenario file"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace bpm2d

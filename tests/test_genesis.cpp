@@ -1,0 +1,74 @@
+// Specimen genesis and determinism.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "core/genesis.h"
+#include "lab/platen_test.h"
+
+namespace bpm2d {
+namespace {
+
+GenesisSettings small_box() {
+  GenesisSettings g;
+  g.width = 8e-3;
+  g.height = 16e-3;
+  g.rmin = 0.25e-3;
+  return g;
+}
+
+TEST(Genesis, ParticleCountsOfThePaperSpecimens) {
+  GenesisSettings g;  // 50 x 100 mm, Rmin 0.45 mm, Rmax/Rmin 1.66, porosity 0.16
+  const double n = static_cast<double>(estimate_particle_count(g));
+  EXPECT_NEAR(n / 3732.0, 1.0, 0.03);  // the paper's 3,732
+  g.rmin = 0.25e-3;
+  EXPECT_NEAR(static_cast<double>(estimate_particle_count(g)), 12000.0, 600.0);
+}
+
+TEST(Genesis, SmallSpecimenIsPackedBondedAndFloaterFree) {
+  World w;
+  StepSettings st;
+  st.threads = 2;
+  const GenesisSettings g = small_box();
+  const GenesisReport rep = generate_specimen(w, g, MaterialSettings{}, st, WallSettings{}, 3);
+  EXPECT_EQ(rep.particles, estimate_particle_count(g));
+  EXPECT_NEAR(rep.isotropic_stress, g.isotropic_stress, g.isotropic_tolerance * g.isotropic_stress);
+  EXPECT_LE(rep.floaters, rep.particles / 50);  // rattlers in large pores may remain
+  EXPECT_GT(rep.bonds, 3 * rep.particles / 2);  // about two bonds a particle
+  for (const auto& wall : w.walls) EXPECT_FALSE(wall.active);
+  EXPECT_TRUE(w.cracks.empty());
+}
+
+std::uint64_t hash_state(const World& w) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](const void* data, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ULL;
+  };
+  mix(w.p.x.data(), w.p.x.size() * sizeof(Vec2));
+  mix(w.p.v.data(), w.p.v.size() * sizeof(Vec2));
+  mix(w.p.w.data(), w.p.w.size() * sizeof(double));
+  return h;
+}
+
+std::uint64_t run_with_threads(int threads) {
+  World w;
+  StepSettings st;
+  st.threads = threads;
+  generate_specimen(w, small_box(), MaterialSettings{}, st, WallSettings{}, 11);
+  LoadingSettings load;
+  int samples = 0;
+  run_platen_test(w, TestKind::Uniaxial, load, [&](const World&, const Sample&) { return ++samples < 40; });
+  return hash_state(w);
+}
+
+TEST(Determinism, SameSeedSameResultForOneAndTwoThreads) {
+  const std::uint64_t one = run_with_threads(1);
+  const std::uint64_t one_again = run_with_threads(1);
+  const std::uint64_t two = run_with_threads(2);
+  EXPECT_EQ(one, one_again);
+  EXPECT_EQ(one, two);  // every sum runs in a fixed order, whatever the thread partition
+}
+
+}  // namespace
+}  // namespace bpm2d
