@@ -285,6 +285,14 @@ void World::compute_interactions() {
 #pragma omp for schedule(static) nowait
     for (std::int64_t k = 0; k < nc; ++k) {
       const std::int32_t a = contacts.a[k], b = contacts.b[k];
+      // Most pairs of the list are within the skin but not touching: skip them before the sqrt.
+      const double reach = r[a] + r[b];
+      if ((x[b] - x[a]).squaredNorm() >= reach * reach) {
+        contacts.result[k] = PairForce{};
+        contacts.fs[k] = 0.0;
+        contacts.fn[k] = 0.0;
+        continue;
+      }
       const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
       contacts.result[k] = linear_contact(contacts.law[k], contacts.fs[k], kin, contacts.fn[k]);
     }
@@ -301,6 +309,21 @@ void World::compute_interactions() {
   }
 }
 
+namespace {
+/// Sum of a particle's interaction results in adjacency order (fixed, whatever the threads).
+/// Side B receives +force_b and moment_b, side A -force_b and moment_a; written without a branch.
+inline void gather(const Adjacency& adj, const PairForce* result, std::int64_t i, Vec2& f, double& m) {
+  const std::int32_t end = adj.offset[i + 1];
+  for (std::int32_t s = adj.offset[i]; s < end; ++s) {
+    const std::int32_t e = adj.entry[s];
+    const PairForce& pf = result[e >> 1];
+    const double side = static_cast<double>(((e & 1) << 1) - 1);  // +1 for B, -1 for A
+    f += side * pf.force_b;
+    m += (e & 1) ? pf.moment_b : pf.moment_a;
+  }
+}
+}  // namespace
+
 void World::integrate_particles() {
   const auto n = static_cast<std::int64_t>(p.size());
   const double dt = dt_;
@@ -312,28 +335,8 @@ void World::integrate_particles() {
   for (std::int64_t i = 0; i < n; ++i) {
     Vec2 f(0.0, 0.0);
     double m = 0.0;
-    for (std::int32_t s = contact_adj_.offset[i]; s < contact_adj_.offset[i + 1]; ++s) {
-      const std::int32_t e = contact_adj_.entry[s];
-      const PairForce& pf = contacts.result[e >> 1];
-      if (e & 1) {
-        f += pf.force_b;
-        m += pf.moment_b;
-      } else {
-        f -= pf.force_b;
-        m += pf.moment_a;
-      }
-    }
-    for (std::int32_t s = bond_adj_.offset[i]; s < bond_adj_.offset[i + 1]; ++s) {
-      const std::int32_t e = bond_adj_.entry[s];
-      const PairForce& pf = bonds.result[e >> 1];
-      if (e & 1) {
-        f += pf.force_b;
-        m += pf.moment_b;
-      } else {
-        f -= pf.force_b;
-        m += pf.moment_a;
-      }
-    }
+    gather(contact_adj_, contacts.result.data(), i, f, m);
+    gather(bond_adj_, bonds.result.data(), i, f, m);
     if (wall_mask_[i]) {
       for (std::size_t wi = 0; wi < nw; ++wi) {
         if (!(wall_mask_[i] & (1u << wi))) continue;

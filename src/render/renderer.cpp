@@ -762,7 +762,11 @@ Renderer::~Renderer() {
   try {
     m.ctx->make_current();
   } catch (...) {
-    return;  // wrong thread: the context's owner thread is gone or elsewhere; leak, don't crash
+    // Wrong thread: GL objects cannot be freed here and the context may be current elsewhere.
+    // Leak them rather than crash.
+    (void)m.ui.release();
+    (void)m.ctx.release();
+    return;
   }
   m.ui.reset();
   glDeleteBuffers(1, &m.disk_vbo);

@@ -4,6 +4,8 @@
 // same path, so output is byte-identical across runs and LP_NUM_THREADS values. The context is
 // made current in the constructor's thread; render() and every other member must be called on
 // that same thread (the app's render thread). Calls from another thread throw std::logic_error.
+// Dear ImGui keeps its current context in one process-wide pointer, so all Renderers of a process
+// belong on one thread (several on that thread are fine).
 #pragma once
 
 #include <array>
