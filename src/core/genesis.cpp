@@ -126,7 +126,7 @@ bool tangent_disk(const Vec2 c[3], const double rr[3], Vec2& centre, double& rad
 
 /// Floater elimination: a particle with fewer than min_contacts contacts (particles and walls) is
 /// replaced in its pore by the largest disk there that touches three neighbours, with a tiny
-/// overlap, provided that disk is 1 to 1.5 times its radius and overlaps nothing else. This
+/// overlap, provided that disk is 0.8 to 2 times its radius and overlaps nothing else. This
 /// adds contacts without pushing the neighbours (growing a rattler would load its cage far above
 /// the installed isotropic stress). Returns the number of particles changed.
 std::size_t eliminate_floaters(World& w, int min_contacts, double search) {
@@ -150,7 +150,8 @@ std::size_t eliminate_floaters(World& w, int min_contacts, double search) {
       const double ga = (w.p.x[a] - xi).norm() - w.p.r[a], gb = (w.p.x[b] - xi).norm() - w.p.r[b];
       return ga < gb || (ga == gb && a < b);
     });
-    if (nb.size() > 8) nb.resize(8);
+    const std::vector<std::int32_t> all = nb;  // every neighbour is checked for clearance
+    if (nb.size() > 10) nb.resize(10);
     double best_r = 0.0;
     Vec2 best_x = xi;
     for (std::size_t a = 0; a < nb.size(); ++a)
@@ -161,10 +162,10 @@ std::size_t eliminate_floaters(World& w, int min_contacts, double search) {
           Vec2 x;
           double r;
           if (!tangent_disk(cs, rs, x, r)) continue;
-          if (r < ri || r > 1.5 * ri || r <= best_r) continue;
+          if (r < 0.8 * ri || r > 2.0 * ri || r <= best_r) continue;
           if ((x - xi).norm() > ri) continue;  // stay in the particle's own pore
           bool clear = true;
-          for (auto j : nb)
+          for (auto j : all)
             if ((w.p.x[j] - x).norm() < r + w.p.r[j] - 1e-9 * r) {
               clear = false;
               break;
@@ -178,7 +179,7 @@ std::size_t eliminate_floaters(World& w, int min_contacts, double search) {
     if (best_r <= 0.0) continue;
     w.p.x[i] = best_x;
     w.p.v[i].setZero();
-    w.set_radius(static_cast<std::int32_t>(i), best_r * (1.0 + 1e-4));
+    w.set_radius(static_cast<std::int32_t>(i), best_r * (1.0 + 1e-6));
     ++changed;
   }
   w.invalidate_neighbours();
@@ -234,6 +235,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
   for (auto& r : radii) r *= fit;
   report_progress("placing particles", 0.0);
   place_particles(world, radii, box, 0.5, rng);
+  world.sort_spatially();
 
   // 2. Expansion in stages, frictionless so the packing gets dense and isotropic.
   world.set_friction_override(0.0);
@@ -267,14 +269,15 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
     report_progress("isotropic stress", 0.5 + 0.02 * it);
   }
 
-  // 4. Floater elimination, then a short settle (the re-seated floaters carry almost no force).
-  for (int pass = 0; pass < 4; ++pass) {
+  // 4. Floater elimination. No cycling afterwards: at the installed stress the packing is so lightly
+  // loaded that any settling makes new floaters, and the re-seated disks carry almost no force.
+  for (int pass = 0; pass < 3; ++pass) {
     world.rebuild_neighbours();
-    if (eliminate_floaters(world, g.min_contacts, 2.0 * world.rmax()) == 0) break;
-    world.update_dt();
-    rep.steps += cycle_to_equilibrium(world, 1e-2, 2000);
+    if (eliminate_floaters(world, g.min_contacts, 3.0 * world.rmax()) == 0) break;
     report_progress("floater elimination", 0.7 + 0.03 * pass);
   }
+  world.rebuild_neighbours();
+  world.run(1);  // wall forces of the final packing
   rep.isotropic_stress = wall_stress(world, box_now(world));
   {
     const auto counts = world.contact_counts();
@@ -286,6 +289,9 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
   const Box final_box = box_now(world);
   rep.porosity = 1.0 - solid / (final_box.w * final_box.h);
   report_progress("bonding", 0.85);
+
+  // Renumber along a space-filling curve before bonding: the step then walks memory in order.
+  world.sort_spatially();
 
   // 5. Bonds, installed with zero force.
   world.set_friction_override(-1.0);

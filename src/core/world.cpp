@@ -96,28 +96,50 @@ void World::set_friction_override(double mu) {
 }
 
 void World::compact(const std::vector<std::uint8_t>& keep) {
+  std::vector<std::int32_t> order;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    if (keep[i]) order.push_back(static_cast<std::int32_t>(i));
+  permute(order);
+}
+
+void World::permute(const std::vector<std::int32_t>& order) {
   const std::size_t n = p.size();
   std::vector<std::int32_t> remap(n, -1);
-  std::int32_t next = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (keep[i]) remap[i] = next++;
+  for (std::size_t k = 0; k < order.size(); ++k) remap[order[k]] = static_cast<std::int32_t>(k);
   auto pick = [&](auto& vec) {
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < n; ++i)
-      if (keep[i]) vec[k++] = vec[i];
-    vec.resize(k);
+    std::remove_reference_t<decltype(vec)> out(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) out[k] = vec[order[k]];
+    vec = std::move(out);
   };
   pick(p.x); pick(p.v); pick(p.f); pick(p.w); pick(p.moment); pick(p.rot); pick(p.r);
   pick(p.mass); pick(p.inertia); pick(p.kn); pick(p.ks); pick(p.mu); pick(p.material); pick(p.fixed);
   pick(p.x_ref);
-  Bonds nb;
+  // Bonds keep their state; renumbered pairs are re-sorted by (a, b) with a < b.
+  std::vector<std::size_t> kept;
+  std::vector<std::pair<std::int32_t, std::int32_t>> ends;
   for (std::size_t k = 0; k < bonds.size(); ++k) {
-    const std::int32_t a = remap[bonds.a[k]], b = remap[bonds.b[k]];
+    std::int32_t a = remap[bonds.a[k]], b = remap[bonds.b[k]];
     if (a < 0 || b < 0) continue;
-    nb.a.push_back(a);
-    nb.b.push_back(b);
+    kept.push_back(k);
+    ends.emplace_back(std::min(a, b), std::max(a, b));
+  }
+  std::vector<std::size_t> idx(kept.size());
+  for (std::size_t k = 0; k < idx.size(); ++k) idx[k] = k;
+  std::sort(idx.begin(), idx.end(), [&](std::size_t u, std::size_t v) { return ends[u] < ends[v]; });
+  Bonds nb;
+  for (std::size_t u : idx) {
+    const std::size_t k = kept[u];
+    nb.a.push_back(ends[u].first);
+    nb.b.push_back(ends[u].second);
     nb.law.push_back(bonds.law[k]);
-    nb.state.push_back(bonds.state[k]);
+    ParallelBondState st = bonds.state[k];
+    // If the pair's direction flipped (n -> -n, t -> -t), the shear force on the new B is minus
+    // that on the old B along -t, so fs is unchanged; the couple on the new B is minus the old one.
+    if (remap[bonds.a[k]] > remap[bonds.b[k]]) st.m = -st.m;
+    nb.state.push_back(st);
+    nb.contact.push_back(bonds.contact[k]);
+    nb.contact_fs.push_back(bonds.contact_fs[k]);
+    nb.contact_fn.push_back(bonds.contact_fn[k]);
     nb.intact.push_back(bonds.intact[k]);
     nb.kind.push_back(bonds.kind[k]);
   }
@@ -132,10 +154,42 @@ void World::compact(const std::vector<std::uint8_t>& keep) {
   for (double r : p.r) rmax_ = std::max(rmax_, r);
 }
 
+void World::sort_spatially() {
+  const std::size_t n = p.size();
+  if (n < 2) return;
+  double xmin = p.x[0].x(), ymin = p.x[0].y();
+  for (const auto& x : p.x) {
+    xmin = std::min(xmin, x.x());
+    ymin = std::min(ymin, x.y());
+  }
+  // Morton (Z-order) code of each particle's cell: neighbours in space become neighbours in memory.
+  const double cell = 2.0 * rmax_;
+  auto spread = [](std::uint32_t v) {
+    std::uint64_t x = v;
+    x = (x | (x << 16)) & 0x0000FFFF0000FFFFULL;
+    x = (x | (x << 8)) & 0x00FF00FF00FF00FFULL;
+    x = (x | (x << 4)) & 0x0F0F0F0F0F0F0F0FULL;
+    x = (x | (x << 2)) & 0x3333333333333333ULL;
+    x = (x | (x << 1)) & 0x5555555555555555ULL;
+    return x;
+  };
+  std::vector<std::uint64_t> code(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto cx = static_cast<std::uint32_t>((p.x[i].x() - xmin) / cell);
+    const auto cy = static_cast<std::uint32_t>((p.x[i].y() - ymin) / cell);
+    code[i] = spread(cx) | (spread(cy) << 1);
+  }
+  std::vector<std::int32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::int32_t>(i);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::int32_t a, std::int32_t b) { return code[a] < code[b]; });
+  permute(order);
+}
+
 std::size_t World::install_bonds(double gap_ratio, std::uint64_t seed) {
+  remove_all_bonds();
   rebuild_neighbours();
   Random rng(seed ^ 0xb0d5b0d5ULL);
-  remove_all_bonds();
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     const std::int32_t a = contacts.a[k], b = contacts.b[k];
     const double ra = p.r[a], rb = p.r[b];
@@ -150,27 +204,43 @@ std::size_t World::install_bonds(double gap_ratio, std::uint64_t seed) {
     bonds.b.push_back(b);
     bonds.law.push_back(make_parallel_bond(ra, rb, m.pb_Ec, m.pb_kn_ks, m.pb_lambda, sc, tc));
     bonds.state.emplace_back();
+    bonds.contact.push_back(contacts.law[k]);
+    bonds.contact_fs.push_back(contacts.fs[k]);
+    bonds.contact_fn.push_back(contacts.fn[k]);
     bonds.intact.push_back(1);
     bonds.kind.push_back(ContactKind::Matrix);
   }
   bonds.result.resize(bonds.size());
   bonds.broke.assign(bonds.size(), BondBreak::None);
   bond_adj_dirty_ = true;
+  need_rebuild_ = true;  // the bonded pairs leave the contact list
   return bonds.size();
 }
 
 void World::remove_all_bonds() {
   bonds = Bonds{};
   bond_adj_dirty_ = true;
+  need_rebuild_ = true;
 }
 
 void World::rebuild_neighbours() {
   const std::size_t n = p.size();
   if (rmax_ <= 0.0) return;
   skin_ = 0.2 * rmax_;
-  // Merge with the old list (both sorted by (a, b)) so existing contacts keep their shear force.
+  // Candidates that are bonded pairs are swept with their bond; the rest are merged with the old
+  // list (all sorted by (a, b)) so that existing contacts keep their shear force.
   Contacts next;
-  grid_.find_pairs(p.x, p.r, rmax_, skin_, next.a, next.b);
+  grid_.find_pairs(p.x, p.r, rmax_, skin_, pair_a_, pair_b_);
+  {
+    std::size_t q = 0;
+    for (std::size_t k = 0; k < pair_a_.size(); ++k) {
+      const std::int32_t a = pair_a_[k], b = pair_b_[k];
+      while (q < bonds.size() && (bonds.a[q] < a || (bonds.a[q] == a && bonds.b[q] < b))) ++q;
+      if (q < bonds.size() && bonds.a[q] == a && bonds.b[q] == b) continue;
+      next.a.push_back(a);
+      next.b.push_back(b);
+    }
+  }
   const std::size_t m = next.a.size();
   next.law.resize(m);
   next.fs.assign(m, 0.0);
@@ -232,14 +302,16 @@ double World::critical_dt() {
     krot[b] += contacts.law[k].ks * p.r[b] * p.r[b];
   }
   for (std::size_t k = 0; k < bonds.size(); ++k) {
-    if (!bonds.intact[k]) continue;
     const auto a = bonds.a[k], b = bonds.b[k];
-    const ParallelBond& pb = bonds.law[k];
-    const double kk = (pb.kn + pb.ks) * pb.area;
+    const ParallelBond& pb0 = bonds.law[k];
+    const ParallelBond pb = bonds.intact[k] ? pb0 : ParallelBond{};
+    const LinearContact& lc = bonds.contact[k];
+    const double kk = (pb.kn + pb.ks) * pb.area + lc.kn + lc.ks;
+    const double ks = pb.ks * pb.area + lc.ks;
     ktran[a] += kk;
     ktran[b] += kk;
-    krot[a] += pb.kn * pb.inertia + pb.ks * pb.area * p.r[a] * p.r[a];
-    krot[b] += pb.kn * pb.inertia + pb.ks * pb.area * p.r[b] * p.r[b];
+    krot[a] += pb.kn * pb.inertia + ks * p.r[a] * p.r[a];
+    krot[b] += pb.kn * pb.inertia + ks * p.r[b] * p.r[b];
   }
   for (std::size_t w = 0; w < walls.size(); ++w)
     if (walls[w].active)
@@ -298,13 +370,17 @@ void World::compute_interactions() {
     }
 #pragma omp for schedule(static)
     for (std::int64_t k = 0; k < nb; ++k) {
-      if (!bonds.intact[k]) {
-        bonds.result[k] = PairForce{};
-        continue;
-      }
       const std::int32_t a = bonds.a[k], b = bonds.b[k];
       const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
-      bonds.result[k] = parallel_bond(bonds.law[k], bonds.state[k], kin, bonds.broke[k]);
+      // The linear contact and the parallel bond act in parallel on the same relative motion.
+      PairForce f = linear_contact(bonds.contact[k], bonds.contact_fs[k], kin, bonds.contact_fn[k]);
+      if (bonds.intact[k]) {
+        const PairForce fb = parallel_bond(bonds.law[k], bonds.state[k], kin, bonds.broke[k]);
+        f.force_b += fb.force_b;
+        f.moment_a += fb.moment_a;
+        f.moment_b += fb.moment_b;
+      }
+      bonds.result[k] = f;
     }
   }
 }
@@ -421,6 +497,9 @@ double World::strain_energy() const {
     if (c.ks > 0.0) e += 0.5 * contacts.fs[k] * contacts.fs[k] / c.ks;
   }
   for (std::size_t k = 0; k < bonds.size(); ++k) {
+    const LinearContact& c = bonds.contact[k];
+    if (c.kn > 0.0) e += 0.5 * bonds.contact_fn[k] * bonds.contact_fn[k] / c.kn;
+    if (c.ks > 0.0) e += 0.5 * bonds.contact_fs[k] * bonds.contact_fs[k] / c.ks;
     if (!bonds.intact[k]) continue;
     const ParallelBond& b = bonds.law[k];
     const ParallelBondState& s = bonds.state[k];
@@ -446,7 +525,7 @@ double World::unbalanced_force_ratio() const {
       ++nc;
     }
   for (std::size_t k = 0; k < bonds.size(); ++k)
-    if (bonds.intact[k]) {
+    if (bonds.intact[k] || bonds.contact_fn[k] > 0.0) {
       fc += bonds.result[k].force_b.norm();
       ++nc;
     }
@@ -458,6 +537,13 @@ std::vector<int> World::contact_counts() const {
   std::vector<int> n(p.size(), 0);
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     const auto a = contacts.a[k], b = contacts.b[k];
+    if ((p.x[b] - p.x[a]).squaredNorm() < (p.r[a] + p.r[b]) * (p.r[a] + p.r[b])) {
+      ++n[a];
+      ++n[b];
+    }
+  }
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    const auto a = bonds.a[k], b = bonds.b[k];
     if ((p.x[b] - p.x[a]).squaredNorm() < (p.r[a] + p.r[b]) * (p.r[a] + p.r[b])) {
       ++n[a];
       ++n[b];

@@ -70,6 +70,7 @@ struct Particles {
   std::size_t size() const { return x.size(); }
 };
 
+/// Unbonded contacts: pairs within the neighbour skin that have no entry in Bonds.
 struct Contacts {
   std::vector<std::int32_t> a, b;       ///< a < b, sorted by (a, b)
   std::vector<LinearContact> law;
@@ -79,10 +80,17 @@ struct Contacts {
   std::size_t size() const { return a.size(); }
 };
 
+/// Bonded contacts, PFC's linear parallel-bond model: each entry is a pair that was bonded at
+/// genesis, with its linear contact (active while the disks overlap) and its parallel bond (until
+/// it breaks). The pair keeps its entry after the bond breaks, as a plain contact; the contact
+/// list holds only pairs that were never bonded, so no pair is swept twice.
 struct Bonds {
   std::vector<std::int32_t> a, b;       ///< a < b, sorted by (a, b)
   std::vector<ParallelBond> law;
   std::vector<ParallelBondState> state;
+  std::vector<LinearContact> contact;   ///< the pair's linear contact
+  std::vector<double> contact_fs;       ///< its stored shear force
+  std::vector<double> contact_fn;       ///< its last normal force (output)
   std::vector<std::uint8_t> intact;
   std::vector<ContactKind> kind;
   std::vector<PairForce> result;
@@ -111,6 +119,11 @@ class World {
   void set_radius(std::int32_t i, double r);
   /// Keep only particles with keep[i] != 0, remapping bonds; contacts are rebuilt.
   void compact(const std::vector<std::uint8_t>& keep);
+  /// Renumber: new particle k is old particle order[k] (a subset drops the others and their
+  /// bonds). Contacts are rebuilt and the crack log cleared; for genesis only.
+  void permute(const std::vector<std::int32_t>& order);
+  /// Renumber particles along a Z-order curve so that neighbours in space are near in memory.
+  void sort_spatially();
   /// Bond every pair whose gap is below gap_ratio * min(RA, RB), strengths drawn from the
   /// material's distributions with the given seed. Returns the number of bonds.
   std::size_t install_bonds(double gap_ratio, std::uint64_t seed);
@@ -184,6 +197,7 @@ class World {
   std::vector<Vec2> x_build_;
   std::vector<Vec2> wall_build_;
   NeighborGrid grid_;
+  std::vector<std::int32_t> pair_a_, pair_b_;  ///< candidate pairs of the last build
   Adjacency contact_adj_, bond_adj_;
   bool bond_adj_dirty_ = true;
   // per wall: candidate particles and the force each received in the last step
