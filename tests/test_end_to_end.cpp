@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
 #include "app/run.h"
 
 namespace bpm2d {
@@ -24,7 +26,9 @@ std::string slurp(const fs::path& p) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("bpm2d_e2e_" + name);
+  // CTest runs each test in its own process, possibly at the same time: one folder per process.
+  const fs::path d =
+      fs::temp_directory_path() / ("bpm2d_e2e_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
 }
