@@ -305,6 +305,23 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
     for (std::size_t i = 0; i < world.p.size(); ++i)
       keep[i] = (world.p.x[i] - c).norm() + world.p.r[i] <= 0.5 * g.diameter ? 1 : 0;
     world.compact(keep);
+    // Cutting leaves disks on the rim held by one bond: a platen would push them aside before it
+    // loads the specimen. Remove them (repeatedly: a removal can leave a neighbour with one bond).
+    for (int pass = 0; pass < 10; ++pass) {
+      std::vector<int> nb(world.p.size(), 0);
+      for (std::size_t k = 0; k < world.bonds.size(); ++k) {
+        ++nb[world.bonds.a[k]];
+        ++nb[world.bonds.b[k]];
+      }
+      std::vector<std::uint8_t> keep2(world.p.size());
+      bool any = false;
+      for (std::size_t i = 0; i < world.p.size(); ++i) {
+        keep2[i] = nb[i] >= 2 ? 1 : 0;
+        any = any || !keep2[i];
+      }
+      if (!any) break;
+      world.compact(keep2);
+    }
   }
   for (auto& w : world.walls) w.active = false;
   world.invalidate_neighbours();

@@ -102,7 +102,10 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
       res.stop_reason = "stopped by observer";
       break;
     }
-    if (s.cracks() > 0 && s.axial_strain > peak_strain && s.axial_stress < loading.stop_fraction * peak) {
+    // Post-peak: below the fraction of peak, with cracks, and beyond the peak strain by a tenth of
+    // it, so a brief local drop (a grain crushed at a platen) does not end the test.
+    if (s.cracks() > 0 && s.axial_strain > 1.1 * peak_strain &&
+        s.axial_stress < loading.stop_fraction * peak) {
       res.stop_reason = "post-peak";
       break;
     }
