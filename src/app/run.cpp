@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "app/model.h"
 #include "app/output.h"
 #include "app/plot.h"
 #include "app/progress.h"
@@ -20,7 +21,7 @@ Scenario builtin_scenario(const std::string& name) {
 }
 
 GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& progress) {
-  return generate_specimen(world, s.genesis, s.material, s.step, s.wall, s.seed, progress);
+  return generate_specimen(world, s.genesis, pair_rules(s), s.step, s.wall, s.seed, progress);
 }
 
 namespace {

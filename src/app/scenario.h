@@ -5,7 +5,9 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "app/timeline.h"
 #include "core/settings.h"
 #include "lab/settings.h"
 
@@ -19,13 +21,19 @@ struct Scenario {
   std::string name = "scenario";
   std::string description;
   std::uint64_t seed = 1;
-  MaterialSettings material;
+  MaterialSettings material;        ///< [material]: the unclumped (matrix, mica) set
+  MaterialSettings clump_material;  ///< [clump_material]: the clumped (quartz, clp_) set
+  MaterialSettings joint_material;  ///< [joint_material]: the joint-plane (j_) set
+  ClumpSettings clumps;             ///< [clump]
+  JointSettings joints;             ///< [joint]
   GenesisSettings genesis;
   StepSettings step;
   WallSettings wall;
   TestKind test = TestKind::Uniaxial;
   LoadingSettings loading;
   OutputSettings output;
+  RenderScenario render;                ///< [render] (timeline_schema.cpp)
+  std::vector<TimelineEvent> timeline;  ///< [[timeline]], in file order
   std::string source;  ///< file the scenario came from ("<embedded:...>" for built-ins)
 };
 

@@ -17,6 +17,8 @@
 
 #include <toml++/toml.h>
 
+#include "app/timeline_schema.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -260,6 +262,10 @@ void add_material_keys(std::vector<KeySpec>& t, const std::string& section, Acce
                        BPM2D_MATERIAL(pb_shear.mean), {{"pb_coh", 0, "Pa"}, {"pb_sstrength", 0, "Pa"}}));
   t.push_back(real_key(key("pb_shear_std_MPa"), "MPa", 6, at_least(0),
                        "standard deviation of the bond shear strength", BPM2D_MATERIAL(pb_shear.std)));
+  t.push_back(real_key(key("pb_kn_Pa_m"), "Pa/m", 0, at_least(0),
+                       "bond normal stiffness per area, given directly (Table 5's j_pb_kn); 0 = "
+                       "pb_Ec / (RA + RB)",
+                       BPM2D_MATERIAL(pb_kn), {{"pb_kn", 0, "Pa/m"}}));
 }
 
 std::string check_name(const std::string& s) {
@@ -283,6 +289,43 @@ std::vector<KeySpec> build_schema() {
 
   // [material]: the base (unclumped) material. Other material sections (clumps, joints) are one line each.
   add_material_keys(t, "material", BPM2D_FIELD(material));
+  add_material_keys(t, "clump_material", BPM2D_FIELD(clump_material));
+  add_material_keys(t, "joint_material", BPM2D_FIELD(joint_material));
+
+  // [clump]: stiff grains as rigid clumps (paper section 2.1).
+  t.push_back(real_key("clump.content", "-", 0, between('[', 0, 1, ')'),
+                       "target clumped fraction of the solid area; 0 = no clumps",
+                       BPM2D_FIELD(clumps.content)));
+  t.push_back(real_key("clump.radius_mm", "mm", -3, above(0), "mean clump radius (member centres "
+                       "lie within it from the seed's centre)", BPM2D_FIELD(clumps.radius)));
+  t.push_back(real_key("clump.radius_spread_mm", "mm", -3, at_least(0),
+                       "clump radius drawn uniform in [radius - spread, radius + spread]",
+                       BPM2D_FIELD(clumps.radius_spread)));
+  t.push_back(choice_key<InterfaceRule>(
+      "clump.interface_stiffness", "stiffness of clump-matrix pairs",
+      {{"series", InterfaceRule::Series}, {"clump", InterfaceRule::Clump},
+       {"matrix", InterfaceRule::Matrix}, {"weaker", InterfaceRule::Weaker}},
+      BPM2D_FIELD(clumps.interface_stiffness)));
+  t.push_back(choice_key<InterfaceRule>(
+      "clump.interface_strength", "bond strength and friction of clump-matrix pairs",
+      {{"weaker", InterfaceRule::Weaker}, {"clump", InterfaceRule::Clump},
+       {"matrix", InterfaceRule::Matrix}},
+      BPM2D_FIELD(clumps.interface_strength)));
+
+  // [joint]: joint planes for the schistosity (paper section 3).
+  t.push_back(bool_key("joint.enabled", "cut the specimen by a set of parallel joint planes",
+                       BPM2D_FIELD(joints.enabled)));
+  t.push_back(real_key("joint.dip_deg", "deg", 0, between('[', 0, 180, ']'),
+                       "angle between the planes and the platens (0: sample 1, 90: sample 2)",
+                       BPM2D_FIELD(joints.dip_deg)));
+  t.push_back(real_key("joint.spacing_mm", "mm", -3, above(0), "mean distance between planes",
+                       BPM2D_FIELD(joints.spacing)));
+  t.push_back(real_key("joint.spacing_spread_mm", "mm", -3, at_least(0),
+                       "spacing drawn uniform in [spacing - spread, spacing + spread]",
+                       BPM2D_FIELD(joints.spacing_spread)));
+  t.push_back(bool_key("joint.unclumped_only",
+                       "only pairs of two unclumped particles take joint properties (the paper)",
+                       BPM2D_FIELD(joints.unclumped_only)));
 
   // [specimen]: genesis (Potyondy & Cundall 2004, section 3.1).
   t.push_back(choice_key<SpecimenShape>(
@@ -453,6 +496,7 @@ std::string suggestion(const std::string& section, const std::string& bad) {
     }
     if (!same_section || section.empty()) {
       for (const std::string& sec : idx.section_names) consider(sec, "'" + sec + "' (a section)");
+      for (const std::string& sec : render_root_names()) consider(sec, "'" + sec + "' (a section)");
     }
     return found;
   };
@@ -523,10 +567,11 @@ class Reader {
           issue(place_of(key.source()),
                 "key '" + name + "' must be a table (a [" + name + "] section), got " + type_name(node));
         }
-      } else {
+      } else if (!is_render_root(name)) {  // [render] and [[timeline]]: timeline_schema.cpp
         unknown("", name, key);
       }
     }
+    read_render_and_timeline(root, result.scenario, result.issues);
     for (const auto& [path, occ] : occurrences_) {
       result.given[path] = occ.front().place;
       if (occ.size() < 2) continue;
@@ -823,6 +868,7 @@ std::string scenario_to_toml(const Scenario& scenario) {
           << (k.unit.empty() || k.unit == "-" ? "" : k.unit + ": ") << k.doc << "\n";
     }
   }
+  out << render_and_timeline_to_toml(scenario);  // after every section: [render], [[timeline]]
   return out.str();
 }
 

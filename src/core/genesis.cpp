@@ -7,6 +7,8 @@
 
 #include <Eigen/Dense>
 
+#include "core/clump_growth.h"
+#include "core/joint_planes.h"
 #include "core/neighbor_grid.h"
 #include "core/random.h"
 
@@ -208,12 +210,23 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
                                 const MaterialSettings& material, const StepSettings& step,
                                 const WallSettings& wall, std::uint64_t seed,
                                 const ProgressFn& progress) {
+  PairRules rules;
+  rules.materials = {material};
+  return generate_specimen(world, g, rules, step, wall, seed, progress);
+}
+
+GenesisReport generate_specimen(World& world, const GenesisSettings& g, const PairRules& rules,
+                                const StepSettings& step, const WallSettings& wall,
+                                std::uint64_t seed, const ProgressFn& progress) {
+  if (rules.materials.empty() || (rules.clumps.content > 0.0 && rules.materials.size() < 2))
+    throw std::invalid_argument("genesis: the pair rules need a matrix (and a clump) material");
+  const MaterialSettings& material = rules.materials[0];
   auto report_progress = [&](std::string_view stage, double f) {
     if (progress) progress(stage, f);
   };
   GenesisReport rep;
   const Box box = box_of(g);
-  world.add_material(material);
+  world.rules = rules;
   world.set_step_settings(step);
   world.set_wall_settings(wall);
   const double kw = wall.kn_factor * 2.0 * material.Ec;
@@ -293,7 +306,18 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
   // Renumber along a space-filling curve before bonding: the step then walks memory in order.
   world.sort_spatially();
 
-  // 5. Bonds, installed with zero force.
+  // 5a. Clumps grown from random seeds (stiff grains); 5b. joint planes placed (schistosity).
+  if (rules.clumps.content > 0.0) {
+    Random crng(seed ^ 0xc1a3b5ULL);
+    rep.clumped_fraction = grow_clumps(world, rules.clumps, 1, crng);
+    report_progress("clump growth", 0.8);
+  }
+  if (rules.joints.enabled) {
+    Random jrng(seed ^ 0x701e7ULL);
+    rep.joint_planes = assign_joint_layers(world, rules.joints, jrng);
+  }
+
+  // 5. Bonds, installed with zero force, each with the properties of what it joins.
   world.set_friction_override(-1.0);
   rep.bonds = world.install_bonds(g.bond_gap_ratio, seed);
 
@@ -322,6 +346,12 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
       if (!any) break;
       world.compact(keep2);
     }
+  }
+  // 7. Clumps become rigid bodies; the walls go; the specimen relaxes.
+  if (rules.clumps.content > 0.0) {
+    world.build_clumps();
+    rep.clumps = world.clumps.size();
+    rep.clumped_fraction = world.clumped_fraction();
   }
   for (auto& w : world.walls) w.active = false;
   world.invalidate_neighbours();

@@ -25,6 +25,9 @@ struct GenesisReport {
   double isotropic_stress = 0.0;       ///< Pa, measured before bonding
   double porosity = 0.0;               ///< of the box before bonding (overlaps not subtracted)
   std::int64_t steps = 0;              ///< cycles spent in genesis
+  double clumped_fraction = 0.0;       ///< of the solid area
+  std::size_t clumps = 0;
+  std::size_t joint_planes = 0;
 };
 
 /// Called with a stage name and a fraction in [0, 1] of genesis done.
@@ -33,7 +36,14 @@ using ProgressFn = std::function<void(std::string_view stage, double fraction)>;
 /// Estimated particle count for a box of the given area.
 std::size_t estimate_particle_count(const GenesisSettings& g);
 
-/// Builds the specimen into an empty World (material 0 = `material`).
+/// Builds the specimen into an empty World. rules.materials[0] is the matrix; with clumps
+/// (rules.clumps.content > 0) rules.materials[1] is the clump material; with rules.joints.enabled
+/// the joint planes cut the specimen (genesis steps 5a-5b: clumps grown and planes placed after
+/// floater elimination, before bonding, so every bond gets the properties of what it joins).
+GenesisReport generate_specimen(World& world, const GenesisSettings& g, const PairRules& rules,
+                                const StepSettings& step, const WallSettings& wall,
+                                std::uint64_t seed, const ProgressFn& progress = {});
+/// A plain bonded assembly of one material.
 GenesisReport generate_specimen(World& world, const GenesisSettings& g,
                                 const MaterialSettings& material, const StepSettings& step,
                                 const WallSettings& wall, std::uint64_t seed,

@@ -25,6 +25,41 @@ struct MaterialSettings {
   double pb_lambda = 1.0;      ///< bond radius multiplier, R_bar = lambda min(RA, RB)
   StrengthSettings pb_tensile{30e6, 8e6};  ///< sigma_c
   StrengthSettings pb_shear{30e6, 8e6};    ///< tau_c
+  /// Pa/m; when > 0 the bond normal stiffness is this value, not pb_Ec / (RA + RB) (the paper
+  /// gives the joint bond stiffness this way: j_pb_kn = 8.5e12 Pa/m, Table 5).
+  double pb_kn = 0.0;
+};
+
+/// How a pair joining two different materials (a clump and the matrix) gets its properties.
+enum class InterfaceRule : std::uint8_t {
+  Series,  ///< stiffness: the two halves in series (kn = 1/(1/knA + 1/knB), bond 1/(RA/EA + RB/EB))
+  Clump,   ///< the clump material's values
+  Matrix,  ///< the matrix (unclumped) material's values
+  Weaker,  ///< the smaller of the two values, property by property
+};
+
+/// Clumps: rigid groups of particles for stiff grains (quartz), paper section 2.1.
+struct ClumpSettings {
+  double content = 0.0;          ///< target clumped fraction of the solid area, in [0, 1); 0 = none
+  double radius = 0.64e-3;       ///< m, mean clump radius
+  double radius_spread = 0.32e-3;///< m, radius drawn uniform in [radius - spread, radius + spread]
+  /// Stiffness rule at clump-matrix pairs (contact and bond); strengths follow interface_strength.
+  InterfaceRule interface_stiffness = InterfaceRule::Series;
+  /// Strength (and friction) rule at clump-matrix pairs. Weaker by default: the cement between a
+  /// quartz grain and mica is no stronger than mica's, which lets cracks start at grain boundaries
+  /// (paper Fig. 26). Pairs between two different clumps use the clump material.
+  InterfaceRule interface_strength = InterfaceRule::Weaker;
+};
+
+/// Joint planes (schistosity), paper section 3.
+struct JointSettings {
+  bool enabled = false;
+  double dip_deg = 0.0;            ///< angle between the planes and the platens (0 = sample 1)
+  double spacing = 2e-3;           ///< m, mean distance between planes
+  double spacing_spread = 0.2e-3;  ///< m, spacing drawn uniform in [spacing - spread, + spread]
+  /// true: only pairs of two unclumped particles take joint properties (the paper: "the rest
+  /// unclumped particles were divided by joint planes"); false: every pair a plane separates.
+  bool unclumped_only = true;
 };
 
 enum class SpecimenShape : std::uint8_t { Rectangle, Disk };

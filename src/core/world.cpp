@@ -40,8 +40,8 @@ void Adjacency::build(std::size_t n, const std::vector<std::int32_t>& a,
 }
 
 std::int32_t World::add_material(const MaterialSettings& m) {
-  materials.push_back(m);
-  return static_cast<std::int32_t>(materials.size() - 1);
+  rules.materials.push_back(m);
+  return static_cast<std::int32_t>(rules.materials.size() - 1);
 }
 
 std::int32_t World::add_wall(const Wall& w) {
@@ -60,13 +60,15 @@ std::int32_t World::add_particle(const Vec2& x, double r, std::int32_t material)
   p.r.push_back(0.0);
   p.mass.push_back(0.0);
   p.inertia.push_back(0.0);
-  const MaterialSettings& m = materials.at(static_cast<std::size_t>(material));
+  const MaterialSettings& m = rules.materials.at(static_cast<std::size_t>(material));
   p.kn.push_back(2.0 * kThickness * m.Ec);
   p.ks.push_back(2.0 * kThickness * m.Ec / m.kn_ks);
   p.mu.push_back(m.mu);
   p.material.push_back(material);
   p.fixed.push_back(0);
   p.x_ref.push_back(x);
+  p.clump.push_back(-1);
+  p.layer.push_back(-1);
   const auto i = static_cast<std::int32_t>(p.x.size() - 1);
   set_radius(i, r);
   bond_adj_dirty_ = true;
@@ -74,7 +76,8 @@ std::int32_t World::add_particle(const Vec2& x, double r, std::int32_t material)
 }
 
 void World::set_radius(std::int32_t i, double r) {
-  const double rho = materials[static_cast<std::size_t>(p.material[i])].density * step_.mass_scale;
+  const double rho =
+      rules.materials[static_cast<std::size_t>(p.material[i])].density * step_.mass_scale;
   p.r[i] = r;
   p.mass[i] = rho * kPi * r * r * kThickness;
   p.inertia[i] = 0.5 * p.mass[i] * r * r;
@@ -82,9 +85,93 @@ void World::set_radius(std::int32_t i, double r) {
   need_rebuild_ = true;
 }
 
+void World::set_material(std::int32_t i, std::int32_t material) {
+  const MaterialSettings& m = rules.materials.at(static_cast<std::size_t>(material));
+  p.material[i] = material;
+  p.kn[i] = 2.0 * kThickness * m.Ec;
+  p.ks[i] = 2.0 * kThickness * m.Ec / m.kn_ks;
+  p.mu[i] = m.mu;
+  set_radius(i, p.r[i]);
+}
+
+void World::build_clumps() {
+  clumps = Clumps{};
+  const std::size_t n = p.size();
+  std::vector<std::int32_t> renumber;
+  std::vector<std::int32_t> id_of(n, -1);
+  std::vector<std::vector<std::int32_t>> members;
+  std::vector<std::int32_t> old_to_new;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t c = p.clump[i];
+    if (c < 0) continue;
+    if (static_cast<std::size_t>(c) >= old_to_new.size()) old_to_new.resize(c + 1, -1);
+    if (old_to_new[c] < 0) {
+      old_to_new[c] = static_cast<std::int32_t>(members.size());
+      members.emplace_back();
+    }
+    p.clump[i] = old_to_new[c];
+    members[old_to_new[c]].push_back(static_cast<std::int32_t>(i));
+  }
+  const std::size_t nc = members.size();
+  clumps.x.resize(nc);
+  clumps.v.assign(nc, Vec2(0, 0));
+  clumps.w.assign(nc, 0.0);
+  clumps.q.assign(nc, Vec2(1, 0));
+  clumps.mass.resize(nc);
+  clumps.inertia.resize(nc);
+  clumps.offset.assign(1, 0);
+  for (std::size_t c = 0; c < nc; ++c) {
+    for (auto j : members[c]) {
+      clumps.members.push_back(j);
+      p.v[j].setZero();
+      p.w[j] = 0.0;
+    }
+    clumps.offset.push_back(static_cast<std::int32_t>(clumps.members.size()));
+  }
+  clumps.rel0.resize(clumps.members.size());
+  update_clump_mass();
+  need_rebuild_ = true;
+}
+
+void World::update_clump_mass() {
+  for (std::size_t c = 0; c < clumps.size(); ++c) {
+    double m = 0.0;
+    Vec2 xm(0, 0);
+    for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
+      const auto j = clumps.members[s];
+      m += p.mass[j];
+      xm += p.mass[j] * p.x[j];
+    }
+    const Vec2 centre = xm / m;
+    double inertia = 0.0;
+    for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
+      const auto j = clumps.members[s];
+      const Vec2 r = p.x[j] - centre;
+      inertia += p.inertia[j] + p.mass[j] * r.squaredNorm();
+      // offsets in the body frame: rotate the world offset back by the current orientation
+      const Vec2& q = clumps.q[c];
+      clumps.rel0[s] = Vec2(q.x() * r.x() + q.y() * r.y(), -q.y() * r.x() + q.x() * r.y());
+    }
+    clumps.x[c] = centre;
+    clumps.mass[c] = m;
+    clumps.inertia[c] = inertia;
+  }
+}
+
+double World::clumped_fraction() const {
+  double all = 0.0, in = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double a = p.r[i] * p.r[i];
+    all += a;
+    if (p.clump[i] >= 0) in += a;
+  }
+  return all > 0.0 ? in / all : 0.0;
+}
+
 void World::set_step_settings(const StepSettings& s) {
   step_ = s;
   for (std::size_t i = 0; i < p.size(); ++i) set_radius(static_cast<std::int32_t>(i), p.r[i]);
+  update_clump_mass();
   if (step_.threads > 0) omp_set_num_threads(step_.threads);
 }
 
@@ -113,7 +200,7 @@ void World::permute(const std::vector<std::int32_t>& order) {
   };
   pick(p.x); pick(p.v); pick(p.f); pick(p.w); pick(p.moment); pick(p.rot); pick(p.r);
   pick(p.mass); pick(p.inertia); pick(p.kn); pick(p.ks); pick(p.mu); pick(p.material); pick(p.fixed);
-  pick(p.x_ref);
+  pick(p.x_ref); pick(p.clump); pick(p.layer);
   // Bonds keep their state; renumbered pairs are re-sorted by (a, b) with a < b.
   std::vector<std::size_t> kept;
   std::vector<std::pair<std::int32_t, std::int32_t>> ends;
@@ -152,6 +239,7 @@ void World::permute(const std::vector<std::int32_t>& order) {
   need_rebuild_ = true;
   rmax_ = 0.0;
   for (double r : p.r) rmax_ = std::max(rmax_, r);
+  if (clumps.size() > 0) build_clumps();
 }
 
 void World::sort_spatially() {
@@ -195,20 +283,15 @@ std::size_t World::install_bonds(double gap_ratio, std::uint64_t seed) {
     const double ra = p.r[a], rb = p.r[b];
     const double gap = (p.x[b] - p.x[a]).norm() - ra - rb;
     if (gap >= gap_ratio * std::min(ra, rb)) continue;
-    // The pair takes the properties of the material of its first particle when both agree; mixed
-    // pairs (clump interfaces) are the schist issue's rule and are not built here yet.
-    const MaterialSettings& m = materials[static_cast<std::size_t>(p.material[a])];
-    const double sc = rng.positive_normal(m.pb_tensile.mean, m.pb_tensile.std);
-    const double tc = rng.positive_normal(m.pb_shear.mean, m.pb_shear.std);
     bonds.a.push_back(a);
     bonds.b.push_back(b);
-    bonds.law.push_back(make_parallel_bond(ra, rb, m.pb_Ec, m.pb_kn_ks, m.pb_lambda, sc, tc));
+    bonds.law.push_back(rules.bond(ends(a, b), rng));
     bonds.state.emplace_back();
     bonds.contact.push_back(contacts.law[k]);
     bonds.contact_fs.push_back(contacts.fs[k]);
     bonds.contact_fn.push_back(contacts.fn[k]);
     bonds.intact.push_back(1);
-    bonds.kind.push_back(ContactKind::Matrix);
+    bonds.kind.push_back(rules.kind(ends(a, b)));
   }
   bonds.result.resize(bonds.size());
   bonds.broke.assign(bonds.size(), BondBreak::None);
@@ -237,6 +320,7 @@ void World::rebuild_neighbours() {
       const std::int32_t a = pair_a_[k], b = pair_b_[k];
       while (q < bonds.size() && (bonds.a[q] < a || (bonds.a[q] == a && bonds.b[q] < b))) ++q;
       if (q < bonds.size() && bonds.a[q] == a && bonds.b[q] == b) continue;
+      if (p.clump[a] >= 0 && p.clump[a] == p.clump[b]) continue;  // members of one rigid clump
       next.a.push_back(a);
       next.b.push_back(b);
     }
@@ -257,9 +341,8 @@ void World::rebuild_neighbours() {
       next.fn[k] = contacts.fn[o];
     }
     LinearContact& law = next.law[k];
-    law.kn = series_stiffness(p.kn[a], p.kn[b]);
-    law.ks = series_stiffness(p.ks[a], p.ks[b]);
-    law.mu = friction_override_ >= 0.0 ? friction_override_ : std::min(p.mu[a], p.mu[b]);
+    law = rules.contact(ends(a, b), p.kn[a], p.kn[b], p.ks[a], p.ks[b]);
+    if (friction_override_ >= 0.0) law.mu = friction_override_;
   }
   contacts = std::move(next);
   contact_adj_.build(n, contacts.a, contacts.b);
@@ -330,6 +413,7 @@ void World::step() {
   if (need_rebuild_ || bond_adj_dirty_) rebuild_neighbours();
   compute_interactions();
   integrate_particles();
+  if (clumps.size() > 0) integrate_clumps();
   collect_breaks();
   for (auto& w : walls) w.point += w.velocity * dt_;
   // Verlet-list criterion: two particles approaching each other close the skin at twice the
@@ -425,6 +509,7 @@ void World::integrate_particles() {
     }
     p.f[i] = f;
     p.moment[i] = m;
+    if (p.clump[i] >= 0) continue;  // moved with its clump (integrate_clumps)
     // Local non-viscous damping (PFC): each component's force reduced by alpha |F| against the
     // velocity; the central-difference update then advances v by half-steps and x by full steps.
     Vec2& vi = p.v[i];
@@ -456,6 +541,59 @@ void World::integrate_particles() {
     for (auto i : wall_candidates_[wi]) sum += wall_fn_[wi * p.size() + i];
     walls[wi].force = sum;
   }
+}
+
+void World::integrate_clumps() {
+  const auto nc = static_cast<std::int64_t>(clumps.size());
+  const double dt = dt_;
+  const double alpha = step_.damping;
+  const bool fix_rot = step_.fix_rotation;
+  double maxd2 = max_disp2_;
+#pragma omp parallel for schedule(static) reduction(max : maxd2) if (parallel_worthwhile())
+  for (std::int64_t c = 0; c < nc; ++c) {
+    // Sum of the members' forces and moments about the centroid, in member order.
+    Vec2 f(0.0, 0.0);
+    double m = 0.0;
+    const Vec2 xc = clumps.x[c];
+    for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
+      const auto j = clumps.members[s];
+      f += p.f[j];
+      m += p.moment[j] + cross(p.x[j] - xc, p.f[j]);
+    }
+    Vec2& v = clumps.v[c];
+    for (int k = 0; k < 2; ++k) {
+      const double damp = v[k] > 0.0 ? -alpha * std::fabs(f[k]) : (v[k] < 0.0 ? alpha * std::fabs(f[k]) : 0.0);
+      v[k] += (f[k] + damp) / clumps.mass[c] * dt;
+    }
+    clumps.x[c] += v * dt;
+    double& w = clumps.w[c];
+    if (!fix_rot) {
+      const double damp = w > 0.0 ? -alpha * std::fabs(m) : (w < 0.0 ? alpha * std::fabs(m) : 0.0);
+      w += (m + damp) / clumps.inertia[c] * dt;
+    } else {
+      w = 0.0;
+    }
+    // Orientation update by the Cayley transform (exactly unit length, no library trig):
+    // q <- q (1 + i h/2) / (1 - i h/2), h = w dt, a rotation by 2 atan(h/2) = h (1 - h^2/12 ...).
+    const double h = w * dt;
+    const double den = 1.0 + 0.25 * h * h;
+    const double cr = (1.0 - 0.25 * h * h) / den, sr = h / den;
+    Vec2& q = clumps.q[c];
+    q = Vec2(q.x() * cr - q.y() * sr, q.x() * sr + q.y() * cr);
+    const Vec2 xnew = clumps.x[c];
+    for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
+      const auto j = clumps.members[s];
+      const Vec2& r0 = clumps.rel0[s];
+      const Vec2 r(q.x() * r0.x() - q.y() * r0.y(), q.y() * r0.x() + q.x() * r0.y());
+      p.x[j] = xnew + r;
+      p.v[j] = v + w * perp(r);
+      p.w[j] = w;
+      p.rot[j] += w * dt;
+      const double d2 = (p.x[j] - x_build_[j]).squaredNorm();
+      if (d2 > maxd2) maxd2 = d2;
+    }
+  }
+  max_disp2_ = maxd2;
 }
 
 void World::collect_breaks() {

@@ -26,6 +26,7 @@
 #include "core/kinds.h"
 #include "core/linear_contact.h"
 #include "core/neighbor_grid.h"
+#include "core/pair_properties.h"
 #include "core/parallel_bond.h"
 #include "core/settings.h"
 #include "core/vec2.h"
@@ -41,6 +42,12 @@ struct Wall {
   double kn = 0.0;        ///< N/m
   bool active = true;
   double force = 0.0;     ///< N, normal reaction summed over its contacts in the last step (>= 0)
+};
+
+/// A joint plane (schistosity): the points p with normal.p = offset.
+struct JointPlane {
+  Vec2 normal{0.0, 1.0};
+  double offset = 0.0;  ///< m
 };
 
 /// A broken bond, as appended to the crack log.
@@ -62,11 +69,13 @@ struct Particles {
   // properties
   std::vector<double> r, mass, inertia;  ///< mass and inertia include mass scaling
   std::vector<double> kn, ks, mu;        ///< particle stiffnesses kn_p = 2 t Ec, ks_p, friction
-  std::vector<std::int32_t> material;    ///< index into World::materials
+  std::vector<std::int32_t> material;    ///< index into World::rules.materials
   /// Degrees of freedom whose velocity is prescribed (PFC's "fix"): bit 0 x, bit 1 y, bit 2 rotation.
   std::vector<std::uint8_t> fixed;
   // bookkeeping
   std::vector<Vec2> x_ref;               ///< reference position for displacement output
+  std::vector<std::int32_t> clump;       ///< clump (rigid grain) id, -1 = unclumped
+  std::vector<std::int32_t> layer;       ///< index of the band between joint planes, -1 = none
   std::size_t size() const { return x.size(); }
 };
 
@@ -99,6 +108,20 @@ struct Bonds {
   std::size_t count_intact() const;
 };
 
+/// Clumps: rigid bodies made of member particles (paper section 2.1; PHYSICS.md "Clumps").
+/// M = sum m_j, c = centroid, I = sum (I_j + m_j |r_j|^2); overlap between members is ignored in
+/// the mass. Members are placed from the body's pose each step: x_j = c + R(q) r_j0.
+struct Clumps {
+  std::vector<Vec2> x, v;               ///< centroid and its velocity
+  std::vector<double> w;                ///< angular velocity
+  std::vector<Vec2> q;                  ///< orientation as (cos, sin), updated without library trig
+  std::vector<double> mass, inertia;
+  std::vector<std::int32_t> offset;     ///< members of clump c: members[offset[c] .. offset[c+1])
+  std::vector<std::int32_t> members;
+  std::vector<Vec2> rel0;               ///< member offsets from the centroid at creation
+  std::size_t size() const { return x.size(); }
+};
+
 /// Per-particle list of interaction slots: entry = (index << 1) | (1 if the particle is side B).
 struct Adjacency {
   std::vector<std::int32_t> offset;  ///< size N + 1
@@ -114,6 +137,12 @@ class World {
   /// Add a particle of the given material; returns its index (its stable id).
   std::int32_t add_particle(const Vec2& x, double r, std::int32_t material);
   std::int32_t add_material(const MaterialSettings& m);
+  /// Change a particle's material (clump growth): stiffnesses, friction and mass follow.
+  void set_material(std::int32_t i, std::int32_t material);
+  /// Make rigid bodies from the particles' clump ids (renumbered 0..n-1 in order of first member).
+  void build_clumps();
+  /// Fraction of the solid area in clumps.
+  double clumped_fraction() const;
   std::int32_t add_wall(const Wall& w);
   /// Set a particle's radius (genesis), updating mass, inertia and neighbour bookkeeping.
   void set_radius(std::int32_t i, double r);
@@ -170,13 +199,21 @@ class World {
   Contacts contacts;
   Bonds bonds;
   std::vector<Wall> walls;
-  std::vector<MaterialSettings> materials;
+  PairRules rules;  ///< materials and the rules that give each pair its properties
+  Clumps clumps;
   std::vector<CrackEvent> cracks;
+  std::vector<JointPlane> joint_planes;
   double rmax() const { return rmax_; }
 
  private:
   void compute_interactions();
   void integrate_particles();
+  void integrate_clumps();
+  void update_clump_mass();
+  PairEnds ends(std::int32_t a, std::int32_t b) const {
+    return {p.r[a], p.r[b], p.material[a], p.material[b], p.clump[a], p.clump[b], p.layer[a],
+            p.layer[b]};
+  }
   void collect_breaks();
   /// Below a few thousand particles the fork/join of a parallel loop costs more than it saves
   /// (and an oversubscribed core makes it far worse); results do not depend on this choice.
