@@ -89,6 +89,19 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   j["cracks_shear"] = m.cracks_shear;
   j["post_peak_drop_seen"] = m.has_peak;
   if (r.kind == TestKind::Brazilian) j["tensile_strength_MPa"] = r.tensile_strength / 1e6;
+  j["clumped_fraction"] = w.clumped_fraction();
+  j["clumps"] = w.clumps.size();
+  j["joint_planes"] = w.joint_planes.size();
+  // Cracks by the kind of pair that broke: within the matrix (mica), at a clump interface, on a
+  // joint plane; each split by type.
+  nlohmann::json by_kind = nlohmann::json::object();
+  for (ContactKind k : {ContactKind::Matrix, ContactKind::ClumpInterface, ContactKind::Joint}) {
+    std::int64_t ten = 0, sh = 0;
+    for (const CrackEvent& c : w.cracks)
+      if (c.kind == k) (c.mode == CrackMode::Tension ? ten : sh)++;
+    by_kind[to_string(k)] = {{"tension", ten}, {"shear", sh}, {"total", ten + sh}};
+  }
+  j["cracks_by_kind"] = by_kind;
   j["definitions"] = {
       {"youngs_modulus_GPa", "secant, first sample to first sample at 50 % of peak"},
       {"poisson_ratio", "-d(lateral)/d(axial) over the same range (2D, lateral gauges at mid-height)"},

@@ -97,8 +97,6 @@ void World::set_material(std::int32_t i, std::int32_t material) {
 void World::build_clumps() {
   clumps = Clumps{};
   const std::size_t n = p.size();
-  std::vector<std::int32_t> renumber;
-  std::vector<std::int32_t> id_of(n, -1);
   std::vector<std::vector<std::int32_t>> members;
   std::vector<std::int32_t> old_to_new;
   for (std::size_t i = 0; i < n; ++i) {
@@ -580,6 +578,7 @@ void World::integrate_clumps() {
     const double cr = (1.0 - 0.25 * h * h) / den, sr = h / den;
     Vec2& q = clumps.q[c];
     q = Vec2(q.x() * cr - q.y() * sr, q.x() * sr + q.y() * cr);
+    q /= std::sqrt(q.squaredNorm());  // rounding would otherwise let |q|, and the grain, drift
     const Vec2 xnew = clumps.x[c];
     for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
       const auto j = clumps.members[s];

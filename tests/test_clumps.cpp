@@ -1,0 +1,202 @@
+// Clumps (rigid grains), their growth, joint planes and the pair-property rules.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "core/clump_growth.h"
+#include "core/genesis.h"
+#include "core/joint_planes.h"
+#include "core/pair_properties.h"
+
+namespace bpm2d {
+namespace {
+
+MaterialSettings mat(double E) {
+  MaterialSettings m;
+  m.Ec = E;
+  m.pb_Ec = E;
+  return m;
+}
+
+World clump_pair() {
+  World w;
+  w.add_material(mat(10e9));
+  StepSettings st;
+  st.damping = 0.0;
+  st.threads = 1;
+  w.set_step_settings(st);
+  w.add_particle(Vec2(0, 0), 0.5e-3, 0);
+  w.add_particle(Vec2(0.8e-3, 0.3e-3), 0.4e-3, 0);  // overlapping the first: a rigid grain
+  w.p.clump[0] = w.p.clump[1] = 7;
+  w.build_clumps();
+  w.set_dt(1e-7);  // nothing touches: no critical step to derive
+  return w;
+}
+
+TEST(Clump, MassPropertiesFollowTheMembers) {
+  World w = clump_pair();
+  ASSERT_EQ(w.clumps.size(), 1u);
+  EXPECT_EQ(w.p.clump[0], 0);  // renumbered from 7
+  const double m0 = w.p.mass[0], m1 = w.p.mass[1];
+  EXPECT_DOUBLE_EQ(w.clumps.mass[0], m0 + m1);
+  const Vec2 c = (m0 * w.p.x[0] + m1 * w.p.x[1]) / (m0 + m1);
+  EXPECT_NEAR((w.clumps.x[0] - c).norm(), 0.0, 1e-15);
+  const double I = w.p.inertia[0] + w.p.inertia[1] + m0 * (w.p.x[0] - c).squaredNorm() +
+                   m1 * (w.p.x[1] - c).squaredNorm();
+  EXPECT_NEAR(w.clumps.inertia[0], I, 1e-12 * I);
+  EXPECT_EQ(w.contacts.size() + w.bonds.size(), 0u);
+  w.run(1);
+  EXPECT_EQ(w.contacts.size(), 0u) << "members of one clump must form no contact";
+}
+
+TEST(Clump, WallForceAcceleratesAndSpinsTheBodyAsNewtonSays) {
+  World w = clump_pair();
+  // A wall pressing member 1 from the right by 1 micron: F = kn delta along -x, off the centroid.
+  const double kn = 1e9, delta = 1e-6;
+  const Vec2 x1 = w.p.x[1];
+  w.add_wall({Vec2(x1.x() + w.p.r[1] - delta, 0), Vec2(-1, 0), Vec2(0, 0), kn});
+  const Vec2 c = w.clumps.x[0];
+  const double dt = w.dt();
+  w.step();
+  const Vec2 F(-kn * delta, 0);
+  const double M = cross(x1 - c, F);
+  EXPECT_NEAR(w.clumps.v[0].x(), F.x() / w.clumps.mass[0] * dt, 1e-9 * std::fabs(F.x() / w.clumps.mass[0] * dt));
+  EXPECT_NEAR(w.clumps.w[0], M / w.clumps.inertia[0] * dt, 1e-9 * std::fabs(M / w.clumps.inertia[0] * dt));
+  // Members follow the body rigidly: v_j = v + w x r_j.
+  const Vec2 r1 = w.p.x[1] - w.clumps.x[0];
+  EXPECT_NEAR((w.p.v[1] - (w.clumps.v[0] + w.clumps.w[0] * perp(r1))).norm(), 0.0,
+              1e-12 * w.p.v[1].norm());
+}
+
+TEST(Clump, FreeSpinKeepsShapeAndEnergy) {
+  World w = clump_pair();
+  w.clumps.w[0] = 50.0;  // rad/s
+  w.clumps.v[0] = Vec2(0.01, -0.02);
+  w.step();
+  const double d0 = (w.p.x[1] - w.p.x[0]).norm();
+  const double e0 = 0.5 * w.clumps.mass[0] * w.clumps.v[0].squaredNorm() +
+                    0.5 * w.clumps.inertia[0] * w.clumps.w[0] * w.clumps.w[0];
+  w.run(20000);
+  EXPECT_NEAR((w.p.x[1] - w.p.x[0]).norm(), d0, 1e-12 * d0);
+  const double e1 = 0.5 * w.clumps.mass[0] * w.clumps.v[0].squaredNorm() +
+                    0.5 * w.clumps.inertia[0] * w.clumps.w[0] * w.clumps.w[0];
+  EXPECT_NEAR(e1, e0, 1e-12 * e0);
+  EXPECT_NEAR(w.clumps.q[0].norm(), 1.0, 1e-12);
+}
+
+TEST(PairRules, KindsAndTheSeriesInterface) {
+  PairRules r;
+  r.materials = {mat(8.45e9), mat(47.88e9)};
+  r.joints.enabled = true;
+  PairEnds mica{0.3e-3, 0.3e-3, 0, 0, -1, -1, 2, 2};
+  EXPECT_EQ(r.kind(mica), ContactKind::Matrix);
+  PairEnds across = mica;
+  across.layer_b = 3;
+  EXPECT_EQ(r.kind(across), ContactKind::Joint);
+  PairEnds interface{0.3e-3, 0.4e-3, 0, 1, -1, 5, 2, 3};
+  EXPECT_EQ(r.kind(interface), ContactKind::ClumpInterface);  // joints divide unclumped only
+  r.joints.unclumped_only = false;
+  EXPECT_EQ(r.kind(interface), ContactKind::Joint);
+  r.joints.unclumped_only = true;
+  Random rng(1);
+  const ParallelBond b = r.bond(interface, rng);
+  EXPECT_NEAR(b.kn, 1.0 / (0.3e-3 / 8.45e9 + 0.4e-3 / 47.88e9), 1e-6 * b.kn);
+  EXPECT_LT(b.kn, 47.88e9 / 0.7e-3);  // softer than quartz, stiffer than mica
+  EXPECT_GT(b.kn, 8.45e9 / 0.7e-3);
+  // Weaker strength rule: the mica's mean strength (std 8 MPa default around 30 MPa here).
+  MaterialSettings strong = mat(47.88e9);
+  strong.pb_tensile = {60e6, 0};
+  r.materials[1] = strong;
+  r.materials[0].pb_tensile = {20e6, 0};
+  EXPECT_DOUBLE_EQ(r.bond(interface, rng).sigma_c, 20e6);
+  r.clumps.interface_strength = InterfaceRule::Clump;
+  EXPECT_DOUBLE_EQ(r.bond(interface, rng).sigma_c, 60e6);
+}
+
+GenesisSettings small_box() {
+  GenesisSettings g;
+  g.width = 8e-3;
+  g.height = 16e-3;
+  g.rmin = 0.25e-3;
+  return g;
+}
+
+TEST(ClumpGenesis, ContentReachedNoBondInsideAClumpDeterministic) {
+  PairRules r;
+  r.materials = {mat(8.45e9), mat(47.88e9)};
+  r.clumps.content = 0.5;
+  r.clumps.radius = 0.64e-3;
+  r.clumps.radius_spread = 0.32e-3;
+  StepSettings st;
+  World w;
+  const GenesisReport rep = generate_specimen(w, small_box(), r, st, WallSettings{}, 5);
+  EXPECT_NEAR(rep.clumped_fraction, 0.5, 0.05);
+  EXPECT_GT(rep.clumps, 10u);
+  std::size_t multi = 0;
+  for (std::size_t c = 0; c < w.clumps.size(); ++c)
+    if (w.clumps.offset[c + 1] - w.clumps.offset[c] > 1) ++multi;
+  EXPECT_GT(multi, 0u) << "some clumps must hold several particles";
+  for (std::size_t k = 0; k < w.bonds.size(); ++k) {
+    const auto a = w.bonds.a[k], b = w.bonds.b[k];
+    EXPECT_FALSE(w.p.clump[a] >= 0 && w.p.clump[a] == w.p.clump[b]);
+    EXPECT_EQ(w.p.material[a] != w.p.material[b] || w.p.clump[a] >= 0,
+              w.bonds.kind[k] == ContactKind::ClumpInterface);
+  }
+  World again;
+  const GenesisReport rep2 = generate_specimen(again, small_box(), r, st, WallSettings{}, 5);
+  EXPECT_EQ(rep2.clumps, rep.clumps);
+  EXPECT_EQ(again.p.x, w.p.x);
+}
+
+TEST(JointPlanes, LayersCountThePlanesBelowAlongTheNormal) {
+  PairRules r;
+  r.materials = {mat(8.45e9)};
+  r.joints.enabled = true;
+  r.joints.dip_deg = 0.0;
+  r.joints.spacing = 2e-3;
+  r.joints.spacing_spread = 0.2e-3;
+  World w;
+  const GenesisReport rep = generate_specimen(w, small_box(), r, StepSettings{}, WallSettings{}, 2);
+  // 16 mm tall box, planes 1.8-2.2 mm apart: 7 or 8 planes.
+  EXPECT_GE(rep.joint_planes, 7u);
+  EXPECT_LE(rep.joint_planes, 9u);
+  std::size_t joint_bonds = 0;
+  for (std::size_t k = 0; k < w.bonds.size(); ++k) {
+    const auto a = w.bonds.a[k], b = w.bonds.b[k];
+    if (w.bonds.kind[k] == ContactKind::Joint) ++joint_bonds;
+    EXPECT_EQ(w.p.layer[a] != w.p.layer[b], w.bonds.kind[k] == ContactKind::Joint);
+  }
+  EXPECT_GT(joint_bonds, 20u);
+}
+
+TEST(JointPlanes, DipAndSpacingOnAGrid) {
+  World w;
+  w.add_material(mat(1e9));
+  for (int j = 0; j < 20; ++j)
+    for (int i = 0; i < 20; ++i) w.add_particle(Vec2(i * 1e-3, j * 1e-3), 0.4e-3, 0);
+  JointSettings js;
+  js.enabled = true;
+  js.spacing = 3e-3;
+  js.spacing_spread = 0.0;
+  for (double dip : {0.0, 90.0, 30.0}) {
+    js.dip_deg = dip;
+    Random rng(3);
+    assign_joint_layers(w, js, rng);
+    ASSERT_GE(w.joint_planes.size(), 5u);
+    const Vec2 n = w.joint_planes[0].normal;
+    EXPECT_NEAR(n.x(), -std::sin(dip * M_PI / 180), 1e-12);
+    EXPECT_NEAR(n.y(), std::cos(dip * M_PI / 180), 1e-12);
+    for (std::size_t k = 1; k < w.joint_planes.size(); ++k)
+      EXPECT_NEAR(w.joint_planes[k].offset - w.joint_planes[k - 1].offset, 3e-3, 1e-12);
+    for (std::size_t i = 0; i < w.p.size(); ++i) {
+      const double s = n.dot(w.p.x[i]);
+      const double first = w.joint_planes[0].offset;
+      const auto expected = static_cast<std::int32_t>(s > first ? std::floor((s - first) / 3e-3) + 1 : 0);
+      EXPECT_EQ(w.p.layer[i], expected) << "dip " << dip << " particle " << i;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace bpm2d
