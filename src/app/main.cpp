@@ -1,4 +1,4 @@
-// bpm2d: a 2D bonded-particle model of rock. Subcommands: run, bench, keys, scenarios.
+// bpm2d: a 2D bonded-particle model of rock. Subcommands: run, live, bench, render-bench, keys, scenarios.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -6,8 +6,12 @@
 #include <iostream>
 
 #include "app/bench.h"
+#include "app/calibrate.h"
+#include "app/study.h"
+#include "app/render_bench.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
+#include "app/timeline_schema.h"
 
 namespace {
 
@@ -41,6 +45,17 @@ void print_report(const RunReport& r) {
               m.crack_damage_volumetric_2d / 1e6);
   std::printf("cracks: %lld tension, %lld shear\n", static_cast<long long>(m.cracks_tension),
               static_cast<long long>(m.cracks_shear));
+  if (!r.captures.empty()) {
+    std::size_t png = 0, vtp = 0;
+    for (const std::string& f : r.captures) {
+      png += f.ends_with(".png") ? 1 : 0;
+      vtp += f.ends_with(".vtp") ? 1 : 0;
+    }
+    std::printf("captures: %zu PNG, %zu VTK", png, vtp);
+    for (const auto& [file, frames] : r.video_frames) std::printf(", %s (%d frames)", file.c_str(), frames);
+    std::printf(" (render thread busy %.1f s%s)\n", r.render_seconds,
+                r.passes == 2 ? ", two passes for the retrospective triggers" : "");
+  }
   std::printf("outputs in %s\n", r.out_dir.string().c_str());
   if (!r.figure_note.empty()) std::fprintf(stderr, "bpm2d: warning: no figure: %s\n", r.figure_note.c_str());
 }
@@ -55,25 +70,56 @@ int main(int argc, char** argv) {
   std::string scenario_arg, out_dir;
   int threads = -1;
   long long seed = -1;
-  bool quiet = false, no_figures = false;
+  bool quiet = false, no_figures = false, no_captures = false;
   run->add_option("scenario", scenario_arg, "Scenario file, or a built-in name (default: biotite_ucs)");
   run->add_option("--out", out_dir, "Output folder (default: captures/<scenario name>)");
   run->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")->check(CLI::NonNegativeNumber);
   run->add_option("--seed", seed, "Override the scenario's seed")->check(CLI::NonNegativeNumber);
   run->add_flag("--quiet", quiet, "No progress line");
   run->add_flag("--no-figures", no_figures, "Skip the PNG figure");
+  run->add_flag("--no-captures", no_captures,
+                "Skip the timeline's captures, videos and VTK files (its loading control still applies)");
+
+  auto* live = app.add_subcommand(
+      "live", "Run a scenario while commands on stdin steer it; DIR/live.png shows the latest frame");
+  live->add_option("scenario", scenario_arg, "Scenario file, or a built-in name (default: biotite_ucs)");
+  live->add_option("--out", out_dir, "Output folder (default: captures/<scenario name>)");
+  live->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")->check(CLI::NonNegativeNumber);
+  live->add_option("--seed", seed, "Override the scenario's seed")->check(CLI::NonNegativeNumber);
+  live->footer("Commands, one per line, applied at the next sample: pause, resume, step N, layer NAME on|off,\n"
+               "capture FILE.png, vtk FILE.vtp, video_start FILE.mp4, video_stop [FILE], set_velocity V,\n"
+               "print TEXT, click BUTTON, quit. End of input: the run goes on to its end.");
 
   auto* bench = app.add_subcommand("bench", "Benchmark: ns per particle-step on the 3,700- and 12,000-particle UCS specimens");
   BenchOptions bopt;
   bench->add_option("--steps", bopt.steps, "Timed steps per case")->check(CLI::PositiveNumber);
   bench->add_option("--rmin-mm", bopt.rmin_mm, "Specimen Rmin values (mm)");
 
+  auto* rbench = app.add_subcommand("render-bench", "Benchmark: snapshot, render, PNG and video frame times on a real specimen");
+  RenderBenchOptions ropt;
+  rbench->add_option("--rmin-mm", ropt.rmin_mm, "Specimen Rmin (mm); 0.25 gives about 12,000 particles")->check(CLI::PositiveNumber);
+  rbench->add_option("--frames", ropt.frames, "Timed frames")->check(CLI::PositiveNumber);
+  rbench->add_option("--width", ropt.width, "Frame width (px)")->check(CLI::Range(16, 3840));
+  rbench->add_option("--height", ropt.height, "Frame height (px)")->check(CLI::Range(16, 2160));
+
+  auto* study = app.add_subcommand("study", "A parametric study over seeds (assets/studies/*.toml): CSV and PNG per metric");
+  std::string study_file, study_out;
+  study->add_option("file", study_file, "Study file")->required();
+  study->add_option("--out", study_out, "Output folder (default: captures/<study name>)");
+  int study_seeds = 0;
+  study->add_option("--seeds", study_seeds, "Override the number of seeds")->check(CLI::PositiveNumber);
+
+  auto* calibrate = app.add_subcommand("calibrate", "The paper's calibration sequence (section 4.3) to targets in a file");
+  std::string calib_file, calib_out;
+  calibrate->add_option("file", calib_file, "Calibration file ([calibrate], [targets], [tolerance])")->required();
+  calibrate->add_option("--out", calib_out, "Output folder (default: captures/<name>)");
+
   auto* keys = app.add_subcommand("keys", "Print every scenario key (Markdown)");
   auto* list = app.add_subcommand("scenarios", "List the built-in scenarios");
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run) {
+    if (*run || *live) {
       Scenario s = resolve_scenario(scenario_arg);
       if (threads >= 0) s.step.threads = threads;
       if (seed >= 0) s.seed = static_cast<std::uint64_t>(seed);
@@ -81,12 +127,36 @@ int main(int argc, char** argv) {
       opt.out_dir = out_dir;
       opt.progress = !quiet;
       opt.figures = !no_figures;
-      std::printf("bpm2d run %s (%s)\n", s.name.c_str(), s.source.c_str());
+      opt.captures = !no_captures;
+      opt.live = static_cast<bool>(*live);
+      check_timeline_for_mode(s, opt.live);  // refused before anything runs or is written
+      std::printf("bpm2d %s %s (%s)\n", opt.live ? "live" : "run", s.name.c_str(), s.source.c_str());
+      std::fflush(stdout);
       print_report(run_scenario(s, opt));
     } else if (*bench) {
       return run_bench(bopt);
+    } else if (*rbench) {
+      return run_render_bench(ropt);
+    } else if (*study) {
+      StudySpec spec = load_study(study_file);
+      if (study_seeds > 0) spec.seeds = study_seeds;
+      const auto dir = run_study(spec, study_out, true);
+      std::printf("study %s: %zu runs, results in %s\n", spec.name.c_str(),
+                  spec.x_values.size() * std::max<std::size_t>(1, spec.series_values.size()) *
+                      static_cast<std::size_t>(spec.seeds),
+                  dir.string().c_str());
+    } else if (*calibrate) {
+      const CalibrationSpec spec = load_calibration(calib_file);
+      const std::filesystem::path dir =
+          calib_out.empty() ? std::filesystem::path("captures") / spec.name : std::filesystem::path(calib_out);
+      const CalibrationResult r = run_calibration(spec, dir);
+      std::printf("calibration %s: %s after %d runs; results in %s\n", spec.name.c_str(),
+                  r.reached ? "every target reached" : "NOT every target reached", r.runs, dir.string().c_str());
+      for (const auto& k : r.unreached)
+        std::printf("  not reached: %s (got %.4g, target %.4g)\n", k.c_str(), r.achieved.at(k), spec.targets.at(k));
+      return r.reached ? 0 : 3;
     } else if (*keys) {
-      std::cout << scenario_keys_markdown();
+      std::cout << scenario_keys_markdown() << render_and_timeline_keys_markdown();
     } else if (*list) {
       for (const auto& [name, text] : embedded_scenarios()) std::printf("%.*s\n", static_cast<int>(name.size()), name.data());
     }

@@ -399,8 +399,22 @@ double World::critical_dt() {
       for (auto i : wall_candidates_[w]) ktran[i] += walls[w].kn;
   double dt = 1.0;
   for (std::size_t i = 0; i < n; ++i) {
+    if (p.clump[i] >= 0) continue;  // members move with their clump: the body's estimate below
     if (ktran[i] > 0.0) dt = std::min(dt, std::sqrt(p.mass[i] / ktran[i]));
     if (krot[i] > 0.0) dt = std::min(dt, std::sqrt(p.inertia[i] / krot[i]));
+  }
+  // A clump is one body: its members' stiffnesses act on its mass; about its centroid, a member's
+  // translational stiffness k at arm r adds k r^2 to the rotational one.
+  for (std::size_t c = 0; c < clumps.size(); ++c) {
+    double kt = 0.0, kr = 0.0;
+    for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
+      const auto j = clumps.members[s];
+      const double arm = (p.x[j] - clumps.x[c]).norm() + p.r[j];
+      kt += ktran[j];
+      kr += krot[j] + ktran[j] * arm * arm;
+    }
+    if (kt > 0.0) dt = std::min(dt, std::sqrt(clumps.mass[c] / kt));
+    if (kr > 0.0) dt = std::min(dt, std::sqrt(clumps.inertia[c] / kr));
   }
   return dt;
 }

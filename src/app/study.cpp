@@ -1,0 +1,323 @@
+#include "app/study.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <toml++/toml.h>
+
+#include "app/output.h"
+#include "app/plot.h"
+#include "app/progress.h"
+#include "app/run.h"
+#include "app/scenario_schema.h"
+
+namespace bpm2d {
+
+namespace {
+
+std::string where(const std::string& file, const toml::source_region& r) {
+  return file + ":" + std::to_string(r.begin.line) + ":" + std::to_string(r.begin.column) + ": ";
+}
+
+[[noreturn]] void fail(const std::string& msg) { throw ScenarioError(msg); }
+
+/// Sets a dotted key path ("joint.dip_deg") in a TOML table, creating the section if needed.
+void set_path(toml::table& t, const std::string& path, const toml::node& value) {
+  const auto dot = path.find('.');
+  if (dot == std::string::npos) {
+    t.insert_or_assign(path, value);
+    return;
+  }
+  const std::string sec = path.substr(0, dot), key = path.substr(dot + 1);
+  if (!t.contains(sec)) t.insert(sec, toml::table{});
+  t[sec].as_table()->insert_or_assign(key, value);
+}
+
+/// Sets a swept value with the type the base scenario's key has there (bool, integer or float).
+void set_number(toml::table& t, const std::string& path, double v) {
+  const toml::node* old = t.at_path(path).node();
+  if (old && old->is_boolean()) set_path(t, path, toml::value<bool>(v != 0.0));
+  else if (old && old->is_integer()) set_path(t, path, toml::value<std::int64_t>(std::llround(v)));
+  else set_path(t, path, toml::value<double>(v));
+}
+
+}  // namespace
+
+StudySpec load_study(const std::filesystem::path& file) {
+  StudySpec spec;
+  spec.source = file.string();
+  toml::table root;
+  try {
+    root = toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    fail(where(spec.source, e.source()) + "TOML syntax error: " + std::string(e.description()));
+  } catch (const std::exception&) {
+    fail("cannot open study file '" + spec.source + "'");
+  }
+  const std::vector<std::string> known_keys = scenario_keys();
+  auto check_key = [&](const std::string& k, const toml::source_region& at) {
+    if (std::find(known_keys.begin(), known_keys.end(), k) == known_keys.end())
+      fail(where(spec.source, at) + "study sets '" + k + "', which is not a scenario key (see `bpm2d keys`)");
+  };
+  for (auto&& [k, v] : root) {
+    if (k.str() != "study" && k.str() != "set")
+      fail(where(spec.source, v.source()) + "unknown section '" + std::string(k.str()) +
+           "' (a study file has [study] and [set])");
+  }
+  const toml::table* st = root["study"].as_table();
+  if (!st) fail(spec.source + ": missing [study] section");
+  auto string_of = [&](const char* key, bool required) -> std::string {
+    const toml::node* n = st->get(key);
+    if (!n) {
+      if (required) fail(where(spec.source, st->source()) + "[study] needs '" + key + "'");
+      return {};
+    }
+    if (!n->is_string()) fail(where(spec.source, n->source()) + "key 'study." + key + "' must be a string");
+    return **n->as_string();
+  };
+  auto strings_of = [&](const char* key, bool required) {
+    std::vector<std::string> out;
+    const toml::node* n = st->get(key);
+    if (!n) {
+      if (required) fail(where(spec.source, st->source()) + "[study] needs '" + key + "'");
+      return out;
+    }
+    const toml::array* a = n->as_array();
+    if (!a) fail(where(spec.source, n->source()) + "key 'study." + key + "' must be an array of strings");
+    for (const auto& e : *a) {
+      if (!e.is_string()) fail(where(spec.source, e.source()) + "key 'study." + key + "' must hold strings");
+      out.push_back(**e.as_string());
+    }
+    return out;
+  };
+  auto numbers_of = [&](const char* key, bool required) {
+    std::vector<double> out;
+    const toml::node* n = st->get(key);
+    if (!n) {
+      if (required) fail(where(spec.source, st->source()) + "[study] needs '" + key + "'");
+      return out;
+    }
+    const toml::array* a = n->as_array();
+    if (!a || a->empty()) fail(where(spec.source, n->source()) + "key 'study." + key + "' must be a non-empty array of numbers");
+    for (const auto& e : *a) {
+      if (auto d = e.value<double>()) out.push_back(*d);
+      else fail(where(spec.source, e.source()) + "key 'study." + key + "' must hold numbers");
+    }
+    return out;
+  };
+  auto int_of = [&](const char* key, std::int64_t dflt, std::int64_t lo) {
+    const toml::node* n = st->get(key);
+    if (!n) return dflt;
+    if (!n->is_integer()) fail(where(spec.source, n->source()) + "key 'study." + key + "' must be an integer");
+    const std::int64_t v = **n->as_integer();
+    if (v < lo) fail(where(spec.source, n->source()) + "key 'study." + key + "' must be >= " + std::to_string(lo));
+    return v;
+  };
+  static const std::vector<std::string> study_keys = {
+      "name", "base", "seeds", "first_seed", "jobs", "metrics", "x_keys", "x_values", "x_label",
+      "series_keys", "series_values", "series_label"};
+  for (auto&& [k, v] : *st)
+    if (std::find(study_keys.begin(), study_keys.end(), std::string(k.str())) == study_keys.end())
+      fail(where(spec.source, v.source()) + "unknown key 'study." + std::string(k.str()) + "'");
+
+  spec.name = string_of("name", true);
+  const std::string base = string_of("base", true);
+  spec.seeds = static_cast<int>(int_of("seeds", 10, 1));
+  spec.first_seed = static_cast<std::uint64_t>(int_of("first_seed", 1, 0));
+  spec.jobs = static_cast<int>(int_of("jobs", 2, 1));
+  spec.metrics = strings_of("metrics", true);
+  spec.x_keys = strings_of("x_keys", true);
+  spec.x_values = numbers_of("x_values", true);
+  spec.x_label = string_of("x_label", false);
+  spec.series_keys = strings_of("series_keys", false);
+  spec.series_values = numbers_of("series_values", !spec.series_keys.empty());
+  spec.series_label = string_of("series_label", false);
+  for (const auto& k : spec.x_keys) check_key(k, st->get("x_keys")->source());
+  for (const auto& k : spec.series_keys) check_key(k, st->get("series_keys")->source());
+
+  // The base: a file beside the study file, else a built-in scenario.
+  const std::filesystem::path beside = file.parent_path() / base;
+  Scenario b = std::filesystem::exists(beside) ? load_scenario_file(beside)
+               : std::filesystem::exists(base)  ? load_scenario_file(base)
+                                                : builtin_scenario(base);
+  toml::table t = toml::parse(scenario_to_toml(b));
+  if (const toml::table* set = root["set"].as_table()) {
+    for (auto&& [k, v] : *set) {
+      check_key(std::string(k.str()), v.source());
+      set_path(t, std::string(k.str()), v);
+    }
+  }
+  std::ostringstream text;
+  text << t;
+  spec.base_toml = text.str();
+  spec.base = load_scenario_string(spec.base_toml, spec.source + " (base with [set])");
+  // Every metric must be a number in a summary: check on the keys summary_json writes.
+  static const std::vector<std::string> numeric = {
+      "youngs_modulus_GPa", "poisson_ratio", "peak_strength_MPa", "peak_axial_strain",
+      "crack_initiation_MPa", "crack_damage_MPa", "crack_damage_volumetric_MPa",
+      "crack_damage_volumetric_eq5_MPa", "crack_initiation_over_peak", "crack_damage_over_peak",
+      "cracks_at_peak", "cracks_tension", "cracks_shear", "tensile_strength_MPa",
+      "clumped_fraction", "tension_crack_fraction"};
+  for (const auto& m : spec.metrics)
+    if (std::find(numeric.begin(), numeric.end(), m) == numeric.end())
+      fail(where(spec.source, st->get("metrics")->source()) + "unknown metric '" + m + "'");
+  return spec;
+}
+
+Scenario with_overrides(const std::string& toml_text,
+                        const std::vector<std::pair<std::string, double>>& set,
+                        const std::string& source) {
+  toml::table t = toml::parse(toml_text);
+  for (const auto& [k, v] : set) set_number(t, k, v);
+  std::ostringstream text;
+  text << t;
+  return load_scenario_string(text.str(), source);
+}
+
+Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::string, double>>& set,
+                       std::uint64_t seed) {
+  Scenario s = with_overrides(spec.base_toml, set, spec.source + " (variant)");
+  s.seed = seed;
+  s.step.threads = 1;  // runs go side by side, one thread each (results do not depend on it)
+  return s;
+}
+
+namespace {
+
+struct RunRow {
+  std::size_t series = 0, x = 0;
+  std::uint64_t seed = 0;
+  nlohmann::json summary;
+};
+
+double metric_of(const nlohmann::json& j, const std::string& m) {
+  if (m == "tension_crack_fraction") {
+    const double t = j.value("cracks_tension", 0.0), s = j.value("cracks_shear", 0.0);
+    return t + s > 0 ? t / (t + s) : 0.0;
+  }
+  return j.contains(m) ? j[m].get<double>() : std::nan("");
+}
+
+}  // namespace
+
+std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_arg,
+                                bool progress) {
+  const std::filesystem::path out = out_arg.empty() ? std::filesystem::path("captures") / spec.name : out_arg;
+  const std::vector<double> series = spec.series_values.empty() ? std::vector<double>{0.0} : spec.series_values;
+  std::vector<RunRow> rows;
+  for (std::size_t si = 0; si < series.size(); ++si)
+    for (std::size_t xi = 0; xi < spec.x_values.size(); ++xi)
+      for (int k = 0; k < spec.seeds; ++k) rows.push_back({si, xi, spec.first_seed + k, {}});
+
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex mu;
+  std::string error;
+  ProgressLine line(progress && stderr_is_terminal());
+  auto worker = [&]() {
+    for (;;) {
+      const std::size_t i = next++;
+      if (i >= rows.size()) return;
+      RunRow& row = rows[i];
+      try {
+        std::vector<std::pair<std::string, double>> set;
+        for (const auto& k : spec.x_keys) set.emplace_back(k, spec.x_values[row.x]);
+        if (!spec.series_values.empty())
+          for (const auto& k : spec.series_keys) set.emplace_back(k, series[row.series]);
+        const Scenario s = study_variant(spec, set, row.seed);
+        World world;
+        build_specimen(world, s);
+        const PlatenTestResult r = run_platen_test(world, s.test, s.loading);
+        row.summary = summary_json(world, r);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (error.empty()) error = e.what();
+        next = rows.size();
+        return;
+      }
+      const std::size_t d = ++done;
+      std::lock_guard<std::mutex> lock(mu);
+      line.update(spec.name + ": " + std::to_string(d) + " of " + std::to_string(rows.size()) + " runs");
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < std::max(1, spec.jobs); ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  line.finish();
+  if (!error.empty()) throw std::runtime_error("study " + spec.name + ": a run failed: " + error);
+
+  // runs.csv: every run; summary.csv: mean and (sample) standard deviation over seeds.
+  std::ostringstream runs, sum;
+  runs << "series,x,seed";
+  sum << "series,x,runs";
+  for (const auto& m : spec.metrics) {
+    runs << ',' << m;
+    sum << ',' << m << "_mean," << m << "_std";
+  }
+  runs << '\n';
+  sum << '\n';
+  for (const auto& r : rows) {
+    runs << series[r.series] << ',' << spec.x_values[r.x] << ',' << r.seed;
+    for (const auto& m : spec.metrics) runs << ',' << metric_of(r.summary, m);
+    runs << '\n';
+  }
+  std::map<std::pair<std::size_t, std::size_t>, std::vector<const RunRow*>> groups;
+  for (const auto& r : rows) groups[{r.series, r.x}].push_back(&r);
+  std::ostringstream dat;  // for the figures: one block per series
+  for (std::size_t si = 0; si < series.size(); ++si) {
+    for (std::size_t xi = 0; xi < spec.x_values.size(); ++xi) {
+      const auto& g = groups[{si, xi}];
+      sum << series[si] << ',' << spec.x_values[xi] << ',' << g.size();
+      dat << spec.x_values[xi];
+      for (const auto& m : spec.metrics) {
+        double mean = 0.0, var = 0.0;
+        for (auto* r : g) mean += metric_of(r->summary, m);
+        mean /= static_cast<double>(g.size());
+        for (auto* r : g) var += std::pow(metric_of(r->summary, m) - mean, 2);
+        const double sd = g.size() > 1 ? std::sqrt(var / static_cast<double>(g.size() - 1)) : 0.0;
+        sum << ',' << mean << ',' << sd;
+        dat << ' ' << mean << ' ' << sd;
+      }
+      sum << '\n';
+      dat << '\n';
+    }
+    dat << "\n\n";
+  }
+  write_file_atomic(out / "runs.csv", runs.str());
+  write_file_atomic(out / "summary.csv", sum.str());
+  const std::filesystem::path datfile = out / "summary.dat";
+  write_file_atomic(datfile, dat.str());
+  for (std::size_t mi = 0; mi < spec.metrics.size(); ++mi) {
+    const std::filesystem::path png = out / (spec.metrics[mi] + ".png");
+    std::ostringstream g;
+    g << "set terminal pngcairo size 900,600 font 'DejaVu Sans,12' enhanced\n"
+      << "set output '" << png.string() << ".tmp.png'\n"
+      << "set title \"" << spec.name << ": " << spec.metrics[mi] << " (mean +/- std over "
+      << spec.seeds << " seeds)\" noenhanced\n"
+      << "set xlabel \"" << (spec.x_label.empty() ? spec.x_keys.front() : spec.x_label) << "\" noenhanced\n"
+      << "set ylabel \"" << spec.metrics[mi] << "\" noenhanced\nset grid\nset key outside right\n"
+      << "plot ";
+    for (std::size_t si = 0; si < series.size(); ++si) {
+      if (si) g << ", ";
+      g << "'" << datfile.string() << "' index " << si << " u 1:" << 2 + 2 * mi << ":" << 3 + 2 * mi
+        << " w yerrorlines lw 2 pt 7 t \"";
+      if (spec.series_values.empty()) g << "bpm2d";
+      else g << (spec.series_label.empty() ? spec.series_keys.front() : spec.series_label) << " = " << series[si];
+      g << "\" noenhanced";
+    }
+    g << "\nset output\n";
+    std::string why;
+    if (!run_gnuplot(g.str(), png.string() + ".tmp.png", png, why))
+      std::fprintf(stderr, "bpm2d: warning: no figure for %s: %s\n", spec.metrics[mi].c_str(), why.c_str());
+  }
+  return out;
+}
+
+}  // namespace bpm2d

@@ -1,0 +1,53 @@
+// `bpm2d study FILE`: a parametric study, repeated over seeds (the paper's section 2 studies and
+// its "each simulation was conducted ten times ... and the results were averaged").
+//
+// A study file names a base scenario, fixed overrides, one swept parameter (x) and optionally a
+// second one that makes one curve per value (series); each value may set several keys at once
+// (e.g. a joint strength sets both pb_tensile_MPa and pb_shear_MPa). Every combination runs for
+// every seed; the study writes runs.csv (one row per run), summary.csv (mean and standard
+// deviation per combination) and one PNG per metric into captures/<name>/ (or --out).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/scenario.h"
+
+namespace bpm2d {
+
+struct StudySpec {
+  std::string name;
+  std::string source;                 ///< the study file
+  Scenario base;                      ///< with the [set] overrides applied
+  std::string base_toml;              ///< the base as TOML (overrides are applied to this text)
+  int seeds = 10;
+  std::uint64_t first_seed = 1;
+  int jobs = 2;                       ///< runs at a time, one thread each
+  std::vector<std::string> metrics;   ///< summary.json keys
+  std::vector<std::string> x_keys;
+  std::vector<double> x_values;
+  std::string x_label;
+  std::vector<std::string> series_keys;
+  std::vector<double> series_values;  ///< empty: a single curve
+  std::string series_label;
+};
+
+/// Reads and checks a study file (errors name file, line and key; throws ScenarioError).
+StudySpec load_study(const std::filesystem::path& file);
+
+/// A scenario from TOML text with keys set to values (scenario units; each takes the type the key
+/// has in the text: bool, integer or float). Throws ScenarioError when the result is refused.
+Scenario with_overrides(const std::string& toml_text,
+                        const std::vector<std::pair<std::string, double>>& set,
+                        const std::string& source);
+
+/// The base scenario with `keys` set to `value` (scenario units) and the seed given.
+Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::string, double>>& set,
+                       std::uint64_t seed);
+
+/// Runs the study; prints a progress line on a terminal. Returns the output folder.
+std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_dir,
+                                bool progress);
+
+}  // namespace bpm2d
