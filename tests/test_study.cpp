@@ -1,0 +1,104 @@
+// Parametric studies and the calibration file: parsing errors and a tiny study end to end.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "app/calibrate.h"
+#include "app/scenario.h"
+#include "app/study.h"
+
+namespace bpm2d {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path write_file(const std::string& name, const std::string& text) {
+  const fs::path d = fs::temp_directory_path() / ("bpm2d_study_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  std::ofstream(d / name) << text;
+  return d / name;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(Study, BadKeysAreRefusedWithFileAndLine) {
+  const fs::path f = write_file("bad.toml",
+                                "[study]\nname = \"s\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
+                                "x_keys = [\"material.Ec_Gpa\"]\nx_values = [1, 2]\n");
+  const std::string e = error_of([&] { load_study(f); });
+  EXPECT_NE(e.find("bad.toml:5"), std::string::npos) << e;
+  EXPECT_NE(e.find("material.Ec_Gpa"), std::string::npos) << e;
+  const fs::path g = write_file("bad2.toml",
+                                "[study]\nname = \"s\"\nbase = \"small_ucs\"\nmetrics = [\"peak\"]\n"
+                                "x_keys = [\"material.Ec_GPa\"]\nx_values = [1, 2]\n");
+  EXPECT_NE(error_of([&] { load_study(g); }).find("unknown metric 'peak'"), std::string::npos);
+  const fs::path h = write_file("bad3.toml", "[study]\nname = \"s\"\nbase = \"small_ucs\"\nseeds = 0\n");
+  EXPECT_NE(error_of([&] { load_study(h); }).find("bad3.toml:4"), std::string::npos);
+}
+
+TEST(Study, OverridesKeepTheKeyTypeAndAreValidated) {
+  const fs::path f = write_file("ok.toml",
+                                "[study]\nname = \"s\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
+                                "x_keys = [\"solver.fix_rotation\", \"specimen.min_contacts\"]\nx_values = [1]\n"
+                                "[set]\n\"material.Ec_GPa\" = 12.5\n");
+  const StudySpec spec = load_study(f);
+  EXPECT_DOUBLE_EQ(spec.base.material.Ec, 12.5e9);
+  const Scenario v = study_variant(spec, {{"solver.fix_rotation", 1.0}, {"specimen.min_contacts", 2.0}}, 9);
+  EXPECT_TRUE(v.step.fix_rotation);
+  EXPECT_EQ(v.genesis.min_contacts, 2);
+  EXPECT_EQ(v.seed, 9u);
+  // An override out of range is refused like a scenario file would be.
+  EXPECT_NE(error_of([&] { study_variant(spec, {{"specimen.porosity", 1.5}}, 1); }).find("porosity"),
+            std::string::npos);
+}
+
+TEST(Study, TinySweepWritesRunsSummaryAndFigure) {
+  const fs::path f = write_file("tiny.toml",
+                                "[study]\nname = \"tiny\"\nbase = \"small_ucs\"\nseeds = 2\njobs = 2\n"
+                                "metrics = [\"youngs_modulus_GPa\"]\nx_keys = [\"material.Ec_GPa\", \"material.pb_Ec_GPa\"]\n"
+                                "x_values = [10, 20]\n[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n");
+  const fs::path out = f.parent_path() / "tiny_out";
+  run_study(load_study(f), out, false);
+  std::ifstream runs(out / "runs.csv");
+  std::string line;
+  int n = 0;
+  while (std::getline(runs, line)) ++n;
+  EXPECT_EQ(n, 1 + 2 * 2);
+  std::ifstream sum(out / "summary.csv");
+  std::getline(sum, line);
+  double e10 = 0, e20 = 0;
+  for (double* e : {&e10, &e20}) {
+    std::getline(sum, line);
+    std::stringstream ss(line);
+    std::string cell;
+    for (int c = 0; c < 4; ++c) std::getline(ss, cell, ',');
+    *e = std::stod(cell);
+  }
+  EXPECT_NEAR(e20 / e10, 2.0, 0.1);  // the assembly modulus is proportional to the micro moduli
+  EXPECT_TRUE(fs::exists(out / "youngs_modulus_GPa.png"));
+}
+
+TEST(Calibration, FileErrorsNameFileLineKey) {
+  const fs::path f = write_file("cal.toml",
+                                "[calibrate]\nname = \"c\"\nbase = \"small_ucs\"\nmodulus_keys = [\"material.Ec\"]\n"
+                                "ratio_keys = []\nstrength_keys = []\nstd_keys = []\n[targets]\nyoungs_modulus_GPa = 20\n");
+  const std::string e = error_of([&] { load_calibration(f); });
+  EXPECT_NE(e.find("cal.toml:4"), std::string::npos) << e;
+  const fs::path g = write_file("cal2.toml",
+                                "[calibrate]\nname = \"c\"\nbase = \"small_ucs\"\nmodulus_keys = []\n"
+                                "ratio_keys = []\nstrength_keys = []\nstd_keys = []\n[targets]\nstrength = 20\n");
+  EXPECT_NE(error_of([&] { load_calibration(g); }).find("unknown target 'strength'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace bpm2d
