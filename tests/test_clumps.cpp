@@ -6,6 +6,7 @@
 
 #include "core/clump_growth.h"
 #include "core/genesis.h"
+#include "test_support.h"
 #include "core/joint_planes.h"
 #include "core/pair_properties.h"
 
@@ -114,13 +115,7 @@ TEST(PairRules, KindsAndTheSeriesInterface) {
   EXPECT_DOUBLE_EQ(r.bond(interface, rng).sigma_c, 60e6);
 }
 
-GenesisSettings small_box() {
-  GenesisSettings g;
-  g.width = 8e-3;
-  g.height = 16e-3;
-  g.rmin = 0.25e-3;
-  return g;
-}
+using test::small_box;
 
 TEST(ClumpGenesis, ContentReachedNoBondInsideAClumpDeterministic) {
   PairRules r;

@@ -4,18 +4,13 @@
 #include <cstring>
 
 #include "core/genesis.h"
+#include "test_support.h"
 #include "lab/platen_test.h"
 
 namespace bpm2d {
 namespace {
 
-GenesisSettings small_box() {
-  GenesisSettings g;
-  g.width = 8e-3;
-  g.height = 16e-3;
-  g.rmin = 0.25e-3;
-  return g;
-}
+using test::small_box;
 
 TEST(Genesis, ParticleCountsOfThePaperSpecimens) {
   GenesisSettings g;  // 50 x 100 mm, Rmin 0.45 mm, Rmax/Rmin 1.66, porosity 0.16

@@ -175,11 +175,7 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
         spec.tolerance[key] = *tv;
       }
   }
-  const std::filesystem::path beside = file.parent_path() / base;
-  const Scenario b = std::filesystem::exists(beside) ? load_scenario_file(beside)
-                     : std::filesystem::exists(base)  ? load_scenario_file(base)
-                                                      : builtin_scenario(base);
-  spec.base_toml = scenario_to_toml(b);
+  spec.base_toml = scenario_to_toml(load_base_scenario(file, base));
   return spec;
 }
 

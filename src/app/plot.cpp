@@ -53,7 +53,7 @@ bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& 
   g << "set terminal pngcairo size 1600,640 font 'DejaVu Sans,12' enhanced\n"
     << "set output '" << tmp.string() << "'\n"
     << "set datafile separator ' '\n"
-    << "set multiplot layout 1,2 title \"" << title << "\"\n"
+    << "set multiplot layout 1,2 title \"" << title << "\" noenhanced\n"
     << "set grid lc rgb '#dddddd'\n"
     << "set key top left\n";
   if (ucs) {

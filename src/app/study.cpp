@@ -51,6 +51,13 @@ void set_number(toml::table& t, const std::string& path, double v) {
 
 }  // namespace
 
+Scenario load_base_scenario(const std::filesystem::path& referring_file, const std::string& base) {
+  const std::filesystem::path beside = referring_file.parent_path() / base;
+  if (std::filesystem::exists(beside)) return load_scenario_file(beside);
+  if (std::filesystem::exists(base)) return load_scenario_file(base);
+  return builtin_scenario(base);
+}
+
 StudySpec load_study(const std::filesystem::path& file) {
   StudySpec spec;
   spec.source = file.string();
@@ -144,10 +151,7 @@ StudySpec load_study(const std::filesystem::path& file) {
   for (const auto& k : spec.series_keys) check_key(k, st->get("series_keys")->source());
 
   // The base: a file beside the study file, else a built-in scenario.
-  const std::filesystem::path beside = file.parent_path() / base;
-  Scenario b = std::filesystem::exists(beside) ? load_scenario_file(beside)
-               : std::filesystem::exists(base)  ? load_scenario_file(base)
-                                                : builtin_scenario(base);
+  const Scenario b = load_base_scenario(file, base);
   toml::table t = toml::parse(scenario_to_toml(b));
   if (const toml::table* set = root["set"].as_table()) {
     for (auto&& [k, v] : *set) {

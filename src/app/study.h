@@ -33,6 +33,10 @@ struct StudySpec {
   std::string series_label;
 };
 
+/// A base scenario named in a study or calibration file: a file beside that file, a path, or the
+/// name of a built-in scenario.
+Scenario load_base_scenario(const std::filesystem::path& referring_file, const std::string& base);
+
 /// Reads and checks a study file (errors name file, line and key; throws ScenarioError).
 StudySpec load_study(const std::filesystem::path& file);
 
