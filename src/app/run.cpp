@@ -2,12 +2,16 @@
 
 #include <chrono>
 #include <cstdio>
+#include <memory>
 
+#include "app/capture.h"
+#include "app/live.h"
 #include "app/model.h"
 #include "app/output.h"
 #include "app/plot.h"
 #include "app/progress.h"
 #include "app/scenario_schema.h"
+#include "app/timeline_runner.h"
 
 namespace bpm2d {
 
@@ -30,13 +34,69 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
+void check_timeline_for_mode(const Scenario& s, bool live) {
+  std::string problems;
+  for (std::size_t i = 0; i < s.timeline.size(); ++i) {
+    const TimelineEvent& ev = s.timeline[i];
+    std::string why;
+    if (!live && (ev.action == ActionKind::Pause || ev.action == ActionKind::Click))
+      why = std::string("action \"") + action_name(ev.action) +
+            "\" needs `bpm2d live` (a batch run has no one to resume it or to click for)";
+    if (live && is_retrospective(ev.trigger))
+      why = std::string("trigger '") + trigger_key(ev.trigger) +
+            "' is only known once the test has ended; `bpm2d live` runs the test once, so use step, "
+            "strain, cracks or post_peak (or `bpm2d run`, which runs it twice)";
+    if (why.empty()) continue;
+    std::string message = "timeline[";  // (built by appending: GCC 12 -Wrestrict false alarm)
+    message += std::to_string(i + 1);
+    message += "]: ";
+    message += why;
+    ScenarioIssue issue{{ev.line, ev.column}, message};
+    if (!problems.empty()) problems += '\n';
+    problems += format_scenario_issue(s.source.empty() ? s.name : s.source, issue);
+  }
+  if (!problems.empty()) throw ScenarioError(problems);
+}
+
+namespace {
+
+bool timeline_writes_files(const Scenario& s) {
+  for (const TimelineEvent& ev : s.timeline)
+    if (ev.action == ActionKind::Capture || ev.action == ActionKind::VideoStart || ev.action == ActionKind::Vtk)
+      return true;
+  return false;
+}
+
+bool has_retrospective(const Scenario& s) {
+  for (const TimelineEvent& ev : s.timeline)
+    if (is_retrospective(ev.trigger)) return true;
+  return false;
+}
+
+bool same_series(const std::vector<Sample>& a, const std::vector<Sample>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].step != b[i].step || a[i].axial_strain != b[i].axial_strain || a[i].axial_stress != b[i].axial_stress ||
+        a[i].lateral_strain != b[i].lateral_strain || a[i].cracks() != b[i].cracks())
+      return false;
+  return true;
+}
+
+}  // namespace
+
 RunReport run_scenario(const Scenario& s, const RunOptions& opt) {
+  check_timeline_for_mode(s, opt.live);
   RunReport rep;
   rep.out_dir = !opt.out_dir.empty()       ? opt.out_dir
                 : !s.output.dir.empty()    ? std::filesystem::path(s.output.dir)
                                            : std::filesystem::path("captures") / s.name;
-  ProgressLine line(opt.progress && stderr_is_terminal());
+  ProgressLine line(opt.progress && !opt.live && stderr_is_terminal());
   char buf[256];
+  const auto say = [&line](const std::string& text) {
+    line.finish();  // the progress line is redrawn below the printed one
+    std::printf("%s\n", text.c_str());
+    std::fflush(stdout);
+  };
 
   World world;
   auto t0 = std::chrono::steady_clock::now();
@@ -47,20 +107,72 @@ RunReport run_scenario(const Scenario& s, const RunOptions& opt) {
   });
   rep.genesis_seconds = seconds_since(t0);
 
-  t0 = std::chrono::steady_clock::now();
   double peak = 0.0;
-  rep.test = run_platen_test(world, s.test, s.loading, [&](const World& w, const Sample& smp) {
+  const auto progress = [&](const char* pass, const Sample& smp) {
     peak = std::max(peak, smp.axial_stress);
     std::snprintf(buf, sizeof buf,
-                  "%s: step %lld  strain %.4f%%  stress %.2f MPa (peak %.2f)  cracks %lld  %.0f s",
-                  s.name.c_str(), static_cast<long long>(smp.step), 100 * smp.axial_strain,
-                  smp.axial_stress / 1e6, peak / 1e6, static_cast<long long>(smp.cracks()),
-                  seconds_since(t0));
+                  "%s: %sstep %lld  strain %.4f%%  stress %.2f MPa (peak %.2f)  cracks %lld  %.0f s",
+                  s.name.c_str(), pass, static_cast<long long>(smp.step), 100 * smp.axial_strain,
+                  smp.axial_stress / 1e6, peak / 1e6, static_cast<long long>(smp.cracks()), seconds_since(t0));
     line.update(buf);
-    return true;
+  };
+
+  // Pass 1 (only for retrospective triggers): the same test on a copy of the specimen, with the
+  // timeline's loading control but no captures, to find the samples those triggers name.
+  std::vector<std::int64_t> resolved;
+  std::vector<Sample> first_series;
+  if (has_retrospective(s)) {
+    t0 = std::chrono::steady_clock::now();
+    World first = world;
+    TimelineDriver d1(s, {}, TimelineHooks{});
+    const PlatenTestResult r1 = run_platen_test(first, s.test, s.loading,
+                                                [&](const World& w, const Sample& smp, PlatenControl& c) {
+                                                  d1.on_sample(w, smp, c);
+                                                  progress("pass 1/2  ", smp);
+                                                });
+    first_series = r1.series;
+    resolved = resolve_retrospective(s.timeline, r1.series);
+    rep.passes = 2;
+    rep.first_pass_seconds = seconds_since(t0);
+  }
+
+  std::unique_ptr<CaptureThread> capture;
+  if ((opt.captures && timeline_writes_files(s)) || opt.live) {
+    CaptureOptions co;
+    co.out_dir = rep.out_dir;
+    co.render = s.render;
+    co.live_layers = layer_mask(s.render.layers);
+    co.live_width = s.render.width;
+    co.live_height = s.render.height;
+    capture = std::make_unique<CaptureThread>(co);
+  }
+  TimelineHooks hooks;
+  hooks.capture = opt.captures || opt.live ? capture.get() : nullptr;
+  hooks.print = say;
+  hooks.live = opt.live;
+  TimelineDriver driver(s, resolved, hooks);
+  std::unique_ptr<LiveSession> live;
+  if (opt.live) live = std::make_unique<LiveSession>(s, driver, *capture, say);
+
+  t0 = std::chrono::steady_clock::now();
+  rep.test = run_platen_test(world, s.test, s.loading, [&](const World& w, const Sample& smp, PlatenControl& c) {
+    driver.on_sample(w, smp, c);
+    if (live) live->on_sample(w, smp, c);
+    progress(rep.passes == 2 ? "pass 2/2  " : "", smp);
   });
+  driver.finish(world);
+  if (live) live->finish(world);
+  if (capture) {
+    capture->finish();  // waits for the last frames; throws CaptureError from the render thread
+    rep.captures = capture->files();
+    rep.video_frames = capture->video_frames();
+    rep.render_seconds = capture->busy_seconds();
+  }
   rep.test_seconds = seconds_since(t0);
   line.finish();
+  if (rep.passes == 2 && !same_series(first_series, rep.test.series))
+    throw std::runtime_error("the two passes of the timeline gave different tests (they must be identical: "
+                             "the simulation is deterministic); the retrospective captures would be wrong");
 
   std::filesystem::create_directories(rep.out_dir);
   nlohmann::json summary = summary_json(world, rep.test);
@@ -80,6 +192,8 @@ RunReport run_scenario(const Scenario& s, const RunOptions& opt) {
   write_file_atomic(rep.out_dir / "summary.json", summary.dump(2) + "\n");
   nlohmann::json timing = {{"genesis_seconds", rep.genesis_seconds},
                            {"test_seconds", rep.test_seconds},
+                           {"first_pass_seconds", rep.first_pass_seconds},
+                           {"render_thread_busy_seconds", rep.render_seconds},
                            {"particles", world.p.size()},
                            {"test_steps", rep.test.steps},
                            {"ns_per_particle_step",

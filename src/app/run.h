@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -23,6 +24,11 @@ struct RunOptions {
   std::filesystem::path out_dir;  ///< empty: scenario's output.dir, else captures/<name>
   bool progress = true;           ///< progress line on a terminal
   bool figures = true;
+  /// false: the timeline's captures, videos and VTK files are skipped (its loading control and
+  /// prints still apply, so the test is the same).
+  bool captures = true;
+  /// `bpm2d live`: commands from stdin (live.h), live.png in the output folder.
+  bool live = false;
 };
 
 struct RunReport {
@@ -32,13 +38,24 @@ struct RunReport {
   double genesis_seconds = 0.0;
   double test_seconds = 0.0;
   std::string figure_note;  ///< empty when the figure was written
+  int passes = 1;           ///< 2 when a retrospective trigger needed a first pass (timeline_runner.h)
+  double first_pass_seconds = 0.0;
+  double render_seconds = 0.0;  ///< render thread busy time (rendering, encoding, writing)
+  std::vector<std::string> captures;           ///< files the timeline wrote, relative to out_dir
+  std::map<std::string, int> video_frames;     ///< per video file
 };
+
+/// Refuses (ScenarioError, file:line:col) timeline events the mode cannot run: pause and click
+/// need `bpm2d live`; retrospective triggers need `bpm2d run` (two passes).
+void check_timeline_for_mode(const Scenario& s, bool live);
 
 /// Builds the specimen of a scenario (genesis only).
 GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& progress = {});
 
 /// Runs the whole scenario and writes series.csv, cracks.csv, summary.json, scenario.toml (the
-/// resolved scenario) and curves.png into the output folder.
+/// resolved scenario), curves.png and the timeline's captures into the output folder. Rendering
+/// runs on its own thread and only reads copies (Snapshots), so the results are the same with or
+/// without captures. Throws ScenarioError (refused timeline), CaptureError (render thread).
 RunReport run_scenario(const Scenario& s, const RunOptions& opt);
 
 }  // namespace bpm2d

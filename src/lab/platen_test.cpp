@@ -45,6 +45,18 @@ struct LateralGauge {
 
 PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
                                  const SampleObserver& observer) {
+  if (!observer) return run_platen_test(world, kind, loading, ControlObserver{});
+  return run_platen_test(world, kind, loading,
+                         [&observer](const World& w, const Sample& s, PlatenControl& c) {
+                           if (!observer(w, s)) {
+                             c.stop = true;
+                             c.stop_reason = "stopped by observer";
+                           }
+                         });
+}
+
+PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
+                                 const ControlObserver& observer) {
   PlatenTestResult res;
   res.kind = kind;
   const std::size_t n = world.p.size();
@@ -57,7 +69,7 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
   }
   res.width = xmax - xmin;
   res.height = ymax - ymin;
-  const double kw = world.wall_settings().kn_factor * 2.0 * world.materials.at(0).Ec;
+  const double kw = world.wall_settings().kn_factor * 2.0 * world.rules.materials.at(0).Ec;
   for (auto& w : world.walls) w.active = false;
   const auto bottom = world.add_wall({Vec2(0, ymin), Vec2(0, 1), Vec2(0, 0), kw});
   const auto top = world.add_wall({Vec2(0, ymax), Vec2(0, -1), Vec2(0, 0), kw});
@@ -74,12 +86,14 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
   const double force_to_stress =
       kind == TestKind::Uniaxial ? 1.0 / res.width : 2.0 / (std::numbers::pi * res.width);
 
+  PlatenControl control;
+  control.platen_velocity = loading.platen_velocity;
   double peak = 0.0, peak_strain = 0.0;
   const std::int64_t start = world.step_count();
   const double t0 = world.time();
   for (;;) {
     const double t = world.time() - t0;
-    const double v = loading.platen_velocity * (ramp_time > 0.0 ? std::min(1.0, t / ramp_time) : 1.0);
+    const double v = control.platen_velocity * (ramp_time > 0.0 ? std::min(1.0, t / ramp_time) : 1.0);
     world.walls[bottom].velocity = Vec2(0, v);
     world.walls[top].velocity = Vec2(0, -v);
     world.run(loading.record_every);
@@ -98,13 +112,17 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
       peak = s.axial_stress;
       peak_strain = s.axial_strain;
     }
-    if (observer && !observer(world, s)) {
-      res.stop_reason = "stopped by observer";
-      break;
+    if (observer) {
+      observer(world, s, control);
+      if (control.stop) {
+        res.stop_reason = control.stop_reason.empty() ? "stopped by observer" : control.stop_reason;
+        break;
+      }
     }
     // Post-peak: below the fraction of peak, with cracks, and beyond the peak strain by a tenth of
-    // it, so a brief local drop (a grain crushed at a platen) does not end the test.
-    if (s.cracks() > 0 && s.axial_strain > 1.1 * peak_strain &&
+    // it, so a brief local drop (a grain crushed at a platen) does not end the test. Only while the
+    // platens close: a hold or an unload lowers the stress on purpose.
+    if (control.platen_velocity > 0.0 && s.cracks() > 0 && s.axial_strain > 1.1 * peak_strain &&
         s.axial_stress < loading.stop_fraction * peak) {
       res.stop_reason = "post-peak";
       break;

@@ -27,10 +27,25 @@ struct PlatenTestResult {
 /// Called after every recorded sample (progress lines, captures). Return false to stop the test.
 using SampleObserver = std::function<bool(const World&, const Sample&)>;
 
+/// What an observer may change at a sample boundary (scenario timelines, `bpm2d live`).
+struct PlatenControl {
+  /// m/s, each platen; starts at the loading velocity. 0 holds the platens, negative unloads
+  /// (they move apart). The start-up ramp scales whatever is set here.
+  double platen_velocity = 0.0;
+  bool stop = false;        ///< end the test after this sample
+  std::string stop_reason;  ///< reported as PlatenTestResult::stop_reason when stop is set
+};
+/// An observer that may steer the loading; it sees the control as the loop will apply it next.
+using ControlObserver = std::function<void(const World&, const Sample&, PlatenControl&)>;
+
 /// Places platens on the specimen's top and bottom, moves them towards each other at the loading
 /// velocity (ramped up over ramp_strain), records a sample every record_every steps and stops at the
 /// post-peak fraction or the strain limit. The World must come from genesis (walls inactive).
 PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
                                  const SampleObserver& observer = {});
+/// The same loop, steered by a ControlObserver. The automatic post-peak stop applies only while
+/// the platens close (velocity > 0): a test held or unloaded on purpose is not ended by it.
+PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
+                                 const ControlObserver& observer);
 
 }  // namespace bpm2d
