@@ -116,6 +116,20 @@ TEST(Cli, MisspelledKeyIsRefusedWithFileLineKeyAndNothingIsWritten) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+TEST(Cli, UnstableFixedTimeStepIsRefusedWithLineAndKeyAndNothingIsWritten) {
+  const fs::path dir = fresh_dir("dt");
+  fs::create_directories(dir);
+  const fs::path file = dir / "fast.toml";
+  std::ofstream(file) << "name = \"fast\"\n[specimen]\nwidth_mm = 8\nheight_mm = 16\nRmin_mm = 0.25\n"
+                         "[solver]\ndt_s = 1e-5\n";
+  std::string out;
+  EXPECT_EQ(run_cli("run " + file.string() + " --out " + (dir / "out").string(), out), 2);
+  EXPECT_NE(out.find("fast.toml:7"), std::string::npos) << out;
+  EXPECT_NE(out.find("solver.dt_s"), std::string::npos) << out;
+  EXPECT_NE(out.find("critical time step"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 TEST(Cli, UnknownBuiltinAndMissingFileAreClearErrors) {
   std::string out;
   EXPECT_EQ(run_cli("run no_such_scenario", out), 2);

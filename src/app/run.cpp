@@ -84,7 +84,29 @@ bool same_series(const std::vector<Sample>& a, const std::vector<Sample>& b) {
 
 }  // namespace
 
+namespace {
+RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt);
+}  // namespace
+
 RunReport run_scenario(const Scenario& s, const RunOptions& opt) {
+  try {
+    return run_scenario_checked(s, opt);
+  } catch (const UnstableTimeStep& e) {
+    // Found only once the specimen exists; named like any refused key (before any output).
+    const auto it = s.key_lines.find("solver.dt_s");
+    const std::string where =
+        s.source + (it != s.key_lines.end() ? ":" + std::to_string(it->second) : std::string()) + ": ";
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "key 'solver.dt_s' = %.3g s is above the critical time step %.3g s of this specimen: "
+                  "the run would be unstable (use 0 for automatic, or at most %.3g s)",
+                  e.dt, e.critical, 0.8 * e.critical);
+    throw ScenarioError(where + buf);
+  }
+}
+
+namespace {
+RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   check_timeline_for_mode(s, opt.live);
   RunReport rep;
   rep.out_dir = !opt.out_dir.empty()       ? opt.out_dir
@@ -208,5 +230,6 @@ RunReport run_scenario(const Scenario& s, const RunOptions& opt) {
   }
   return rep;
 }
+}  // namespace
 
 }  // namespace bpm2d

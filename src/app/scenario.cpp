@@ -106,6 +106,7 @@ Scenario load_scenario_string(const std::string& text, const std::string& source
     throw ScenarioError(message);
   }
   r.scenario.source = source_name;
+  for (const auto& [key, place] : r.given) r.scenario.key_lines[key] = place.line;
   return std::move(r.scenario);
 }
 

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@ struct Scenario {
   RenderScenario render;                ///< [render] (timeline_schema.cpp)
   std::vector<TimelineEvent> timeline;  ///< [[timeline]], in file order
   std::string source;  ///< file the scenario came from ("<embedded:...>" for built-ins)
+  /// Line of each key the file gave, by canonical key, so that errors found while running (an
+  /// unstable fixed time step) can still name the line.
+  std::map<std::string, std::uint32_t> key_lines;
 };
 
 /// A refused scenario: the message names the file, line and key.

@@ -419,7 +419,11 @@ double World::critical_dt() {
   return dt;
 }
 
-void World::update_dt() { dt_ = step_.dt > 0.0 ? step_.dt : step_.dt_safety * critical_dt(); }
+void World::update_dt() {
+  const double critical = critical_dt();
+  if (step_.dt > 0.0 && step_.dt > critical) throw UnstableTimeStep(step_.dt, critical);
+  dt_ = step_.dt > 0.0 ? step_.dt : step_.dt_safety * critical;
+}
 
 void World::step() {
   if (need_rebuild_ || bond_adj_dirty_) rebuild_neighbours();

@@ -21,6 +21,8 @@
 #pragma once
 
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "core/kinds.h"
@@ -48,6 +50,16 @@ struct Wall {
 struct JointPlane {
   Vec2 normal{0.0, 1.0};
   double offset = 0.0;  ///< m
+};
+
+/// A fixed time step above the critical one: the run would blow up, so it is refused.
+class UnstableTimeStep : public std::runtime_error {
+ public:
+  UnstableTimeStep(double dt, double critical)
+      : std::runtime_error("fixed time step " + std::to_string(dt) + " s is above the critical step " +
+                           std::to_string(critical) + " s of this assembly"),
+        dt(dt), critical(critical) {}
+  double dt, critical;
 };
 
 /// A broken bond, as appended to the crack log.
@@ -166,7 +178,8 @@ class World {
   /// Critical time step estimate: min over particles of sqrt(m / k_tran) and sqrt(I / k_rot), with
   /// k summed over all candidate contacts (within the skin) and intact bonds.
   double critical_dt();
-  /// Set dt from the settings (fixed or safety * critical).
+  /// Set dt from the settings (fixed or safety * critical). Throws UnstableTimeStep when a fixed
+  /// step is above the critical one.
   void update_dt();
   double dt() const { return dt_; }
   void set_dt(double dt) { dt_ = dt; }
