@@ -452,6 +452,7 @@ void World::compute_interactions() {
   const double* w = p.w.data();
   const double* r = p.r.data();
   const bool par = parallel_worthwhile();
+  std::int64_t breaks = 0;
 #pragma omp parallel if (par)
   {
 #pragma omp for schedule(static) nowait
@@ -468,7 +469,7 @@ void World::compute_interactions() {
       const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
       contacts.result[k] = linear_contact(contacts.law[k], contacts.fs[k], kin, contacts.fn[k]);
     }
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) reduction(+ : breaks)
     for (std::int64_t k = 0; k < nb; ++k) {
       const std::int32_t a = bonds.a[k], b = bonds.b[k];
       const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
@@ -476,6 +477,7 @@ void World::compute_interactions() {
       PairForce f = linear_contact(bonds.contact[k], bonds.contact_fs[k], kin, bonds.contact_fn[k]);
       if (bonds.intact[k]) {
         const PairForce fb = parallel_bond(bonds.law[k], bonds.state[k], kin, bonds.broke[k]);
+        if (bonds.broke[k] != BondBreak::None) ++breaks;
         f.force_b += fb.force_b;
         f.moment_a += fb.moment_a;
         f.moment_b += fb.moment_b;
@@ -483,6 +485,7 @@ void World::compute_interactions() {
       bonds.result[k] = f;
     }
   }
+  breaks_pending_ = breaks > 0;
 }
 
 namespace {
@@ -614,6 +617,8 @@ void World::integrate_clumps() {
 }
 
 void World::collect_breaks() {
+  if (!breaks_pending_) return;  // most steps break nothing: skip the sweep over every bond
+  breaks_pending_ = false;
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     if (bonds.broke[k] == BondBreak::None) continue;
     const std::int32_t a = bonds.a[k], b = bonds.b[k];

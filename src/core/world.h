@@ -243,6 +243,7 @@ class World {
   double rmax_ = 0.0;
   double friction_override_ = -1.0;
   bool need_rebuild_ = true;
+  bool breaks_pending_ = false;  ///< a bond broke in the last sweep
   double max_disp2_ = 0.0;  ///< largest squared particle displacement since the last build
   std::vector<Vec2> x_build_;
   std::vector<Vec2> wall_build_;

@@ -78,6 +78,8 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
   res.dt = world.dt();
   world.reset_reference_positions();
   world.cracks.clear();
+  std::size_t counted = 0;
+  std::int64_t tension = 0, shear = 0;
 
   LateralGauge gauge;
   gauge.init(world, 0.5 * (ymin + ymax));
@@ -106,7 +108,11 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
     s.lateral_strain = gauge.strain(world);
     s.platen_force = 0.5 * (world.walls[top].force + world.walls[bottom].force);
     s.axial_stress = s.platen_force * force_to_stress;
-    for (const auto& c : world.cracks) (c.mode == CrackMode::Tension ? s.cracks_tension : s.cracks_shear)++;
+    // The crack log only grows during the test: count the new entries since the last sample.
+    for (; counted < world.cracks.size(); ++counted)
+      (world.cracks[counted].mode == CrackMode::Tension ? tension : shear)++;
+    s.cracks_tension = tension;
+    s.cracks_shear = shear;
     res.series.push_back(s);
     if (s.axial_stress > peak) {
       peak = s.axial_stress;
