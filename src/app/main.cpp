@@ -19,7 +19,8 @@ using namespace bpm2d;
 
 /// A path to a scenario file, or the name of a built-in one.
 Scenario resolve_scenario(const std::string& arg) {
-  if (arg.empty()) return builtin_scenario("biotite_ucs");
+  // With no scenario: the calibrated DanBa schist, sample 1 (the paper's own model).
+  if (arg.empty()) return builtin_scenario("danba_calibrated_sample1_ucs");
   if (std::filesystem::exists(arg)) return load_scenario_file(arg);
   if (arg.find('/') == std::string::npos && arg.find(".toml") == std::string::npos)
     return builtin_scenario(arg);
@@ -71,7 +72,7 @@ int main(int argc, char** argv) {
   int threads = -1;
   long long seed = -1;
   bool quiet = false, no_figures = false, no_captures = false;
-  run->add_option("scenario", scenario_arg, "Scenario file, or a built-in name (default: biotite_ucs)");
+  run->add_option("scenario", scenario_arg, "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
   run->add_option("--out", out_dir, "Output folder (default: captures/<scenario name>)");
   run->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")->check(CLI::NonNegativeNumber);
   run->add_option("--seed", seed, "Override the scenario's seed")->check(CLI::NonNegativeNumber);
@@ -82,7 +83,7 @@ int main(int argc, char** argv) {
 
   auto* live = app.add_subcommand(
       "live", "Run a scenario while commands on stdin steer it; DIR/live.png shows the latest frame");
-  live->add_option("scenario", scenario_arg, "Scenario file, or a built-in name (default: biotite_ucs)");
+  live->add_option("scenario", scenario_arg, "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
   live->add_option("--out", out_dir, "Output folder (default: captures/<scenario name>)");
   live->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")->check(CLI::NonNegativeNumber);
   live->add_option("--seed", seed, "Override the scenario's seed")->check(CLI::NonNegativeNumber);
