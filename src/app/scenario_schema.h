@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "app/scenario.h"
@@ -50,6 +51,10 @@ std::string scenario_keys_markdown();
 /// The fully-resolved scenario as TOML: every canonical key, in scenario units (GPa, mm, ...), so
 /// that load_scenario_string(scenario_to_toml(s), ...) gives back s field by field.
 std::string scenario_to_toml(const Scenario& scenario);
+
+/// Case-insensitive edit distance (optimal string alignment): the measure behind every "did you
+/// mean" suggestion, in scenario keys, enum values and timeline keys alike.
+std::size_t edit_distance(std::string_view a, std::string_view b);
 
 /// "file:line:col: message" (or "file:line:" / "file:" where the place is less known).
 std::string format_scenario_issue(const std::string& source_name, const ScenarioIssue& issue);

@@ -8,6 +8,7 @@
 #include "app/timeline_schema.h"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <functional>
@@ -16,6 +17,7 @@
 #include <stdexcept>
 #include <variant>
 
+#include "app/scenario_schema.h"
 #include "render/renderer.h"
 
 namespace bpm2d {
@@ -116,27 +118,11 @@ std::string toml_string(const std::string& s) {
   return out + "\"";
 }
 
+
 std::string lower(std::string_view s) {
   std::string out(s);
-  for (char& c : out)
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return out;
-}
-
-/// Case-insensitive optimal-string-alignment distance (the measure scenario_schema.cpp uses).
-std::size_t distance(std::string_view a_in, std::string_view b_in) {
-  const std::string a = lower(a_in), b = lower(b_in);
-  const std::size_t n = a.size(), m = b.size();
-  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
-  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
-  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
-  for (std::size_t i = 1; i <= n; ++i)
-    for (std::size_t j = 1; j <= m; ++j) {
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
-        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-    }
-  return d[n][m];
 }
 
 /// The nearest of `names` to `bad`, or "" when none is near (same limit as scenario_schema.cpp).
@@ -144,7 +130,7 @@ std::string nearest(const std::string& bad, const std::vector<std::string>& name
   std::size_t best = std::max<std::size_t>(2, bad.size() / 3) + 1;
   std::string found;
   for (const std::string& n : names) {
-    const std::size_t d = distance(bad, n);
+    const std::size_t d = edit_distance(bad, n);
     if (d < best && d < std::max(n.size(), bad.size())) {
       best = d;
       found = n;
