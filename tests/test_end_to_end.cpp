@@ -130,6 +130,35 @@ TEST(Cli, UnstableFixedTimeStepIsRefusedWithLineAndKeyAndNothingIsWritten) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+TEST(Cli, CompareWritesTheResidualReportAndRefusesABadDataFile) {
+  const fs::path dir = fresh_dir("compare");
+  fs::create_directories(dir);
+  // A "measured" curve: linear at 10 GPa with nu 0.2, peak 20 MPa, then a drop.
+  {
+    std::ofstream f(dir / "lab.csv");
+    f << "# synthetic\naxial_strain_pct,lateral_strain_pct,axial_stress_MPa\n";
+    for (int i = 0; i <= 40; ++i) f << 0.005 * i << ',' << -0.001 * i << ',' << 0.5 * i << '\n';
+    f << 0.21 << ',' << -0.05 << ',' << 15 << '\n';
+  }
+  std::string out;
+  const int rc = run_cli("compare --data " + (dir / "lab.csv").string() + " --scenario small_ucs --out " +
+                             (dir / "out").string(), out);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_TRUE(fs::exists(dir / "out" / "residual-report.json"));
+  const auto j = nlohmann::json::parse(slurp(dir / "out" / "residual-report.json"));
+  EXPECT_GT(j["error_before"].get<double>(), 1.0);  // the 18 GPa model against a 10 GPa "rock"
+  EXPECT_FALSE(j["candidates"].empty());
+  {
+    std::ofstream f(dir / "bad.csv");
+    f << "axial_strain,lateral_strain,axial_stress_MPa\n0,0,0\n0.001,x,1\n";
+  }
+  out.clear();
+  EXPECT_NE(run_cli("compare --data " + (dir / "bad.csv").string() + " --scenario small_ucs --out " +
+                        (dir / "out2").string(), out), 0);
+  EXPECT_NE(out.find("bad.csv:3"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "out2"));
+}
+
 TEST(Cli, UnknownBuiltinAndMissingFileAreClearErrors) {
   std::string out;
   EXPECT_EQ(run_cli("run no_such_scenario", out), 2);

@@ -7,6 +7,7 @@
 
 #include "app/bench.h"
 #include "app/calibrate.h"
+#include "app/compare.h"
 #include "app/study.h"
 #include "app/render_bench.h"
 #include "app/run.h"
@@ -115,6 +116,12 @@ int main(int argc, char** argv) {
   calibrate->add_option("file", calib_file, "Calibration file ([calibrate], [targets], [tolerance])")->required();
   calibrate->add_option("--out", calib_out, "Output folder (default: captures/<name>)");
 
+  auto* compare = app.add_subcommand("compare", "Residual of a scenario against a measured curve: the loop's error metric, Martin regions, candidate effects");
+  CompareOptions copt;
+  compare->add_option("--data", copt.data, "Measured curve (CSV: axial_strain, lateral_strain, axial_stress_MPa; or a ../shared/data file)")->required();
+  compare->add_option("--scenario", copt.scenario, "Scenario file or built-in name (default: biotite_ucs)");
+  compare->add_option("--out", copt.out_dir, "Output folder (default: captures/compare_<data file stem>)");
+
   auto* keys = app.add_subcommand("keys", "Print every scenario key (Markdown)");
   auto* list = app.add_subcommand("scenarios", "List the built-in scenarios");
 
@@ -156,6 +163,18 @@ int main(int argc, char** argv) {
       for (const auto& k : r.unreached)
         std::printf("  not reached: %s (got %.4g, target %.4g)\n", k.c_str(), r.achieved.at(k), spec.targets.at(k));
       return r.reached ? 0 : 3;
+    } else if (*compare) {
+      const LoopReport r = run_compare(copt);
+      for (const auto& c : r.columns) std::printf("read: %s\n", c.c_str());
+      for (const auto& n : r.notes) std::printf("note: %s\n", n.c_str());
+      std::printf("error %.2f %% (axial %.2f, lateral %.2f), peak error %+.2f %%\n", r.error_before_pct,
+                  r.error.axial_rms_pct, r.error.lateral_rms_pct, r.peak_error_pct);
+      std::printf("measured regions: closure to %.2f MPa, crack initiation %.2f, crack damage %.2f, peak %.2f\n",
+                  r.regions.closure_stress / 1e6, r.regions.crack_initiation_stress / 1e6,
+                  r.regions.crack_damage_stress / 1e6, r.regions.peak_stress / 1e6);
+      std::printf("residual: %s, %s: %s\n", r.residual_region.c_str(), r.residual_component.c_str(),
+                  r.residual_signature.c_str());
+      for (const auto& c : r.ranking) std::printf("  %-28s %.2f  %s\n", c.effect.c_str(), c.score, c.reason.c_str());
     } else if (*keys) {
       std::cout << scenario_keys_markdown() << render_and_timeline_keys_markdown();
     } else if (*list) {
