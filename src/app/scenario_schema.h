@@ -56,6 +56,9 @@ std::string scenario_to_toml(const Scenario& scenario);
 /// mean" suggestion, in scenario keys, enum values and timeline keys alike.
 std::size_t edit_distance(std::string_view a, std::string_view b);
 
+/// A TOML basic string, quoted and escaped (scenario and timeline writers share it).
+std::string toml_string(const std::string& s);
+
 /// "file:line:col: message" (or "file:line:" / "file:" where the place is less known).
 std::string format_scenario_issue(const std::string& source_name, const ScenarioIssue& issue);
 
