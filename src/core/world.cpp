@@ -489,6 +489,14 @@ void World::compute_interactions() {
 }
 
 namespace {
+/// PFC's local non-viscous damping on one degree of freedom: the force reduced by alpha |F| against
+/// the velocity (paper's PFC2D; PHYSICS.md "Time stepping"). Particles and clumps share it.
+inline double damped(double force, double velocity, double alpha) {
+  const double damp = velocity > 0.0 ? -alpha * std::fabs(force)
+                                     : (velocity < 0.0 ? alpha * std::fabs(force) : 0.0);
+  return force + damp;
+}
+
 /// Sum of a particle's interaction results in adjacency order (fixed, whatever the threads).
 /// Side B receives +force_b and moment_b, side A -force_b and moment_a; written without a branch.
 inline void gather(const Adjacency& adj, const PairForce* result, std::int64_t i, Vec2& f, double& m) {
@@ -536,17 +544,13 @@ void World::integrate_particles() {
     const std::uint8_t fixed = p.fixed[i];
     for (int c = 0; c < 2; ++c) {
       if (fixed & (1u << c)) continue;
-      const double fc = f[c];
-      const double damp = vi[c] > 0.0 ? -alpha * std::fabs(fc) : (vi[c] < 0.0 ? alpha * std::fabs(fc) : 0.0);
-      vi[c] += (fc + damp) * inv_m * dt;
+      vi[c] += damped(f[c], vi[c], alpha) * inv_m * dt;
     }
     p.x[i] += vi * dt;
     if (fixed & 4u) {
       p.rot[i] += p.w[i] * dt;
     } else if (!fix_rot) {
-      const double wv = p.w[i];
-      const double damp = wv > 0.0 ? -alpha * std::fabs(m) : (wv < 0.0 ? alpha * std::fabs(m) : 0.0);
-      p.w[i] += (m + damp) / p.inertia[i] * dt;
+      p.w[i] += damped(m, p.w[i], alpha) / p.inertia[i] * dt;
       p.rot[i] += p.w[i] * dt;
     } else {
       p.w[i] = 0.0;
@@ -581,14 +585,12 @@ void World::integrate_clumps() {
     }
     Vec2& v = clumps.v[c];
     for (int k = 0; k < 2; ++k) {
-      const double damp = v[k] > 0.0 ? -alpha * std::fabs(f[k]) : (v[k] < 0.0 ? alpha * std::fabs(f[k]) : 0.0);
-      v[k] += (f[k] + damp) / clumps.mass[c] * dt;
+      v[k] += damped(f[k], v[k], alpha) / clumps.mass[c] * dt;
     }
     clumps.x[c] += v * dt;
     double& w = clumps.w[c];
     if (!fix_rot) {
-      const double damp = w > 0.0 ? -alpha * std::fabs(m) : (w < 0.0 ? alpha * std::fabs(m) : 0.0);
-      w += (m + damp) / clumps.inertia[c] * dt;
+      w += damped(m, w, alpha) / clumps.inertia[c] * dt;
     } else {
       w = 0.0;
     }
