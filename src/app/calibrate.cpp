@@ -1,11 +1,8 @@
 #include "app/calibrate.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
@@ -31,31 +28,18 @@ using Overrides = std::vector<std::pair<std::string, double>>;
 /// Mean over seeds of the summaries' numbers, runs side by side on `jobs` threads.
 std::map<std::string, double> evaluate(const CalibrationSpec& spec, const Overrides& set, int& runs) {
   std::vector<nlohmann::json> out(static_cast<std::size_t>(spec.seeds));
-  std::atomic<int> next{0};
-  std::mutex mu;
-  std::string error;
-  auto worker = [&]() {
-    for (;;) {
-      const int i = next++;
-      if (i >= spec.seeds) return;
-      try {
-        Scenario s = with_overrides(spec.base_toml, set, spec.source + " (calibration)");
-        s.seed = static_cast<std::uint64_t>(1 + i);
-        s.step.threads = 1;
-        World w;
-        build_specimen(w, s);
-        out[static_cast<std::size_t>(i)] = summary_json(w, run_platen_test(w, s.test, s.loading));
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(mu);
-        error = e.what();
-        next = spec.seeds;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < std::max(1, std::min(spec.jobs, spec.seeds)); ++j) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  if (!error.empty()) throw std::runtime_error("calibration run failed: " + error);
+  try {
+    run_parallel(out.size(), spec.jobs, [&](std::size_t i) {
+      Scenario s = with_overrides(spec.base_toml, set, spec.source + " (calibration)");
+      s.seed = static_cast<std::uint64_t>(1 + i);
+      s.step.threads = 1;
+      World w;
+      build_specimen(w, s);
+      out[i] = summary_json(w, run_platen_test(w, s.test, s.loading));
+    });
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("calibration run failed: ") + e.what());
+  }
   runs += spec.seeds;
   std::map<std::string, double> mean;
   for (const auto& k : kTargets) {

@@ -8,6 +8,7 @@
 #include "app/bench.h"
 #include "app/calibrate.h"
 #include "app/compare.h"
+#include "app/loop.h"
 #include "app/study.h"
 #include "app/render_bench.h"
 #include "app/run.h"
@@ -122,6 +123,21 @@ int main(int argc, char** argv) {
   compare->add_option("--scenario", copt.scenario, "Scenario file or built-in name (default: biotite_ucs)");
   compare->add_option("--out", copt.out_dir, "Output folder (default: captures/compare_<data file stem>)");
 
+  auto* loop = app.add_subcommand("loop", "Close the loop with measured data: calibrate, residual, the missing effect added and fitted, error before and after");
+  LoopOptions lopt;
+  auto* ldata = loop->add_option("--data", lopt.data, "Measured curve (CSV: axial_strain, lateral_strain, axial_stress_MPa, unit suffixes allowed; or a ../shared/data file)");
+  auto* ltargets = loop->add_option("--targets", lopt.targets, "Key-value targets (TOML: peak_strength_MPa, crack_initiation_MPa, crack_damage_MPa, closure_strain_pct, ...)");
+  ldata->excludes(ltargets);
+  loop->add_option("--scenario", lopt.scenario, "Scenario file or built-in name (default: the targets file's, else biotite_ucs)");
+  loop->add_option("--out", lopt.out_dir, "Output folder (default: captures/loop_<input stem>)");
+  loop->add_option("--seeds", lopt.seeds, "Seeds per evaluation")->check(CLI::Range(1, 20));
+  loop->add_option("--max-runs", lopt.max_runs, "Run budget of the whole loop")->check(CLI::Range(4, 2000));
+  loop->add_option("--fit-iterations", lopt.fit_iterations, "Evaluations per candidate effect")->check(CLI::Range(1, 50));
+  loop->add_option("--width-mm", lopt.width_mm, "Loop specimen width, mm (0: the scenario's)")->check(CLI::NonNegativeNumber);
+  loop->add_option("--height-mm", lopt.height_mm, "Loop specimen height, mm (0: the scenario's)")->check(CLI::NonNegativeNumber);
+  bool no_calibrate = false;
+  loop->add_flag("--no-calibrate", no_calibrate, "Skip step 1 (start from the scenario as it is)");
+
   auto* keys = app.add_subcommand("keys", "Print every scenario key (Markdown)");
   auto* list = app.add_subcommand("scenarios", "List the built-in scenarios");
 
@@ -175,6 +191,10 @@ int main(int argc, char** argv) {
       std::printf("residual: %s, %s: %s\n", r.residual_region.c_str(), r.residual_component.c_str(),
                   r.residual_signature.c_str());
       for (const auto& c : r.ranking) std::printf("  %-28s %.2f  %s\n", c.effect.c_str(), c.score, c.reason.c_str());
+    } else if (*loop) {
+      lopt.calibrate = !no_calibrate;
+      const nlohmann::json r = run_loop(lopt);
+      return 0;
     } else if (*keys) {
       std::cout << scenario_keys_markdown() << render_and_timeline_keys_markdown();
     } else if (*list) {

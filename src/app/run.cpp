@@ -25,7 +25,20 @@ Scenario builtin_scenario(const std::string& name) {
 }
 
 GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& progress) {
-  return generate_specimen(world, s.genesis, pair_rules(s), s.step, s.wall, s.seed, progress);
+  GenesisReport rep = generate_specimen(world, s.genesis, pair_rules(s), s.step, s.wall, s.seed, progress);
+  if (s.flaws.any()) {
+    const FlawReport f = apply_flaws(world, s.flaws, s.seed);
+    rep.open_flaws = f.open;
+    rep.damaged_flaws = f.damaged;
+    rep.mean_aperture = f.mean_aperture;
+    // The bonds that went carried the small genesis stresses: let the specimen settle again.
+    rep.steps += cycle_to_equilibrium(world, 1e-3, 20000);
+    for (auto& v : world.p.v) v.setZero();
+    for (auto& w : world.p.w) w = 0.0;
+    rep.bonds = world.bonds.count_intact();
+    world.cracks.clear();
+  }
+  return rep;
 }
 
 namespace {
@@ -206,6 +219,10 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
                         {"isotropic_stress_MPa", rep.genesis.isotropic_stress / 1e6},
                         {"porosity", rep.genesis.porosity},
                         {"steps", rep.genesis.steps}};
+  if (s.flaws.any())
+    summary["genesis"]["flaws"] = {{"open_cracks", rep.genesis.open_flaws},
+                                   {"damaged_bonds", rep.genesis.damaged_flaws},
+                                   {"mean_aperture_um", rep.genesis.mean_aperture * 1e6}};
   write_file_atomic(rep.out_dir / "series.csv", series_csv(rep.test));
   write_file_atomic(rep.out_dir / "cracks.csv", cracks_csv(world));
   write_file_atomic(rep.out_dir / "scenario.toml", scenario_to_toml(s));

@@ -80,6 +80,14 @@ void check_whole(ScenarioKeysRead& r) {
                                       : "fewer than 20: lower specimen.Rmin_mm or enlarge the specimen")});
   }
 
+  // Flaws: one bond cannot be both an open crack and random damage.
+  if (s.flaws.open_fraction + s.flaws.damage_fraction >= 1.0) {
+    const SourcePlace at = first_given(r, {"flaws.damage_fraction", "flaws.open_fraction"});
+    r.issues.push_back({at, "keys 'flaws.open_fraction' + 'flaws.damage_fraction' = " +
+                                num(s.flaws.open_fraction + s.flaws.damage_fraction) +
+                                " must stay below 1 (they take different bonds)"});
+  }
+
   // The procedure needs its specimen: a Brazilian test loads a disk across a diameter, a uniaxial
   // test a rectangle between its short sides.
   const bool brazilian = s.test == TestKind::Brazilian;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/timeline.h"
+#include "core/flaws.h"
 #include "core/settings.h"
 #include "lab/settings.h"
 
@@ -27,6 +28,7 @@ struct Scenario {
   MaterialSettings joint_material;  ///< [joint_material]: the joint-plane (j_) set
   ClumpSettings clumps;             ///< [clump]
   JointSettings joints;             ///< [joint]
+  FlawSettings flaws;               ///< [flaws]: pre-existing open cracks and damage (issue #5)
   GenesisSettings genesis;
   StepSettings step;
   WallSettings wall;

@@ -387,6 +387,23 @@ std::vector<KeySpec> build_schema() {
                        "only pairs of two unclumped particles take joint properties (the paper)",
                        BPM2D_FIELD(joints.unclumped_only)));
 
+  // [flaws]: pre-existing open microcracks and random damage (core/flaws.h; issue #5).
+  t.push_back(real_key("flaws.open_fraction", "-", 0, between('[', 0, 1, ')'),
+                       "fraction of the bonds (not inside clumps) made open cracks: unbonded, with an "
+                       "aperture to close before they carry load", BPM2D_FIELD(flaws.open_fraction)));
+  t.push_back(real_key("flaws.aperture_max_um", "um", -6, at_least(0),
+                       "open-crack apertures drawn uniform in [0, aperture_max]",
+                       BPM2D_FIELD(flaws.aperture_max)));
+  t.push_back(real_key("flaws.normal_deg", "deg", 0, between('[', 0, 180, ']'),
+                       "preferred crack normal from the loading axis (0: cracks perpendicular to the load)",
+                       BPM2D_FIELD(flaws.normal_deg)));
+  t.push_back(real_key("flaws.concentration", "-", 0, between('[', 0, 100, ']'),
+                       "weight |cos(angle to the preferred normal)|^concentration; 0 = isotropic",
+                       BPM2D_FIELD(flaws.concentration)));
+  t.push_back(real_key("flaws.damage_fraction", "-", 0, between('[', 0, 1, ')'),
+                       "fraction of the bonds broken at random with no aperture (pre-existing damage)",
+                       BPM2D_FIELD(flaws.damage_fraction)));
+
   // [specimen]: genesis (Potyondy & Cundall 2004, section 3.1).
   t.push_back(choice_key<SpecimenShape>(
       "specimen.shape", "specimen outline",

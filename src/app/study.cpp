@@ -212,6 +212,37 @@ double metric_of(const nlohmann::json& j, const std::string& m) {
 
 }  // namespace
 
+void run_parallel(std::size_t n, int jobs, const std::function<void(std::size_t)>& fn,
+                  const std::function<void(std::size_t)>& on_done) {
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex mu;
+  std::string error;
+  auto worker = [&]() {
+    for (;;) {
+      const std::size_t i = next++;
+      if (i >= n) return;
+      try {
+        fn(i);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (error.empty()) error = e.what();
+        next = n;
+        return;
+      }
+      const std::size_t d = ++done;
+      if (on_done) {
+        std::lock_guard<std::mutex> lock(mu);
+        on_done(d);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  const std::size_t threads = std::min<std::size_t>(n, static_cast<std::size_t>(std::max(1, jobs)));
+  for (std::size_t j = 0; j < threads; ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (!error.empty()) throw std::runtime_error(error);
+}
+
 std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_arg,
                                 bool progress) {
   const std::filesystem::path out = out_arg.empty() ? std::filesystem::path("captures") / spec.name : out_arg;
@@ -221,39 +252,29 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
     for (std::size_t xi = 0; xi < spec.x_values.size(); ++xi)
       for (int k = 0; k < spec.seeds; ++k) rows.push_back({si, xi, spec.first_seed + k, {}});
 
-  std::atomic<std::size_t> next{0}, done{0};
-  std::mutex mu;
-  std::string error;
   ProgressLine line(progress && stderr_is_terminal());
-  auto worker = [&]() {
-    for (;;) {
-      const std::size_t i = next++;
-      if (i >= rows.size()) return;
-      RunRow& row = rows[i];
-      try {
-        std::vector<std::pair<std::string, double>> set;
-        for (const auto& k : spec.x_keys) set.emplace_back(k, spec.x_values[row.x]);
-        if (!spec.series_values.empty())
-          for (const auto& k : spec.series_keys) set.emplace_back(k, series[row.series]);
-        const Scenario s = study_variant(spec, set, row.seed);
-        World world;
-        build_specimen(world, s);
-        const PlatenTestResult r = run_platen_test(world, s.test, s.loading);
-        row.summary = summary_json(world, r);
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (error.empty()) error = e.what();
-        next = rows.size();
-        return;
-      }
-      const std::size_t d = ++done;
-      std::lock_guard<std::mutex> lock(mu);
-      line.update(spec.name + ": " + std::to_string(d) + " of " + std::to_string(rows.size()) + " runs");
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < std::max(1, spec.jobs); ++j) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
+  std::string error;
+  try {
+    run_parallel(
+        rows.size(), spec.jobs,
+        [&](std::size_t i) {
+          RunRow& row = rows[i];
+          std::vector<std::pair<std::string, double>> set;
+          for (const auto& k : spec.x_keys) set.emplace_back(k, spec.x_values[row.x]);
+          if (!spec.series_values.empty())
+            for (const auto& k : spec.series_keys) set.emplace_back(k, series[row.series]);
+          const Scenario s = study_variant(spec, set, row.seed);
+          World world;
+          build_specimen(world, s);
+          const PlatenTestResult r = run_platen_test(world, s.test, s.loading);
+          row.summary = summary_json(world, r);
+        },
+        [&](std::size_t d) {
+          line.update(spec.name + ": " + std::to_string(d) + " of " + std::to_string(rows.size()) + " runs");
+        });
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
   line.finish();
   if (!error.empty()) throw std::runtime_error("study " + spec.name + ": a run failed: " + error);
 

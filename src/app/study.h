@@ -9,6 +9,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,12 @@ Scenario with_overrides(const std::string& toml_text,
 /// The base scenario with `keys` set to `value` (scenario units) and the seed given.
 Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::string, double>>& set,
                        std::uint64_t seed);
+
+/// Calls fn(i) for i in [0, n) on `jobs` threads (each index once, in no set order); on_done, if
+/// given, is called under a lock after each with the count done. The first exception stops the
+/// rest and is rethrown as std::runtime_error with its message.
+void run_parallel(std::size_t n, int jobs, const std::function<void(std::size_t)>& fn,
+                  const std::function<void(std::size_t)>& on_done = {});
 
 /// Runs the study; prints a progress line on a terminal. Returns the output folder.
 std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_dir,

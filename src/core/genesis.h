@@ -28,6 +28,9 @@ struct GenesisReport {
   double clumped_fraction = 0.0;       ///< of the solid area
   std::size_t clumps = 0;
   std::size_t joint_planes = 0;
+  std::size_t open_flaws = 0;          ///< bonds made open cracks (flaws.h), 0 without [flaws]
+  std::size_t damaged_flaws = 0;       ///< bonds broken as random damage
+  double mean_aperture = 0.0;          ///< m, of the open cracks
 };
 
 /// Called with a stage name and a fraction in [0, 1] of genesis done.

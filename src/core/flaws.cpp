@@ -1,0 +1,87 @@
+#include "core/flaws.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "core/random.h"
+
+namespace bpm2d {
+
+FlawReport apply_flaws(World& world, const FlawSettings& f, std::uint64_t seed) {
+  if (!(f.open_fraction >= 0.0 && f.open_fraction < 1.0) || !(f.damage_fraction >= 0.0 && f.damage_fraction < 1.0) ||
+      f.open_fraction + f.damage_fraction >= 1.0)
+    throw std::invalid_argument("flaws: open_fraction and damage_fraction must be in [0, 1) and sum below 1");
+  if (!(f.aperture_max >= 0.0) || !(f.concentration >= 0.0))
+    throw std::invalid_argument("flaws: aperture_max and concentration must be >= 0");
+  FlawReport rep;
+  Bonds& b = world.bonds;
+  const Particles& p = world.p;
+  std::vector<std::size_t> eligible;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    if (!b.intact[k]) continue;
+    const auto ca = p.clump[b.a[k]], cb = p.clump[b.b[k]];
+    if (ca >= 0 && ca == cb) continue;
+    eligible.push_back(k);
+  }
+  rep.eligible = eligible.size();
+  if (!f.any() || eligible.empty()) return rep;
+
+  Random rng(seed ^ 0xf1a3ULL);
+  const double n0 = f.normal_deg * 3.14159265358979323846 / 180.0;
+  const Vec2 pref(std::sin(n0), std::cos(n0));  // angle measured from the y (loading) axis
+  // Weighted sampling without replacement (Efraimidis & Spirakis): key = u^(1/w), largest first;
+  // in logs, log(u) / w. A pair with weight 0 (perpendicular to the preference) is never drawn.
+  struct Keyed {
+    double key;
+    std::size_t k;
+  };
+  std::vector<Keyed> keyed;
+  keyed.reserve(eligible.size());
+  for (std::size_t k : eligible) {
+    const Vec2 d = p.x[b.b[k]] - p.x[b.a[k]];
+    const double len = d.norm();
+    const double c = len > 0.0 ? std::fabs(d.dot(pref)) / len : 1.0;
+    const double w = f.concentration > 0.0 ? std::pow(c, f.concentration) : 1.0;
+    double u = rng.uniform();
+    while (u <= 0.0) u = rng.uniform();
+    keyed.push_back({w > 0.0 ? std::log(u) / w : -HUGE_VAL, k});
+  }
+  std::stable_sort(keyed.begin(), keyed.end(), [](const Keyed& x, const Keyed& y) { return x.key > y.key; });
+  const auto n_open = static_cast<std::size_t>(std::llround(f.open_fraction * static_cast<double>(eligible.size())));
+  std::vector<std::uint8_t> taken(b.size(), 0);
+  double sum_ap = 0.0;
+  for (std::size_t i = 0; i < n_open && i < keyed.size(); ++i) {
+    if (keyed[i].key == -HUGE_VAL) break;
+    const std::size_t k = keyed[i].k;
+    const Vec2 d = p.x[b.b[k]] - p.x[b.a[k]];
+    const double overlap = p.r[b.a[k]] + p.r[b.b[k]] - d.norm();
+    const double ap = f.aperture_max * rng.uniform();
+    b.intact[k] = 0;
+    b.state[k] = ParallelBondState{};
+    b.contact[k].gap = overlap + ap;
+    b.contact_fs[k] = 0.0;
+    taken[k] = 1;
+    sum_ap += ap;
+    ++rep.open;
+  }
+  rep.mean_aperture = rep.open > 0 ? sum_ap / static_cast<double>(rep.open) : 0.0;
+  // Random damage among the rest, uniformly (a partial Fisher-Yates shuffle).
+  std::vector<std::size_t> rest;
+  for (std::size_t k : eligible)
+    if (!taken[k]) rest.push_back(k);
+  const auto n_dmg = static_cast<std::size_t>(std::llround(f.damage_fraction * static_cast<double>(eligible.size())));
+  for (std::size_t i = 0; i < n_dmg && i < rest.size(); ++i) {
+    const std::size_t j = i + static_cast<std::size_t>(rng.uniform() * static_cast<double>(rest.size() - i));
+    std::swap(rest[i], rest[std::min(j, rest.size() - 1)]);
+    const std::size_t k = rest[i];
+    b.intact[k] = 0;
+    b.state[k] = ParallelBondState{};
+    ++rep.damaged;
+  }
+  world.invalidate_neighbours();
+  return rep;
+}
+
+}  // namespace bpm2d
