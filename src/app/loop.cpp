@@ -26,7 +26,7 @@ using Overrides = std::vector<std::pair<std::string, double>>;
 /// peak, the end of closure (Martin) and the pre-peak non-linearity (axial strain at 90 % of peak
 /// over the line's value there).
 struct Features {
-  double E = kNaN, eps0 = kNaN, peak = 0.0, closure = 0.0, nonlin = kNaN;
+  double E = kNaN, eps0 = kNaN, peak = 0.0, closure = 0.0, nonlin = kNaN, nu = kNaN;
 };
 
 Features curve_features(const MeasuredCurve& c, double lo_f, double hi_f) {
@@ -35,14 +35,23 @@ Features curve_features(const MeasuredCurve& c, double lo_f, double hi_f) {
   if (b.size() < 3) return f;
   f.peak = b.stress_Pa.back();
   const int n = 24;
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, ax = 0, al = 0, aa = 0, alat = 0;
   for (int k = 0; k < n; ++k) {
     const double s = f.peak * (lo_f + (hi_f - lo_f) * k / (n - 1.0));
     const double e = interpolate(b.stress_Pa, b.axial_strain, s);
+    const double l = interpolate(b.stress_Pa, b.lateral_strain, s);
     sx += s;
     sy += e;
     sxx += s * s;
     sxy += s * e;
+    ax += e;
+    al += l;
+    aa += e * e;
+    alat += e * l;
+  }
+  if (b.has_lateral) {
+    const double d = n * aa - ax * ax;
+    if (d > 0) f.nu = -(n * alat - ax * al) / d;
   }
   const double den = n * sxx - sx * sx;
   if (den <= 0) return f;
@@ -109,7 +118,7 @@ Eval evaluate(Context& cx, const Overrides& set, const std::string& label) {
     ev.series[i] = run_platen_test(w, s.test, s.loading).series;
   });
   cx.runs += static_cast<int>(n);
-  std::vector<double> err, perr, E, eps0, peak, clo, nl;
+  std::vector<double> err, perr, E, eps0, peak, clo, nl, nu;
   for (const auto& ser : ev.series) {
     if (cx.curve_mode) {
       ev.curve.push_back(curve_error(cx.measured, ser));
@@ -129,15 +138,16 @@ Eval evaluate(Context& cx, const Overrides& set, const std::string& label) {
     peak.push_back(f.peak);
     clo.push_back(f.closure);
     nl.push_back(f.nonlin);
+    nu.push_back(f.nu);
   }
   ev.error = mean_of(err);
   ev.scatter = std_of(err);
   ev.peak_error = mean_of(perr);
-  ev.feat = {mean_of(E), mean_of(eps0), mean_of(peak), mean_of(clo), mean_of(nl)};
+  ev.feat = {mean_of(E), mean_of(eps0), mean_of(peak), mean_of(clo), mean_of(nl), mean_of(nu)};
   nlohmann::json j = {{"step", label},          {"runs", cx.runs},         {"error_pct", ev.error},
                       {"error_scatter", ev.scatter}, {"peak_error_pct", ev.peak_error},
                       {"E_GPa", ev.feat.E / 1e9}, {"eps0_pct", ev.feat.eps0 * 100},
-                      {"closure_strain_pct", ev.feat.closure * 100}, {"nonlinearity", ev.feat.nonlin}};
+                      {"closure_strain_pct", ev.feat.closure * 100}, {"nonlinearity", ev.feat.nonlin}, {"nu", ev.feat.nu}};
   nlohmann::json o = nlohmann::json::object();
   for (const auto& [k, v] : set)
     if (k.rfind("flaws.", 0) == 0) o[k] = v;
@@ -474,6 +484,7 @@ nlohmann::json run_loop(const LoopOptions& opt) {
                        {"has_post_peak", cx.R.has_post_peak},
                        {"eps0_intercept", cx.meas.eps0},
                        {"nonlinearity", cx.meas.nonlin},
+                       {"nu_window", cx.meas.nu},
                        {"regions_notes", cx.R.notes}};
   } else {
     rep["notes"] = cx.targets.notes;
@@ -547,8 +558,30 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   for (const auto* v : {&keys.modulus, &keys.strength})
     for (const auto& k : *v) keys.base[k] = toml_number(cx.base_toml, k);
 
-  // 2. Before: the calibrated model, no effect.
-  const Eval before = evaluate(cx, overrides_of(keys, FitState{}), "before");
+  // 2. Before: the calibrated model, no effect, with its moduli and strength scales polished by
+  // the same steps the effect fit takes (so that before and after get the same care).
+  Eval before = evaluate(cx, overrides_of(keys, FitState{}), "before 1");
+  {
+    FitState st, best_st;
+    Eval ev = before;
+    for (int it = 1; it < opt.before_iterations; ++it) {
+      const double damp = it == 1 ? 1.0 : 0.6;
+      if (std::isfinite(cx.meas.E) && ev.feat.E > 0) st.e_scale *= std::clamp(cx.meas.E / ev.feat.E, 0.5, 2.0);
+      if (cx.meas.peak > 0 && ev.feat.peak > 0) st.s_scale *= std::clamp(std::pow(cx.meas.peak / ev.feat.peak, damp), 0.5, 2.0);
+      ev = evaluate(cx, overrides_of(keys, st), "before " + std::to_string(it + 1));
+      if (better(ev, before)) {
+        before = ev;
+        best_st = st;
+      }
+    }
+    for (const auto& k : keys.modulus) keys.base[k] *= best_st.e_scale;
+    for (const auto& k : keys.strength) keys.base[k] *= best_st.s_scale;
+    Overrides polished;
+    for (const auto* v : {&keys.modulus, &keys.strength})
+      for (const auto& k : *v) polished.emplace_back(k, keys.base.at(k));
+    cx.base_toml = scenario_to_toml(with_overrides(cx.base_toml, polished, base.source + " (loop before)"));
+    write_file_atomic(out / "calibrated.toml", cx.base_toml);
+  }
 
   // 3. Trace: the residual's region, component and shape; the candidates ranked.
   Diagnosis dg;
@@ -622,6 +655,12 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     const double want_eps0 = cx.meas.eps0 - fb.eps0, want_nl = cx.meas.nonlin - fb.nonlin;
     if (eff == "initial_crack_closure" && cx.curve_mode && want_eps0 > 0)
       st.open_fraction = std::clamp(want_eps0 * d2 / (0.55 * st.aperture), 0.02, 0.5);
+    {  // First guess of the scales: bonds lost to flaws soften and weaken the specimen, about
+       // E ~ exp(-1.6 p) and peak ~ exp(-4 p) (measured on the biotite specimens).
+      const double p0 = eff == "initial_crack_closure" ? st.open_fraction : st.damage;
+      if (std::isfinite(cx.meas.E)) st.e_scale = std::exp(1.6 * p0);
+      if (cx.meas.peak > 0) st.s_scale = std::exp(4.0 * p0);
+    }
     const auto limit = [](double next, double prev, double lo, double hi) {
       return std::clamp(std::clamp(next, 0.5 * prev, 2.0 * prev), lo, hi);
     };
@@ -645,16 +684,25 @@ nlohmann::json run_loop(const LoopOptions& opt) {
         if (cx.curve_mode && c > 0 && want_eps0 > 0)
           st.open_fraction = limit(want_eps0 / (c * st.aperture), st.open_fraction, 0.01, 0.6);
       } else {
-        fit_b.add(p, f.nonlin - fb.nonlin);
+        // Random damage shows most in the lateral strain: Poisson's ratio beyond what the
+        // stiffness ratios gave; without lateral data, the axial non-linearity.
+        const bool lat = std::isfinite(cx.meas.nu) && std::isfinite(f.nu) && std::isfinite(fb.nu);
+        fit_b.add(p, lat ? f.nu - fb.nu : f.nonlin - fb.nonlin);
+        const double want = lat ? cx.meas.nu - fb.nu : want_nl;
         const double b = fit_b.slope(0.0);
-        if (b > 0 && want_nl > 0) st.damage = limit(want_nl / b, st.damage, 0.005, 0.6);
+        if (b > 0 && want > 0) st.damage = limit(want / b, st.damage, 0.005, 0.6);
         else st.damage = std::min(0.6, st.damage * 1.5);
       }
-      const double pn = closure ? st.open_fraction : st.damage;
-      if (std::isfinite(cx.meas.E) && std::isfinite(fb.E))
-        st.e_scale = std::clamp(cx.meas.E / (fb.E * std::exp(fit_aE.slope(0.0) * pn)), 0.2, 5.0);
-      if (cx.meas.peak > 0 && fb.peak > 0)
-        st.s_scale = std::clamp(cx.meas.peak / (fb.peak * std::exp(fit_aP.slope(0.0) * pn)), 0.2, 5.0);
+      // Scales: a ratio step on the last run (E and peak follow the moduli and strengths in
+      // proportion), corrected for the change of the effect's fraction by the pooled slopes.
+      const double dp = (closure ? st.open_fraction : st.damage) - p;
+      // After the first step the peak's ratio is damped (power 0.6): a small specimen's peak
+      // scatters by several percent between evaluations, and a full step would chase it.
+      const double lo = it == 0 ? 0.25 : 0.7, hi = it == 0 ? 4.0 : 1.4, damp = it == 0 ? 1.0 : 0.6;
+      if (std::isfinite(cx.meas.E) && f.E > 0)
+        st.e_scale *= std::clamp(cx.meas.E / f.E * std::exp(-fit_aE.slope(0.0) * dp), lo, hi);
+      if (cx.meas.peak > 0 && f.peak > 0)
+        st.s_scale *= std::clamp(std::pow(cx.meas.peak / f.peak, damp) * std::exp(-fit_aP.slope(0.0) * dp), lo, hi);
     }
     if (!have) break;
     const double scatter = std::max(before.scatter, best.scatter);

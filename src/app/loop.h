@@ -32,6 +32,7 @@ struct LoopOptions {
   int jobs = 2;                   ///< runs at a time
   int max_runs = 80;              ///< budget over the whole loop
   int fit_iterations = 6;         ///< evaluations of each candidate effect
+  int before_iterations = 3;      ///< evaluations polishing the calibrated model's scales
   /// Specimen for the loop, mm (0 = keep the scenario's): a DanBa loop runs on a 25 x 50 mm
   /// specimen so that it takes minutes, not hours; the loop report gives the size used.
   double width_mm = 0.0, height_mm = 0.0;

@@ -1,0 +1,149 @@
+// The loop on data with an undeclared effect (issue #5): "measured" curves made by the model itself
+// with an effect switched on, written as plain CSV that says nothing of it. The loop must name the
+// effect, recover its parameters within a stated tolerance and cut the error; on a curve with no
+// added effect it must add none. Small specimens (20 x 40 mm, about 1,900 particles) keep each
+// loop to a few minutes; the full-size loops are in README.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include <unistd.h>
+
+#include "app/loop.h"
+#include "app/run.h"
+#include "app/scenario.h"
+
+namespace bpm2d {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp_dir() {
+  const fs::path d = fs::temp_directory_path() / ("bpm2d_loop_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+// Table 2 biotite on a 15 x 30 mm specimen of Rmin 0.25 mm particles.
+const char* kBase = R"(name = "loop_test_base"
+seed = 1
+[material]
+density_kg_m3 = 3210
+Ec_GPa = 16.9
+kn_ks = 2.5
+mu = 0.1
+pb_Ec_GPa = 16.9
+pb_kn_ks = 2.5
+pb_tensile_MPa = 30
+pb_tensile_std_MPa = 8
+pb_shear_MPa = 30
+pb_shear_std_MPa = 8
+[specimen]
+width_mm = 20
+height_mm = 40
+Rmin_mm = 0.25
+[test]
+kind = "uniaxial"
+platen_velocity_m_s = 0.02
+)";
+
+/// Writes the base scenario and a "measured" curve from it with the given [flaws] lines (seed 1).
+struct Synthetic {
+  fs::path base, data;
+  Synthetic(const std::string& tag, const std::string& flaws) {
+    const fs::path d = temp_dir();
+    base = d / "loop_test_base.toml";
+    std::ofstream(base) << kBase;
+    const Scenario s = load_scenario_string(std::string(kBase) + (flaws.empty() ? "" : "[flaws]\n" + flaws),
+                                            "synthetic " + tag);
+    World w;
+    build_specimen(w, s);
+    data = d / (tag + ".csv");
+    write_curve_csv(data, run_platen_test(w, s.test, s.loading).series);
+  }
+};
+
+nlohmann::json loop_on(const Synthetic& syn, const std::string& tag) {
+  LoopOptions opt;
+  opt.data = syn.data;
+  opt.scenario = syn.base.string();
+  opt.out_dir = temp_dir() / ("out_" + tag);
+  opt.seeds = 2;
+  opt.max_runs = 60;
+  opt.fit_iterations = 6;
+  opt.progress = false;
+  const nlohmann::json r = run_loop(opt);
+  EXPECT_TRUE(fs::exists(opt.out_dir / "loop-report.json"));
+  for (const char* k : {"error_before", "error_after", "peak_error_before", "peak_error_after", "residual_region",
+                        "effect_added", "effect_parameters", "runs", "wall_time_s"})
+    EXPECT_TRUE(r.contains(k)) << k;
+  std::printf("%s: %s, error %.2f -> %.2f %%, peak error %+.2f -> %+.2f %%, %d runs; parameters %s\n", tag.c_str(),
+              r["effect_added"].get<std::string>().c_str(), r["error_before"].get<double>(),
+              r["error_after"].get<double>(), r["peak_error_before"].get<double>(),
+              r["peak_error_after"].get<double>(), r["runs"].get<int>(), r["effect_parameters"].dump().c_str());
+  return r;
+}
+
+TEST(LoopUndeclared, FindsCrackClosureAndRecoversItsApertureAndFraction) {
+  // Truth: 15 % of the bonds open, apertures uniform in [0, 1 um], isotropic.
+  const Synthetic syn("closure", "open_fraction = 0.15\naperture_max_um = 1.0\n");
+  const nlohmann::json r = loop_on(syn, "closure");
+  ASSERT_EQ(r["effect_added"], "initial_crack_closure");
+  const auto& p = r["effect_parameters"];
+  // Tolerances: aperture within 35 %, fraction within a factor 1.6 (the two trade off a little).
+  EXPECT_NEAR(p["aperture_max_um"].get<double>(), 1.0, 0.35);
+  EXPECT_GT(p["open_fraction"].get<double>(), 0.15 / 1.6);
+  EXPECT_LT(p["open_fraction"].get<double>(), 0.15 * 1.6);
+  EXPECT_LE(r["error_after"].get<double>(), 0.5 * r["error_before"].get<double>());
+  EXPECT_LT(std::fabs(r["peak_error_after"].get<double>()), 5.0);
+}
+
+TEST(LoopUndeclared, FindsPreExistingDamage) {
+  // Truth: 25 % of the bonds broken at random, no aperture.
+  const Synthetic syn("damage", "damage_fraction = 0.25\n");
+  const nlohmann::json r = loop_on(syn, "damage");
+  ASSERT_EQ(r["effect_added"], "pre_existing_random_damage");
+  EXPECT_NEAR(r["effect_parameters"]["damage_fraction"].get<double>(), 0.25, 0.12);
+  EXPECT_LT(r["error_after"].get<double>(), r["error_before"].get<double>());
+}
+
+TEST(LoopUndeclared, AddsNothingWhenThereIsNothingToAdd) {
+  const Synthetic syn("plain", "");
+  const nlohmann::json r = loop_on(syn, "plain");
+  EXPECT_EQ(r["effect_added"], "none");
+  EXPECT_EQ(r["error_after"], r["error_before"]);
+}
+
+TEST(Loop, RefusesBadInputNamingFileAndLine) {
+  LoopOptions opt;
+  opt.progress = false;
+  EXPECT_THROW(run_loop(opt), ScenarioError);  // neither --data nor --targets
+  const fs::path t = temp_dir() / "bad_targets.toml";
+  std::ofstream(t) << "name = \"x\"\npeak_strength_MPa = 26\ncrack_initation_MPa = 10\n";
+  try {
+    read_key_targets(t);
+    ADD_FAILURE() << "a misspelt key was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_targets.toml:3"), std::string::npos) << e.what();
+  }
+  const fs::path u = temp_dir() / "bad_targets2.toml";
+  std::ofstream(u) << "peak_strength_MPa = \"high\"\n";
+  try {
+    read_key_targets(u);
+    ADD_FAILURE() << "a string value was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_targets2.toml:1"), std::string::npos) << e.what();
+  }
+  const fs::path csv = temp_dir() / "bad.csv";
+  std::ofstream(csv) << "axial_strain,axial_stress_MPa\n0.001,1\n0.002,x\n";
+  opt.data = csv;
+  try {
+    run_loop(opt);
+    ADD_FAILURE() << "a malformed CSV was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:3"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace bpm2d
