@@ -85,8 +85,9 @@ nlohmann::json loop_on(const Synthetic& syn, const std::string& tag) {
 }
 
 TEST(LoopUndeclared, FindsCrackClosureAndRecoversItsApertureAndFraction) {
-  // Truth: 15 % of the bonds open, apertures uniform in [0, 1 um], isotropic.
-  const Synthetic syn("closure", "open_fraction = 0.15\naperture_max_um = 1.0\n");
+  // Truth: 15 % of the bonds open, apertures uniform in [0, 1 um], normals about the loading axis
+  // (concentration 4: cracks across the load, the ones that close first).
+  const Synthetic syn("closure", "open_fraction = 0.15\naperture_max_um = 1.0\nconcentration = 4\n");
   const nlohmann::json r = loop_on(syn, "closure");
   ASSERT_EQ(r["effect_added"], "initial_crack_closure");
   const auto& p = r["effect_parameters"];

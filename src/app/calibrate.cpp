@@ -200,6 +200,20 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
     std::printf("\n");
     std::fflush(stdout);
   };
+  // A step may ask again for a set already run (the final check after a step that hit its
+  // target): runs are deterministic, so the earlier result is reused instead of rerun.
+  std::map<std::string, std::map<std::string, double>> cache;
+  auto cached = [&](const Overrides& set, int& runs) {
+    std::string key;
+    for (const auto& [k, v] : set) {
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "=%.17g;", v);
+      key += k + buf;
+    }
+    const auto it = cache.find(key);
+    if (it != cache.end()) return it->second;
+    return cache[key] = evaluate(spec, set, runs);
+  };
   auto budget_left = [&]() { return res.runs + spec.seeds <= spec.max_runs; };
   std::map<std::string, double> got;
 
@@ -208,7 +222,7 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
   const bool want_nu = spec.targets.count("poisson_ratio") && !spec.ratio_keys.empty();
   double prev_ratio = 0.0, prev_nu = 0.0;
   for (int it = 0; (want_e || want_nu) && it < 3 * spec.iterations && budget_left(); ++it) {
-    got = evaluate(spec, overrides(true, false), res.runs);
+    got = cached(overrides(true, false), res.runs);
     record("elastic", got);
     const bool e_ok = !want_e || within(spec, got, "youngs_modulus_GPa");
     const bool nu_ok = !want_nu || within(spec, got, "poisson_ratio");
@@ -234,7 +248,7 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
   for (int it = 0; (want_peak || want_ci) && it < spec.iterations && budget_left(); ++it) {
     if (want_peak) {
       for (int k = 0; k < 4 && budget_left(); ++k) {
-        got = evaluate(spec, overrides(false, it > 0 || !want_ci), res.runs);
+        got = cached(overrides(false, it > 0 || !want_ci), res.runs);
         record("peak", got);
         if (within(spec, got, "peak_strength_MPa") || got["peak_strength_MPa"] <= 0) break;
         strength_scale *= spec.targets.at("peak_strength_MPa") / got["peak_strength_MPa"];
@@ -242,7 +256,7 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
     }
     if (want_ci) {
       for (int k = 0; k < 5 && budget_left(); ++k) {
-        got = evaluate(spec, overrides(false, true), res.runs);
+        got = cached(overrides(false, true), res.runs);
         record("initiation", got);
         if (within(spec, got, "crack_initiation_over_peak")) break;
         if (got["crack_initiation_over_peak"] > spec.targets.at("crack_initiation_over_peak")) lo = std_fraction;
@@ -256,7 +270,7 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
   }
   // Final check with everything in place.
   if (budget_left()) {
-    got = evaluate(spec, overrides(false, true), res.runs);
+    got = cached(overrides(false, true), res.runs);
     record("final", got);
   }
   res.reached = true;

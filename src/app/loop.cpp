@@ -515,7 +515,7 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   };
   if (cx.curve_mode) {
     target("youngs_modulus_GPa", cx.R.E_linear / 1e9, 0.05);
-    if (cx.R.has_lateral && cx.R.nu_linear >= 0.05 && cx.R.nu_linear <= 0.45) target("poisson_ratio", cx.R.nu_linear, 0.02);
+    if (cx.R.has_lateral && cx.R.nu_linear >= 0.1 && cx.R.nu_linear <= 0.45) target("poisson_ratio", cx.R.nu_linear, 0.02);
     target("peak_strength_MPa", cx.R.peak_stress / 1e6, 0.03);
     const double ci = cx.R.crack_initiation_stress / cx.R.peak_stress;
     if (std::isfinite(ci) && ci > 0.1 && ci < 0.9) target("crack_initiation_over_peak", ci, 0.04);
@@ -583,6 +583,13 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     write_file_atomic(out / "calibrated.toml", cx.base_toml);
   }
 
+  // Without an E in the data (DanBa's key values) the fit keeps the calibrated model's E: the
+  // flaws must not soften the rock beyond its closure.
+  if (!std::isfinite(cx.meas.E)) {
+    cx.meas.E = before.feat.E;
+    rep["E_held_at_calibrated_GPa"] = before.feat.E / 1e9;
+  }
+
   // 3. Trace: the residual's region, component and shape; the candidates ranked.
   Diagnosis dg;
   if (cx.curve_mode) {
@@ -623,10 +630,12 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     done_effects.push_back(eff);
     FitState st;
     if (eff == "initial_crack_closure") {
-      if (base.joints.enabled) {  // cracks along the foliation: normals perpendicular to the planes
-        st.normal_deg = base.joints.dip_deg;
-        st.concentration = 4.0;
-      }
+      // Cracks perpendicular to the load close first (Martin's region I), so the open cracks start
+      // concentrated about the loading axis; with joint planes, along the foliation (normals
+      // perpendicular to the planes). The concentration is then steered by Poisson's ratio: an
+      // isotropic set widens the specimen as it closes, an aligned one hardly.
+      st.normal_deg = base.joints.enabled ? base.joints.dip_deg : 0.0;
+      st.concentration = 4.0;
       const double clo = std::clamp(finite_or(cx.meas.closure, 1e-3), 2e-5, 1e-2);
       st.aperture = clo * 2.0 * rbar / 0.45;  // closure strain ~ 0.45 a / (2 R) (measured, below)
       st.open_fraction = 0.15;
@@ -651,10 +660,11 @@ nlohmann::json run_loop(const LoopOptions& opt) {
       double slope(double prior) const { return sxx > 0 ? sxy / sxx : prior; }
     } fit_aE, fit_aP, fit_c, fit_k, fit_b;
     const double d2 = 2.0 * rbar;
+    double a_lo = 0.0, a_hi = 1.0, prev_a = 0.0, prev_closure = 0.0;  // aperture bracket, m
     const Features& fb = before.feat;
     const double want_eps0 = cx.meas.eps0 - fb.eps0, want_nl = cx.meas.nonlin - fb.nonlin;
     if (eff == "initial_crack_closure" && cx.curve_mode && want_eps0 > 0)
-      st.open_fraction = std::clamp(want_eps0 * d2 / (0.55 * st.aperture), 0.02, 0.5);
+      st.open_fraction = std::clamp(want_eps0 * d2 / (0.55 * st.aperture), 0.02, 0.4);
     {  // First guess of the scales: bonds lost to flaws soften and weaken the specimen, about
        // E ~ exp(-1.6 p) and peak ~ exp(-4 p) (measured on the biotite specimens).
       const double p0 = eff == "initial_crack_closure" ? st.open_fraction : st.damage;
@@ -678,11 +688,25 @@ nlohmann::json run_loop(const LoopOptions& opt) {
       if (closure) {
         fit_c.add(p * st.aperture, f.eps0 - fb.eps0);
         fit_k.add(st.aperture, f.closure);
+        // The aperture is bracketed: a run whose closure falls short raises the lower end, one past
+        // the data's (or one whose closure fell although the aperture grew: its cracks no longer
+        // close before the peak, and Martin's closure end moves back to the start) the upper end.
+        const bool fell = prev_a > 0 && st.aperture > prev_a && f.closure < prev_closure;
+        if (f.closure < cx.meas.closure && !fell) a_lo = std::max(a_lo, st.aperture);
+        else a_hi = std::min(a_hi, st.aperture);
+        prev_a = st.aperture;
+        prev_closure = f.closure;
         const double k = fit_k.slope(0.45 / d2);
-        if (k > 0 && cx.meas.closure > 0) st.aperture = limit(cx.meas.closure / k, st.aperture, 1e-9, 1e-3);
+        double next = k > 0 && cx.meas.closure > 0 ? cx.meas.closure / k : st.aperture;
+        if (a_lo > 0 && a_hi < 1.0) next = std::sqrt(a_lo * a_hi);
+        else if (next <= a_lo) next = 1.5 * a_lo;
+        else if (next >= a_hi) next = a_hi / 1.5;
+        if (cx.meas.closure > 0) st.aperture = limit(next, st.aperture, 1e-9, 1e-3);
         const double c = fit_c.slope(0.55 / d2);
         if (cx.curve_mode && c > 0 && want_eps0 > 0)
-          st.open_fraction = limit(want_eps0 / (c * st.aperture), st.open_fraction, 0.01, 0.6);
+          st.open_fraction = limit(want_eps0 / (c * st.aperture), st.open_fraction, 0.01, 0.4);
+        if (std::isfinite(cx.meas.nu) && std::isfinite(f.nu))
+          st.concentration = std::clamp(st.concentration + 20.0 * (f.nu - cx.meas.nu), 0.0, 16.0);
       } else {
         // Random damage shows most in the lateral strain: Poisson's ratio beyond what the
         // stiffness ratios gave; without lateral data, the axial non-linearity.

@@ -383,6 +383,10 @@ std::vector<KeySpec> build_schema() {
   t.push_back(real_key("joint.spacing_spread_mm", "mm", -3, at_least(0),
                        "spacing drawn uniform in [spacing - spread, spacing + spread]",
                        BPM2D_FIELD(joints.spacing_spread)));
+  t.push_back(bool_key("joint.smooth",
+                       "smooth-joint model (Mas Ivars et al. 2011): joint pairs act along the plane's "
+                       "normal and slide along the plane, instead of the paper's bonds along the centre line",
+                       BPM2D_FIELD(joints.smooth)));
   t.push_back(bool_key("joint.unclumped_only",
                        "only pairs of two unclumped particles take joint properties (the paper)",
                        BPM2D_FIELD(joints.unclumped_only)));

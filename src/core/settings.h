@@ -60,6 +60,9 @@ struct JointSettings {
   /// true: only pairs of two unclumped particles take joint properties (the paper: "the rest
   /// unclumped particles were divided by joint planes"); false: every pair a plane separates.
   bool unclumped_only = true;
+  /// false: pairs on a plane take the joint set in the paper's model (linear contact and parallel
+  /// bond along the centre line); true: the smooth-joint model along the plane (smooth_joint.h).
+  bool smooth = false;
 };
 
 enum class SpecimenShape : std::uint8_t { Rectangle, Disk };

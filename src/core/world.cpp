@@ -1,5 +1,7 @@
 #include "core/world.h"
 
+#include "core/smooth_joint.h"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -452,6 +454,8 @@ void World::compute_interactions() {
   const double* w = p.w.data();
   const double* r = p.r.data();
   const bool par = parallel_worthwhile();
+  const bool smooth = rules.joints.enabled && rules.joints.smooth && !joint_planes.empty();
+  const Vec2 nj0 = joint_planes.empty() ? Vec2(0.0, 1.0) : joint_planes.front().normal;
   std::int64_t breaks = 0;
 #pragma omp parallel if (par)
   {
@@ -473,6 +477,16 @@ void World::compute_interactions() {
     for (std::int64_t k = 0; k < nb; ++k) {
       const std::int32_t a = bonds.a[k], b = bonds.b[k];
       const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
+      if (smooth && bonds.kind[k] == ContactKind::Joint) {
+        // Smooth joint: along the plane's normal, oriented from A's band to B's (the bands are
+        // numbered along the normal), instead of contact + bond along the centre line.
+        const Vec2 nj = p.layer[b] > p.layer[a] ? nj0 : Vec2(-nj0);
+        bonds.result[k] = smooth_joint(bonds.law[k], bonds.contact[k].mu, bonds.state[k], bonds.intact[k] != 0, nj,
+                                       (v[b] - v[a]) * dt, kin, bonds.broke[k]);
+        bonds.contact_fn[k] = std::max(-bonds.state[k].fn, 0.0);
+        if (bonds.broke[k] != BondBreak::None) ++breaks;
+        continue;
+      }
       // The linear contact and the parallel bond act in parallel on the same relative motion.
       PairForce f = linear_contact(bonds.contact[k], bonds.contact_fs[k], kin, bonds.contact_fn[k]);
       if (bonds.intact[k]) {
@@ -658,7 +672,14 @@ double World::strain_energy() const {
     if (c.kn > 0.0) e += 0.5 * contacts.fn[k] * contacts.fn[k] / c.kn;
     if (c.ks > 0.0) e += 0.5 * contacts.fs[k] * contacts.fs[k] / c.ks;
   }
+  const bool smooth = rules.joints.enabled && rules.joints.smooth && !joint_planes.empty();
   for (std::size_t k = 0; k < bonds.size(); ++k) {
+    if (smooth && bonds.kind[k] == ContactKind::Joint) {  // smooth joint: its two springs only
+      const ParallelBond& b = bonds.law[k];
+      const ParallelBondState& s = bonds.state[k];
+      e += 0.5 * s.fn * s.fn / (b.kn * b.area) + 0.5 * s.fs * s.fs / (b.ks * b.area);
+      continue;
+    }
     const LinearContact& c = bonds.contact[k];
     if (c.kn > 0.0) e += 0.5 * bonds.contact_fn[k] * bonds.contact_fn[k] / c.kn;
     if (c.ks > 0.0) e += 0.5 * bonds.contact_fs[k] * bonds.contact_fs[k] / c.ks;
