@@ -329,7 +329,7 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
   const std::filesystem::path png = out / "loop.png";
   std::ostringstream g;
   g << "set terminal pngcairo size 1500,1000 font 'DejaVu Sans,12'\nset output '" << png.string() << ".tmp.png'\n"
-    << "set multiplot layout 2,2 title \"" << title << "\" noenhanced\nset grid\nset key left top\n"
+    << "set termoption noenhanced\nset multiplot layout 2,2 title \"" << title << "\"\nset grid\nset key right bottom\n"
     << "set xlabel 'strain (%)'\nset ylabel 'axial stress (MPa)'\n"
     << "set title 'axial (right) and lateral (left) strain'\n";
   std::string meas_ax, meas_lat, meas_vol;
@@ -347,6 +347,11 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
         g << "set arrow " << idx++ << " from graph 0, first " << v / 1e6 << " to graph 1, first " << v / 1e6
           << " nohead dt 3 lw 2 lc rgb '#555555'\nset label " << idx++ << " 'target " << name << "' at graph 0.02, first "
           << v / 1e6 << " offset 0,0.6\n";
+    double xmax = 0.0;
+    for (const auto* e : {&before, &after})
+      for (const Sample& x : e->series.front()) xmax = std::max(xmax, x.axial_strain);
+    if (std::isfinite(t.closure_strain)) xmax = std::max(xmax, 1.15 * t.closure_strain);
+    g << "set xrange [:" << xmax * 100 << "]\n";
     if (std::isfinite(t.closure_strain))
       g << "set arrow " << idx++ << " from first " << t.closure_strain * 100 << ", graph 0 to first "
         << t.closure_strain * 100 << ", graph 1 nohead dt 3 lw 2 lc rgb '#2ca02c'\nset label " << idx++
@@ -355,7 +360,7 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
   g << "plot " << meas_ax << meas_lat << "'" << bfile.string() << "' u 1:4 w l lw 2 dt 2 lc rgb '#d62728' t 'before', '"
     << bfile.string() << "' u 2:4 w l lw 2 dt 2 lc rgb '#d62728' notitle, '" << afile.string()
     << "' u 1:4 w l lw 2 lc rgb '#1f77b4' t '" << after_name << "', '" << afile.string()
-    << "' u 2:4 w l lw 2 lc rgb '#1f77b4' notitle\nunset arrow\nunset label\n"
+    << "' u 2:4 w l lw 2 lc rgb '#1f77b4' notitle\nunset arrow\nunset label\nset xrange [*:*]\n"
     << "set title 'volumetric strain (axial + 2 lateral)'\nset xlabel 'volumetric strain (%)'\n"
     << "plot " << meas_vol << "'" << bfile.string() << "' u 3:4 w l lw 2 dt 2 lc rgb '#d62728' t 'before', '"
     << afile.string() << "' u 3:4 w l lw 2 lc rgb '#1f77b4' t '" << after_name << "'\n";
@@ -443,6 +448,11 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     }
     cx.meas = curve_features(cx.measured, cx.lo_f, cx.hi_f);
     cx.meas.closure = cx.R.closure_strain;
+    if (opt.progress) {
+      for (const auto& c : cx.measured.columns) std::printf("loop: read %s\n", c.c_str());
+      std::printf("loop: measured E %.2f GPa, nu %.3f, peak %.2f MPa, closure to %.3f %% axial strain\n",
+                  cx.R.E_linear / 1e9, cx.R.nu_linear, cx.R.peak_stress / 1e6, 100 * cx.R.closure_strain);
+    }
   } else {
     input = opt.targets;
     cx.targets = read_key_targets(opt.targets, &targets_scenario);
@@ -790,6 +800,8 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   const bool added = effect_added != "none";
   // When nothing was kept, the figure shows the best rejected fit, labelled so.
   const Eval* shown = added ? &best_after : (have_rejected ? &best_rejected : &before);
+  write_curve_csv(out / "before_seed1.csv", before.series.front());
+  write_curve_csv(out / "after_seed1.csv", shown->series.front());
   write_figure(cx, before, *shown, added || !have_rejected, out, title);
   if (opt.progress)
     std::printf("loop: error %.2f %% -> %.2f %% (%s); peak error %+.2f %% -> %+.2f %%; %d runs, %.0f s; %s\n",
