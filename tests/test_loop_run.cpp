@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 
 #include <unistd.h>
 
@@ -119,31 +120,25 @@ TEST(Loop, RefusesBadInputNamingFileAndLine) {
   LoopOptions opt;
   opt.progress = false;
   EXPECT_THROW(run_loop(opt), ScenarioError);  // neither --data nor --targets
+  // Each refusal must name the file and line.
+  const auto expect_refused_at = [](const std::function<void()>& f, const std::string& where, const char* what) {
+    try {
+      f();
+      ADD_FAILURE() << what << " was accepted";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
+    }
+  };
   const fs::path t = temp_dir() / "bad_targets.toml";
   std::ofstream(t) << "name = \"x\"\npeak_strength_MPa = 26\ncrack_initation_MPa = 10\n";
-  try {
-    read_key_targets(t);
-    ADD_FAILURE() << "a misspelt key was accepted";
-  } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad_targets.toml:3"), std::string::npos) << e.what();
-  }
+  expect_refused_at([&] { read_key_targets(t); }, "bad_targets.toml:3", "a misspelt key");
   const fs::path u = temp_dir() / "bad_targets2.toml";
   std::ofstream(u) << "peak_strength_MPa = \"high\"\n";
-  try {
-    read_key_targets(u);
-    ADD_FAILURE() << "a string value was accepted";
-  } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad_targets2.toml:1"), std::string::npos) << e.what();
-  }
+  expect_refused_at([&] { read_key_targets(u); }, "bad_targets2.toml:1", "a string value");
   const fs::path csv = temp_dir() / "bad.csv";
   std::ofstream(csv) << "axial_strain,axial_stress_MPa\n0.001,1\n0.002,x\n";
   opt.data = csv;
-  try {
-    run_loop(opt);
-    ADD_FAILURE() << "a malformed CSV was accepted";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.csv:3"), std::string::npos) << e.what();
-  }
+  expect_refused_at([&] { run_loop(opt); }, "bad.csv:3", "a malformed CSV");
 }
 
 }  // namespace

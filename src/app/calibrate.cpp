@@ -59,14 +59,6 @@ bool within(const CalibrationSpec& spec, const std::map<std::string, double>& go
   return err <= tol;
 }
 
-/// The value of a key in the base scenario text (scenario units).
-double base_value(const std::string& toml_text, const std::string& key) {
-  const toml::table t = toml::parse(toml_text);
-  const auto v = t.at_path(key).value<double>();
-  if (!v) throw ScenarioError("calibration: the base scenario has no number at '" + key + "'");
-  return *v;
-}
-
 }  // namespace
 
 CalibrationSpec load_calibration(const std::filesystem::path& file) {
@@ -170,7 +162,7 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
   // fraction of its strength's mean.
   std::map<std::string, double> base;
   for (const auto* v : {&spec.modulus_keys, &spec.ratio_keys, &spec.strength_keys, &spec.std_keys})
-    for (const auto& k : *v) base[k] = base_value(spec.base_toml, k);
+    for (const auto& k : *v) base[k] = number_in_scenario_text(spec.base_toml, k);
   double e_scale = 1.0, ratio_scale = 1.0, strength_scale = 1.0;
   double std_fraction = 0.0;
   if (!spec.std_keys.empty() && base[spec.strength_keys[0]] > 0.0)

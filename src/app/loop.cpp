@@ -178,13 +178,6 @@ std::vector<std::string> material_sections(const Scenario& s) {
   return m;
 }
 
-double toml_number(const std::string& text, const std::string& key) {
-  const toml::table t = toml::parse(text);
-  const auto v = t.at_path(key).value<double>();
-  if (!v) throw ScenarioError("loop: the scenario has no number at '" + key + "'");
-  return *v;
-}
-
 /// The scales and effect parameters the fit varies, as overrides of the calibrated scenario.
 struct FitState {
   double e_scale = 1.0, s_scale = 1.0;
@@ -207,11 +200,6 @@ Overrides overrides_of(const Keys& k, const FitState& st) {
   o.emplace_back("flaws.concentration", st.concentration);
   o.emplace_back("flaws.damage_fraction", st.damage);
   return o;
-}
-
-double ratio_step(double want, double got, double power, double lo, double hi) {
-  if (!(got > 0.0) || !(want > 0.0)) return 1.0;
-  return std::clamp(std::pow(want / got, power), lo, hi);
 }
 
 /// The candidate effects the particle model can add, by the diagnosis' names.
@@ -566,7 +554,7 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   keys.strength.push_back("material.pb_tensile_std_MPa");
   keys.strength.push_back("material.pb_shear_std_MPa");
   for (const auto* v : {&keys.modulus, &keys.strength})
-    for (const auto& k : *v) keys.base[k] = toml_number(cx.base_toml, k);
+    for (const auto& k : *v) keys.base[k] = number_in_scenario_text(cx.base_toml, k);
 
   // 2. Before: the calibrated model, no effect, with its moduli and strength scales polished by
   // the same steps the effect fit takes (so that before and after get the same care).

@@ -212,6 +212,13 @@ double metric_of(const nlohmann::json& j, const std::string& m) {
 
 }  // namespace
 
+double number_in_scenario_text(const std::string& toml_text, const std::string& key) {
+  const toml::table t = toml::parse(toml_text);
+  const auto v = t.at_path(key).value<double>();
+  if (!v) throw ScenarioError("the base scenario has no number at '" + key + "'");
+  return *v;
+}
+
 void run_parallel(std::size_t n, int jobs, const std::function<void(std::size_t)>& fn,
                   const std::function<void(std::size_t)>& on_done) {
   std::atomic<std::size_t> next{0}, done{0};

@@ -51,6 +51,10 @@ Scenario with_overrides(const std::string& toml_text,
 Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::string, double>>& set,
                        std::uint64_t seed);
 
+/// The number at a dotted key in scenario TOML text (scenario units), for calibrate and loop.
+/// Throws ScenarioError when the text has no number there.
+double number_in_scenario_text(const std::string& toml_text, const std::string& key);
+
 /// Calls fn(i) for i in [0, n) on `jobs` threads (each index once, in no set order); on_done, if
 /// given, is called under a lock after each with the count done. The first exception stops the
 /// rest and is rethrown as std::runtime_error with its message.
