@@ -410,6 +410,32 @@ TEST(LoopError, PeakErrorSignAndValue) {
   EXPECT_NEAR(e.axial_residual.front(), e.levels.front() / 20e9 * (1.0 / 0.9 - 1.0), 1e-12);
 }
 
+TEST(LoopError, UnloadedRecordBoundsThePeakFromBelow) {
+  // A record that unloads without failing (like GGG's cycle): its maximum is a lower bound on the
+  // strength, so only a simulated peak below it is an error.
+  Synth p;
+  p.post_peak = false;
+  MeasuredCurve m = synth(p);
+  EXPECT_FALSE(unloaded_without_failure(m));  // ends at its maximum: nothing known after it
+  const double ea = m.axial_strain.back(), el = m.lateral_strain.back();
+  for (int i = 1; i <= 50; ++i) {  // unloading: stress and strain fall together
+    m.stress_Pa.push_back(p.peak * (1.0 - i / 50.0));
+    m.axial_strain.push_back(ea * (1.0 - 0.5 * i / 50.0));
+    m.lateral_strain.push_back(el * (1.0 - 0.5 * i / 50.0));
+    m.line.push_back(static_cast<int>(m.stress_Pa.size()));
+  }
+  EXPECT_TRUE(unloaded_without_failure(m));
+  EXPECT_FALSE(unloaded_without_failure(synth(Synth{})));  // a post-peak drop is a failure
+  MeasuredCurve strong = synth(Synth{}), weak = strong;
+  for (auto& s : strong.stress_Pa) s *= 1.10;
+  for (auto& s : weak.stress_Pa) s *= 0.90;
+  const CurveError es = curve_error(m, strong), ew = curve_error(m, weak);
+  EXPECT_TRUE(es.peak_is_lower_bound);
+  EXPECT_EQ(es.peak_error_pct, 0.0);
+  EXPECT_NEAR(ew.peak_error_pct, -10.0, 1e-9);
+  EXPECT_FALSE(curve_error(synth(Synth{}), strong).peak_is_lower_bound);
+}
+
 // --- the diagnosis -------------------------------------------------------------------------------
 
 ResidualDiagnosis diagnose_pair(const MeasuredCurve& m, const MeasuredCurve& s) {

@@ -87,7 +87,12 @@ struct Context {
   std::string base_toml;
   int runs = 0;
   nlohmann::json log = nlohmann::json::array();
+  bool unfailed = false;  ///< the measured record unloads without failing (curve mode)
 };
+
+/// The upper end of the crack damage stress over the peak strength in the laboratory (Bieniawski;
+/// the paper's section 4.2 gives 70-85 %).
+constexpr double kCrackDamageMaxOverPeak = 0.85;
 
 double mean_of(const std::vector<double>& v) {
   double s = 0;
@@ -331,18 +336,20 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
     int idx = 1;
     for (const auto& [v, name] : std::vector<std::pair<double, std::string>>{
              {t.peak_stress, "peak"}, {t.crack_initiation_stress, "crack initiation"}, {t.crack_damage_stress, "crack damage"}})
-      if (std::isfinite(v))
-        g << "set arrow " << idx++ << " from graph 0, first " << v / 1e6 << " to graph 1, first " << v / 1e6
-          << " nohead dt 3 lw 2 lc rgb '#555555'\nset label " << idx++ << " 'target " << name << "' at graph 0.02, first "
-          << v / 1e6 << " offset 0,0.6\n";
+      if (std::isfinite(v)) {
+        g << "set arrow " << idx << " from graph 0, first " << v / 1e6 << " to graph 1, first " << v / 1e6
+          << " nohead dt 3 lw 2 lc rgb '#555555'\nset label " << idx + 1 << " 'target " << name
+          << "' at graph 0.02, first " << v / 1e6 << " offset 0,0.6\n";
+        idx += 2;
+      }
     double xmax = 0.0;
     for (const auto* e : {&before, &after})
       for (const Sample& x : e->series.front()) xmax = std::max(xmax, x.axial_strain);
     if (std::isfinite(t.closure_strain)) xmax = std::max(xmax, 1.15 * t.closure_strain);
     g << "set xrange [:" << xmax * 100 << "]\n";
     if (std::isfinite(t.closure_strain))
-      g << "set arrow " << idx++ << " from first " << t.closure_strain * 100 << ", graph 0 to first "
-        << t.closure_strain * 100 << ", graph 1 nohead dt 3 lw 2 lc rgb '#2ca02c'\nset label " << idx++
+      g << "set arrow " << idx << " from first " << t.closure_strain * 100 << ", graph 0 to first "
+        << t.closure_strain * 100 << ", graph 1 nohead dt 3 lw 2 lc rgb '#2ca02c'\nset label " << idx + 1
         << " 'target end of closure' at first " << t.closure_strain * 100 << ", graph 0.05 offset 0.5,0\n";
   }
   g << "plot " << meas_ax << meas_lat << "'" << bfile.string() << "' u 1:4 w l lw 2 dt 2 lc rgb '#d62728' t 'before', '"
@@ -436,6 +443,19 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     }
     cx.meas = curve_features(cx.measured, cx.lo_f, cx.hi_f);
     cx.meas.closure = cx.R.closure_strain;
+    cx.unfailed = unloaded_without_failure(cx.measured);
+    if (cx.unfailed) {
+      // A record that unloads without failing gives a lower bound on the strength, not the
+      // strength. Crack damage (the volumetric reversal; at the maximum when there is none) is at
+      // most 85 % of the peak strength (Bieniawski, the paper's section 4.2: 70-85 %), so the
+      // model is given the least strength that allows: max(maximum, crack damage / 0.85). The
+      // simulated curves' feature window (fractions of their own peak) is scaled to the same
+      // stresses as the data's.
+      const double cd = std::isfinite(cx.R.crack_damage_stress) ? cx.R.crack_damage_stress : cx.R.peak_stress;
+      cx.meas.peak = std::max(cx.R.peak_stress, cd / kCrackDamageMaxOverPeak);
+      cx.lo_f *= cx.R.peak_stress / cx.meas.peak;
+      cx.hi_f *= cx.R.peak_stress / cx.meas.peak;
+    }
     if (opt.progress) {
       for (const auto& c : cx.measured.columns) std::printf("loop: read %s\n", c.c_str());
       std::printf("loop: measured E %.2f GPa, nu %.3f, peak %.2f MPa, closure to %.3f %% axial strain\n",
@@ -480,6 +500,7 @@ nlohmann::json run_loop(const LoopOptions& opt) {
                        {"crack_initiation_MPa", finite_or(cx.R.crack_initiation_stress / 1e6, -1)},
                        {"crack_damage_MPa", finite_or(cx.R.crack_damage_stress / 1e6, -1)},
                        {"has_post_peak", cx.R.has_post_peak},
+                       {"unloaded_without_failure", cx.unfailed},
                        {"eps0_intercept", cx.meas.eps0},
                        {"nonlinearity", cx.meas.nonlin},
                        {"nu_window", cx.meas.nu},
@@ -514,9 +535,17 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   if (cx.curve_mode) {
     target("youngs_modulus_GPa", cx.R.E_linear / 1e9, 0.05);
     if (cx.R.has_lateral && cx.R.nu_linear >= 0.1 && cx.R.nu_linear <= 0.45) target("poisson_ratio", cx.R.nu_linear, 0.02);
-    target("peak_strength_MPa", cx.R.peak_stress / 1e6, 0.03);
+    target("peak_strength_MPa", cx.meas.peak / 1e6, 0.03);
     const double ci = cx.R.crack_initiation_stress / cx.R.peak_stress;
-    if (std::isfinite(ci) && ci > 0.1 && ci < 0.9) target("crack_initiation_over_peak", ci, 0.04);
+    if (!cx.unfailed && std::isfinite(ci) && ci > 0.1 && ci < 0.9) target("crack_initiation_over_peak", ci, 0.04);
+    if (cx.unfailed)
+      rep["strength_target"] = {{"MPa", cx.meas.peak / 1e6},
+                                {"why", "the record unloads without failing at " + fmt("%.1f", cx.R.peak_stress / 1e6) +
+                                            " MPa; crack damage (" + fmt("%.1f", finite_or(cx.R.crack_damage_stress, cx.R.peak_stress) / 1e6) +
+                                            " MPa, the maximum when the volumetric strain does not reverse) is at most "
+                                            "85 % of the strength (paper section 4.2), so the model gets the least "
+                                            "strength that allows; the peak error counts only a simulated peak below "
+                                            "the measured maximum"}};
   } else {
     if (std::isfinite(cx.targets.youngs_modulus)) target("youngs_modulus_GPa", cx.targets.youngs_modulus / 1e9, 0.05);
     if (std::isfinite(cx.targets.poisson_ratio)) target("poisson_ratio", cx.targets.poisson_ratio, 0.02);

@@ -257,6 +257,12 @@ CurveError curve_error(const MeasuredCurve& measured, const MeasuredCurve& simul
   e.simulated_peak = bs.stress_Pa.back();
   e.measured_peak_strain = bm.axial_strain.back();
   e.peak_error_pct = 100.0 * (e.simulated_peak - e.measured_peak) / e.measured_peak;
+  e.peak_is_lower_bound = unloaded_without_failure(measured);
+  if (e.peak_is_lower_bound) {
+    e.peak_error_pct = std::min(0.0, e.peak_error_pct);
+    e.notes.push_back("the measured record unloads without failing: its maximum is a lower bound on "
+                      "the strength, and the peak error counts only a simulated peak below it");
+  }
   const double ep = e.measured_peak_strain;
   double sa = 0, sl = 0;
   for (int k = 0; k < 40; ++k) {

@@ -74,7 +74,11 @@ struct CurveError {
   /// sqrt((axial_rms^2 + lateral_rms^2) / 2), percent; axial_rms alone when the measured curve has
   /// no lateral strain (has_lateral false).
   double error_pct = 0.0;
-  double peak_error_pct = 0.0;  ///< (simulated - measured peak) / measured peak, percent
+  /// (simulated - measured peak) / measured peak, percent. When the measured record unloads
+  /// without failing (unloaded_without_failure), its maximum is only a lower bound on the strength:
+  /// the error is then the shortfall alone, min(0, simulated - measured maximum) / maximum.
+  double peak_error_pct = 0.0;
+  bool peak_is_lower_bound = false;
   bool has_lateral = true;
   /// After the peak: simulated minus measured stress (Pa) at 10 axial-strain offsets beyond each
   /// curve's own peak strain, evenly spaced up to the shorter post-peak branch; RMS over the

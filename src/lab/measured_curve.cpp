@@ -425,6 +425,14 @@ MeasuredCurve post_peak_branch(const MeasuredCurve& c) {
   return b;
 }
 
+bool unloaded_without_failure(const MeasuredCurve& c) {
+  if (c.size() == 0) return false;
+  const std::size_t p = c.peak_index();
+  if (p + 1 >= c.size() || post_peak_branch(c).size() > 1) return false;
+  return *std::min_element(c.stress_Pa.begin() + static_cast<std::ptrdiff_t>(p), c.stress_Pa.end()) <
+         0.95 * c.stress_Pa[p];
+}
+
 MeasuredCurve zero_at_contact(const MeasuredCurve& c, double fraction) {
   if (c.size() == 0) return c;
   const std::size_t p = c.peak_index();

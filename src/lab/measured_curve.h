@@ -77,6 +77,11 @@ MeasuredCurve loading_branch(const MeasuredCurve& c, std::string* note = nullptr
 /// never falls 5 % below it at larger axial strain (no failure: it unloads, like GGG).
 MeasuredCurve post_peak_branch(const MeasuredCurve& c);
 
+/// True when the record goes on after its maximum stress without failing: it has no post-peak
+/// branch, and the stress after the maximum falls 5 % below it (unloading, like GGG's cycle). The
+/// maximum of such a record is a lower bound on the strength, not the strength.
+bool unloaded_without_failure(const MeasuredCurve& c);
+
 /// Removes platen travel before contact: the contact row is the last row before the peak whose
 /// stress is at most fraction x peak; rows before it are dropped and its strains are subtracted
 /// from all rows. A note gives the row and the strain removed. No change when no such row exists.
