@@ -111,6 +111,33 @@ TEST(Flaws, RefusesImpossibleFractions) {
   EXPECT_THROW(apply_flaws(s.w, f, 1), std::invalid_argument);
 }
 
+TEST(Flaws, BridgedCracksKeepTheirBondSoftenedInTheNormalDirectionOnly) {
+  Specimen plain, bridged;
+  FlawSettings f;
+  f.open_fraction = 0.25;
+  f.aperture_max = 2e-6;
+  f.bridged_normal_ratio = 0.05;
+  const std::size_t bonds = plain.w.bonds.count_intact();
+  const FlawReport r = apply_flaws(bridged.w, f, 4);
+  EXPECT_EQ(r.open, static_cast<std::size_t>(std::llround(0.25 * bonds)));
+  EXPECT_EQ(bridged.w.bonds.count_intact(), bonds);  // no bond lost
+  std::size_t softened = 0;
+  for (std::size_t k = 0; k < bonds; ++k) {
+    const ParallelBond &a = plain.w.bonds.law[k], &b = bridged.w.bonds.law[k];
+    EXPECT_EQ(b.ks, a.ks);
+    EXPECT_EQ(b.sigma_c, a.sigma_c);
+    EXPECT_EQ(b.tau_c, a.tau_c);
+    if (b.kn != a.kn) {
+      ++softened;
+      EXPECT_DOUBLE_EQ(b.kn, 0.05 * a.kn);
+      EXPECT_GT(bridged.w.bonds.contact[k].gap, 0.0);  // the contact still waits for closure
+    }
+  }
+  EXPECT_EQ(softened, r.open);
+  f.bridged_normal_ratio = 1.5;
+  EXPECT_THROW(apply_flaws(plain.w, f, 4), std::invalid_argument);
+}
+
 /// Tangent modulus (stress over strain increments) between two stress fractions of the peak.
 double tangent(const std::vector<Sample>& s, double lo, double hi) {
   double peak = 0;
@@ -144,6 +171,38 @@ TEST(Flaws, OpenCracksGiveTheClosureCurvatureUnderLoad) {
   EXPECT_GT(plain_ratio, 0.85);
   EXPECT_LT(open_ratio, 0.7 * plain_ratio);
   std::printf("tangent ratio (5-15 %% of peak over 30-50 %%): plain %.3f, open cracks %.3f\n", plain_ratio, open_ratio);
+}
+
+TEST(Flaws, BridgedCracksWidenTheSpecimenLessAndKeepItsStrength) {
+  // The same open cracks, unbridged and bridged: the bridged ones (stiff in shear, compliant in
+  // normal) give a smaller apparent Poisson's ratio at low stress, and the specimen keeps more of
+  // its strength since no bond is lost.
+  struct Out {
+    double nu, peak;
+  };
+  auto run = [](double ratio) {
+    Specimen s(8);
+    FlawSettings f;
+    f.open_fraction = 0.5;
+    f.aperture_max = 2e-6;
+    f.normal_deg = 45;
+    f.concentration = 8;
+    f.bridged_normal_ratio = ratio;
+    apply_flaws(s.w, f, 8);
+    LoadingSettings load;
+    const auto ser = run_platen_test(s.w, TestKind::Uniaxial, load).series;
+    double peak = 0;
+    for (const auto& x : ser) peak = std::max(peak, x.axial_stress);
+    const Sample* at = nullptr;
+    for (const auto& x : ser)
+      if (!at && x.axial_stress >= 0.15 * peak) at = &x;
+    return Out{-at->lateral_strain / at->axial_strain, peak};
+  };
+  const Out open = run(0.0), bridged = run(0.01);
+  std::printf("apparent Poisson's ratio at 15 %% of peak: open %.3f, bridged %.3f; peak %.2f, %.2f MPa\n", open.nu,
+              bridged.nu, open.peak / 1e6, bridged.peak / 1e6);
+  EXPECT_LT(bridged.nu, open.nu - 0.05);
+  EXPECT_GT(bridged.peak, 1.3 * open.peak);
 }
 
 }  // namespace

@@ -27,6 +27,9 @@ using Overrides = std::vector<std::pair<std::string, double>>;
 /// over the line's value there).
 struct Features {
   double E = kNaN, eps0 = kNaN, peak = 0.0, closure = 0.0, nonlin = kNaN, nu = kNaN;
+  /// Apparent Poisson's ratio at low stress: -lateral / axial strain at 10 % of the peak. Negative
+  /// when the specimen first narrows under load (closing cracks stiff in shear, like GGG's).
+  double nu_low = kNaN;
 };
 
 Features curve_features(const MeasuredCurve& c, double lo_f, double hi_f) {
@@ -52,6 +55,8 @@ Features curve_features(const MeasuredCurve& c, double lo_f, double hi_f) {
   if (b.has_lateral) {
     const double d = n * aa - ax * ax;
     if (d > 0) f.nu = -(n * alat - ax * al) / d;
+    const double e10 = interpolate(b.stress_Pa, b.axial_strain, 0.1 * f.peak);
+    if (e10 > 0) f.nu_low = -interpolate(b.stress_Pa, b.lateral_strain, 0.1 * f.peak) / e10;
   }
   const double den = n * sxx - sx * sx;
   if (den <= 0) return f;
@@ -94,6 +99,10 @@ struct Context {
 /// the paper's section 4.2 gives 70-85 %).
 constexpr double kCrackDamageMaxOverPeak = 0.85;
 
+/// The normal stiffness ratio of bridged cracks (flaws.bridged_normal_ratio) when the loop adds
+/// them: a choice, not a fit (one more free parameter than the data's closure can fix).
+constexpr double kBridgedNormalRatio = 0.01;
+
 double mean_of(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
@@ -123,7 +132,7 @@ Eval evaluate(Context& cx, const Overrides& set, const std::string& label) {
     ev.series[i] = run_platen_test(w, s.test, s.loading).series;
   });
   cx.runs += static_cast<int>(n);
-  std::vector<double> err, perr, E, eps0, peak, clo, nl, nu;
+  std::vector<double> err, perr, E, eps0, peak, clo, nl, nu, nu_low;
   for (const auto& ser : ev.series) {
     if (cx.curve_mode) {
       ev.curve.push_back(curve_error(cx.measured, ser));
@@ -144,15 +153,17 @@ Eval evaluate(Context& cx, const Overrides& set, const std::string& label) {
     clo.push_back(f.closure);
     nl.push_back(f.nonlin);
     nu.push_back(f.nu);
+    nu_low.push_back(f.nu_low);
   }
   ev.error = mean_of(err);
   ev.scatter = std_of(err);
   ev.peak_error = mean_of(perr);
-  ev.feat = {mean_of(E), mean_of(eps0), mean_of(peak), mean_of(clo), mean_of(nl), mean_of(nu)};
+  ev.feat = {mean_of(E), mean_of(eps0), mean_of(peak), mean_of(clo), mean_of(nl), mean_of(nu), mean_of(nu_low)};
   nlohmann::json j = {{"step", label},          {"runs", cx.runs},         {"error_pct", ev.error},
                       {"error_scatter", ev.scatter}, {"peak_error_pct", ev.peak_error},
                       {"E_GPa", ev.feat.E / 1e9}, {"eps0_pct", ev.feat.eps0 * 100},
-                      {"closure_strain_pct", ev.feat.closure * 100}, {"nonlinearity", ev.feat.nonlin}, {"nu", ev.feat.nu}};
+                      {"closure_strain_pct", ev.feat.closure * 100}, {"nonlinearity", ev.feat.nonlin}, {"nu", ev.feat.nu},
+                      {"nu_low", ev.feat.nu_low}};
   nlohmann::json o = nlohmann::json::object();
   for (const auto& [k, v] : set)
     if (k.rfind("flaws.", 0) == 0) o[k] = v;
@@ -187,6 +198,8 @@ std::vector<std::string> material_sections(const Scenario& s) {
 struct FitState {
   double e_scale = 1.0, s_scale = 1.0;
   double open_fraction = 0.0, aperture = 0.0, normal_deg = 0.0, concentration = 0.0;
+  double bridged = 0.0;    ///< flaws.bridged_normal_ratio
+  bool conjugate = false;  ///< flaws.conjugate
   double damage = 0.0;
 };
 
@@ -203,6 +216,8 @@ Overrides overrides_of(const Keys& k, const FitState& st) {
   o.emplace_back("flaws.aperture_max_um", st.aperture * 1e6);
   o.emplace_back("flaws.normal_deg", st.normal_deg);
   o.emplace_back("flaws.concentration", st.concentration);
+  o.emplace_back("flaws.bridged_normal_ratio", st.bridged);
+  o.emplace_back("flaws.conjugate", st.conjugate ? 1.0 : 0.0);
   o.emplace_back("flaws.damage_fraction", st.damage);
   return o;
 }
@@ -326,7 +341,30 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
     << "set xlabel 'strain (%)'\nset ylabel 'axial stress (MPa)'\n"
     << "set title 'axial (right) and lateral (left) strain'\n";
   std::string meas_ax, meas_lat, meas_vol;
+  // The strain axes span the measured curve and the simulated pre-peak branches (plus a quarter):
+  // a simulated post-peak that widens without bound would otherwise squash the part compared.
+  std::string vol_range = "set xrange [*:*]\n";
   if (cx.curve_mode) {
+    double slo = 0, shi = 0, vlo = 0, vhi = 0;
+    const auto span = [&](double a, double l, double v) {
+      slo = std::min({slo, a, l});
+      shi = std::max({shi, a, l});
+      vlo = std::min(vlo, v);
+      vhi = std::max(vhi, v);
+    };
+    for (std::size_t i = 0; i < cx.measured.size(); ++i)
+      span(cx.measured.axial_strain[i], cx.measured.lateral_strain[i], cx.measured.volumetric(i));
+    for (const auto* e : {&before, &after}) {
+      const auto& ser = e->series.front();
+      std::size_t pk = 0;
+      for (std::size_t i = 0; i < ser.size(); ++i)
+        if (ser[i].axial_stress > ser[pk].axial_stress) pk = i;
+      for (std::size_t i = 0; i <= pk && i < ser.size(); ++i)
+        span(ser[i].axial_strain, ser[i].lateral_strain, ser[i].volumetric_eq5());
+    }
+    const double ds = 0.25 * (shi - slo), dv = 0.25 * (vhi - vlo);
+    if (ds > 0) g << "set xrange [" << (slo - ds) * 100 << ":" << (shi + ds) * 100 << "]\n";
+    if (dv > 0) vol_range = "set xrange [" + fmt("%.6g", (vlo - dv) * 100) + ":" + fmt("%.6g", (vhi + dv) * 100) + "]\n";
     meas_ax = "'" + mfile.string() + "' u 1:4 w l lw 3 lc rgb '#000000' t 'measured', ";
     meas_lat = cx.measured.has_lateral ? "'" + mfile.string() + "' u 2:4 w l lw 3 lc rgb '#000000' notitle, " : "";
     meas_vol = cx.measured.has_lateral ? "'" + mfile.string() + "' u 3:4 w l lw 3 lc rgb '#000000' t 'measured', " : "";
@@ -355,12 +393,12 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
   g << "plot " << meas_ax << meas_lat << "'" << bfile.string() << "' u 1:4 w l lw 2 dt 2 lc rgb '#d62728' t 'before', '"
     << bfile.string() << "' u 2:4 w l lw 2 dt 2 lc rgb '#d62728' notitle, '" << afile.string()
     << "' u 1:4 w l lw 2 lc rgb '#1f77b4' t '" << after_name << "', '" << afile.string()
-    << "' u 2:4 w l lw 2 lc rgb '#1f77b4' notitle\nunset arrow\nunset label\nset xrange [*:*]\n"
+    << "' u 2:4 w l lw 2 lc rgb '#1f77b4' notitle\nunset arrow\nunset label\n" << vol_range
     << "set title 'volumetric strain (axial + 2 lateral)'\nset xlabel 'volumetric strain (%)'\n"
     << "plot " << meas_vol << "'" << bfile.string() << "' u 3:4 w l lw 2 dt 2 lc rgb '#d62728' t 'before', '"
     << afile.string() << "' u 3:4 w l lw 2 lc rgb '#1f77b4' t '" << after_name << "'\n";
   if (cx.curve_mode) {
-    g << "set title 'residual (simulated - measured) at the metric''s stress levels'\n"
+    g << "set xrange [*:*]\nset title 'residual (simulated - measured) at the metric''s stress levels'\n"
       << "set xlabel 'axial stress (MPa)'\nset ylabel 'strain residual (%)'\n"
       << "plot '" << rfile.string() << "' u 1:2 w lp lw 2 pt 7 dt 2 lc rgb '#d62728' t 'axial before', '"
       << rfile.string() << "' u 1:4 w lp lw 2 pt 7 lc rgb '#1f77b4' t 'axial " << after_name << "'"
@@ -504,6 +542,7 @@ nlohmann::json run_loop(const LoopOptions& opt) {
                        {"eps0_intercept", cx.meas.eps0},
                        {"nonlinearity", cx.meas.nonlin},
                        {"nu_window", cx.meas.nu},
+                       {"nu_at_10pct_of_peak", finite_or(cx.meas.nu_low, -99)},
                        {"regions_notes", cx.R.notes}};
   } else {
     rep["notes"] = cx.targets.notes;
@@ -656,7 +695,25 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     if (std::find(done_effects.begin(), done_effects.end(), eff) != done_effects.end()) continue;
     done_effects.push_back(eff);
     FitState st;
-    if (eff == "initial_crack_closure") {
+    // A specimen that first narrows under load (negative apparent Poisson's ratio at low stress)
+    // has closing cracks stiff in shear and compliant in normal: bridged cracks, in two conjugate
+    // sets at +-45 deg where such closure narrows the specimen most. Unbridged cracks only widen it.
+    const bool bridged = eff == "initial_crack_closure" && std::isfinite(cx.meas.nu_low) && cx.meas.nu_low < 0.0;
+    const double max_open = bridged ? 0.7 : 0.4;  // bridged cracks keep their bonds
+    std::string form;
+    if (eff == "initial_crack_closure" && bridged) {
+      st.bridged = kBridgedNormalRatio;
+      st.conjugate = true;
+      st.normal_deg = 45.0;
+      st.concentration = 4.0;
+      const double clo = std::clamp(finite_or(cx.meas.closure, 1e-3), 2e-5, 1e-2);
+      st.aperture = clo * 2.0 * rbar / 0.45;
+      st.open_fraction = 0.3;
+      form = "bridged cracks in conjugate sets (normal stiffness x " + fmt("%.2g", kBridgedNormalRatio) +
+             "): the measured specimen narrows at first, apparent Poisson's ratio " + fmt("%.3f", cx.meas.nu_low) +
+             " at 10 % of its peak";
+    } else if (eff == "initial_crack_closure") {
+      form = "open, unbonded cracks";
       // Cracks perpendicular to the load close first (Martin's region I), so the open cracks start
       // concentrated about the loading axis; with joint planes, along the foliation (normals
       // perpendicular to the planes). The concentration is then steered by Poisson's ratio: an
@@ -691,9 +748,10 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     const Features& fb = before.feat;
     const double want_eps0 = cx.meas.eps0 - fb.eps0, want_nl = cx.meas.nonlin - fb.nonlin;
     if (eff == "initial_crack_closure" && cx.curve_mode && want_eps0 > 0)
-      st.open_fraction = std::clamp(want_eps0 * d2 / (0.55 * st.aperture), 0.02, 0.4);
-    {  // First guess of the scales: bonds lost to flaws soften and weaken the specimen, about
-       // E ~ exp(-1.6 p) and peak ~ exp(-4 p) (measured on the biotite specimens).
+      st.open_fraction = std::clamp(want_eps0 * d2 / (0.55 * st.aperture), 0.02, max_open);
+    if (!bridged) {  // First guess of the scales: bonds lost to flaws soften and weaken the
+                     // specimen, about E ~ exp(-1.6 p) and peak ~ exp(-4 p) (measured on the
+                     // biotite specimens). Bridged cracks lose no bond: the scales start at 1.
       const double p0 = eff == "initial_crack_closure" ? st.open_fraction : st.damage;
       if (std::isfinite(cx.meas.E)) st.e_scale = std::exp(1.6 * p0);
       if (cx.meas.peak > 0) st.s_scale = std::exp(4.0 * p0);
@@ -731,9 +789,12 @@ nlohmann::json run_loop(const LoopOptions& opt) {
         if (cx.meas.closure > 0) st.aperture = limit(next, st.aperture, 1e-9, 1e-3);
         const double c = fit_c.slope(0.55 / d2);
         if (cx.curve_mode && c > 0 && want_eps0 > 0)
-          st.open_fraction = limit(want_eps0 / (c * st.aperture), st.open_fraction, 0.01, 0.4);
-        if (std::isfinite(cx.meas.nu) && std::isfinite(f.nu))
-          st.concentration = std::clamp(st.concentration + 20.0 * (f.nu - cx.meas.nu), 0.0, 16.0);
+          st.open_fraction = limit(want_eps0 / (c * st.aperture), st.open_fraction, 0.01, max_open);
+        // Bridged: the concentration at +-45 deg narrows the specimen at low stress, so it is
+        // steered by the low-stress Poisson's ratio; otherwise by the linear window's.
+        const double nu_m = bridged ? cx.meas.nu_low : cx.meas.nu, nu_s = bridged ? f.nu_low : f.nu;
+        if (std::isfinite(nu_m) && std::isfinite(nu_s))
+          st.concentration = std::clamp(st.concentration + 20.0 * (nu_s - nu_m), 0.0, 16.0);
       } else {
         // Random damage shows most in the lateral strain: Poisson's ratio beyond what the
         // stiffness ratios gave; without lateral data, the axial non-linearity.
@@ -763,15 +824,17 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     nlohmann::json params = nlohmann::json::object();
     for (const auto& [k, v] : best.set) {
       if (eff == "initial_crack_closure" && (k == "flaws.open_fraction" || k == "flaws.aperture_max_um" ||
-                                              k == "flaws.normal_deg" || k == "flaws.concentration"))
+                                              k == "flaws.normal_deg" || k == "flaws.concentration" ||
+                                              (bridged && k == "flaws.bridged_normal_ratio")))
         params[k.substr(6)] = v;
       if (eff == "pre_existing_random_damage" && k == "flaws.damage_fraction") params[k.substr(6)] = v;
     }
+    if (bridged) params["conjugate"] = true;
     for (const auto& [k, v] : best.set)
       if (k == keys.modulus.front()) params["moduli_scale"] = v / keys.base.at(k);
       else if (k == keys.strength.front()) params["strengths_scale"] = v / keys.base.at(k);
     const bool accepted = gain > needed;
-    tried.push_back({{"effect", eff}, {"from_candidate", cand.effect}, {"error_pct", best.error},
+    tried.push_back({{"effect", eff}, {"from_candidate", cand.effect}, {"form", form}, {"error_pct", best.error},
                      {"error_scatter", best.scatter}, {"peak_error_pct", best.peak_error}, {"gain_pct", gain},
                      {"needed_pct", needed}, {"accepted", accepted}, {"parameters", params}});
     if (!accepted && (!have_rejected || best.error < best_rejected.error)) {

@@ -404,9 +404,16 @@ std::vector<KeySpec> build_schema() {
   t.push_back(real_key("flaws.concentration", "-", 0, between('[', 0, 100, ']'),
                        "weight |cos(angle to the preferred normal)|^concentration; 0 = isotropic",
                        BPM2D_FIELD(flaws.concentration)));
+  t.push_back(bool_key("flaws.conjugate",
+                       "two crack sets, normals about +normal_deg and -normal_deg (symmetric about the load)",
+                       BPM2D_FIELD(flaws.conjugate)));
   t.push_back(real_key("flaws.damage_fraction", "-", 0, between('[', 0, 1, ')'),
                        "fraction of the bonds broken at random with no aperture (pre-existing damage)",
                        BPM2D_FIELD(flaws.damage_fraction)));
+  t.push_back(real_key("flaws.bridged_normal_ratio", "-", 0, between('[', 0, 1, ']'),
+                       "0: open cracks lose their bond; > 0: they stay bridged, the bond's normal "
+                       "stiffness scaled by this ratio (shear stiffness and strengths kept)",
+                       BPM2D_FIELD(flaws.bridged_normal_ratio)));
 
   // [specimen]: genesis (Potyondy & Cundall 2004, section 3.1).
   t.push_back(choice_key<SpecimenShape>(

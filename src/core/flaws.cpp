@@ -15,6 +15,8 @@ FlawReport apply_flaws(World& world, const FlawSettings& f, std::uint64_t seed) 
     throw std::invalid_argument("flaws: open_fraction and damage_fraction must be in [0, 1) and sum below 1");
   if (!(f.aperture_max >= 0.0) || !(f.concentration >= 0.0))
     throw std::invalid_argument("flaws: aperture_max and concentration must be >= 0");
+  if (!(f.bridged_normal_ratio >= 0.0 && f.bridged_normal_ratio <= 1.0))
+    throw std::invalid_argument("flaws: bridged_normal_ratio must be in [0, 1]");
   FlawReport rep;
   Bonds& b = world.bonds;
   const Particles& p = world.p;
@@ -31,6 +33,7 @@ FlawReport apply_flaws(World& world, const FlawSettings& f, std::uint64_t seed) 
   Random rng(seed ^ 0xf1a3ULL);
   const double n0 = f.normal_deg * 3.14159265358979323846 / 180.0;
   const Vec2 pref(std::sin(n0), std::cos(n0));  // angle measured from the y (loading) axis
+  const Vec2 pref2(-std::sin(n0), std::cos(n0));  // its mirror about the axis (conjugate sets)
   // Weighted sampling without replacement (Efraimidis & Spirakis): key = u^(1/w), largest first;
   // in logs, log(u) / w. A pair with weight 0 (perpendicular to the preference) is never drawn.
   struct Keyed {
@@ -42,7 +45,8 @@ FlawReport apply_flaws(World& world, const FlawSettings& f, std::uint64_t seed) 
   for (std::size_t k : eligible) {
     const Vec2 d = p.x[b.b[k]] - p.x[b.a[k]];
     const double len = d.norm();
-    const double c = len > 0.0 ? std::fabs(d.dot(pref)) / len : 1.0;
+    double c = len > 0.0 ? std::fabs(d.dot(pref)) / len : 1.0;
+    if (f.conjugate && len > 0.0) c = std::max(c, std::fabs(d.dot(pref2)) / len);
     const double w = f.concentration > 0.0 ? std::pow(c, f.concentration) : 1.0;
     double u = rng.uniform();
     while (u <= 0.0) u = rng.uniform();
@@ -58,8 +62,12 @@ FlawReport apply_flaws(World& world, const FlawSettings& f, std::uint64_t seed) 
     const Vec2 d = p.x[b.b[k]] - p.x[b.a[k]];
     const double overlap = p.r[b.a[k]] + p.r[b.b[k]] - d.norm();
     const double ap = f.aperture_max * rng.uniform();
-    b.intact[k] = 0;
-    b.state[k] = ParallelBondState{};
+    if (f.bridged_normal_ratio > 0.0) {
+      b.law[k].kn *= f.bridged_normal_ratio;  // ks, strengths and the stored forces (zero) kept
+    } else {
+      b.intact[k] = 0;
+      b.state[k] = ParallelBondState{};
+    }
     b.contact[k].gap = overlap + ap;
     b.contact_fs[k] = 0.0;
     taken[k] = 1;

@@ -8,6 +8,7 @@
 //    |cos(theta - normal)|^concentration, theta the pair's centre-line angle from the loading
 //    axis: concentration 0 is isotropic; a large one puts the cracks' normals near `normal_deg`
 //    (0: crack planes perpendicular to the load, the foliation of the paper's sample 1).
+//    With bridged_normal_ratio > 0 the bond stays, softened in its normal direction only.
 //  * Random damage: a further fraction of bonded pairs loses its bond with no aperture (closed,
 //    unbonded, frictional contacts), drawn uniformly.
 // Bonds inside a clump are never flaws (a clump is one rigid grain). Flaws are not cracks: the
@@ -25,7 +26,18 @@ struct FlawSettings {
   double aperture_max = 1e-6;    ///< m, apertures uniform in [0, aperture_max]
   double normal_deg = 0.0;       ///< preferred crack normal, degrees from the loading (y) axis
   double concentration = 0.0;    ///< weight exponent on |cos|; 0 = isotropic
+  /// true: two conjugate sets, normals about +normal_deg and -normal_deg (weight the larger of the
+  /// two |cos|), symmetric about the loading axis; false: one set about normal_deg. The same for
+  /// normal_deg 0 and 90.
+  bool conjugate = false;
   double damage_fraction = 0.0;  ///< fraction of eligible bonds broken without aperture, [0, 1)
+  /// 0: an open crack loses its bond. In (0, 1]: it stays bridged (asperities, cement): its bond
+  /// keeps its shear stiffness and strengths, its normal stiffness (and so its bending) is scaled
+  /// by this ratio, and its contact still waits for the aperture to close. Such a crack is
+  /// compliant in normal and stiff in shear; closing under an inclined load it shortens the
+  /// specimen across the load as well as along it (the negative apparent Poisson's ratio of
+  /// cracked rock at low stress), where an unbridged one lets the rest widen it.
+  double bridged_normal_ratio = 0.0;
   bool any() const { return open_fraction > 0.0 || damage_fraction > 0.0; }
 };
 
