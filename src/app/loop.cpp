@@ -701,13 +701,15 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     const bool bridged = eff == "initial_crack_closure" && std::isfinite(cx.meas.nu_low) && cx.meas.nu_low < 0.0;
     const double max_open = bridged ? 0.7 : 0.4;  // bridged cracks keep their bonds
     std::string form;
+    if (eff == "initial_crack_closure") {
+      const double clo = std::clamp(finite_or(cx.meas.closure, 1e-3), 2e-5, 1e-2);
+      st.aperture = clo * 2.0 * rbar / 0.45;  // closure strain ~ 0.45 a / (2 R) (measured, below)
+      st.concentration = 4.0;
+    }
     if (eff == "initial_crack_closure" && bridged) {
       st.bridged = kBridgedNormalRatio;
       st.conjugate = true;
       st.normal_deg = 45.0;
-      st.concentration = 4.0;
-      const double clo = std::clamp(finite_or(cx.meas.closure, 1e-3), 2e-5, 1e-2);
-      st.aperture = clo * 2.0 * rbar / 0.45;
       st.open_fraction = 0.3;
       form = "bridged cracks in conjugate sets (normal stiffness x " + fmt("%.2g", kBridgedNormalRatio) +
              "): the measured specimen narrows at first, apparent Poisson's ratio " + fmt("%.3f", cx.meas.nu_low) +
@@ -719,9 +721,6 @@ nlohmann::json run_loop(const LoopOptions& opt) {
       // perpendicular to the planes). The concentration is then steered by Poisson's ratio: an
       // isotropic set widens the specimen as it closes, an aligned one hardly.
       st.normal_deg = base.joints.enabled ? base.joints.dip_deg : 0.0;
-      st.concentration = 4.0;
-      const double clo = std::clamp(finite_or(cx.meas.closure, 1e-3), 2e-5, 1e-2);
-      st.aperture = clo * 2.0 * rbar / 0.45;  // closure strain ~ 0.45 a / (2 R) (measured, below)
       st.open_fraction = 0.15;
     } else {
       st.damage = 0.1;

@@ -222,7 +222,9 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   if (s.flaws.any())
     summary["genesis"]["flaws"] = {{"open_cracks", rep.genesis.open_flaws},
                                    {"damaged_bonds", rep.genesis.damaged_flaws},
-                                   {"mean_aperture_um", rep.genesis.mean_aperture * 1e6}};
+                                   {"mean_aperture_um", rep.genesis.mean_aperture * 1e6},
+                                   {"bridged_normal_ratio", s.flaws.bridged_normal_ratio},
+                                   {"conjugate", s.flaws.conjugate}};
   write_file_atomic(rep.out_dir / "series.csv", series_csv(rep.test));
   write_file_atomic(rep.out_dir / "cracks.csv", cracks_csv(world));
   write_file_atomic(rep.out_dir / "scenario.toml", scenario_to_toml(s));
