@@ -352,16 +352,11 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
       vlo = std::min(vlo, v);
       vhi = std::max(vhi, v);
     };
-    for (std::size_t i = 0; i < cx.measured.size(); ++i)
-      span(cx.measured.axial_strain[i], cx.measured.lateral_strain[i], cx.measured.volumetric(i));
-    for (const auto* e : {&before, &after}) {
-      const auto& ser = e->series.front();
-      std::size_t pk = 0;
-      for (std::size_t i = 0; i < ser.size(); ++i)
-        if (ser[i].axial_stress > ser[pk].axial_stress) pk = i;
-      for (std::size_t i = 0; i <= pk && i < ser.size(); ++i)
-        span(ser[i].axial_strain, ser[i].lateral_strain, ser[i].volumetric_eq5());
-    }
+    const auto span_all = [&](const MeasuredCurve& c) {
+      for (std::size_t i = 0; i < c.size(); ++i) span(c.axial_strain[i], c.lateral_strain[i], c.volumetric(i));
+    };
+    span_all(cx.measured);
+    for (const auto* e : {&before, &after}) span_all(loading_branch(from_samples(e->series.front())));
     const double ds = 0.25 * (shi - slo), dv = 0.25 * (vhi - vlo);
     if (ds > 0) g << "set xrange [" << (slo - ds) * 100 << ":" << (shi + ds) * 100 << "]\n";
     if (dv > 0) vol_range = "set xrange [" + fmt("%.6g", (vlo - dv) * 100) + ":" + fmt("%.6g", (vhi + dv) * 100) + "]\n";
