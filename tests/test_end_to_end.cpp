@@ -86,6 +86,37 @@ TEST_F(SmallUcs, StressStrainCurveHasPeakAndPostPeakDrop) {
   EXPECT_GT(t.metrics.cracks_tension + t.metrics.cracks_shear, 0);
 }
 
+TEST_F(SmallUcs, CrackLogSharesTheSeriesClockAndCarriesTheLoad) {
+  // The n-th crack in cracks.csv is counted by the first series sample whose total reaches n: the
+  // same step, and that sample's axial strain and stress.
+  const PlatenTestResult& t = report_->test;
+  std::istringstream in(slurp(*dir_ / "cracks.csv"));
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("step,time_s,axial_strain,axial_stress_MPa,", 0), 0u) << line;
+  int n = 0;
+  std::size_t si = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    while (si < t.series.size() && t.series[si].cracks() < n) ++si;
+    ASSERT_LT(si, t.series.size()) << "crack " << n << " is not counted by any sample";
+    const Sample& s = t.series[si];
+    std::istringstream row(line);
+    std::string step, time, strain, stress;
+    std::getline(row, step, ',');
+    std::getline(row, time, ',');
+    std::getline(row, strain, ',');
+    std::getline(row, stress, ',');
+    EXPECT_LT(std::stoll(step), s.step) << "crack " << n;
+    EXPECT_GE(std::stoll(step), si > 0 ? t.series[si - 1].step : 0) << "crack " << n;
+    EXPECT_LE(std::stod(time), s.time * (1 + 1e-8)) << "crack " << n;
+    EXPECT_NEAR(std::stod(strain), s.axial_strain, 1e-8 * std::abs(s.axial_strain) + 1e-15) << "crack " << n;
+    EXPECT_NEAR(std::stod(stress), s.axial_stress / 1e6, 1e-8 * s.axial_stress / 1e6) << "crack " << n;
+  }
+  EXPECT_EQ(n, t.series.back().cracks());
+  EXPECT_GT(n, 0);
+}
+
 TEST_F(SmallUcs, SameSeedGivesIdenticalSummaryAlsoOnOneThread) {
   const fs::path again = fresh_dir("b");
   run_small(again, 1);

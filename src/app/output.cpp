@@ -50,14 +50,24 @@ std::string series_csv(const PlatenTestResult& r) {
   return o.str();
 }
 
-std::string cracks_csv(const World& w) {
+std::string cracks_csv(const World& w, const PlatenTestResult& r) {
   std::ostringstream o;
-  o << "step,time_s,x_mm,y_mm,normal_x,normal_y,length_mm,type,contact_kind,particle_a,particle_b\n";
+  o << "step,time_s,axial_strain,axial_stress_MPa,x_mm,y_mm,normal_x,normal_y,length_mm,type,"
+       "contact_kind,particle_a,particle_b\n";
+  auto sample = r.series.begin();
   for (const CrackEvent& c : w.cracks) {
-    o << c.step << ',' << fmt("%.9g", c.time) << ',' << fmt("%.6f", c.position.x() * 1e3) << ','
-      << fmt("%.6f", c.position.y() * 1e3) << ',' << fmt("%.6f", c.normal.x()) << ','
-      << fmt("%.6f", c.normal.y()) << ',' << fmt("%.6f", c.length * 1e3) << ',' << to_string(c.mode)
-      << ',' << to_string(c.kind) << ',' << c.a << ',' << c.b << '\n';
+    const std::int64_t step = c.step - r.start_step;
+    // A crack's step is the step count when its step began, so the first sample past it counts it
+    // (the log is in step order). A crack after the last sample (none in a finished test) takes
+    // the last one.
+    while (sample != r.series.end() && sample->step <= step) ++sample;
+    const Sample* at = sample != r.series.end() ? &*sample : (r.series.empty() ? nullptr : &r.series.back());
+    o << step << ',' << fmt("%.9g", c.time - r.start_time) << ','
+      << fmt("%.9g", at ? at->axial_strain : 0.0) << ',' << fmt("%.9g", at ? at->axial_stress / 1e6 : 0.0)
+      << ',' << fmt("%.6f", c.position.x() * 1e3) << ',' << fmt("%.6f", c.position.y() * 1e3) << ','
+      << fmt("%.6f", c.normal.x()) << ',' << fmt("%.6f", c.normal.y()) << ','
+      << fmt("%.6f", c.length * 1e3) << ',' << to_string(c.mode) << ',' << to_string(c.kind) << ','
+      << c.a << ',' << c.b << '\n';
   }
   return o.str();
 }

@@ -16,7 +16,9 @@ namespace bpm2d {
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);
 
 std::string series_csv(const PlatenTestResult& r);
-std::string cracks_csv(const World& w);
+/// One row per broken bond. Step and time count from the test's start, as in series.csv, and each
+/// crack carries the axial strain and stress of the first sample that counts it.
+std::string cracks_csv(const World& w, const PlatenTestResult& r);
 
 /// summary.json: the keys the engine issue defines (particles, youngs_modulus_GPa, ...).
 nlohmann::json summary_json(const World& w, const PlatenTestResult& r);

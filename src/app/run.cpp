@@ -226,7 +226,7 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
                                    {"bridged_normal_ratio", s.flaws.bridged_normal_ratio},
                                    {"conjugate", s.flaws.conjugate}};
   write_file_atomic(rep.out_dir / "series.csv", series_csv(rep.test));
-  write_file_atomic(rep.out_dir / "cracks.csv", cracks_csv(world));
+  write_file_atomic(rep.out_dir / "cracks.csv", cracks_csv(world, rep.test));
   write_file_atomic(rep.out_dir / "scenario.toml", scenario_to_toml(s));
   // summary.json holds only what the scenario and seed determine (it is compared bit for bit);
   // wall-clock times go to timing.json.

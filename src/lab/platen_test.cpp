@@ -93,6 +93,8 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
   double peak = 0.0, peak_strain = 0.0;
   const std::int64_t start = world.step_count();
   const double t0 = world.time();
+  res.start_step = start;
+  res.start_time = t0;
   for (;;) {
     const double t = world.time() - t0;
     const double v = control.platen_velocity * (ramp_time > 0.0 ? std::min(1.0, t / ramp_time) : 1.0);

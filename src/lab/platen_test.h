@@ -21,6 +21,8 @@ struct PlatenTestResult {
   double tensile_strength = 0.0; ///< Pa, Brazilian: 2 F_peak / (pi D t)
   double dt = 0.0;               ///< s, time step used
   std::int64_t steps = 0;
+  std::int64_t start_step = 0;   ///< the world's step count when the test began (Sample::step counts from it)
+  double start_time = 0.0;       ///< s, the world's time when the test began (Sample::time counts from it)
   std::string stop_reason;
 };
 
