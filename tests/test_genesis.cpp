@@ -26,12 +26,38 @@ TEST(Genesis, SmallSpecimenIsPackedBondedAndFloaterFree) {
   st.threads = 2;
   const GenesisSettings g = small_box();
   const GenesisReport rep = generate_specimen(w, g, MaterialSettings{}, st, WallSettings{}, 3);
-  EXPECT_EQ(rep.particles, estimate_particle_count(g));
+  EXPECT_EQ(rep.particles + rep.loose_removed, estimate_particle_count(g));
   EXPECT_NEAR(rep.isotropic_stress, g.isotropic_stress, g.isotropic_tolerance * g.isotropic_stress);
   EXPECT_LE(rep.floaters, rep.particles / 50);  // rattlers in large pores may remain
   EXPECT_GT(rep.bonds, 3 * rep.particles / 2);  // about two bonds a particle
   for (const auto& wall : w.walls) EXPECT_FALSE(wall.active);
   EXPECT_TRUE(w.cracks.empty());
+}
+
+TEST(Genesis, UnbondedGrainStandingOutOfTheSpecimenIsRemoved) {
+  // A surface grain whose bonds are gone, pushed 5 um out: a platen placed on it would close a
+  // gap before it loads the specimen. It goes, and nothing else does.
+  World w;
+  StepSettings st;
+  st.threads = 1;
+  generate_specimen(w, small_box(), MaterialSettings{}, st, WallSettings{}, 3);
+  const std::size_t n = w.p.size();
+  EXPECT_EQ(remove_protruding_loose_grains(w), 0u) << "genesis left one";
+  EXPECT_EQ(w.p.size(), n);
+  std::size_t top = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (w.p.x[i].y() + w.p.r[i] > w.p.x[top].y() + w.p.r[top]) top = i;
+  const double ytop = w.p.x[top].y() + w.p.r[top];
+  for (std::size_t k = 0; k < w.bonds.size(); ++k)
+    if (w.bonds.a[k] == static_cast<std::int32_t>(top) || w.bonds.b[k] == static_cast<std::int32_t>(top))
+      w.bonds.intact[k] = 0;
+  w.p.x[top] += Vec2(0.0, 5e-6);
+  EXPECT_EQ(remove_protruding_loose_grains(w), 1u);
+  EXPECT_EQ(w.p.size(), n - 1);
+  double ymax = -1.0;
+  for (std::size_t i = 0; i < w.p.size(); ++i) ymax = std::max(ymax, w.p.x[i].y() + w.p.r[i]);
+  EXPECT_LE(ymax, ytop);
+  EXPECT_EQ(remove_protruding_loose_grains(w), 0u);
 }
 
 std::uint64_t hash_state(const World& w) {

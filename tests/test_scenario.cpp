@@ -65,6 +65,7 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(ga.isotropic_tolerance, gb.isotropic_tolerance);
   EXPECT_EQ(ga.bond_gap_ratio, gb.bond_gap_ratio);
   EXPECT_EQ(ga.min_contacts, gb.min_contacts);
+  EXPECT_EQ(ga.remove_loose_grains, gb.remove_loose_grains);
   EXPECT_EQ(a.step.damping, b.step.damping);
   EXPECT_EQ(a.step.dt_safety, b.step.dt_safety);
   EXPECT_EQ(a.step.dt, b.step.dt);
@@ -308,6 +309,7 @@ TEST(Scenario, RoundTripThroughToml) {
   s.genesis.isotropic_tolerance = 0.3;
   s.genesis.bond_gap_ratio = 2e-3;
   s.genesis.min_contacts = 2;
+  s.genesis.remove_loose_grains = true;
   s.step.damping = 0.5;
   s.step.dt_safety = 0.9;
   s.step.dt = 1.5e-8;

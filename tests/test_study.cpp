@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "app/calibrate.h"
+#include "app/run.h"
 #include "app/scenario.h"
 #include "app/study.h"
 
@@ -60,6 +61,24 @@ TEST(Study, OverridesKeepTheKeyTypeAndAreValidated) {
   // An override out of range is refused like a scenario file would be.
   EXPECT_NE(error_of([&] { study_variant(spec, {{"specimen.porosity", 1.5}}, 1); }).find("porosity"),
             std::string::npos);
+}
+
+TEST(Study, CommandLineAssignmentsSetKeysOrNameWhatIsWrong) {
+  const Scenario base = builtin_scenario("small_ucs");
+  const Scenario s = with_assignments(base, {"specimen.remove_loose_grains=true", "specimen.width_mm=7.5",
+                                             "specimen.min_contacts=2"});
+  EXPECT_TRUE(s.genesis.remove_loose_grains);
+  EXPECT_DOUBLE_EQ(s.genesis.width, 7.5e-3);
+  EXPECT_EQ(s.genesis.min_contacts, 2);
+  EXPECT_EQ(s.name, base.name);
+  EXPECT_NE(s.source.find("--set"), std::string::npos) << s.source;
+  EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.widht_mm=7"}); }).find("did you mean 'specimen.width_mm'"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.width_mm=7mm"}); }).find("must be a number"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.width_mm"}); }).find("expected KEY=VALUE"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.porosity=1.5"}); }).find("porosity"), std::string::npos);
 }
 
 TEST(Study, TinySweepWritesRunsSummaryAndFigure) {

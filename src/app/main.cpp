@@ -74,10 +74,12 @@ int main(int argc, char** argv) {
   int threads = -1;
   long long seed = -1;
   bool quiet = false, no_figures = false, no_captures = false;
+  std::vector<std::string> assignments;
   run->add_option("scenario", scenario_arg, "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
   run->add_option("--out", out_dir, "Output folder (default: captures/<scenario name>)");
   run->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")->check(CLI::NonNegativeNumber);
   run->add_option("--seed", seed, "Override the scenario's seed")->check(CLI::NonNegativeNumber);
+  run->add_option("--set", assignments, "Set a scenario key, KEY=VALUE (repeatable; `bpm2d keys` lists them)");
   run->add_flag("--quiet", quiet, "No progress line");
   run->add_flag("--no-figures", no_figures, "Skip the PNG figure");
   run->add_flag("--no-captures", no_captures,
@@ -144,7 +146,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run || *live) {
-      Scenario s = resolve_scenario(scenario_arg);
+      Scenario s = with_assignments(resolve_scenario(scenario_arg), assignments);
       if (threads >= 0) s.step.threads = threads;
       if (seed >= 0) s.seed = static_cast<std::uint64_t>(seed);
       RunOptions opt;

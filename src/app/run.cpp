@@ -216,6 +216,7 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   summary["genesis"] = {{"particles", rep.genesis.particles},
                         {"bonds", rep.genesis.bonds},
                         {"floaters", rep.genesis.floaters},
+                        {"loose_removed", rep.genesis.loose_removed},
                         {"isotropic_stress_MPa", rep.genesis.isotropic_stress / 1e6},
                         {"porosity", rep.genesis.porosity},
                         {"steps", rep.genesis.steps}};

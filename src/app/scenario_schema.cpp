@@ -443,6 +443,10 @@ std::vector<KeySpec> build_schema() {
   t.push_back(integer_key("specimen.min_contacts", between('[', 0, 6, ']'),
                           "floater elimination: fewest contacts a particle must have",
                           BPM2D_FIELD(genesis.min_contacts)));
+  t.push_back(bool_key("specimen.remove_loose_grains",
+                       "remove the unbonded grains left standing above or below the specimen, where the "
+                       "platens go (they would otherwise close a gap before loading it)",
+                       BPM2D_FIELD(genesis.remove_loose_grains)));
 
   // [solver]: time stepping.
   t.push_back(real_key("solver.damping", "-", 0, between('[', 0, 1, ')'), "local non-viscous damping alpha",

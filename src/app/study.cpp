@@ -186,6 +186,37 @@ Scenario with_overrides(const std::string& toml_text,
   return load_scenario_string(text.str(), source);
 }
 
+Scenario with_assignments(const Scenario& s, const std::vector<std::string>& assignments) {
+  if (assignments.empty()) return s;
+  std::vector<std::pair<std::string, double>> set;
+  std::string what;
+  for (const auto& a : assignments) {
+    const auto eq = a.find('=');
+    const std::string key = eq == std::string::npos ? "" : a.substr(0, eq);
+    const std::string text = eq == std::string::npos ? "" : a.substr(eq + 1);
+    if (key.empty() || text.empty())
+      throw ScenarioError("--set '" + a + "': expected KEY=VALUE, e.g. specimen.width_mm=25");
+    double v = 0.0;
+    if (text == "true" || text == "false") {
+      v = text == "true" ? 1.0 : 0.0;
+    } else {
+      std::size_t used = 0;
+      try {
+        v = std::stod(text, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != text.size() || !std::isfinite(v))
+        throw ScenarioError("--set '" + a + "': the value must be a number, true or false");
+    }
+    set.emplace_back(key, v);
+    what += (what.empty() ? "" : ", ") + a;
+  }
+  Scenario out = with_overrides(scenario_to_toml(s), set, s.source + " with --set " + what);
+  out.source = s.source + " (--set " + what + ")";
+  return out;
+}
+
 Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::string, double>>& set,
                        std::uint64_t seed) {
   Scenario s = with_overrides(spec.base_toml, set, spec.source + " (variant)");

@@ -47,6 +47,10 @@ Scenario with_overrides(const std::string& toml_text,
                         const std::vector<std::pair<std::string, double>>& set,
                         const std::string& source);
 
+/// The scenario with command-line assignments "KEY=VALUE" applied (VALUE a number, true or false;
+/// `bpm2d run --set`). A malformed assignment or a refused key throws ScenarioError naming it.
+Scenario with_assignments(const Scenario& s, const std::vector<std::string>& assignments);
+
 /// The base scenario with `keys` set to `value` (scenario units) and the seed given.
 Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::string, double>>& set,
                        std::uint64_t seed);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -206,6 +207,42 @@ std::int64_t cycle_to_equilibrium(World& world, double ratio, std::int64_t max_s
   return done;
 }
 
+/// A floater on the top or bottom face has no bond to hold it: when the walls go, its neighbours
+/// push it out of the specimen. A platen placed on it (the platens start at the outermost grains)
+/// would then close a gap before it loads the specimen, and the secant modulus would take the gap
+/// for compliance (a 16 um gap on a 100 mm clumped specimen gave E 44 instead of 73 GPa). Such
+/// grains (no intact bond, no clump) that stand above or below the bonded ones are removed. Grains
+/// inside, or out at the sides, stay; a specimen without any is left exactly as it was.
+std::size_t remove_protruding_loose_grains(World& world) {
+  const std::size_t n = world.p.size();
+  std::vector<std::uint8_t> bonded(n, 0);
+  for (std::size_t k = 0; k < world.bonds.size(); ++k)
+    if (world.bonds.intact[k]) bonded[world.bonds.a[k]] = bonded[world.bonds.b[k]] = 1;
+  for (std::size_t i = 0; i < n; ++i)
+    if (world.p.clump[i] >= 0) bonded[i] = 1;
+  double ymin = std::numeric_limits<double>::max(), ymax = -ymin;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!bonded[i]) continue;
+    ymin = std::min(ymin, world.p.x[i].y() - world.p.r[i]);
+    ymax = std::max(ymax, world.p.x[i].y() + world.p.r[i]);
+  }
+  std::vector<std::uint8_t> keep(n, 1);
+  std::size_t removed = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (bonded[i]) continue;
+    if (world.p.x[i].y() - world.p.r[i] < ymin || world.p.x[i].y() + world.p.r[i] > ymax) {
+      keep[i] = 0;
+      ++removed;
+    }
+  }
+  if (removed > 0) {
+    world.compact(keep);
+    for (auto& v : world.p.v) v.setZero();
+    for (auto& w : world.p.w) w = 0.0;
+  }
+  return removed;
+}
+
 GenesisReport generate_specimen(World& world, const GenesisSettings& g,
                                 const MaterialSettings& material, const StepSettings& step,
                                 const WallSettings& wall, std::uint64_t seed,
@@ -359,6 +396,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   rep.steps += cycle_to_equilibrium(world, 1e-3, 20000);
   for (auto& v : world.p.v) v.setZero();
   for (auto& w : world.p.w) w = 0.0;
+  if (g.remove_loose_grains) rep.loose_removed = remove_protruding_loose_grains(world);
   rep.particles = world.p.size();
   rep.bonds = world.bonds.count_intact();
   world.cracks.clear();  // relaxation may break a few bonds; the test starts with an empty log

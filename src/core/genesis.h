@@ -22,6 +22,7 @@ struct GenesisReport {
   std::size_t particles = 0;
   std::size_t bonds = 0;
   std::size_t floaters = 0;            ///< particles still below min_contacts after elimination
+  std::size_t loose_removed = 0;       ///< unbonded grains that stood out of the top or bottom, removed
   double isotropic_stress = 0.0;       ///< Pa, measured before bonding
   double porosity = 0.0;               ///< of the box before bonding (overlaps not subtracted)
   std::int64_t steps = 0;              ///< cycles spent in genesis
@@ -35,6 +36,10 @@ struct GenesisReport {
 
 /// Called with a stage name and a fraction in [0, 1] of genesis done.
 using ProgressFn = std::function<void(std::string_view stage, double fraction)>;
+
+/// Removes the grains with no intact bond and no clump that stand above or below the bonded ones,
+/// where the platens go (genesis does this last). Returns how many went; a specimen without any is left untouched.
+std::size_t remove_protruding_loose_grains(World& world);
 
 /// Estimated particle count for a box of the given area.
 std::size_t estimate_particle_count(const GenesisSettings& g);
