@@ -210,7 +210,7 @@ std::int64_t cycle_to_equilibrium(World& world, double ratio, std::int64_t max_s
 /// A floater on the top or bottom face has no bond to hold it: when the walls go, its neighbours
 /// push it out of the specimen. A platen placed on it (the platens start at the outermost grains)
 /// would then close a gap before it loads the specimen, and the secant modulus would take the gap
-/// for compliance (a 16 um gap on a 100 mm clumped specimen gave E 44 instead of 73 GPa). Such
+/// for compliance (a 16 um gap on a 100 mm clumped specimen gave E 43.5 GPa, 66.2 without it). Such
 /// grains (no intact bond, no clump) that stand above or below the bonded ones are removed. Grains
 /// inside, or out at the sides, stay; a specimen without any is left exactly as it was.
 std::size_t remove_protruding_loose_grains(World& world) {
@@ -235,11 +235,7 @@ std::size_t remove_protruding_loose_grains(World& world) {
       ++removed;
     }
   }
-  if (removed > 0) {
-    world.compact(keep);
-    for (auto& v : world.p.v) v.setZero();
-    for (auto& w : world.p.w) w = 0.0;
-  }
+  if (removed > 0) world.compact(keep);  // velocities are already zero (genesis's last step)
   return removed;
 }
 
