@@ -212,9 +212,7 @@ Scenario with_assignments(const Scenario& s, const std::vector<std::string>& ass
     set.emplace_back(key, v);
     what += (what.empty() ? "" : ", ") + a;
   }
-  Scenario out = with_overrides(scenario_to_toml(s), set, s.source + " with --set " + what);
-  out.source = s.source + " (--set " + what + ")";
-  return out;
+  return with_overrides(scenario_to_toml(s), set, s.source + " with --set " + what);
 }
 
 Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::string, double>>& set,

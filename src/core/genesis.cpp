@@ -188,6 +188,17 @@ std::size_t eliminate_floaters(World& w, int min_contacts, double search) {
   w.invalidate_neighbours();
   return changed;
 }
+
+/// Intact bonds at each particle.
+std::vector<int> intact_bond_counts(const World& w) {
+  std::vector<int> nb(w.p.size(), 0);
+  for (std::size_t k = 0; k < w.bonds.size(); ++k)
+    if (w.bonds.intact[k]) {
+      ++nb[w.bonds.a[k]];
+      ++nb[w.bonds.b[k]];
+    }
+  return nb;
+}
 }  // namespace
 
 std::size_t estimate_particle_count(const GenesisSettings& g) {
@@ -215,21 +226,18 @@ std::int64_t cycle_to_equilibrium(World& world, double ratio, std::int64_t max_s
 /// inside, or out at the sides, stay; a specimen without any is left exactly as it was.
 std::size_t remove_protruding_loose_grains(World& world) {
   const std::size_t n = world.p.size();
-  std::vector<std::uint8_t> bonded(n, 0);
-  for (std::size_t k = 0; k < world.bonds.size(); ++k)
-    if (world.bonds.intact[k]) bonded[world.bonds.a[k]] = bonded[world.bonds.b[k]] = 1;
-  for (std::size_t i = 0; i < n; ++i)
-    if (world.p.clump[i] >= 0) bonded[i] = 1;
+  const std::vector<int> nb = intact_bond_counts(world);
+  const auto bonded = [&](std::size_t i) { return nb[i] > 0 || world.p.clump[i] >= 0; };
   double ymin = std::numeric_limits<double>::max(), ymax = -ymin;
   for (std::size_t i = 0; i < n; ++i) {
-    if (!bonded[i]) continue;
+    if (!bonded(i)) continue;
     ymin = std::min(ymin, world.p.x[i].y() - world.p.r[i]);
     ymax = std::max(ymax, world.p.x[i].y() + world.p.r[i]);
   }
   std::vector<std::uint8_t> keep(n, 1);
   std::size_t removed = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (bonded[i]) continue;
+    if (bonded(i)) continue;
     if (world.p.x[i].y() - world.p.r[i] < ymin || world.p.x[i].y() + world.p.r[i] > ymax) {
       keep[i] = 0;
       ++removed;
@@ -365,11 +373,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
     // Cutting leaves disks on the rim held by one bond: a platen would push them aside before it
     // loads the specimen. Remove them (repeatedly: a removal can leave a neighbour with one bond).
     for (int pass = 0; pass < 10; ++pass) {
-      std::vector<int> nb(world.p.size(), 0);
-      for (std::size_t k = 0; k < world.bonds.size(); ++k) {
-        ++nb[world.bonds.a[k]];
-        ++nb[world.bonds.b[k]];
-      }
+      const std::vector<int> nb = intact_bond_counts(world);  // all intact: just installed
       std::vector<std::uint8_t> keep2(world.p.size());
       bool any = false;
       for (std::size_t i = 0; i < world.p.size(); ++i) {
