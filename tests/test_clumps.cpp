@@ -1,7 +1,9 @@
 // Clumps (rigid grains), their growth, joint planes and the pair-property rules.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <set>
 
 #include "core/clump_growth.h"
@@ -116,6 +118,35 @@ TEST(PairRules, KindsAndTheSeriesInterface) {
 }
 
 using test::small_box;
+
+// Bond strengths with a lower cut: every draw lies above it, and the sample mean is the closed-form
+// mean of the truncated normal, mu + sigma phi(a) / (1 - Phi(a)) with a = (cut - mu) / sigma.
+TEST(PairRules, StrengthCutGivesTheTruncatedNormal) {
+  PairRules r;
+  MaterialSettings m = mat(8.45e9);
+  m.pb_tensile = {27e6, 9e6, 20e6};
+  r.materials = {m, m};
+  const PairEnds mica{0.3e-3, 0.3e-3, 0, 0, -1, -1, 0, 0};
+  Random rng(7);
+  const int n = 200000;
+  double sum = 0.0, lowest = 1e30;
+  for (int i = 0; i < n; ++i) {
+    const double s = r.bond(mica, rng).sigma_c;
+    sum += s;
+    lowest = std::min(lowest, s);
+  }
+  EXPECT_GT(lowest, 20e6);
+  const double a = (20e6 - 27e6) / 9e6;
+  const double phi = std::exp(-0.5 * a * a) / std::sqrt(2.0 * std::numbers::pi);
+  const double tail = 0.5 * std::erfc(a / std::sqrt(2.0));  // 1 - Phi(a)
+  const double expected = 27e6 + 9e6 * phi / tail;         // 30.38 MPa
+  EXPECT_NEAR(sum / n, expected, 0.03e6);  // standard error 0.014 MPa
+  // Without the cut, the same draws keep their weak tail.
+  r.materials[0].pb_tensile.min = 0.0;
+  double below = 0;
+  for (int i = 0; i < 10000; ++i) below += r.bond(mica, rng).sigma_c <= 20e6;
+  EXPECT_GT(below, 1500);  // Phi(-0.78) = 22 % below 20 MPa
+}
 
 TEST(ClumpGenesis, ContentReachedNoBondInsideAClumpDeterministic) {
   PairRules r;

@@ -282,6 +282,12 @@ TEST(Scenario, CrossFieldGuards) {
   // The procedure needs its specimen shape.
   EXPECT_NE(error_of("[test]\nkind = \"brazilian\"\n").find("needs specimen.shape = \"disk\""),
             std::string::npos);
+  // A strength cut at or above its mean: named with its line.
+  const std::string cut = error_of("[joint_material]\npb_shear_MPa = 15\npb_shear_min_MPa = 15\n");
+  EXPECT_NE(cut.find("x.toml:3:1: key 'joint_material.pb_shear_min_MPa' = 15 must be below "
+                     "'joint_material.pb_shear_MPa' = 15"),
+            std::string::npos)
+      << cut;
 }
 
 // --- round trip, defaults, docs ---

@@ -88,6 +88,23 @@ void check_whole(ScenarioKeysRead& r) {
                                 " must stay below 1 (they take different bonds)"});
   }
 
+  // A strength cut must lie below the mean, or (nearly) every draw would be redrawn.
+  struct Cut {
+    const char* section;
+    const MaterialSettings& m;
+  };
+  for (const Cut& c : {Cut{"material", s.material}, Cut{"clump_material", s.clump_material},
+                       Cut{"joint_material", s.joint_material}}) {
+    for (const auto& [name, st] : {std::pair{"pb_tensile", &c.m.pb_tensile}, std::pair{"pb_shear", &c.m.pb_shear}}) {
+      if (st->min < st->mean) continue;
+      const std::string min_key = std::string(c.section) + "." + name + "_min_MPa";
+      const std::string mean_key = std::string(c.section) + "." + name + "_MPa";
+      const SourcePlace at = first_given(r, {min_key.c_str(), mean_key.c_str()});
+      r.issues.push_back({at, "key '" + min_key + "' = " + num(st->min / 1e6) + " must be below '" + mean_key +
+                                  "' = " + num(st->mean / 1e6) + " (the mean of the strength distribution)"});
+    }
+  }
+
   // The procedure needs its specimen: a Brazilian test loads a disk across a diameter, a uniaxial
   // test a rectangle between its short sides.
   const bool brazilian = s.test == TestKind::Brazilian;

@@ -317,11 +317,19 @@ void add_material_keys(std::vector<KeySpec>& t, const std::string& section, Acce
                        BPM2D_MATERIAL(pb_tensile.mean), {{"pb_ten", 0, "Pa"}, {"pb_nstrength", 0, "Pa"}}));
   t.push_back(real_key(key("pb_tensile_std_MPa"), "MPa", 6, at_least(0),
                        "standard deviation of the bond tensile strength", BPM2D_MATERIAL(pb_tensile.std)));
+  t.push_back(real_key(key("pb_tensile_min_MPa"), "MPa", 6, at_least(0),
+                       "lower cut of the bond tensile strength distribution: draws at or below it are "
+                       "redrawn (0 = positive values only); must be below pb_tensile_MPa",
+                       BPM2D_MATERIAL(pb_tensile.min)));
   t.push_back(real_key(key("pb_shear_MPa"), "MPa", 6, above(0),
                        "bond shear strength tau_c, mean of a normal distribution",
                        BPM2D_MATERIAL(pb_shear.mean), {{"pb_coh", 0, "Pa"}, {"pb_sstrength", 0, "Pa"}}));
   t.push_back(real_key(key("pb_shear_std_MPa"), "MPa", 6, at_least(0),
                        "standard deviation of the bond shear strength", BPM2D_MATERIAL(pb_shear.std)));
+  t.push_back(real_key(key("pb_shear_min_MPa"), "MPa", 6, at_least(0),
+                       "lower cut of the bond shear strength distribution: draws at or below it are "
+                       "redrawn (0 = positive values only); must be below pb_shear_MPa",
+                       BPM2D_MATERIAL(pb_shear.min)));
   t.push_back(real_key(key("pb_kn_Pa_m"), "Pa/m", 0, at_least(0),
                        "bond normal stiffness per area, given directly (Table 5's j_pb_kn); 0 = "
                        "pb_Ec / (RA + RB)",

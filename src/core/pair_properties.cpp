@@ -71,8 +71,8 @@ LinearContact PairRules::contact(const PairEnds& e, double kn_a, double kn_b, do
 
 ParallelBond PairRules::bond(const PairEnds& e, Random& rng) const {
   auto from = [&](const MaterialSettings& m, const MaterialSettings& ten, const MaterialSettings& sh) {
-    const double sc = rng.positive_normal(ten.pb_tensile.mean, ten.pb_tensile.std);
-    const double tc = rng.positive_normal(sh.pb_shear.mean, sh.pb_shear.std);
+    const double sc = rng.truncated_normal(ten.pb_tensile.mean, ten.pb_tensile.std, ten.pb_tensile.min);
+    const double tc = rng.truncated_normal(sh.pb_shear.mean, sh.pb_shear.std, sh.pb_shear.min);
     ParallelBond b = make_parallel_bond(e.ra, e.rb, m.pb_Ec, m.pb_kn_ks, m.pb_lambda, sc, tc);
     if (m.pb_kn > 0.0) {
       b.kn = m.pb_kn;

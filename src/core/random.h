@@ -23,14 +23,15 @@ class Random {
     const double u2 = uniform();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
   }
-  /// normal(mean, std) truncated to positive values by redrawing.
-  double positive_normal(double mean, double std) {
+  /// normal(mean, std) truncated to values above `lower` (>= 0) by redrawing. Validation keeps
+  /// lower below mean, so each draw is accepted with probability above one half.
+  double truncated_normal(double mean, double std, double lower = 0.0) {
     if (std <= 0.0) return mean;
     for (int i = 0; i < 1000; ++i) {
       const double v = mean + std * normal();
-      if (v > 0.0) return v;
+      if (v > lower) return v;
     }
-    return mean;  // mean > 0 is guaranteed by validation
+    return mean;
   }
   std::uint64_t next() {
     const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;

@@ -8,10 +8,13 @@
 
 namespace bpm2d {
 
-/// A strength drawn per bond from normal(mean, std), truncated to positive values.
+/// A strength drawn per bond from normal(mean, std), truncated (by redrawing) to values above
+/// `min`; min = 0 keeps only the positive values, as PFC does. A min above 0 cuts off the weak
+/// tail of the distribution; mean and std stay those of the untruncated normal.
 struct StrengthSettings {
   double mean = 30e6;  ///< Pa
   double std = 0.0;    ///< Pa
+  double min = 0.0;    ///< Pa, below mean
 };
 
 /// Micro-properties of one material (the paper's eq. 1 sets: grain + cement).
