@@ -115,6 +115,12 @@ TEST(PairRules, KindsAndTheSeriesInterface) {
   EXPECT_DOUBLE_EQ(r.bond(interface, rng).sigma_c, 20e6);
   r.clumps.interface_strength = InterfaceRule::Clump;
   EXPECT_DOUBLE_EQ(r.bond(interface, rng).sigma_c, 60e6);
+  // The interface scale acts on clump-matrix bonds only, after the rule.
+  r.clumps.interface_strength_scale = 0.5;
+  EXPECT_DOUBLE_EQ(r.bond(interface, rng).sigma_c, 30e6);
+  PairEnds mica_pair{0.3e-3, 0.3e-3, 0, 0, -1, -1, 2, 2};
+  EXPECT_DOUBLE_EQ(r.bond(mica_pair, rng).sigma_c, 20e6);
+  r.clumps.interface_strength_scale = 1.0;
 }
 
 using test::small_box;

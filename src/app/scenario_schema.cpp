@@ -379,6 +379,10 @@ std::vector<KeySpec> build_schema() {
       {{"weaker", InterfaceRule::Weaker}, {"clump", InterfaceRule::Clump},
        {"matrix", InterfaceRule::Matrix}},
       BPM2D_FIELD(clumps.interface_strength)));
+  t.push_back(real_key("clump.interface_strength_scale", "-", 0, between('(', 0, 10, ']'),
+                       "multiplies the bond strengths of clump-matrix pairs after interface_strength "
+                       "(not in the paper; 1 = the rule's values)",
+                       BPM2D_FIELD(clumps.interface_strength_scale)));
 
   // [joint]: joint planes for the schistosity (paper section 3).
   t.push_back(bool_key("joint.enabled", "cut the specimen by a set of parallel joint planes",

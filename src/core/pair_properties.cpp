@@ -99,6 +99,8 @@ ParallelBond PairRules::bond(const PairEnds& e, Random& rng) const {
       break;
   }
   ParallelBond b = from(*ten, *ten, *sh);
+  b.sigma_c *= clumps.interface_strength_scale;
+  b.tau_c *= clumps.interface_strength_scale;
   // Stiffness by the stiffness rule.
   const double Ea = ma.pb_Ec, Eb = mb.pb_Ec;
   switch (clumps.interface_stiffness) {

@@ -52,6 +52,10 @@ struct ClumpSettings {
   /// quartz grain and mica is no stronger than mica's, which lets cracks start at grain boundaries
   /// (paper Fig. 26). Pairs between two different clumps use the clump material.
   InterfaceRule interface_strength = InterfaceRule::Weaker;
+  /// Multiplies the bond strengths (tensile and shear) of clump-matrix pairs after the strength
+  /// rule: a quartz-mica boundary weaker (or stronger) than either mineral. 1 = the rule's values.
+  /// Not a parameter of the paper.
+  double interface_strength_scale = 1.0;
 };
 
 /// Joint planes (schistosity), paper section 3.
