@@ -1,7 +1,9 @@
 // Whole-World checks against closed-form answers: bond breaking in tension, shear and bending,
-// energy conservation and the oscillation period of an undamped bonded pair, the critical time step.
+// energy conservation and the oscillation period of an undamped bonded pair, the critical time step,
+// and friction against a wall (sliding deceleration, rolling momentum).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -176,6 +178,72 @@ TEST(Dynamics, DampingRemovesKineticEnergy) {
   const double e0 = w.kinetic_energy();
   w.run(2000);
   EXPECT_LT(w.kinetic_energy(), 1e-6 * e0);
+}
+
+
+/// One disk pressed delta into a floor (normal +y) with friction mu; y held so that fn = kn delta
+/// stays fixed, undamped.
+World disk_on_floor(double mu, bool fix_rotation) {
+  World w;
+  StepSettings st;
+  st.damping = 0.0;
+  st.threads = 1;
+  w.add_material(test_material(1e9, 1e9));
+  w.set_step_settings(st);
+  w.add_particle(Vec2(0, kR - 1e-9), kR, 0);
+  Wall floor{Vec2(0, 0), Vec2(0, 1), Vec2(0, 0), 1e8};
+  floor.ks = 4e7;
+  floor.mu = mu;
+  w.add_wall(floor);
+  w.p.fixed[0] = fix_rotation ? 2 | 4 : 2;
+  w.update_dt();
+  return w;
+}
+
+TEST(WallFriction, SlidingDiskDeceleratesAtMuFnOverM) {
+  const double mu = 0.4, fn = 1e8 * 1e-9;
+  World w = disk_on_floor(mu, true);
+  w.p.v[0] = Vec2(0.05, 0);
+  // The shear spring saturates after a slip of mu fn / ks (1 nm here, within the first step).
+  for (int i = 0; i < 20; ++i) w.step();
+  const double dt = w.dt(), v1 = w.p.v[0].x();
+  const int steps = 300;
+  for (int i = 0; i < steps; ++i) w.step();
+  ASSERT_GT(w.p.v[0].x(), 0.0) << "still sliding";
+  EXPECT_NEAR((w.p.v[0].x() - v1) / (steps * dt), -mu * fn / w.p.mass[0], 1e-9 * mu * fn / w.p.mass[0]);
+  EXPECT_DOUBLE_EQ(w.p.w[0], 0.0);
+}
+
+TEST(WallFriction, FrictionlessWallLeavesTheTangentialMotion) {
+  World w = disk_on_floor(0.0, false);
+  w.p.v[0] = Vec2(0.05, 0);
+  w.run(2000);
+  EXPECT_DOUBLE_EQ(w.p.v[0].x(), 0.05);
+  EXPECT_DOUBLE_EQ(w.p.w[0], 0.0);
+}
+
+TEST(WallFriction, RollingKeepsAngularMomentumAboutTheContactAndNeverExceedsMuFn) {
+  // Friction acts at the contact point, so m r v + I w is conserved (the moment is -r fs, the
+  // force fs): a disk thrown sliding ends rolling at v = v0 / (1 + I / (m r^2)) = 2/3 v0.
+  const double mu = 0.3, fn = 1e8 * 1e-9, v0 = 0.05;
+  World w = disk_on_floor(mu, false);
+  w.p.v[0] = Vec2(v0, 0);
+  const double m = w.p.mass[0], I = w.p.inertia[0];
+  const double L0 = m * kR * v0;
+  double vmin = v0;
+  for (int i = 0; i < 20000; ++i) {
+    const double v_before = w.p.v[0].x();
+    w.step();
+    const double force = (w.p.v[0].x() - v_before) * m / w.dt();
+    ASSERT_LE(std::fabs(force), mu * fn * (1 + 1e-9));
+    ASSERT_NEAR(m * kR * w.p.v[0].x() - I * w.p.w[0], L0, 1e-9 * L0) << "step " << i;
+    vmin = std::min(vmin, w.p.v[0].x());
+  }
+  // Rolling: the spring oscillates about stick, so the velocity swings about 2/3 v0; the slip
+  // stage ends at 2/3 v0 and the elastic swing about it is small.
+  EXPECT_NEAR(I / (m * kR * kR), 0.5, 1e-12);
+  EXPECT_LT(vmin, (2.0 / 3.0) * v0 * 1.01);
+  EXPECT_GT(vmin, (2.0 / 3.0) * v0 * 0.9);
 }
 
 }  // namespace

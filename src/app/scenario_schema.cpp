@@ -510,6 +510,9 @@ std::vector<KeySpec> build_schema() {
                        BPM2D_FIELD(loading.stop_fraction)));
   t.push_back(real_key("test.max_axial_strain", "-", 0, between('(', 0, 0.5, ']'),
                        "hard stop at this axial strain", BPM2D_FIELD(loading.max_axial_strain)));
+  t.push_back(real_key("test.platen_friction", "-", 0, between('[', 0, 10, ']'),
+                       "Coulomb friction between platens and particles (0: frictionless platens)",
+                       BPM2D_FIELD(loading.platen_friction)));
   t.push_back(integer_key("test.record_every", at_least(1), "steps between samples of the time series",
                           BPM2D_FIELD(loading.record_every)));
 

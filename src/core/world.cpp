@@ -415,6 +415,10 @@ void World::rebuild_neighbours() {
   wall_candidates_.assign(nw, {});
   wall_mask_.assign(n, 0);
   wall_fn_.assign(nw * n, 0.0);
+  // Wall shear forces persist for the particles that stay candidates; the array is new when the
+  // particles or walls changed.
+  std::vector<double> fs(nw * n, 0.0);
+  const bool keep_fs = wall_fs_.size() == nw * n;
   for (std::size_t w = 0; w < nw; ++w) {
     if (!walls[w].active) continue;
     for (std::size_t i = 0; i < n; ++i) {
@@ -422,9 +426,11 @@ void World::rebuild_neighbours() {
       if (dist < p.r[i] + skin_) {
         wall_candidates_[w].push_back(static_cast<std::int32_t>(i));
         wall_mask_[i] |= static_cast<std::uint8_t>(1u << w);
+        if (keep_fs) fs[w * n + i] = wall_fs_[w * n + i];
       }
     }
   }
+  wall_fs_ = std::move(fs);
   x_build_ = p.x;
   wall_build_.resize(nw);
   for (std::size_t w = 0; w < nw; ++w) wall_build_[w] = walls[w].point;
@@ -460,7 +466,11 @@ double World::critical_dt() {
   }
   for (std::size_t w = 0; w < walls.size(); ++w)
     if (walls[w].active)
-      for (auto i : wall_candidates_[w]) ktran[i] += walls[w].kn;
+      for (auto i : wall_candidates_[w]) {
+        const double ks = walls[w].mu > 0.0 ? walls[w].ks : 0.0;
+        ktran[i] += walls[w].kn + ks;
+        krot[i] += ks * p.r[i] * p.r[i];
+      }
   double dt = 1.0;
   for (std::size_t i = 0; i < n; ++i) {
     if (p.clump[i] >= 0) continue;  // members move with their clump: the body's estimate below
@@ -620,6 +630,21 @@ void World::integrate_particles() {
         const double fn = pen > 0.0 ? wall.kn * pen : 0.0;
         wall_fn_[wi * p.size() + i] = fn;
         f += fn * wall.normal;
+        if (wall.mu > 0.0) {
+          // Incremental shear along t = perp(normal); the contact point is r behind the centre,
+          // so its slip velocity is (v - v_wall).t - w r and the force's moment is -r fs.
+          double& fs = wall_fs_[wi * p.size() + i];
+          if (pen > 0.0) {
+            const Vec2 t = perp(wall.normal);
+            const double slip = (p.v[i] - wall.velocity).dot(t) - p.w[i] * p.r[i];
+            const double limit = wall.mu * fn;
+            fs = std::clamp(fs - wall.ks * slip * dt, -limit, limit);
+            f += fs * t;
+            m -= p.r[i] * fs;
+          } else {
+            fs = 0.0;
+          }
+        }
       }
     }
     p.f[i] = f;

@@ -36,8 +36,10 @@
 
 namespace bpm2d {
 
-/// A rigid, frictionless line: the points p with (p - point).normal = 0; particles live on the side
-/// the normal points to. Moves with a prescribed velocity.
+/// A rigid line: the points p with (p - point).normal = 0; particles live on the side the normal
+/// points to. Moves with a prescribed velocity. Frictionless unless mu > 0: then each particle
+/// touching it carries an incremental shear force (stiffness ks, Coulomb limit mu fn) along the
+/// wall, and the moment of that force about its centre.
 struct Wall {
   Vec2 point{0.0, 0.0};
   Vec2 normal{0.0, 1.0};
@@ -45,6 +47,8 @@ struct Wall {
   double kn = 0.0;        ///< N/m
   bool active = true;
   double force = 0.0;     ///< N, normal reaction summed over its contacts in the last step (>= 0)
+  double ks = 0.0;        ///< N/m, shear stiffness (used only when mu > 0)
+  double mu = 0.0;        ///< Coulomb friction coefficient against particles
 };
 
 /// A joint plane (schistosity): the points p with normal.p = offset.
@@ -269,6 +273,7 @@ class World {
   std::vector<std::vector<std::int32_t>> wall_candidates_;
   std::vector<std::uint8_t> wall_mask_;   ///< per particle: bit w set if near wall w
   std::vector<double> wall_fn_;           ///< [w * N + i]
+  std::vector<double> wall_fs_;           ///< [w * N + i], shear force along perp(normal); kept across rebuilds
 };
 
 }  // namespace bpm2d

@@ -73,6 +73,10 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
   for (auto& w : world.walls) w.active = false;
   const auto bottom = world.add_wall({Vec2(0, ymin), Vec2(0, 1), Vec2(0, 0), kw});
   const auto top = world.add_wall({Vec2(0, ymax), Vec2(0, -1), Vec2(0, 0), kw});
+  for (const auto w : {bottom, top}) {
+    world.walls[w].mu = loading.platen_friction;
+    world.walls[w].ks = kw / world.rules.materials.at(0).kn_ks;
+  }
   world.invalidate_neighbours();
   world.update_dt();
   res.dt = world.dt();

@@ -14,6 +14,9 @@ struct LoadingSettings {
   double stop_fraction = 0.8;      ///< stop once stress falls below this fraction of peak (post-peak)
   double max_axial_strain = 0.03;  ///< hard stop
   int record_every = 50;           ///< steps between samples of the time series
+  /// Coulomb friction between the platens and the particles (0: frictionless, as in Potyondy and
+  /// Cundall 2004). The platens' shear stiffness is their normal stiffness over the matrix kn/ks.
+  double platen_friction = 0.0;
 };
 
 }  // namespace bpm2d
