@@ -82,6 +82,7 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.loading.stop_fraction, b.loading.stop_fraction);
   EXPECT_EQ(a.loading.max_axial_strain, b.loading.max_axial_strain);
   EXPECT_EQ(a.loading.record_every, b.loading.record_every);
+  EXPECT_EQ(a.loading.platen_friction, b.loading.platen_friction);
   EXPECT_EQ(a.output.dir, b.output.dir);
 }
 
@@ -244,6 +245,8 @@ TEST(Scenario, UnknownEnumValueIsRefused) {
             "\"all\", got \"mica\"");
   EXPECT_NE(error_of("[flat_joint]\nelements = 5\n").find("key 'flat_joint.elements' must be in [1, 4], got 5"),
             std::string::npos);
+  EXPECT_NE(error_of("[test]\n\nplaten_friction = -0.2\n").find("x.toml:3:19: key 'test.platen_friction' must be in [0, 10], got -0.2"),
+            std::string::npos);
 }
 
 TEST(Scenario, SyntaxErrorHasLine) {
@@ -333,7 +336,7 @@ TEST(Scenario, RoundTripThroughToml) {
   s.step.parallel_min_particles = 500;
   s.wall.kn_factor = 2.0 / 3.0;
   s.test = TestKind::Brazilian;
-  s.loading = {0.05, 1e-4, 0.7, 0.02, 10};
+  s.loading = {0.05, 1e-4, 0.7, 0.02, 10, 0.3};
   s.output.dir = "out/run 1";
   const std::string text = scenario_to_toml(s);
   Scenario back;
@@ -400,6 +403,7 @@ TEST(Scenario, KeysMarkdownListsEveryKey) {
                         "test.stop_fraction",
                         "test.max_axial_strain",
                         "test.record_every",
+                        "test.platen_friction",
                         "output.dir"}) {
     EXPECT_NE(std::find(keys.begin(), keys.end(), k), keys.end()) << k;
   }
