@@ -6,6 +6,8 @@
 
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include "app/calibrate.h"
 #include "app/run.h"
 #include "app/scenario.h"
@@ -105,6 +107,62 @@ TEST(Study, TinySweepWritesRunsSummaryAndFigure) {
   }
   EXPECT_NEAR(e20 / e10, 2.0, 0.1);  // the assembly modulus is proportional to the micro moduli
   EXPECT_TRUE(fs::exists(out / "youngs_modulus_GPa.png"));
+}
+
+TEST(Study, KeepRunsWritesEachRunAndItsCrackCurves) {
+  const fs::path bad = write_file("keep_bad.toml",
+                                  "[study]\nname = \"k\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
+                                  "x_keys = [\"material.Ec_GPa\"]\nx_values = [10]\nkeep_runs = \"yes\"\n");
+  EXPECT_NE(error_of([&] { load_study(bad); }).find("keep_bad.toml:7:13: key 'study.keep_runs' must be true or false"),
+            std::string::npos);
+  const fs::path f = write_file("keep.toml",
+                                "[study]\nname = \"keep\"\nbase = \"small_ucs\"\nseeds = 2\njobs = 2\nkeep_runs = true\n"
+                                "metrics = [\"peak_strength_MPa\"]\nx_keys = [\"material.Ec_GPa\"]\nx_values = [10]\n"
+                                "[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n");
+  const fs::path out = f.parent_path() / "keep_out";
+  fs::remove_all(out);
+  run_study(load_study(f), out, false);
+  std::ifstream runs(out / "runs.csv");
+  std::string line;
+  std::getline(runs, line);
+  for (int seed : {1, 2}) {
+    ASSERT_TRUE(std::getline(runs, line));
+    const double peak = std::stod(line.substr(line.rfind(',') + 1));
+    const fs::path dir = out / "runs" / ("x10_seed" + std::to_string(seed));
+    std::ifstream js(dir / "summary.json");
+    const nlohmann::json j = nlohmann::json::parse(js);
+    EXPECT_NEAR(j.at("peak_strength_MPa").get<double>(), peak, 1e-5 * peak) << "seed " << seed;
+    EXPECT_EQ(j.at("seed").get<int>(), seed);
+    std::ifstream series(dir / "series.csv");
+    int rows = 0;
+    while (std::getline(series, line)) ++rows;
+    EXPECT_GT(rows, 50);
+    EXPECT_TRUE(fs::exists(dir / "cracks.csv"));
+  }
+  // The curve file: a curve block per seed, each ending at (1, 1), the peak.
+  std::ifstream dat(out / "runs" / "crack_curves_x10.dat");
+  std::string previous;
+  int seeds = 0, ends_at_peak = 0;
+  while (std::getline(dat, line)) {
+    if (line.rfind("# seed", 0) == 0) ++seeds;
+    if (line.empty() && previous == "1 1") ++ends_at_peak;
+    previous = line;
+  }
+  EXPECT_EQ(seeds, 2);
+  EXPECT_EQ(ends_at_peak, 2);
+  EXPECT_TRUE(fs::exists(out / "runs" / "crack_curves_x10.png"));
+  // A kept run is replayed bit for bit from its own scenario.toml.
+  RunOptions opt;
+  opt.out_dir = out / "replay";
+  opt.progress = false;
+  opt.figures = false;
+  opt.captures = false;
+  run_scenario(load_scenario_file(out / "runs" / "x10_seed2" / "scenario.toml"), opt);
+  auto text_of = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(text_of(out / "replay" / "summary.json"), text_of(out / "runs" / "x10_seed2" / "summary.json"));
 }
 
 TEST(Calibration, FileErrorsNameFileLineKey) {

@@ -103,6 +103,41 @@ namespace {
 RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt);
 }  // namespace
 
+nlohmann::json run_summary(const World& world, const Scenario& s, const GenesisReport& genesis,
+                           const PlatenTestResult& test) {
+  nlohmann::json summary = summary_json(world, test);
+  summary["scenario"] = s.name;
+  summary["seed"] = s.seed;
+  summary["genesis"] = {{"particles", genesis.particles},
+                        {"bonds", genesis.bonds},
+                        {"floaters", genesis.floaters},
+                        {"loose_removed", genesis.loose_removed},
+                        {"isotropic_stress_MPa", genesis.isotropic_stress / 1e6},
+                        {"porosity", genesis.porosity},
+                        {"steps", genesis.steps}};
+  if (s.flaws.any())
+    summary["genesis"]["flaws"] = {{"open_cracks", genesis.open_flaws},
+                                   {"damaged_bonds", genesis.damaged_flaws},
+                                   {"mean_aperture_um", genesis.mean_aperture * 1e6},
+                                   {"bridged_normal_ratio", s.flaws.bridged_normal_ratio},
+                                   {"conjugate", s.flaws.conjugate}};
+  if (s.flat_joint.scope != FlatJointScope::None)
+    summary["genesis"]["flat_joints"] = {{"interfaces", genesis.flat_joints},
+                                         {"elements", s.flat_joint.elements}};
+  return summary;
+}
+
+void write_run_files(const std::filesystem::path& dir, const World& world, const Scenario& s,
+                     const nlohmann::json& summary, const PlatenTestResult& test) {
+  std::filesystem::create_directories(dir);
+  write_file_atomic(dir / "series.csv", series_csv(test));
+  write_file_atomic(dir / "cracks.csv", cracks_csv(world, test));
+  write_file_atomic(dir / "scenario.toml", scenario_to_toml(s));
+  // summary.json holds only what the scenario and seed determine (it is compared bit for bit);
+  // wall-clock times go to timing.json.
+  write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
+}
+
 RunReport run_scenario(const Scenario& s, const RunOptions& opt) {
   try {
     return run_scenario_checked(s, opt);
@@ -211,32 +246,8 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
     throw std::runtime_error("the two passes of the timeline gave different tests (they must be identical: "
                              "the simulation is deterministic); the retrospective captures would be wrong");
 
-  std::filesystem::create_directories(rep.out_dir);
-  nlohmann::json summary = summary_json(world, rep.test);
-  summary["scenario"] = s.name;
-  summary["seed"] = s.seed;
-  summary["genesis"] = {{"particles", rep.genesis.particles},
-                        {"bonds", rep.genesis.bonds},
-                        {"floaters", rep.genesis.floaters},
-                        {"loose_removed", rep.genesis.loose_removed},
-                        {"isotropic_stress_MPa", rep.genesis.isotropic_stress / 1e6},
-                        {"porosity", rep.genesis.porosity},
-                        {"steps", rep.genesis.steps}};
-  if (s.flaws.any())
-    summary["genesis"]["flaws"] = {{"open_cracks", rep.genesis.open_flaws},
-                                   {"damaged_bonds", rep.genesis.damaged_flaws},
-                                   {"mean_aperture_um", rep.genesis.mean_aperture * 1e6},
-                                   {"bridged_normal_ratio", s.flaws.bridged_normal_ratio},
-                                   {"conjugate", s.flaws.conjugate}};
-  if (s.flat_joint.scope != FlatJointScope::None)
-    summary["genesis"]["flat_joints"] = {{"interfaces", rep.genesis.flat_joints},
-                                         {"elements", s.flat_joint.elements}};
-  write_file_atomic(rep.out_dir / "series.csv", series_csv(rep.test));
-  write_file_atomic(rep.out_dir / "cracks.csv", cracks_csv(world, rep.test));
-  write_file_atomic(rep.out_dir / "scenario.toml", scenario_to_toml(s));
-  // summary.json holds only what the scenario and seed determine (it is compared bit for bit);
-  // wall-clock times go to timing.json.
-  write_file_atomic(rep.out_dir / "summary.json", summary.dump(2) + "\n");
+  const nlohmann::json summary = run_summary(world, s, rep.genesis, rep.test);
+  write_run_files(rep.out_dir, world, s, summary, rep.test);
   nlohmann::json timing = {{"genesis_seconds", rep.genesis_seconds},
                            {"test_seconds", rep.test_seconds},
                            {"first_pass_seconds", rep.first_pass_seconds},

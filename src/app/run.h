@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "app/scenario.h"
 #include "core/genesis.h"
 #include "lab/platen_test.h"
@@ -51,6 +53,15 @@ void check_timeline_for_mode(const Scenario& s, bool live);
 
 /// Builds the specimen of a scenario (genesis only).
 GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& progress = {});
+
+/// summary.json of a run: summary_json plus the scenario's name and seed and the genesis report.
+nlohmann::json run_summary(const World& world, const Scenario& s, const GenesisReport& genesis,
+                           const PlatenTestResult& test);
+
+/// Writes a run's series.csv, cracks.csv, scenario.toml (the resolved scenario) and summary.json
+/// into `dir` (created), each atomically.
+void write_run_files(const std::filesystem::path& dir, const World& world, const Scenario& s,
+                     const nlohmann::json& summary, const PlatenTestResult& test);
 
 /// Runs the whole scenario and writes series.csv, cracks.csv, summary.json, scenario.toml (the
 /// resolved scenario), curves.png and the timeline's captures into the output folder. Rendering

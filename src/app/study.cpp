@@ -3,7 +3,9 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -130,7 +132,7 @@ StudySpec load_study(const std::filesystem::path& file) {
   };
   static const std::vector<std::string> study_keys = {
       "name", "base", "seeds", "first_seed", "jobs", "metrics", "x_keys", "x_values", "x_label",
-      "series_keys", "series_values", "series_label"};
+      "series_keys", "series_values", "series_label", "keep_runs"};
   for (auto&& [k, v] : *st)
     if (std::find(study_keys.begin(), study_keys.end(), std::string(k.str())) == study_keys.end())
       fail(where(spec.source, v.source()) + "unknown key 'study." + std::string(k.str()) + "'");
@@ -147,6 +149,10 @@ StudySpec load_study(const std::filesystem::path& file) {
   spec.series_keys = strings_of("series_keys", false);
   spec.series_values = numbers_of("series_values", !spec.series_keys.empty());
   spec.series_label = string_of("series_label", false);
+  if (const toml::node* n = st->get("keep_runs")) {
+    if (!n->is_boolean()) fail(where(spec.source, n->source()) + "key 'study.keep_runs' must be true or false");
+    spec.keep_runs = **n->as_boolean();
+  }
   for (const auto& k : spec.x_keys) check_key(k, st->get("x_keys")->source());
   for (const auto& k : spec.series_keys) check_key(k, st->get("series_keys")->source());
 
@@ -229,7 +235,76 @@ struct RunRow {
   std::size_t series = 0, x = 0;
   std::uint64_t seed = 0;
   nlohmann::json summary;
+  /// keep_runs: up to the peak, (stress / peak, cracks / cracks at peak); and the points of crack
+  /// initiation and crack damage on that curve.
+  std::vector<std::array<double, 2>> curve;
+  std::array<double, 2> ci{}, cd{};
 };
+
+/// A number as a file-name part: %g, with '-' kept and '.' as is ("0.05", "1e+10").
+std::string name_part(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+/// The pre-peak crack curve of a run, normalised by the peak, with its CI and CD points.
+void fill_curve(RunRow& row, const PlatenTestResult& r) {
+  const Metrics& m = r.metrics;
+  if (m.peak_stress <= 0.0 || m.cracks_at_peak <= 0) return;
+  const double nc = static_cast<double>(m.cracks_at_peak);
+  auto point = [&](const Sample& s) {
+    return std::array<double, 2>{s.axial_stress / m.peak_stress, static_cast<double>(s.cracks()) / nc};
+  };
+  bool ci_set = false, cd_set = false;
+  const std::size_t stride = std::max<std::size_t>(1, m.peak_index / 600);
+  for (std::size_t i = 0; i <= m.peak_index; ++i) {
+    const Sample& s = r.series[i];
+    if (i % stride == 0 || i == m.peak_index) row.curve.push_back(point(s));
+    if (!ci_set && s.axial_stress >= m.crack_initiation) row.ci = point(s), ci_set = true;
+    if (!cd_set && s.axial_stress >= m.crack_damage) row.cd = point(s), cd_set = true;
+  }
+}
+
+/// keep_runs: each point's crack curves, one line per seed, CI and CD marked.
+void plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
+                       const std::filesystem::path& dir) {
+  std::map<std::pair<std::size_t, std::size_t>, std::vector<const RunRow*>> groups;
+  for (const auto& r : rows)
+    if (!r.curve.empty()) groups[{r.series, r.x}].push_back(&r);
+  for (const auto& [key, g] : groups) {
+    std::string tag = "x" + name_part(spec.x_values[key.second]);
+    if (!spec.series_values.empty()) tag = "s" + name_part(series[key.first]) + "_" + tag;
+    const std::filesystem::path dat = dir / ("crack_curves_" + tag + ".dat");
+    std::ostringstream d;
+    for (const RunRow* r : g) {  // block 2k: the curve; block 2k+1: its CI and CD points
+      d << "# seed " << r->seed << '\n';
+      for (const auto& p : r->curve) d << p[0] << ' ' << p[1] << '\n';
+      d << "\n\n" << r->ci[0] << ' ' << r->ci[1] << '\n' << r->cd[0] << ' ' << r->cd[1] << "\n\n\n";
+    }
+    write_file_atomic(dat, d.str());
+    const std::filesystem::path png = dir / ("crack_curves_" + tag + ".png");
+    std::ostringstream p;
+    p << "set terminal pngcairo size 900,650 font 'DejaVu Sans,12'\n"
+      << "set output '" << png.string() << ".tmp.png'\n"
+      << "set title \"" << spec.name << ", " << (spec.x_label.empty() ? spec.x_keys.front() : spec.x_label)
+      << " = " << spec.x_values[key.second] << ": cracks before the peak, one line per seed\" noenhanced\n"
+      << "set xlabel 'axial stress / peak'\nset ylabel 'cracks / cracks at peak'\nset grid\n"
+      << "set key top left\nset xrange [0:1]\nset yrange [0:1]\n"
+      << "plot for [k=0:" << g.size() - 1 << "] '" << dat.string()
+      << "' index 2*k w l lw 1.5 lc k+1 notitle, \\\n"
+      << "     for [k=0:" << g.size() - 1 << "] '" << dat.string()
+      << "' index 2*k+1 every ::0::0 w p pt 6 ps 1.5 lc k+1 notitle, \\\n"
+      << "     for [k=0:" << g.size() - 1 << "] '" << dat.string()
+      << "' index 2*k+1 every ::1::1 w p pt 7 ps 1.5 lc k+1 notitle, \\\n"
+      << "     NaN w p pt 6 ps 1.5 lc 'black' t 'crack initiation (2 % of the cracks at peak)', \\\n"
+      << "     NaN w p pt 7 ps 1.5 lc 'black' t 'crack damage (hinge of the crack count)'\n"
+      << "set output\n";
+    std::string why;
+    if (!run_gnuplot(p.str(), png.string() + ".tmp.png", png, why))
+      std::fprintf(stderr, "bpm2d: warning: no crack-curve figure for %s: %s\n", tag.c_str(), why.c_str());
+  }
+}
 
 double metric_of(const nlohmann::json& j, const std::string& m) {
   if (m == "tension_crack_fraction") {
@@ -286,7 +361,13 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
   std::vector<RunRow> rows;
   for (std::size_t si = 0; si < series.size(); ++si)
     for (std::size_t xi = 0; xi < spec.x_values.size(); ++xi)
-      for (int k = 0; k < spec.seeds; ++k) rows.push_back({si, xi, spec.first_seed + k, {}});
+      for (int k = 0; k < spec.seeds; ++k) {
+        RunRow row;
+        row.series = si;
+        row.x = xi;
+        row.seed = spec.first_seed + k;
+        rows.push_back(std::move(row));
+      }
 
   ProgressLine line(progress && stderr_is_terminal());
   std::string error;
@@ -301,9 +382,15 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
             for (const auto& k : spec.series_keys) set.emplace_back(k, series[row.series]);
           const Scenario s = study_variant(spec, set, row.seed);
           World world;
-          build_specimen(world, s);
+          const GenesisReport genesis = build_specimen(world, s);
           const PlatenTestResult r = run_platen_test(world, s.test, s.loading);
-          row.summary = summary_json(world, r);
+          row.summary = run_summary(world, s, genesis, r);
+          if (spec.keep_runs) {
+            std::string tag = "x" + name_part(spec.x_values[row.x]) + "_seed" + std::to_string(row.seed);
+            if (!spec.series_values.empty()) tag = "s" + name_part(series[row.series]) + "_" + tag;
+            write_run_files(out / "runs" / tag, world, s, row.summary, r);
+            fill_curve(row, r);
+          }
         },
         [&](std::size_t d) {
           line.update(spec.name + ": " + std::to_string(d) + " of " + std::to_string(rows.size()) + " runs");
@@ -351,6 +438,7 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
     }
     dat << "\n\n";
   }
+  if (spec.keep_runs) plot_crack_curves(spec, rows, series, out / "runs");
   write_file_atomic(out / "runs.csv", runs.str());
   write_file_atomic(out / "summary.csv", sum.str());
   const std::filesystem::path datfile = out / "summary.dat";

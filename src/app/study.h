@@ -32,6 +32,9 @@ struct StudySpec {
   std::vector<std::string> series_keys;
   std::vector<double> series_values;  ///< empty: a single curve
   std::string series_label;
+  /// Keep every run's series.csv, cracks.csv and summary.json under <out>/runs/, and draw each
+  /// point's crack curves (all seeds) with their crack initiation and crack damage marked.
+  bool keep_runs = false;
 };
 
 /// A base scenario named in a study or calibration file: a file beside that file, a path, or the
