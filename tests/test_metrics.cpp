@@ -50,8 +50,13 @@ TEST(Metrics, CrackInitiationAtTwoPercentOfCracksAtPeak) {
 }
 
 TEST(Metrics, CrackDamageFindsTheAcceleration) {
-  const Metrics m = analyze(synthetic());
+  const std::vector<Sample> s = synthetic();
+  const Metrics m = analyze(s);
   EXPECT_NEAR(m.crack_damage / 1e6, 45.0, 1.0);
+  // The indices name the samples the two stresses come from.
+  EXPECT_EQ(s[m.initiation_index].axial_stress, m.crack_initiation);
+  EXPECT_EQ(s[m.damage_index].axial_stress, m.crack_damage);
+  EXPECT_LT(m.initiation_index, m.damage_index);
 }
 
 TEST(Metrics, VolumetricReversal) {

@@ -256,14 +256,11 @@ void fill_curve(RunRow& row, const PlatenTestResult& r) {
   auto point = [&](const Sample& s) {
     return std::array<double, 2>{s.axial_stress / m.peak_stress, static_cast<double>(s.cracks()) / nc};
   };
-  bool ci_set = false, cd_set = false;
   const std::size_t stride = std::max<std::size_t>(1, m.peak_index / 600);
-  for (std::size_t i = 0; i <= m.peak_index; ++i) {
-    const Sample& s = r.series[i];
-    if (i % stride == 0 || i == m.peak_index) row.curve.push_back(point(s));
-    if (!ci_set && s.axial_stress >= m.crack_initiation) row.ci = point(s), ci_set = true;
-    if (!cd_set && s.axial_stress >= m.crack_damage) row.cd = point(s), cd_set = true;
-  }
+  for (std::size_t i = 0; i <= m.peak_index; ++i)
+    if (i % stride == 0 || i == m.peak_index) row.curve.push_back(point(r.series[i]));
+  row.ci = point(r.series[m.initiation_index]);
+  row.cd = point(r.series[m.damage_index]);
 }
 
 /// keep_runs: each point's crack curves, one line per seed, CI and CD marked.

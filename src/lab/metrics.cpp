@@ -84,9 +84,12 @@ Metrics analyze(const std::vector<Sample>& s, double initiation_fraction) {
     m.crack_initiation = s[ci].axial_stress;
     const std::size_t cd = crack_acceleration_index(s, ci, m.peak_index);
     m.crack_damage = s[cd].axial_stress;
+    m.initiation_index = ci;
+    m.damage_index = cd;
   } else {
     m.crack_initiation = m.peak_stress;
     m.crack_damage = m.peak_stress;
+    m.initiation_index = m.damage_index = m.peak_index;
   }
 
   // Volumetric reversal: the largest volumetric (compaction) strain before peak.

@@ -31,6 +31,8 @@ struct Metrics {
   double poisson_ratio = 0.0;       ///< -d(lateral)/d(axial) over the same range
   double crack_initiation = 0.0;    ///< Pa, stress when the crack count reaches 2 % of that at peak
   double crack_damage = 0.0;        ///< Pa, crack-acceleration point (hinge fit, see metrics.cpp)
+  std::size_t initiation_index = 0; ///< the samples of crack initiation and crack damage
+  std::size_t damage_index = 0;
   double crack_damage_volumetric_2d = 0.0;   ///< Pa, stress at the 2D volumetric-strain reversal
   double crack_damage_volumetric_eq5 = 0.0;  ///< Pa, same with the paper's eq. 5
   std::int64_t cracks_at_peak = 0;
