@@ -285,7 +285,7 @@ void plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, c
     p << "set terminal pngcairo size 900,650 font 'DejaVu Sans,12'\n"
       << "set output '" << png.string() << ".tmp.png'\n"
       << "set title \"" << spec.name << ", " << (spec.x_label.empty() ? spec.x_keys.front() : spec.x_label)
-      << " = " << spec.x_values[key.second] << ": cracks before the peak, one line per seed\" noenhanced\n"
+      << " = " << spec.x_values[key.second] << "\\ncracks before the peak, one line per seed\" noenhanced\n"
       << "set xlabel 'axial stress / peak'\nset ylabel 'cracks / cracks at peak'\nset grid\n"
       << "set key top left\nset xrange [0:1]\nset yrange [0:1]\n"
       << "plot for [k=0:" << g.size() - 1 << "] '" << dat.string()
