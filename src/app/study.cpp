@@ -241,11 +241,21 @@ struct RunRow {
   std::array<double, 2> ci{}, cd{};
 };
 
-/// A number as a file-name part: %g, with '-' kept and '.' as is ("0.05", "1e+10").
-std::string name_part(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
+/// The name of a study point in file names: "x<value>", or "s<series>_x<value>" when the study
+/// has series; values as %g ("x0.05", "x1e+10").
+std::string point_tag(const StudySpec& spec, const std::vector<double>& series, std::size_t si, std::size_t xi) {
+  auto g = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return std::string(buf);
+  };
+  const std::string x = "x" + g(spec.x_values[xi]);
+  return spec.series_values.empty() ? x : "s" + g(series[si]) + "_" + x;
+}
+
+/// The x axis label: x_label, else the first x key.
+const std::string& x_label_of(const StudySpec& spec) {
+  return spec.x_label.empty() ? spec.x_keys.front() : spec.x_label;
 }
 
 /// The pre-peak crack curve of a run, normalised by the peak, with its CI and CD points.
@@ -270,8 +280,7 @@ void plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, c
   for (const auto& r : rows)
     if (!r.curve.empty()) groups[{r.series, r.x}].push_back(&r);
   for (const auto& [key, g] : groups) {
-    std::string tag = "x" + name_part(spec.x_values[key.second]);
-    if (!spec.series_values.empty()) tag = "s" + name_part(series[key.first]) + "_" + tag;
+    const std::string tag = point_tag(spec, series, key.first, key.second);
     const std::filesystem::path dat = dir / ("crack_curves_" + tag + ".dat");
     std::ostringstream d;
     for (const RunRow* r : g) {  // block 2k: the curve; block 2k+1: its CI and CD points
@@ -284,7 +293,7 @@ void plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, c
     std::ostringstream p;
     p << "set terminal pngcairo size 900,650 font 'DejaVu Sans,12'\n"
       << "set output '" << png.string() << ".tmp.png'\n"
-      << "set title \"" << spec.name << ", " << (spec.x_label.empty() ? spec.x_keys.front() : spec.x_label)
+      << "set title \"" << spec.name << ", " << x_label_of(spec)
       << " = " << spec.x_values[key.second] << "\\ncracks before the peak, one line per seed\" noenhanced\n"
       << "set xlabel 'axial stress / peak'\nset ylabel 'cracks / cracks at peak'\nset grid\n"
       << "set key top left\nset xrange [0:1]\nset yrange [0:1]\n"
@@ -383,8 +392,7 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
           const PlatenTestResult r = run_platen_test(world, s.test, s.loading);
           row.summary = run_summary(world, s, genesis, r);
           if (spec.keep_runs) {
-            std::string tag = "x" + name_part(spec.x_values[row.x]) + "_seed" + std::to_string(row.seed);
-            if (!spec.series_values.empty()) tag = "s" + name_part(series[row.series]) + "_" + tag;
+            const std::string tag = point_tag(spec, series, row.series, row.x) + "_seed" + std::to_string(row.seed);
             write_run_files(out / "runs" / tag, world, s, row.summary, r);
             fill_curve(row, r);
           }
@@ -447,7 +455,7 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
       << "set output '" << png.string() << ".tmp.png'\n"
       << "set title \"" << spec.name << ": " << spec.metrics[mi] << " (mean +/- std over "
       << spec.seeds << " seeds)\" noenhanced\n"
-      << "set xlabel \"" << (spec.x_label.empty() ? spec.x_keys.front() : spec.x_label) << "\" noenhanced\n"
+      << "set xlabel \"" << x_label_of(spec) << "\" noenhanced\n"
       << "set ylabel \"" << spec.metrics[mi] << "\" noenhanced\nset grid\nset key outside right\n"
       << "plot ";
     for (std::size_t si = 0; si < series.size(); ++si) {

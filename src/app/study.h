@@ -32,7 +32,7 @@ struct StudySpec {
   std::vector<std::string> series_keys;
   std::vector<double> series_values;  ///< empty: a single curve
   std::string series_label;
-  /// Keep every run's series.csv, cracks.csv and summary.json under <out>/runs/, and draw each
+  /// Keep every run's series.csv, cracks.csv, scenario.toml and summary.json under <out>/runs/, and draw each
   /// point's crack curves (all seeds) with their crack initiation and crack damage marked.
   bool keep_runs = false;
 };
