@@ -55,6 +55,7 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(ma.pb_tensile.std, mb.pb_tensile.std);
   EXPECT_EQ(ma.pb_shear.mean, mb.pb_shear.mean);
   EXPECT_EQ(ma.pb_shear.std, mb.pb_shear.std);
+  EXPECT_EQ(ma.pb_softening, mb.pb_softening);
   const GenesisSettings &ga = a.genesis, &gb = b.genesis;
   EXPECT_EQ(ga.shape, gb.shape);
   EXPECT_EQ(ga.width, gb.width);
@@ -375,6 +376,7 @@ TEST(Scenario, KeysMarkdownListsEveryKey) {
                         "material.pb_shear_std_MPa",
                         "material.pb_tensile_min_MPa",
                         "material.pb_shear_min_MPa",
+                        "material.pb_softening",
                         "clump.interface_strength_scale",
                         "flat_joint.scope",
                         "flat_joint.elements",

@@ -334,6 +334,11 @@ void add_material_keys(std::vector<KeySpec>& t, const std::string& section, Acce
                        "bond normal stiffness per area, given directly (Table 5's j_pb_kn); 0 = "
                        "pb_Ec / (RA + RB)",
                        BPM2D_MATERIAL(pb_kn), {{"pb_kn", 0, "Pa/m"}}));
+  t.push_back(real_key(key("pb_softening"), "-", 0, between('[', 0, 100, ']'),
+                       "bond tension-softening factor zeta: at its tensile strength a bond softens "
+                       "linearly to zero over zeta times its elastic opening, then breaks; 0 = brittle "
+                       "(the paper's bond; not a parameter of the paper)",
+                       BPM2D_MATERIAL(pb_softening)));
 }
 
 std::string check_name(const std::string& s) {

@@ -74,6 +74,7 @@ ParallelBond PairRules::bond(const PairEnds& e, Random& rng) const {
     const double sc = rng.truncated_normal(ten.pb_tensile.mean, ten.pb_tensile.std, ten.pb_tensile.min);
     const double tc = rng.truncated_normal(sh.pb_shear.mean, sh.pb_shear.std, sh.pb_shear.min);
     ParallelBond b = make_parallel_bond(e.ra, e.rb, m.pb_Ec, m.pb_kn_ks, m.pb_lambda, sc, tc);
+    b.softening = ten.pb_softening;  // with the tensile strength it scales
     if (m.pb_kn > 0.0) {
       b.kn = m.pb_kn;
       b.ks = m.pb_kn / m.pb_kn_ks;

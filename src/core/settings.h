@@ -31,6 +31,10 @@ struct MaterialSettings {
   /// Pa/m; when > 0 the bond normal stiffness is this value, not pb_Ec / (RA + RB) (the paper
   /// gives the joint bond stiffness this way: j_pb_kn = 8.5e12 Pa/m, Table 5).
   double pb_kn = 0.0;
+  /// Bond tension-softening factor zeta (core/parallel_bond.h): a bond at its tensile strength
+  /// softens linearly to zero over zeta times its elastic opening at strength; 0 = brittle (the
+  /// paper's and Potyondy and Cundall's bond). Not a parameter of the paper.
+  double pb_softening = 0.0;
 };
 
 /// How a pair joining two different materials (a clump and the matrix) gets its properties.
