@@ -1,6 +1,7 @@
 // Parametric studies and the calibration file: parsing errors and a tiny study end to end.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -10,6 +11,7 @@
 
 #include "app/calibrate.h"
 #include "app/run.h"
+#include "app/output.h"
 #include "app/scenario.h"
 #include "app/study.h"
 
@@ -163,6 +165,42 @@ TEST(Study, KeepRunsWritesEachRunAndItsCrackCurves) {
     return std::string(std::istreambuf_iterator<char>(in), {});
   };
   EXPECT_EQ(text_of(out / "replay" / "summary.json"), text_of(out / "runs" / "x10_seed2" / "summary.json"));
+
+  // --replot writes the same tables again from the kept runs, and the curves from their series.
+  const std::string runs_csv = text_of(out / "runs.csv"), summary_csv = text_of(out / "summary.csv");
+  const std::string curves = text_of(out / "runs" / "crack_curves_x10.dat");
+  fs::remove(out / "runs.csv");
+  fs::remove(out / "summary.csv");
+  fs::remove(out / "runs" / "crack_curves_x10.dat");
+  fs::remove(out / "runs" / "crack_curves_x10.png");
+  replot_study(load_study(f), out);
+  EXPECT_EQ(text_of(out / "runs.csv"), runs_csv);
+  EXPECT_EQ(text_of(out / "summary.csv"), summary_csv);
+  EXPECT_TRUE(fs::exists(out / "runs" / "crack_curves_x10.png"));
+  // The series are read back from 9 significant digits: the curves keep their points.
+  auto lines = [](const std::string& t) { return std::count(t.begin(), t.end(), '\n'); };
+  EXPECT_EQ(lines(text_of(out / "runs" / "crack_curves_x10.dat")), lines(curves));
+  // A missing run, a malformed series and a study without kept runs are named.
+  fs::remove(out / "runs" / "x10_seed2" / "summary.json");
+  EXPECT_NE(error_of([&] { replot_study(load_study(f), out); }).find("x10_seed2/summary.json"), std::string::npos);
+  {
+    std::ofstream bad(out / "runs" / "x10_seed1" / "series.csv", std::ios::app);
+    bad << "12,0.5,oops\n";
+  }
+  const int bad_line = static_cast<int>(lines(text_of(out / "runs" / "x10_seed1" / "series.csv")));
+  std::string bad_series;
+  try {
+    read_series_csv(out / "runs" / "x10_seed1" / "series.csv");
+  } catch (const std::runtime_error& e) {
+    bad_series = e.what();
+  }
+  EXPECT_NE(bad_series.find("series.csv:" + std::to_string(bad_line) + ": expected 11 numbers"), std::string::npos)
+      << bad_series;
+  const fs::path unkept = write_file("unkept.toml",
+                                     "[study]\nname = \"u\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
+                                     "x_keys = [\"material.Ec_GPa\"]\nx_values = [10]\n");
+  EXPECT_NE(error_of([&] { replot_study(load_study(unkept), out); }).find("unkept.toml: --replot needs the kept runs"),
+            std::string::npos);
 }
 
 TEST(Calibration, FileErrorsNameFileLineKey) {

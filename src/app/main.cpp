@@ -113,6 +113,9 @@ int main(int argc, char** argv) {
   study->add_option("--out", study_out, "Output folder (default: captures/<study name>)");
   int study_seeds = 0;
   study->add_option("--seeds", study_seeds, "Override the number of seeds")->check(CLI::PositiveNumber);
+  bool study_replot = false;
+  study->add_flag("--replot", study_replot,
+                  "Run nothing: write the CSVs and figures again from the kept runs (keep_runs = true)");
 
   auto* calibrate = app.add_subcommand("calibrate", "The paper's calibration sequence (section 4.3) to targets in a file");
   std::string calib_file, calib_out;
@@ -166,11 +169,11 @@ int main(int argc, char** argv) {
     } else if (*study) {
       StudySpec spec = load_study(study_file);
       if (study_seeds > 0) spec.seeds = study_seeds;
-      const auto dir = run_study(spec, study_out, true);
-      std::printf("study %s: %zu runs, results in %s\n", spec.name.c_str(),
+      const auto dir = study_replot ? replot_study(spec, study_out) : run_study(spec, study_out, true);
+      std::printf("study %s: %zu runs%s, results in %s\n", spec.name.c_str(),
                   spec.x_values.size() * std::max<std::size_t>(1, spec.series_values.size()) *
                       static_cast<std::size_t>(spec.seeds),
-                  dir.string().c_str());
+                  study_replot ? " replotted" : "", dir.string().c_str());
     } else if (*calibrate) {
       const CalibrationSpec spec = load_calibration(calib_file);
       const std::filesystem::path dir =

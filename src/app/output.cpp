@@ -50,6 +50,57 @@ std::string series_csv(const PlatenTestResult& r) {
   return o.str();
 }
 
+std::vector<Sample> read_series_csv(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read '" + path.string() + "'");
+  std::vector<Sample> out;
+  std::string line;
+  int number = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {  // the column names
+      if (line.rfind("step,", 0) != 0)
+        throw std::runtime_error(path.string() + ":" + std::to_string(number) + ": expected the series.csv header");
+      header = true;
+      continue;
+    }
+    std::vector<std::string> f;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) f.push_back(cell);
+    Sample s;
+    try {
+      if (f.size() != 11) throw std::invalid_argument("columns");
+      std::size_t used = 0;
+      auto real = [&](const std::string& c) {
+        const double v = std::stod(c, &used);
+        if (used != c.size()) throw std::invalid_argument(c);
+        return v;
+      };
+      auto whole = [&](const std::string& c) {
+        const long long v = std::stoll(c, &used);
+        if (used != c.size()) throw std::invalid_argument(c);
+        return static_cast<std::int64_t>(v);
+      };
+      s.step = whole(f[0]);
+      s.time = real(f[1]);
+      s.axial_strain = real(f[2]);
+      s.lateral_strain = real(f[3]);
+      s.axial_stress = real(f[6]) * 1e6;
+      s.platen_force = real(f[7]);
+      s.cracks_tension = whole(f[8]);
+      s.cracks_shear = whole(f[9]);
+    } catch (const std::exception&) {
+      throw std::runtime_error(path.string() + ":" + std::to_string(number) +
+                               ": expected 11 numbers (step, time_s, ..., cracks_total)");
+    }
+    out.push_back(s);
+  }
+  if (out.empty()) throw std::runtime_error(path.string() + ": no samples");
+  return out;
+}
+
 std::string cracks_csv(const World& w, const PlatenTestResult& r) {
   std::ostringstream o;
   o << "step,time_s,axial_strain,axial_stress_MPa,x_mm,y_mm,normal_x,normal_y,length_mm,type,"

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -16,6 +17,9 @@ namespace bpm2d {
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);
 
 std::string series_csv(const PlatenTestResult& r);
+/// Reads a series.csv back into samples (stress in Pa; the volumetric columns, which follow from
+/// the others, are skipped). Throws std::runtime_error naming the file and line of a bad row.
+std::vector<Sample> read_series_csv(const std::filesystem::path& path);
 /// One row per broken bond. Step and time count from the test's start, as in series.csv, and each
 /// crack carries the axial strain and stress of the first sample that counts it.
 std::string cracks_csv(const World& w, const PlatenTestResult& r);

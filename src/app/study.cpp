@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -360,12 +361,12 @@ void run_parallel(std::size_t n, int jobs, const std::function<void(std::size_t)
   if (!error.empty()) throw std::runtime_error(error);
 }
 
-std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_arg,
-                                bool progress) {
-  const std::filesystem::path out = out_arg.empty() ? std::filesystem::path("captures") / spec.name : out_arg;
-  const std::vector<double> series = spec.series_values.empty() ? std::vector<double>{0.0} : spec.series_values;
+namespace {
+
+/// Every (series, x, seed) combination of a study, in the order runs.csv lists them.
+std::vector<RunRow> study_rows(const StudySpec& spec, std::size_t n_series) {
   std::vector<RunRow> rows;
-  for (std::size_t si = 0; si < series.size(); ++si)
+  for (std::size_t si = 0; si < n_series; ++si)
     for (std::size_t xi = 0; xi < spec.x_values.size(); ++xi)
       for (int k = 0; k < spec.seeds; ++k) {
         RunRow row;
@@ -374,6 +375,31 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
         row.seed = spec.first_seed + k;
         rows.push_back(std::move(row));
       }
+  return rows;
+}
+
+std::string run_tag(const StudySpec& spec, const std::vector<double>& series, const RunRow& row) {
+  return point_tag(spec, series, row.series, row.x) + "_seed" + std::to_string(row.seed);
+}
+
+void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
+                         const std::filesystem::path& out);
+
+std::filesystem::path study_out(const StudySpec& spec, const std::filesystem::path& out_arg) {
+  return out_arg.empty() ? std::filesystem::path("captures") / spec.name : out_arg;
+}
+
+std::vector<double> study_series(const StudySpec& spec) {
+  return spec.series_values.empty() ? std::vector<double>{0.0} : spec.series_values;
+}
+
+}  // namespace
+
+std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_arg,
+                                bool progress) {
+  const std::filesystem::path out = study_out(spec, out_arg);
+  const std::vector<double> series = study_series(spec);
+  std::vector<RunRow> rows = study_rows(spec, series.size());
 
   ProgressLine line(progress && stderr_is_terminal());
   std::string error;
@@ -392,8 +418,7 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
           const PlatenTestResult r = run_platen_test(world, s.test, s.loading);
           row.summary = run_summary(world, s, genesis, r);
           if (spec.keep_runs) {
-            const std::string tag = point_tag(spec, series, row.series, row.x) + "_seed" + std::to_string(row.seed);
-            write_run_files(out / "runs" / tag, world, s, row.summary, r);
+            write_run_files(out / "runs" / run_tag(spec, series, row), world, s, row.summary, r);
             fill_curve(row, r);
           }
         },
@@ -405,7 +430,52 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
   }
   line.finish();
   if (!error.empty()) throw std::runtime_error("study " + spec.name + ": a run failed: " + error);
+  write_study_outputs(spec, rows, series, out);
+  return out;
+}
 
+std::filesystem::path replot_study(const StudySpec& spec, const std::filesystem::path& out_arg) {
+  const std::filesystem::path out = study_out(spec, out_arg);
+  if (!spec.keep_runs)
+    throw ScenarioError(spec.source + ": --replot needs the kept runs: set 'study.keep_runs = true' and run the study once");
+  const std::vector<double> series = study_series(spec);
+  std::vector<RunRow> rows = study_rows(spec, series.size());
+  for (RunRow& row : rows) {
+    const std::filesystem::path dir = out / "runs" / run_tag(spec, series, row);
+    std::ifstream js(dir / "summary.json");
+    if (!js) throw ScenarioError("study " + spec.name + ": no kept run at '" + (dir / "summary.json").string() + "'");
+    try {
+      row.summary = nlohmann::json::parse(js);
+    } catch (const std::exception& e) {
+      throw ScenarioError((dir / "summary.json").string() + ": " + e.what());
+    }
+    PlatenTestResult r;
+    r.series = read_series_csv(dir / "series.csv");
+    r.metrics = analyze(r.series);
+    // The markers go where the run put crack initiation and crack damage (summary.json): the
+    // series read back from 9 digits can move the hinge fit by a sample or more.
+    auto at_stress = [&](const char* key, std::size_t& index) {
+      if (!row.summary.contains(key)) return;
+      const double target = row.summary[key].get<double>() * 1e6;
+      double best = std::numeric_limits<double>::max();
+      for (std::size_t i = 0; i <= r.metrics.peak_index; ++i)
+        if (std::fabs(r.series[i].axial_stress - target) < best) {
+          best = std::fabs(r.series[i].axial_stress - target);
+          index = i;
+        }
+    };
+    at_stress("crack_initiation_MPa", r.metrics.initiation_index);
+    at_stress("crack_damage_MPa", r.metrics.damage_index);
+    fill_curve(row, r);
+  }
+  write_study_outputs(spec, rows, series, out);
+  return out;
+}
+
+namespace {
+
+void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
+                         const std::filesystem::path& out) {
   // runs.csv: every run; summary.csv: mean and (sample) standard deviation over seeds.
   std::ostringstream runs, sum;
   runs << "series,x,seed";
@@ -471,7 +541,8 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
     if (!run_gnuplot(g.str(), png.string() + ".tmp.png", png, why))
       std::fprintf(stderr, "bpm2d: warning: no figure for %s: %s\n", spec.metrics[mi].c_str(), why.c_str());
   }
-  return out;
 }
+
+}  // namespace
 
 }  // namespace bpm2d

@@ -72,4 +72,9 @@ void run_parallel(std::size_t n, int jobs, const std::function<void(std::size_t)
 std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_dir,
                                 bool progress);
 
+/// Writes runs.csv, summary.csv and the figures again from a keep_runs study's kept runs (each
+/// run's summary.json for the metrics, its series.csv for the crack curves) without running
+/// anything. Throws ScenarioError when the study does not keep its runs or a run is missing.
+std::filesystem::path replot_study(const StudySpec& spec, const std::filesystem::path& out_dir);
+
 }  // namespace bpm2d
