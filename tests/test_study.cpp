@@ -166,6 +166,26 @@ TEST(Study, KeepRunsWritesEachRunAndItsCrackCurves) {
   };
   EXPECT_EQ(text_of(out / "replay" / "summary.json"), text_of(out / "runs" / "x10_seed2" / "summary.json"));
 
+  // Cracks by kind per tenth of the peak: every crack up to the peak, once (both seeds summed).
+  {
+    std::ifstream kinds(out / "runs" / "crack_kinds_x10.csv");
+    long total = 0;
+    int tenths = 0;
+    while (std::getline(kinds, line)) {
+      if (line.empty() || line[0] == '#' || line.rfind("stress_from", 0) == 0) continue;
+      ++tenths;
+      total += std::stol(line.substr(line.rfind(',') + 1));
+    }
+    long at_peak = 0;
+    for (int seed : {1, 2}) {
+      std::ifstream js(out / "runs" / ("x10_seed" + std::to_string(seed)) / "summary.json");
+      at_peak += nlohmann::json::parse(js).at("cracks_at_peak").get<long>();
+    }
+    EXPECT_EQ(tenths, 10);
+    EXPECT_GT(at_peak, 0);
+    EXPECT_EQ(total, at_peak);
+    EXPECT_TRUE(fs::exists(out / "runs" / "crack_kinds_x10.png"));
+  }
   // --replot writes the same tables again from the kept runs, and the curves from their series.
   const std::string runs_csv = text_of(out / "runs.csv"), summary_csv = text_of(out / "summary.csv");
   const std::string curves = text_of(out / "runs" / "crack_curves_x10.dat");
@@ -196,6 +216,21 @@ TEST(Study, KeepRunsWritesEachRunAndItsCrackCurves) {
   }
   EXPECT_NE(bad_series.find("series.csv:" + std::to_string(bad_line) + ": expected 11 numbers"), std::string::npos)
       << bad_series;
+  {
+    std::ofstream bad(out / "runs" / "x10_seed1" / "cracks.csv", std::ios::app);
+    bad << "1,2,3\n";
+  }
+  fs::copy_file(out / "runs" / "x10_seed1" / "summary.json", out / "runs" / "x10_seed2" / "summary.json");
+  fs::copy_file(out / "runs" / "x10_seed2" / "series.csv", out / "runs" / "x10_seed1" / "series.csv",
+                fs::copy_options::overwrite_existing);
+  std::string bad_cracks;
+  try {
+    replot_study(load_study(f), out);
+  } catch (const std::runtime_error& e) {
+    bad_cracks = e.what();
+  }
+  EXPECT_NE(bad_cracks.find("x10_seed1/cracks.csv:"), std::string::npos) << bad_cracks;
+  EXPECT_NE(bad_cracks.find(": expected a crack row"), std::string::npos) << bad_cracks;
   const fs::path unkept = write_file("unkept.toml",
                                      "[study]\nname = \"u\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
                                      "x_keys = [\"material.Ec_GPa\"]\nx_values = [10]\n");
