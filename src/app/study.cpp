@@ -370,7 +370,8 @@ void plot_crack_kinds(const StudySpec& spec, const std::vector<RunRow>& rows, co
     }
     const std::string tag = point_tag(spec, series, key.first, key.second);
     std::ostringstream c;
-    c << "# cracks before the peak by kind, per tenth of the peak stress, summed over " << g.size() << " seeds\n"
+    const std::string seeds = std::to_string(g.size()) + (g.size() == 1 ? " seed" : " seeds");
+    c << "# cracks before the peak by kind, per tenth of the peak stress, summed over " << seeds << "\n"
       << "stress_from_over_peak,stress_to_over_peak";
     for (const char* col : kColumns) c << ',' << col;
     c << ",total\n";
@@ -390,7 +391,7 @@ void plot_crack_kinds(const StudySpec& spec, const std::vector<RunRow>& rows, co
     p << "set terminal pngcairo size 900,600 font 'DejaVu Sans,12'\n"
       << "set output '" << png.string() << ".tmp.png'\n"
       << "set title \"" << spec.name << ", " << x_label_of(spec) << " = " << spec.x_values[key.second]
-      << "\\ncracks before the peak by kind, " << g.size() << " seeds summed\" noenhanced\n"
+      << "\\ncracks before the peak by kind, " << seeds << (g.size() == 1 ? "" : " summed") << "\" noenhanced\n"
       << "set datafile separator ','\nset style data histograms\nset style histogram rowstacked\n"
       << "set style fill solid 0.85 border -1\nset boxwidth 0.8\nset key top left\nset grid ytics\n"
       << "set xlabel 'axial stress / peak (tenths)'\nset ylabel 'cracks'\n"
