@@ -153,11 +153,11 @@ TEST(Study, KeepRunsWritesEachRunAndItsCrackCurves) {
   EXPECT_EQ(seeds, 2);
   EXPECT_EQ(ends_at_peak, 2);
   EXPECT_TRUE(fs::exists(out / "runs" / "crack_curves_x10.png"));
-  // A kept run is replayed bit for bit from its own scenario.toml.
+  // A kept run is replayed bit for bit from its own scenario.toml (with its figures this time).
   RunOptions opt;
   opt.out_dir = out / "replay";
   opt.progress = false;
-  opt.figures = false;
+  opt.figures = true;
   opt.captures = false;
   run_scenario(load_scenario_file(out / "runs" / "x10_seed2" / "scenario.toml"), opt);
   auto text_of = [](const fs::path& p) {
@@ -166,26 +166,30 @@ TEST(Study, KeepRunsWritesEachRunAndItsCrackCurves) {
   };
   EXPECT_EQ(text_of(out / "replay" / "summary.json"), text_of(out / "runs" / "x10_seed2" / "summary.json"));
 
-  // Cracks by kind per tenth of the peak: every crack up to the peak, once (both seeds summed).
-  {
-    std::ifstream kinds(out / "runs" / "crack_kinds_x10.csv");
+  // Cracks by kind per tenth of the peak: every crack up to the peak, once (the study sums both
+  // seeds; the replayed run, with figures, writes its own).
+  auto kinds_total = [&](const fs::path& csv, int& tenths) {
+    std::ifstream kinds(csv);
     long total = 0;
-    int tenths = 0;
+    tenths = 0;
     while (std::getline(kinds, line)) {
       if (line.empty() || line[0] == '#' || line.rfind("stress_from", 0) == 0) continue;
       ++tenths;
       total += std::stol(line.substr(line.rfind(',') + 1));
     }
-    long at_peak = 0;
-    for (int seed : {1, 2}) {
-      std::ifstream js(out / "runs" / ("x10_seed" + std::to_string(seed)) / "summary.json");
-      at_peak += nlohmann::json::parse(js).at("cracks_at_peak").get<long>();
-    }
-    EXPECT_EQ(tenths, 10);
-    EXPECT_GT(at_peak, 0);
-    EXPECT_EQ(total, at_peak);
-    EXPECT_TRUE(fs::exists(out / "runs" / "crack_kinds_x10.png"));
-  }
+    return total;
+  };
+  auto at_peak_of = [&](int seed) {
+    std::ifstream js(out / "runs" / ("x10_seed" + std::to_string(seed)) / "summary.json");
+    return nlohmann::json::parse(js).at("cracks_at_peak").get<long>();
+  };
+  int tenths = 0;
+  EXPECT_EQ(kinds_total(out / "runs" / "crack_kinds_x10.csv", tenths), at_peak_of(1) + at_peak_of(2));
+  EXPECT_EQ(tenths, 10);
+  EXPECT_GT(at_peak_of(2), 0);
+  EXPECT_TRUE(fs::exists(out / "runs" / "crack_kinds_x10.png"));
+  EXPECT_EQ(kinds_total(out / "replay" / "crack_kinds.csv", tenths), at_peak_of(2));
+  EXPECT_TRUE(fs::exists(out / "replay" / "crack_kinds.png"));
   // --replot writes the same tables again from the kept runs, and the curves from their series.
   const std::string runs_csv = text_of(out / "runs.csv"), summary_csv = text_of(out / "summary.csv");
   const std::string curves = text_of(out / "runs" / "crack_curves_x10.dat");

@@ -1,15 +1,98 @@
 #include "app/plot.h"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
+#include <vector>
 
 #include <unistd.h>
 
 #include "app/output.h"
 
 namespace bpm2d {
+
+namespace {
+
+using KindCounts = std::array<std::array<long, 6>, 10>;  // [tenth][matrix t, s, interface t, s, joint t, s]
+
+void add_crack_kinds(const CrackLog& log, KindCounts& counts) {
+  std::ifstream in(log.cracks_csv);
+  if (!in) throw std::runtime_error("cannot read '" + log.cracks_csv.string() + "'");
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (number == 1) continue;  // the header
+    std::vector<std::string> f;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) f.push_back(cell);
+    int kind = -1;
+    double strain = 0.0, stress = 0.0;
+    if (f.size() == 13 && (f[9] == "tension" || f[9] == "shear")) {
+      kind = f[10] == "matrix" ? 0 : f[10] == "clump_interface" ? 1 : f[10] == "joint" ? 2 : -1;
+      try {
+        strain = std::stod(f[2]);
+        stress = std::stod(f[3]);
+      } catch (const std::exception&) {
+        kind = -1;
+      }
+    }
+    if (kind < 0)
+      throw std::runtime_error(log.cracks_csv.string() + ":" + std::to_string(number) +
+                               ": expected a crack row (13 columns, type tension|shear, kind matrix|clump_interface|joint)");
+    // A crack is before the peak when a sample up to the peak's counts it; the file's strains have
+    // 9 digits.
+    if (strain > log.peak_strain * (1.0 + 1e-8)) continue;
+    const int tenth = std::clamp(static_cast<int>(std::floor(10.0 * stress / log.peak_MPa)), 0, 9);
+    ++counts[static_cast<std::size_t>(tenth)][static_cast<std::size_t>(2 * kind + (f[9] == "shear"))];
+  }
+}
+
+}  // namespace
+
+bool plot_crack_kinds(const std::vector<CrackLog>& logs, const std::filesystem::path& csv,
+                      const std::filesystem::path& png, const std::string& title, std::string& why_not) {
+  KindCounts counts{};
+  for (const CrackLog& log : logs) add_crack_kinds(log, counts);
+  static const char* kColumns[6] = {"matrix_tension", "matrix_shear", "interface_tension",
+                                    "interface_shear", "joint_tension", "joint_shear"};
+  const std::string runs = logs.size() == 1 ? "1 run" : std::to_string(logs.size()) + " runs summed";
+  std::ostringstream c;
+  c << "# cracks before the peak by kind, per tenth of the peak stress, " << runs << "\n"
+    << "stress_from_over_peak,stress_to_over_peak";
+  for (const char* col : kColumns) c << ',' << col;
+  c << ",total\n";
+  for (std::size_t t = 0; t < 10; ++t) {
+    long total = 0;
+    c << 0.1 * static_cast<double>(t) << ',' << 0.1 * static_cast<double>(t + 1);
+    for (long n : counts[t]) {
+      c << ',' << n;
+      total += n;
+    }
+    c << ',' << total << '\n';
+  }
+  write_file_atomic(csv, c.str());
+  std::ostringstream p;
+  p << "set terminal pngcairo size 900,600 font 'DejaVu Sans,12'\n"
+    << "set output '" << png.string() << ".tmp.png'\n"
+    << "set title \"" << title << "\\ncracks before the peak by kind, " << runs << "\" noenhanced\n"
+    << "set datafile separator ','\nset style data histograms\nset style histogram rowstacked\n"
+    << "set style fill solid 0.85 border -1\nset boxwidth 0.8\nset key top left\nset grid ytics\n"
+    << "set xlabel 'axial stress / peak (tenths)'\nset ylabel 'cracks'\n"
+    << "plot '" << csv.string() << "' every ::1 u 3:xtic(sprintf('%.1f-%.1f', $1, $2)) t 'matrix tension' lc rgb '#4daf4a', "
+    << "'' every ::1 u 4 t 'matrix shear' lc rgb '#a6d96a', "
+    << "'' every ::1 u 5 t 'quartz-mica tension' lc rgb '#e41a1c', "
+    << "'' every ::1 u 6 t 'quartz-mica shear' lc rgb '#fb9a99', "
+    << "'' every ::1 u 7 t 'joint tension' lc rgb '#377eb8', "
+    << "'' every ::1 u 8 t 'joint shear' lc rgb '#a6cee3'\n"
+    << "set output\n";
+  return run_gnuplot(p.str(), png.string() + ".tmp.png", png, why_not);
+}
 
 bool run_gnuplot(const std::string& script, const std::filesystem::path& tmp_png,
                  const std::filesystem::path& png, std::string& why_not) {

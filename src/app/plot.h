@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "lab/platen_test.h"
 
@@ -14,6 +15,20 @@ namespace bpm2d {
 /// itself does not fail for a figure.
 bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& r,
                       const std::string& title, std::string& why_not);
+
+/// A run's crack log (its cracks.csv) with the peak it is measured against.
+struct CrackLog {
+  std::filesystem::path cracks_csv;
+  double peak_MPa = 0.0;
+  double peak_strain = 0.0;
+};
+
+/// The cracks before the peak (axial strain at most the peak's) by kind (matrix, quartz-mica,
+/// joint) and mode, in tenths of the peak stress, summed over the logs: a CSV and a stacked-bar
+/// PNG. Throws std::runtime_error naming the file and line of a malformed crack row; returns false
+/// (with a reason) when only the figure failed.
+bool plot_crack_kinds(const std::vector<CrackLog>& logs, const std::filesystem::path& csv,
+                      const std::filesystem::path& png, const std::string& title, std::string& why_not);
 
 /// Runs gnuplot on a script; the script writes to `tmp_png`, renamed to `png` on success.
 bool run_gnuplot(const std::string& script, const std::filesystem::path& tmp_png,

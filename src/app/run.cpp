@@ -263,6 +263,11 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   if (opt.figures) {
     std::string why;
     if (!plot_test_curves(rep.out_dir / "curves.png", rep.test, s.name, why)) rep.figure_note = why;
+    const Metrics& m = rep.test.metrics;
+    if (m.cracks_at_peak > 0 &&
+        !plot_crack_kinds({{rep.out_dir / "cracks.csv", m.peak_stress / 1e6, m.peak_strain}},
+                          rep.out_dir / "crack_kinds.csv", rep.out_dir / "crack_kinds.png", s.name, why))
+      rep.figure_note = why;
   }
   return rep;
 }

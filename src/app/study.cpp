@@ -318,92 +318,23 @@ void plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, c
   }
 }
 
-/// Cracks before the peak by kind and mode, in tenths of the peak stress, from a kept run's
-/// cracks.csv (a crack is before the peak when its axial strain is at most the peak's: it is counted
-/// by a sample up to the peak's).
-using KindCounts = std::array<std::array<long, 6>, 10>;  // [tenth][matrix t, s, interface t, s, joint t, s]
-void add_crack_kinds(const std::filesystem::path& cracks, double peak_MPa, double peak_strain, KindCounts& counts) {
-  std::ifstream in(cracks);
-  if (!in) throw std::runtime_error("cannot read '" + cracks.string() + "'");
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (number == 1) continue;  // the header
-    std::vector<std::string> f;
-    std::stringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) f.push_back(cell);
-    int kind = -1;
-    double strain = 0.0, stress = 0.0;
-    if (f.size() == 13) {
-      kind = f[10] == "matrix" ? 0 : f[10] == "clump_interface" ? 1 : f[10] == "joint" ? 2 : -1;
-      try {
-        strain = std::stod(f[2]);
-        stress = std::stod(f[3]);
-      } catch (const std::exception&) {
-        kind = -1;
-      }
-    }
-    if (kind < 0 || (f[9] != "tension" && f[9] != "shear"))
-      throw std::runtime_error(cracks.string() + ":" + std::to_string(number) +
-                               ": expected a crack row (13 columns, type tension|shear, kind matrix|clump_interface|joint)");
-    if (strain > peak_strain * (1.0 + 1e-8)) continue;  // the file's strains have 9 digits
-    const int tenth = std::clamp(static_cast<int>(std::floor(10.0 * stress / peak_MPa)), 0, 9);
-    ++counts[static_cast<std::size_t>(tenth)][static_cast<std::size_t>(2 * kind + (f[9] == "shear"))];
-  }
-}
-
 /// keep_runs: each point's pre-peak cracks by kind and tenth of the peak, summed over its seeds
-/// (crack_kinds_<point>.csv and a stacked-bar PNG).
+/// (crack_kinds_<point>.csv and .png).
 void plot_crack_kinds(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
                       const std::filesystem::path& out) {
   std::map<std::pair<std::size_t, std::size_t>, std::vector<const RunRow*>> groups;
   for (const auto& r : rows) groups[{r.series, r.x}].push_back(&r);
-  static const char* kColumns[6] = {"matrix_tension", "matrix_shear", "interface_tension",
-                                    "interface_shear", "joint_tension", "joint_shear"};
   for (const auto& [key, g] : groups) {
-    KindCounts counts{};
-    for (const RunRow* r : g) {
-      const std::filesystem::path dir = out / "runs" / run_tag(spec, series, *r);
-      add_crack_kinds(dir / "cracks.csv", r->summary.value("peak_strength_MPa", 0.0),
-                      r->summary.value("peak_axial_strain", 0.0), counts);
-    }
+    std::vector<CrackLog> logs;
+    for (const RunRow* r : g)
+      logs.push_back({out / "runs" / run_tag(spec, series, *r) / "cracks.csv",
+                      r->summary.value("peak_strength_MPa", 0.0), r->summary.value("peak_axial_strain", 0.0)});
     const std::string tag = point_tag(spec, series, key.first, key.second);
-    std::ostringstream c;
-    const std::string seeds = std::to_string(g.size()) + (g.size() == 1 ? " seed" : " seeds");
-    c << "# cracks before the peak by kind, per tenth of the peak stress, summed over " << seeds << "\n"
-      << "stress_from_over_peak,stress_to_over_peak";
-    for (const char* col : kColumns) c << ',' << col;
-    c << ",total\n";
-    for (std::size_t t = 0; t < 10; ++t) {
-      long total = 0;
-      c << 0.1 * static_cast<double>(t) << ',' << 0.1 * static_cast<double>(t + 1);
-      for (long n : counts[t]) {
-        c << ',' << n;
-        total += n;
-      }
-      c << ',' << total << '\n';
-    }
-    const std::filesystem::path csv = out / "runs" / ("crack_kinds_" + tag + ".csv");
-    write_file_atomic(csv, c.str());
-    const std::filesystem::path png = out / "runs" / ("crack_kinds_" + tag + ".png");
-    std::ostringstream p;
-    p << "set terminal pngcairo size 900,600 font 'DejaVu Sans,12'\n"
-      << "set output '" << png.string() << ".tmp.png'\n"
-      << "set title \"" << spec.name << ", " << x_label_of(spec) << " = " << spec.x_values[key.second]
-      << "\\ncracks before the peak by kind, " << seeds << (g.size() == 1 ? "" : " summed") << "\" noenhanced\n"
-      << "set datafile separator ','\nset style data histograms\nset style histogram rowstacked\n"
-      << "set style fill solid 0.85 border -1\nset boxwidth 0.8\nset key top left\nset grid ytics\n"
-      << "set xlabel 'axial stress / peak (tenths)'\nset ylabel 'cracks'\n"
-      << "plot '" << csv.string() << "' every ::1 u 3:xtic(sprintf('%.1f-%.1f', $1, $2)) t 'matrix tension' lc rgb '#4daf4a', "
-      << "'' every ::1 u 4 t 'matrix shear' lc rgb '#a6d96a', "
-      << "'' every ::1 u 5 t 'quartz-mica tension' lc rgb '#e41a1c', "
-      << "'' every ::1 u 6 t 'quartz-mica shear' lc rgb '#fb9a99', "
-      << "'' every ::1 u 7 t 'joint tension' lc rgb '#377eb8', "
-      << "'' every ::1 u 8 t 'joint shear' lc rgb '#a6cee3'\n"
-      << "set output\n";
+    std::ostringstream title;
+    title << spec.name << ", " << x_label_of(spec) << " = " << spec.x_values[key.second];
     std::string why;
-    if (!run_gnuplot(p.str(), png.string() + ".tmp.png", png, why))
+    if (!plot_crack_kinds(logs, out / "runs" / ("crack_kinds_" + tag + ".csv"),
+                          out / "runs" / ("crack_kinds_" + tag + ".png"), title.str(), why))
       std::fprintf(stderr, "bpm2d: warning: no crack-kind figure for %s: %s\n", tag.c_str(), why.c_str());
   }
 }
