@@ -7,6 +7,8 @@
 
 #include <unistd.h>
 
+#include "lab/measured_curve.h"
+
 namespace bpm2d {
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
@@ -66,9 +68,7 @@ std::vector<Sample> read_series_csv(const std::filesystem::path& path) {
       header = true;
       continue;
     }
-    std::vector<std::string> f;
-    std::stringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) f.push_back(cell);
+    const std::vector<std::string> f = split_cells(line);
     Sample s;
     try {
       if (f.size() != 11) throw std::invalid_argument("columns");

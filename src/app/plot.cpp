@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "app/output.h"
+#include "lab/measured_curve.h"
 
 namespace bpm2d {
 
@@ -28,9 +29,7 @@ void add_crack_kinds(const CrackLog& log, KindCounts& counts) {
   while (std::getline(in, line)) {
     ++number;
     if (number == 1) continue;  // the header
-    std::vector<std::string> f;
-    std::stringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) f.push_back(cell);
+    const std::vector<std::string> f = split_cells(line);
     int kind = -1;
     double strain = 0.0, stress = 0.0;
     if (f.size() == 13 && (f[9] == "tension" || f[9] == "shear")) {

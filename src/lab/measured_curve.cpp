@@ -159,6 +159,8 @@ int find_prefix(const Table& t, const std::string& prefix, bool exact) {
 
 }  // namespace
 
+std::vector<std::string> split_cells(const std::string& line, char delim) { return split(line, delim); }
+
 std::size_t MeasuredCurve::peak_index() const {
   std::size_t p = 0;
   for (std::size_t i = 1; i < stress_Pa.size(); ++i)

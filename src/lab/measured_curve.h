@@ -12,6 +12,11 @@
 
 namespace bpm2d {
 
+/// One line of a delimited text file split into cells (blanks around a cell trimmed; a
+/// double-quoted cell may hold the delimiter, "" is a quote). The readers of measured curves and
+/// of bpm2d's own series.csv and cracks.csv use it.
+std::vector<std::string> split_cells(const std::string& line, char delim = ',');
+
 /// A measured (or simulated, see from_samples) axial test, row by row in the order of the file.
 struct MeasuredCurve {
   std::vector<double> axial_strain;    ///< fraction, compression positive
