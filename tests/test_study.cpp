@@ -111,6 +111,31 @@ TEST(Study, TinySweepWritesRunsSummaryAndFigure) {
   EXPECT_TRUE(fs::exists(out / "youngs_modulus_GPa.png"));
 }
 
+TEST(Study, XRowsGiveEachPointOneValuePerKey) {
+  const std::string head =
+      "[study]\nname = \"rows\"\nbase = \"small_ucs\"\nseeds = 1\njobs = 2\nkeep_runs = true\n"
+      "metrics = [\"peak_strength_MPa\"]\nx_keys = [\"material.Ec_GPa\", \"material.pb_tensile_MPa\"]\n";
+  const std::string set = "[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n";
+  EXPECT_NE(error_of([&] { load_study(write_file("rows_both.toml", head + "x_values = [1]\nx_rows = [[10, 20]]\n")); })
+                .find("rows_both.toml:9:12: give either 'study.x_values' or 'study.x_rows', not both"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { load_study(write_file("rows_short.toml", head + "x_rows = [[10, 20], [12]]\n")); })
+                .find("rows_short.toml:9:21: each row of 'study.x_rows' must hold one number per x key (2)"),
+            std::string::npos);
+  const fs::path f = write_file("rows.toml", head + "x_rows = [[10, 20], [12, 30]]\n" + set);
+  const StudySpec spec = load_study(f);
+  ASSERT_EQ(spec.x_values, (std::vector<double>{10, 12}));
+  const fs::path out = f.parent_path() / "rows_out";
+  fs::remove_all(out);
+  run_study(spec, out, false);
+  // Each point's run carries its own pair; the x axis (and the folder name) is the first column.
+  for (const auto& [x, strength] : {std::pair<int, double>{10, 20e6}, {12, 30e6}}) {
+    const Scenario s = load_scenario_file(out / "runs" / ("x" + std::to_string(x) + "_seed1") / "scenario.toml");
+    EXPECT_DOUBLE_EQ(s.material.Ec, x * 1e9);
+    EXPECT_DOUBLE_EQ(s.material.pb_tensile.mean, strength);
+  }
+}
+
 TEST(Study, KeepRunsWritesEachRunAndItsCrackCurves) {
   const fs::path bad = write_file("keep_bad.toml",
                                   "[study]\nname = \"k\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"

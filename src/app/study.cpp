@@ -132,7 +132,7 @@ StudySpec load_study(const std::filesystem::path& file) {
     return v;
   };
   static const std::vector<std::string> study_keys = {
-      "name", "base", "seeds", "first_seed", "jobs", "metrics", "x_keys", "x_values", "x_label",
+      "name", "base", "seeds", "first_seed", "jobs", "metrics", "x_keys", "x_values", "x_rows", "x_label",
       "series_keys", "series_values", "series_label", "keep_runs"};
   for (auto&& [k, v] : *st)
     if (std::find(study_keys.begin(), study_keys.end(), std::string(k.str())) == study_keys.end())
@@ -145,7 +145,29 @@ StudySpec load_study(const std::filesystem::path& file) {
   spec.jobs = static_cast<int>(int_of("jobs", 2, 1));
   spec.metrics = strings_of("metrics", true);
   spec.x_keys = strings_of("x_keys", true);
-  spec.x_values = numbers_of("x_values", true);
+  if (const toml::node* rows = st->get("x_rows")) {
+    // One array per point, one number per x key; the first column is the x axis.
+    if (const toml::node* xv = st->get("x_values"))
+      fail(where(spec.source, xv->source()) + "give either 'study.x_values' or 'study.x_rows', not both");
+    const toml::array* a = rows->as_array();
+    if (!a || a->empty())
+      fail(where(spec.source, rows->source()) + "key 'study.x_rows' must be a non-empty array of arrays of numbers");
+    for (const auto& r : *a) {
+      const toml::array* ra = r.as_array();
+      if (!ra || ra->size() != spec.x_keys.size())
+        fail(where(spec.source, r.source()) + "each row of 'study.x_rows' must hold one number per x key (" +
+             std::to_string(spec.x_keys.size()) + ")");
+      std::vector<double> row;
+      for (const auto& e : *ra) {
+        if (auto d = e.value<double>()) row.push_back(*d);
+        else fail(where(spec.source, e.source()) + "key 'study.x_rows' must hold numbers");
+      }
+      spec.x_values.push_back(row.front());
+      spec.x_rows.push_back(std::move(row));
+    }
+  } else {
+    spec.x_values = numbers_of("x_values", true);
+  }
   spec.x_label = string_of("x_label", false);
   spec.series_keys = strings_of("series_keys", false);
   spec.series_values = numbers_of("series_values", !spec.series_keys.empty());
@@ -431,7 +453,8 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
         [&](std::size_t i) {
           RunRow& row = rows[i];
           std::vector<std::pair<std::string, double>> set;
-          for (const auto& k : spec.x_keys) set.emplace_back(k, spec.x_values[row.x]);
+          for (std::size_t k = 0; k < spec.x_keys.size(); ++k)
+            set.emplace_back(spec.x_keys[k], spec.x_value(row.x, k));
           if (!spec.series_values.empty())
             for (const auto& k : spec.series_keys) set.emplace_back(k, series[row.series]);
           const Scenario s = study_variant(spec, set, row.seed);

@@ -3,7 +3,8 @@
 //
 // A study file names a base scenario, fixed overrides, one swept parameter (x) and optionally a
 // second one that makes one curve per value (series); each value may set several keys at once
-// (e.g. a joint strength sets both pb_tensile_MPa and pb_shear_MPa). Every combination runs for
+// (e.g. a joint strength sets both pb_tensile_MPa and pb_shear_MPa), or x_rows give each point one
+// value per key. Every combination runs for
 // every seed; the study writes runs.csv (one row per run), summary.csv (mean and standard
 // deviation per combination) and one PNG per metric into captures/<name>/ (or --out).
 #pragma once
@@ -27,7 +28,13 @@ struct StudySpec {
   int jobs = 2;                       ///< runs at a time, one thread each
   std::vector<std::string> metrics;   ///< summary.json keys
   std::vector<std::string> x_keys;
-  std::vector<double> x_values;
+  std::vector<double> x_values;       ///< the x axis: one value per point (x_rows: their first column)
+  /// `x_rows`: per point, one value for each x key (a point that sets keys to different values,
+  /// e.g. a softening factor with the strength that keeps the peak); empty: every key takes x_values.
+  std::vector<std::vector<double>> x_rows;
+  double x_value(std::size_t point, std::size_t key) const {
+    return x_rows.empty() ? x_values[point] : x_rows[point][key];
+  }
   std::string x_label;
   std::vector<std::string> series_keys;
   std::vector<double> series_values;  ///< empty: a single curve
