@@ -53,51 +53,29 @@ std::string series_csv(const PlatenTestResult& r) {
 }
 
 std::vector<Sample> read_series_csv(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read '" + path.string() + "'");
+  const Table t = read_table(path);
+  if (t.header.size() != 11 || t.header[0] != "step")
+    throw std::runtime_error(path.string() + ":" + std::to_string(t.header_line) + ": expected the series.csv header");
   std::vector<Sample> out;
-  std::string line;
-  int number = 0;
-  bool header = false;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.empty() || line[0] == '#') continue;
-    if (!header) {  // the column names
-      if (line.rfind("step,", 0) != 0)
-        throw std::runtime_error(path.string() + ":" + std::to_string(number) + ": expected the series.csv header");
-      header = true;
-      continue;
-    }
-    const std::vector<std::string> f = split_cells(line);
-    Sample s;
-    try {
-      if (f.size() != 11) throw std::invalid_argument("columns");
-      std::size_t used = 0;
-      auto real = [&](const std::string& c) {
-        const double v = std::stod(c, &used);
-        if (used != c.size()) throw std::invalid_argument(c);
-        return v;
-      };
-      auto whole = [&](const std::string& c) {
-        const long long v = std::stoll(c, &used);
-        if (used != c.size()) throw std::invalid_argument(c);
-        return static_cast<std::int64_t>(v);
-      };
-      s.step = whole(f[0]);
-      s.time = real(f[1]);
-      s.axial_strain = real(f[2]);
-      s.lateral_strain = real(f[3]);
-      s.axial_stress = real(f[6]) * 1e6;
-      s.platen_force = real(f[7]);
-      s.cracks_tension = whole(f[8]);
-      s.cracks_shear = whole(f[9]);
-    } catch (const std::exception&) {
-      throw std::runtime_error(path.string() + ":" + std::to_string(number) +
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const auto& f = t.rows[r];
+    double v[11];
+    bool ok = f.size() == 11;
+    for (std::size_t c = 0; ok && c < 11; ++c) ok = parse_number(f[c], v[c]);
+    if (!ok)
+      throw std::runtime_error(path.string() + ":" + std::to_string(t.lines[r]) +
                                ": expected 11 numbers (step, time_s, ..., cracks_total)");
-    }
+    Sample s;
+    s.step = static_cast<std::int64_t>(v[0]);
+    s.time = v[1];
+    s.axial_strain = v[2];
+    s.lateral_strain = v[3];
+    s.axial_stress = v[6] * 1e6;
+    s.platen_force = v[7];
+    s.cracks_tension = static_cast<std::int64_t>(v[8]);
+    s.cracks_shear = static_cast<std::int64_t>(v[9]);
     out.push_back(s);
   }
-  if (out.empty()) throw std::runtime_error(path.string() + ": no samples");
   return out;
 }
 

@@ -22,27 +22,16 @@ namespace {
 using KindCounts = std::array<std::array<long, 6>, 10>;  // [tenth][matrix t, s, interface t, s, joint t, s]
 
 void add_crack_kinds(const CrackLog& log, KindCounts& counts) {
-  std::ifstream in(log.cracks_csv);
-  if (!in) throw std::runtime_error("cannot read '" + log.cracks_csv.string() + "'");
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (number == 1) continue;  // the header
-    const std::vector<std::string> f = split_cells(line);
+  const Table t = read_table(log.cracks_csv, false);  // a run may have no cracks
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const auto& f = t.rows[r];
     int kind = -1;
     double strain = 0.0, stress = 0.0;
-    if (f.size() == 13 && (f[9] == "tension" || f[9] == "shear")) {
+    if (f.size() == 13 && (f[9] == "tension" || f[9] == "shear") && parse_number(f[2], strain) &&
+        parse_number(f[3], stress))
       kind = f[10] == "matrix" ? 0 : f[10] == "clump_interface" ? 1 : f[10] == "joint" ? 2 : -1;
-      try {
-        strain = std::stod(f[2]);
-        stress = std::stod(f[3]);
-      } catch (const std::exception&) {
-        kind = -1;
-      }
-    }
     if (kind < 0)
-      throw std::runtime_error(log.cracks_csv.string() + ":" + std::to_string(number) +
+      throw std::runtime_error(log.cracks_csv.string() + ":" + std::to_string(t.lines[r]) +
                                ": expected a crack row (13 columns, type tension|shear, kind matrix|clump_interface|joint)");
     // A crack is before the peak when a sample up to the peak's counts it; the file's strains have
     // 9 digits.

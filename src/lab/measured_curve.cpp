@@ -65,16 +65,9 @@ std::vector<std::string> split(const std::string& line, char delim) {
   return cells;
 }
 
-/// The text of a delimited file: the header and the data rows with their line numbers.
-struct Table {
-  std::string source;
-  std::vector<std::string> header;  ///< as written (trimmed)
-  int header_line = 0;
-  std::vector<std::vector<std::string>> rows;
-  std::vector<int> lines;
-};
+}  // namespace
 
-Table read_table(const std::filesystem::path& path) {
+Table read_table(const std::filesystem::path& path, bool rows_required) {
   Table t;
   t.source = path.string();
   std::ifstream in(path, std::ios::binary);
@@ -99,7 +92,7 @@ Table read_table(const std::filesystem::path& path) {
   }
   if (t.header.empty())
     fail(t.source, std::max(n, 1), "empty file: no header row (only blank or # comment lines)");
-  if (t.rows.empty()) fail(t.source, t.header_line, "no data rows after the header");
+  if (rows_required && t.rows.empty()) fail(t.source, t.header_line, "no data rows after the header");
   return t;
 }
 
@@ -111,6 +104,8 @@ bool parse_number(const std::string& cell, double& v) {
   const auto r = std::from_chars(b, e, v);
   return r.ec == std::errc() && r.ptr == e;
 }
+
+namespace {
 
 /// Which column holds what, and the factor to SI (fraction, Pa).
 struct ColumnSpec {
@@ -158,8 +153,6 @@ int find_prefix(const Table& t, const std::string& prefix, bool exact) {
 }
 
 }  // namespace
-
-std::vector<std::string> split_cells(const std::string& line, char delim) { return split(line, delim); }
 
 std::size_t MeasuredCurve::peak_index() const {
   std::size_t p = 0;

@@ -12,10 +12,24 @@
 
 namespace bpm2d {
 
-/// One line of a delimited text file split into cells (blanks around a cell trimmed; a
-/// double-quoted cell may hold the delimiter, "" is a quote). The readers of measured curves and
-/// of bpm2d's own series.csv and cracks.csv use it.
-std::vector<std::string> split_cells(const std::string& line, char delim = ',');
+/// The text of a delimited file (comma, or tab when the header has no comma): the header (the first
+/// line that is neither blank nor a '#' comment) and the data rows with their line numbers. Cells
+/// are trimmed; a double-quoted cell may hold the delimiter. The readers of measured curves and of
+/// bpm2d's own series.csv and cracks.csv share it.
+struct Table {
+  std::string source;
+  std::vector<std::string> header;  ///< as written (trimmed)
+  int header_line = 0;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<int> lines;
+};
+
+/// Throws std::runtime_error("FILE:LINE: ...") for an unreadable file, no header, or (when
+/// rows_required) no data rows.
+Table read_table(const std::filesystem::path& path, bool rows_required = true);
+
+/// A whole cell as a number (a leading '+' allowed); false when any of it is not.
+bool parse_number(const std::string& cell, double& v);
 
 /// A measured (or simulated, see from_samples) axial test, row by row in the order of the file.
 struct MeasuredCurve {
