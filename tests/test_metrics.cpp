@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "lab/metrics.h"
 
@@ -57,6 +58,78 @@ TEST(Metrics, CrackDamageFindsTheAcceleration) {
   EXPECT_EQ(s[m.initiation_index].axial_stress, m.crack_initiation);
   EXPECT_EQ(s[m.damage_index].axial_stress, m.crack_damage);
   EXPECT_LT(m.initiation_index, m.damage_index);
+}
+
+/// Linear to 60 MPa at 20 GPa; crack count N(sigma) given per MPa, no post-peak drop needed.
+std::vector<Sample> with_counts(double (*count)(double sig_mpa, std::mt19937_64&), std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<Sample> s;
+  for (int i = 0; i <= 600; ++i) {
+    Sample a;
+    a.axial_strain = i * 5e-6;
+    a.axial_stress = 20e9 * a.axial_strain;
+    a.lateral_strain = -0.25 * a.axial_strain;
+    a.cracks_tension = static_cast<std::int64_t>(count(a.axial_stress / 1e6, rng));
+    s.push_back(a);
+  }
+  return s;
+}
+
+/// Three stages: steady cracking from 20 MPa at 4 per MPa, 16 per MPa from 40 MPa, 64 per MPa from
+/// 55 MPa (the burst before the peak).
+double three_stage(double sig, std::mt19937_64&) {
+  double n = 0.0;
+  if (sig > 20.0) n += 4.0 * (sig - 20.0);
+  if (sig > 40.0) n += 12.0 * (sig - 40.0);
+  if (sig > 55.0) n += 48.0 * (sig - 55.0);
+  return std::floor(n + 1e-9);
+}
+
+TEST(Metrics, CrackDamageIsWhereTheAccelerationStarts) {
+  const std::vector<Sample> s = with_counts(three_stage, 0);
+  const Metrics m = analyze(s);
+  EXPECT_NEAR(m.crack_damage / 1e6, 40.0, 0.5);
+  // The two-segment hinge takes the burst's bend, or splits the difference, not the start.
+  EXPECT_GT(m.crack_damage_two_segment / 1e6, 47.0);
+  EXPECT_EQ(s[m.damage_two_segment_index].axial_stress, m.crack_damage_two_segment);
+  const ThreeSegmentFit f = crack_three_segment_fit(s, m.initiation_index, m.peak_index);
+  ASSERT_TRUE(f.found);
+  EXPECT_NEAR(s[f.first_hinge].axial_stress / 1e6, 40.0, 0.5);
+  EXPECT_NEAR(s[f.second_hinge].axial_stress / 1e6, 55.0, 0.5);
+  EXPECT_GT(f.first_rise_z, kCrackRateRiseZ);
+}
+
+/// One bend at 45 MPa: cracks as a Poisson process, 1.5 per MPa from 20 MPa, 12 per MPa above 45.
+double one_bend_poisson(double sig, std::mt19937_64& rng) {
+  static double n = 0.0, last = 0.0;
+  if (sig == 0.0) n = last = 0.0;
+  const double rate = sig > 45.0 ? 12.0 : sig > 20.0 ? 1.5 : 0.0;
+  std::poisson_distribution<int> d(rate * (sig - last) + 1e-12);
+  n += d(rng);
+  last = sig;
+  return n;
+}
+
+TEST(Metrics, CrackDamageIgnoresBendsWithinCountingScatter) {
+  // On a curve with one bend, a three-segment fit can place its first bend on counting noise; the
+  // reading must fall back to the single bend. With only ~40 cracks before the bend, 4 sigma (the
+  // fit picks the bend, so its z is the largest of many) leaves 2 of these 400 curves with a false
+  // bend, 3 sigma about 2 %: allow 1 %.
+  int off = 0;
+  for (std::uint64_t seed = 1; seed <= 400; ++seed) {
+    const Metrics m = analyze(with_counts(one_bend_poisson, seed));
+    if (std::fabs(m.crack_damage / 1e6 - 45.0) > 1.5) ++off;
+  }
+  EXPECT_LE(off, 4);
+}
+
+TEST(Metrics, CrackDamageOnAConvexCurveComesBeforeTheTwoSegmentHinge) {
+  // A crack count that accelerates from crack initiation to the peak, N = 1000 (exp(sig/10) - 1):
+  // the start of the acceleration is before the point where the final burst takes over.
+  const Metrics m = analyze(with_counts(
+      [](double sig, std::mt19937_64&) { return std::floor(1000.0 * (std::exp(sig / 10.0) - 1.0)); }, 0));
+  EXPECT_LT(m.crack_damage, m.crack_damage_two_segment - 3e6);
+  EXPECT_GT(m.crack_damage, m.crack_initiation);
 }
 
 TEST(Metrics, VolumetricReversal) {

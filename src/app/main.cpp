@@ -1,4 +1,5 @@
-// bpm2d: a 2D bonded-particle model of rock. Subcommands: run, live, bench, render-bench, keys, scenarios.
+// bpm2d: a 2D bonded-particle model of rock. Subcommands: run, live, bench, render-bench, study,
+// calibrate, compare, loop, analyze, keys, scenarios.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include "app/calibrate.h"
 #include "app/compare.h"
 #include "app/loop.h"
+#include "app/output.h"
 #include "app/study.h"
 #include "app/render_bench.h"
 #include "app/run.h"
@@ -41,11 +43,11 @@ void print_report(const RunReport& r) {
   else
     std::printf("E %.2f GPa, Poisson's ratio %.3f, peak %.2f MPa at axial strain %.4f %%\n",
                 m.youngs_modulus / 1e9, m.poisson_ratio, m.peak_stress / 1e6, 100 * m.peak_strain);
-  std::printf("crack initiation %.2f MPa (%.1f %% of peak), crack damage %.2f MPa (%.1f %%), "
-              "volumetric reversal %.2f MPa\n",
-              m.crack_initiation / 1e6, m.peak_stress > 0 ? 100 * m.crack_initiation / m.peak_stress : 0.0,
-              m.crack_damage / 1e6, m.peak_stress > 0 ? 100 * m.crack_damage / m.peak_stress : 0.0,
-              m.crack_damage_volumetric_2d / 1e6);
+  const double of_peak = m.peak_stress > 0 ? 100 / m.peak_stress : 0.0;  // Pa -> % of peak
+  std::printf("crack initiation %.2f MPa (%.1f %% of peak), crack damage %.2f MPa (%.1f %%; two-segment "
+              "hinge %.1f %%), volumetric reversal %.2f MPa\n",
+              m.crack_initiation / 1e6, m.crack_initiation * of_peak, m.crack_damage / 1e6,
+              m.crack_damage * of_peak, m.crack_damage_two_segment * of_peak, m.crack_damage_volumetric_2d / 1e6);
   std::printf("cracks: %lld tension, %lld shear\n", static_cast<long long>(m.cracks_tension),
               static_cast<long long>(m.cracks_shear));
   if (!r.captures.empty()) {
@@ -143,6 +145,11 @@ int main(int argc, char** argv) {
   bool no_calibrate = false;
   loop->add_flag("--no-calibrate", no_calibrate, "Skip step 1 (start from the scenario as it is)");
 
+  auto* analyze_cmd = app.add_subcommand(
+      "analyze", "Measure kept runs again with the current definitions: one CSV row per run folder or series.csv");
+  std::vector<std::string> analyze_paths;
+  analyze_cmd->add_option("runs", analyze_paths, "Run folders (with series.csv) or series.csv files")->required();
+
   auto* keys = app.add_subcommand("keys", "Print every scenario key (Markdown)");
   auto* list = app.add_subcommand("scenarios", "List the built-in scenarios");
 
@@ -200,6 +207,22 @@ int main(int argc, char** argv) {
       lopt.calibrate = !no_calibrate;
       const nlohmann::json r = run_loop(lopt);
       return 0;
+    } else if (*analyze_cmd) {
+      // Read every file before printing, so a malformed one leaves no half table.
+      std::vector<Metrics> ms;
+      for (const std::string& a : analyze_paths) {
+        const std::filesystem::path p = std::filesystem::is_directory(a) ? std::filesystem::path(a) / "series.csv" : std::filesystem::path(a);
+        ms.push_back(analyze(read_series_csv(p)));
+      }
+      std::printf("run,peak_strength_MPa,youngs_modulus_GPa,poisson_ratio,crack_initiation_over_peak,"
+                  "crack_damage_over_peak,crack_damage_two_segment_over_peak,crack_damage_volumetric_over_peak\n");
+      for (std::size_t i = 0; i < ms.size(); ++i) {
+        const Metrics& m = ms[i];
+        const double of_peak = m.peak_stress > 0 ? 1 / m.peak_stress : 0.0;
+        std::printf("%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", analyze_paths[i].c_str(), m.peak_stress / 1e6,
+                    m.youngs_modulus / 1e9, m.poisson_ratio, m.crack_initiation * of_peak, m.crack_damage * of_peak,
+                    m.crack_damage_two_segment * of_peak, m.crack_damage_volumetric_2d * of_peak);
+      }
     } else if (*keys) {
       std::cout << scenario_keys_markdown() << render_and_timeline_keys_markdown();
     } else if (*list) {

@@ -119,10 +119,13 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   j["peak_axial_strain"] = m.peak_strain;
   j["crack_initiation_MPa"] = m.crack_initiation / 1e6;
   j["crack_damage_MPa"] = m.crack_damage / 1e6;
+  j["crack_damage_two_segment_MPa"] = m.crack_damage_two_segment / 1e6;
   j["crack_damage_volumetric_MPa"] = m.crack_damage_volumetric_2d / 1e6;
   j["crack_damage_volumetric_eq5_MPa"] = m.crack_damage_volumetric_eq5 / 1e6;
   j["crack_initiation_over_peak"] = m.peak_stress > 0 ? m.crack_initiation / m.peak_stress : 0.0;
   j["crack_damage_over_peak"] = m.peak_stress > 0 ? m.crack_damage / m.peak_stress : 0.0;
+  j["crack_damage_two_segment_over_peak"] =
+      m.peak_stress > 0 ? m.crack_damage_two_segment / m.peak_stress : 0.0;
   j["cracks_at_peak"] = m.cracks_at_peak;
   j["cracks_tension"] = m.cracks_tension;
   j["cracks_shear"] = m.cracks_shear;
@@ -145,7 +148,8 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
       {"youngs_modulus_GPa", "secant, first sample to first sample at 50 % of peak"},
       {"poisson_ratio", "-d(lateral)/d(axial) over the same range (2D, lateral gauges at mid-height)"},
       {"crack_initiation_MPa", "axial stress when the crack count reaches 2 % of the count at peak"},
-      {"crack_damage_MPa", "hinge of a continuous two-segment fit of crack count vs axial strain, crack initiation to peak"},
+      {"crack_damage_MPa", "start of the crack acceleration: first bend of a continuous three-segment fit of crack count vs axial strain, crack initiation to peak, where the crack rate rises beyond 4 sigma of Poisson counting; else the two-segment hinge"},
+      {"crack_damage_two_segment_MPa", "hinge of a continuous two-segment fit of crack count vs axial strain, crack initiation to peak (crack_damage_MPa before session 10)"},
       {"crack_damage_volumetric_MPa", "axial stress at the largest 2D volumetric strain (axial + lateral) before peak"},
       {"crack_damage_volumetric_eq5_MPa", "the same with the paper's eq. 5, axial + 2 lateral"},
       {"tensile_strength_MPa", "Brazilian: 2 F / (pi D t)"}};

@@ -195,8 +195,9 @@ StudySpec load_study(const std::filesystem::path& file) {
   // Every metric must be a number in a summary: check on the keys summary_json writes.
   static const std::vector<std::string> numeric = {
       "youngs_modulus_GPa", "poisson_ratio", "peak_strength_MPa", "peak_axial_strain",
-      "crack_initiation_MPa", "crack_damage_MPa", "crack_damage_volumetric_MPa",
-      "crack_damage_volumetric_eq5_MPa", "crack_initiation_over_peak", "crack_damage_over_peak",
+      "crack_initiation_MPa", "crack_damage_MPa", "crack_damage_two_segment_MPa",
+      "crack_damage_volumetric_MPa", "crack_damage_volumetric_eq5_MPa", "crack_initiation_over_peak",
+      "crack_damage_over_peak", "crack_damage_two_segment_over_peak",
       "cracks_at_peak", "cracks_tension", "cracks_shear", "tensile_strength_MPa",
       "clumped_fraction", "tension_crack_fraction"};
   for (const auto& m : spec.metrics)
@@ -259,9 +260,9 @@ struct RunRow {
   std::uint64_t seed = 0;
   nlohmann::json summary;
   /// keep_runs: up to the peak, (stress / peak, cracks / cracks at peak); and the points of crack
-  /// initiation and crack damage on that curve.
+  /// initiation and crack damage on that curve, and the two-segment reading of crack damage.
   std::vector<std::array<double, 2>> curve;
-  std::array<double, 2> ci{}, cd{};
+  std::array<double, 2> ci{}, cd{}, cd2{};
 };
 
 /// The name of a study point in file names: "x<value>", or "s<series>_x<value>" when the study
@@ -299,6 +300,7 @@ void fill_curve(RunRow& row, const PlatenTestResult& r) {
     if (i % stride == 0 || i == m.peak_index) row.curve.push_back(point(r.series[i]));
   row.ci = point(r.series[m.initiation_index]);
   row.cd = point(r.series[m.damage_index]);
+  row.cd2 = point(r.series[m.damage_two_segment_index]);
 }
 
 /// keep_runs: each point's crack curves, one line per seed, CI and CD marked.
@@ -311,10 +313,11 @@ void plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, c
     const std::string tag = point_tag(spec, series, key.first, key.second);
     const std::filesystem::path dat = dir / ("crack_curves_" + tag + ".dat");
     std::ostringstream d;
-    for (const RunRow* r : g) {  // block 2k: the curve; block 2k+1: its CI and CD points
+    for (const RunRow* r : g) {  // block 2k: the curve; block 2k+1: its CI, CD and two-segment CD
       d << "# seed " << r->seed << '\n';
       for (const auto& p : r->curve) d << p[0] << ' ' << p[1] << '\n';
-      d << "\n\n" << r->ci[0] << ' ' << r->ci[1] << '\n' << r->cd[0] << ' ' << r->cd[1] << "\n\n\n";
+      d << "\n\n" << r->ci[0] << ' ' << r->ci[1] << '\n' << r->cd[0] << ' ' << r->cd[1] << '\n'
+        << r->cd2[0] << ' ' << r->cd2[1] << "\n\n\n";
     }
     write_file_atomic(dat, d.str());
     const std::filesystem::path png = dir / ("crack_curves_" + tag + ".png");
@@ -331,8 +334,11 @@ void plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, c
       << "' index 2*k+1 every ::0::0 w p pt 6 ps 1.5 lc k+1 notitle, \\\n"
       << "     for [k=0:" << g.size() - 1 << "] '" << dat.string()
       << "' index 2*k+1 every ::1::1 w p pt 7 ps 1.5 lc k+1 notitle, \\\n"
+      << "     for [k=0:" << g.size() - 1 << "] '" << dat.string()
+      << "' index 2*k+1 every ::2::2 w p pt 2 ps 1.5 lc k+1 notitle, \\\n"
       << "     NaN w p pt 6 ps 1.5 lc 'black' t 'crack initiation (2 % of the cracks at peak)', \\\n"
-      << "     NaN w p pt 7 ps 1.5 lc 'black' t 'crack damage (hinge of the crack count)'\n"
+      << "     NaN w p pt 7 ps 1.5 lc 'black' t 'crack damage (start of the crack acceleration)', \\\n"
+      << "     NaN w p pt 2 ps 1.5 lc 'black' t 'two-segment hinge (the earlier reading)'\n"
       << "set output\n";
     std::string why;
     if (!run_gnuplot(p.str(), png.string() + ".tmp.png", png, why))
@@ -511,6 +517,7 @@ std::filesystem::path replot_study(const StudySpec& spec, const std::filesystem:
     };
     at_stress("crack_initiation_MPa", r.metrics.initiation_index);
     at_stress("crack_damage_MPa", r.metrics.damage_index);
+    at_stress("crack_damage_two_segment_MPa", r.metrics.damage_two_segment_index);
     fill_curve(row, r);
   }
   write_study_outputs(spec, rows, series, out);

@@ -12,18 +12,11 @@ std::vector<std::int64_t> resolve_retrospective(const std::vector<TimelineEvent>
   std::vector<std::int64_t> steps(events.size(), -1);
   if (s.empty()) return steps;
   const Metrics m = analyze(s);  // the definitions summary.json reports
-  // Crack initiation exactly as lab/metrics.cpp: the count reaches 2 % of the count at peak.
+  // The samples of crack initiation and crack damage exactly as summary.json reports them.
   std::int64_t ci = -1, cd = -1;
   if (m.cracks_at_peak > 0) {
-    const double threshold = std::max(1.0, std::ceil(0.02 * static_cast<double>(m.cracks_at_peak)));
-    std::size_t ci_index = m.peak_index;
-    for (std::size_t i = 0; i <= m.peak_index; ++i)
-      if (static_cast<double>(s[i].cracks()) >= threshold) {
-        ci_index = i;
-        break;
-      }
-    ci = s[ci_index].step;
-    cd = s[crack_acceleration_index(s, ci_index, m.peak_index)].step;
+    ci = s[m.initiation_index].step;
+    cd = s[m.damage_index].step;
   }
   for (std::size_t e = 0; e < events.size(); ++e) {
     const TimelineEvent& ev = events[e];

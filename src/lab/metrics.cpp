@@ -8,14 +8,37 @@
 
 namespace bpm2d {
 
-std::size_t crack_acceleration_index(const std::vector<Sample>& s, std::size_t first,
-                                     std::size_t last) {
-  if (last <= first + 3) return last;
-  // At most ~400 evenly spaced points keep the O(n^2) search cheap on long series.
+namespace {
+
+/// The samples a crack-count fit uses: first..last, at most ~400 evenly spaced, last included.
+std::vector<std::size_t> fit_grid(std::size_t first, std::size_t last) {
   const std::size_t stride = std::max<std::size_t>(1, (last - first) / 400);
   std::vector<std::size_t> idx;
   for (std::size_t i = first; i <= last; i += stride) idx.push_back(i);
   if (idx.back() != last) idx.push_back(last);
+  return idx;
+}
+
+/// z score of "the crack rate from i1 to i2 exceeds the rate from i0 to i1", counting cracks as
+/// Poisson events: given the n cracks of both spans, those of the second are binomial with
+/// p = its share of the strain.
+double rate_rise_z(const std::vector<Sample>& s, std::size_t i0, std::size_t i1, std::size_t i2) {
+  const double la = s[i1].axial_strain - s[i0].axial_strain;
+  const double lb = s[i2].axial_strain - s[i1].axial_strain;
+  const double na = static_cast<double>(s[i1].cracks() - s[i0].cracks());
+  const double nb = static_cast<double>(s[i2].cracks() - s[i1].cracks());
+  const double n = na + nb;
+  if (!(la > 0.0) || !(lb > 0.0) || n <= 0.0) return 0.0;
+  const double p = lb / (la + lb);
+  return (nb - n * p) / std::sqrt(n * p * (1.0 - p));
+}
+
+}  // namespace
+
+std::size_t crack_acceleration_index(const std::vector<Sample>& s, std::size_t first,
+                                     std::size_t last) {
+  if (last <= first + 3) return last;
+  const std::vector<std::size_t> idx = fit_grid(first, last);
   double best = std::numeric_limits<double>::max();
   std::size_t best_i = last;
   for (std::size_t h = 1; h + 1 < idx.size(); ++h) {
@@ -42,6 +65,86 @@ std::size_t crack_acceleration_index(const std::vector<Sample>& s, std::size_t f
     }
   }
   return best_i;
+}
+
+ThreeSegmentFit crack_three_segment_fit(const std::vector<Sample>& s, std::size_t first,
+                                        std::size_t last) {
+  ThreeSegmentFit f;
+  f.first_hinge = f.second_hinge = last;
+  if (last <= first + 4) return f;
+  // The fit's points in order of strain (a platen test's strain only grows, so this is the grid's
+  // order), strain mapped onto [0, 1] and counts onto [0, 1] for conditioning: neither changes
+  // which hinges fit best, nor the signs of the slope changes.
+  std::vector<std::size_t> idx = fit_grid(first, last);
+  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
+    return s[a].axial_strain < s[b].axial_strain;
+  });
+  const std::size_t n = idx.size();
+  const double e0 = s[idx.front()].axial_strain;
+  const double de = s[idx.back()].axial_strain - e0;
+  const double n0 = static_cast<double>(s[idx.front()].cracks());
+  const double dn = std::max(1.0, static_cast<double>(s[idx.back()].cracks()) - n0);
+  if (!(de > 0.0)) return f;
+  std::vector<double> x(n), y(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    x[j] = (s[idx[j]].axial_strain - e0) / de;
+    y[j] = (static_cast<double>(s[idx[j]].cracks()) - n0) / dn;
+  }
+  // Suffix sums from point j on: count, sum x, sum x^2, sum y, sum x y. A ramp max(0, x - x_a)
+  // is zero up to point a, so every normal-equation entry is one of these, O(1) per hinge pair.
+  std::vector<double> c0(n + 1, 0.0), c1(n + 1, 0.0), c2(n + 1, 0.0), t0(n + 1, 0.0), t1(n + 1, 0.0);
+  double yy = 0.0;
+  for (std::size_t j = n; j-- > 0;) {
+    c0[j] = c0[j + 1] + 1.0;
+    c1[j] = c1[j + 1] + x[j];
+    c2[j] = c2[j + 1] + x[j] * x[j];
+    t0[j] = t0[j + 1] + y[j];
+    t1[j] = t1[j + 1] + x[j] * y[j];
+    yy += y[j] * y[j];
+  }
+  double best = std::numeric_limits<double>::max();
+  for (std::size_t a = 1; a + 2 < n; ++a) {
+    const double xa = x[a];
+    const std::size_t ka = a + 1;
+    for (std::size_t b = a + 1; b + 1 < n; ++b) {
+      const double xb = x[b];
+      const std::size_t kb = b + 1;
+      // Basis 1, x, max(0, x - xa), max(0, x - xb): the same fit as the hinge form
+      // c0 + c1 (x - xa) + c2 max(0, x - xa) + c3 max(0, x - xb), with the same c2 and c3.
+      Eigen::Matrix4d m;
+      m(0, 0) = c0[0];
+      m(0, 1) = c1[0];
+      m(1, 1) = c2[0];
+      m(0, 2) = c1[ka] - xa * c0[ka];
+      m(1, 2) = c2[ka] - xa * c1[ka];
+      m(2, 2) = c2[ka] - 2.0 * xa * c1[ka] + xa * xa * c0[ka];
+      m(0, 3) = c1[kb] - xb * c0[kb];
+      m(1, 3) = c2[kb] - xb * c1[kb];
+      m(3, 3) = c2[kb] - 2.0 * xb * c1[kb] + xb * xb * c0[kb];
+      m(2, 3) = c2[kb] - (xa + xb) * c1[kb] + xa * xb * c0[kb];
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < r; ++c) m(r, c) = m(c, r);
+      const Eigen::Vector4d rhs(t0[0], t1[0], t1[ka] - xa * t0[ka], t1[kb] - xb * t0[kb]);
+      const Eigen::Vector4d c = m.ldlt().solve(rhs);
+      if (!c.allFinite() || c[2] <= 0.0 || c[3] <= 0.0) continue;  // both bends must accelerate
+      const double sse = yy - c.dot(rhs);
+      if (sse < best) {
+        best = sse;
+        f.found = true;
+        f.first_hinge = idx[a];
+        f.second_hinge = idx[b];
+      }
+    }
+  }
+  if (f.found) f.first_rise_z = rate_rise_z(s, idx.front(), f.first_hinge, f.second_hinge);
+  return f;
+}
+
+std::size_t crack_acceleration_onset_index(const std::vector<Sample>& s, std::size_t first,
+                                           std::size_t last) {
+  const ThreeSegmentFit f = crack_three_segment_fit(s, first, last);
+  if (f.found && f.first_rise_z >= kCrackRateRiseZ) return f.first_hinge;
+  return crack_acceleration_index(s, first, last);
 }
 
 Metrics analyze(const std::vector<Sample>& s, double initiation_fraction) {
@@ -82,14 +185,17 @@ Metrics analyze(const std::vector<Sample>& s, double initiation_fraction) {
         break;
       }
     m.crack_initiation = s[ci].axial_stress;
-    const std::size_t cd = crack_acceleration_index(s, ci, m.peak_index);
+    const std::size_t cd = crack_acceleration_onset_index(s, ci, m.peak_index);
+    const std::size_t cd2 = crack_acceleration_index(s, ci, m.peak_index);
     m.crack_damage = s[cd].axial_stress;
+    m.crack_damage_two_segment = s[cd2].axial_stress;
     m.initiation_index = ci;
     m.damage_index = cd;
+    m.damage_two_segment_index = cd2;
   } else {
     m.crack_initiation = m.peak_stress;
-    m.crack_damage = m.peak_stress;
-    m.initiation_index = m.damage_index = m.peak_index;
+    m.crack_damage = m.crack_damage_two_segment = m.peak_stress;
+    m.initiation_index = m.damage_index = m.damage_two_segment_index = m.peak_index;
   }
 
   // Volumetric reversal: the largest volumetric (compaction) strain before peak.
