@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -64,7 +65,8 @@ TEST_F(SmallUcs, WritesEveryOutputWithTheDefinedKeys) {
     EXPECT_TRUE(fs::exists(*dir_ / f)) << f;
   const auto j = nlohmann::json::parse(slurp(*dir_ / "summary.json"));
   for (const char* k : {"particles", "youngs_modulus_GPa", "poisson_ratio", "peak_strength_MPa",
-                        "crack_initiation_MPa", "crack_damage_MPa", "cracks_tension", "cracks_shear"})
+                        "crack_initiation_MPa", "crack_damage_MPa", "crack_damage_two_segment_MPa",
+                        "cracks_tension", "cracks_shear"})
     EXPECT_TRUE(j.contains(k)) << k;
   for (const auto& e : fs::directory_iterator(*dir_))
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left a temporary file";
@@ -188,6 +190,38 @@ TEST(Cli, CompareWritesTheResidualReportAndRefusesABadDataFile) {
                         (dir / "out2").string(), out), 0);
   EXPECT_NE(out.find("bad.csv:3"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "out2"));
+}
+
+TEST_F(SmallUcs, AnalyzeMeasuresAKeptRunAgainAsItsSummary) {
+  std::string out;
+  ASSERT_EQ(run_cli("analyze " + dir_->string(), out), 0) << out;
+  std::istringstream lines(out);
+  std::string header, row;
+  std::getline(lines, header);
+  std::getline(lines, row);
+  EXPECT_EQ(header.rfind("run,peak_strength_MPa,", 0), 0u) << out;
+  std::vector<double> v;
+  std::istringstream cells(row.substr(row.find(',') + 1));
+  for (std::string c; std::getline(cells, c, ',');) v.push_back(std::stod(c));
+  ASSERT_EQ(v.size(), 7u) << row;
+  // series.csv holds 9 digits and analyze prints 6: the same measurements as summary.json.
+  const auto j = nlohmann::json::parse(slurp(*dir_ / "summary.json"));
+  EXPECT_NEAR(v[0], j["peak_strength_MPa"].get<double>(), 1e-5 * v[0]);
+  EXPECT_NEAR(v[3], j["crack_initiation_over_peak"].get<double>(), 1e-5);
+  EXPECT_NEAR(v[4], j["crack_damage_over_peak"].get<double>(), 1e-5);
+  EXPECT_NEAR(v[5], j["crack_damage_two_segment_over_peak"].get<double>(), 1e-5);
+
+  // A malformed series.csv: named with its line, and no table printed.
+  const fs::path bad = fresh_dir("analyze_bad");
+  fs::create_directories(bad);
+  std::string text = slurp(*dir_ / "series.csv");
+  const std::size_t third = text.find('\n', text.find('\n', text.find('\n') + 1) + 1);
+  text.insert(third + 1, "1,2,x\n");
+  std::ofstream(bad / "series.csv") << text;
+  out.clear();
+  EXPECT_NE(run_cli("analyze " + dir_->string() + " " + bad.string(), out), 0);
+  EXPECT_NE(out.find((bad / "series.csv").string() + ":4"), std::string::npos) << out;
+  EXPECT_EQ(out.find("run,peak_strength_MPa"), std::string::npos) << out;
 }
 
 TEST(Cli, UnknownBuiltinAndMissingFileAreClearErrors) {
