@@ -203,13 +203,16 @@ TEST_F(SmallUcs, AnalyzeMeasuresAKeptRunAgainAsItsSummary) {
   std::vector<double> v;
   std::istringstream cells(row.substr(row.find(',') + 1));
   for (std::string c; std::getline(cells, c, ',');) v.push_back(std::stod(c));
-  ASSERT_EQ(v.size(), 7u) << row;
+  ASSERT_EQ(v.size(), 10u) << row;
   // series.csv holds 9 digits and analyze prints 6: the same measurements as summary.json.
   const auto j = nlohmann::json::parse(slurp(*dir_ / "summary.json"));
   EXPECT_NEAR(v[0], j["peak_strength_MPa"].get<double>(), 1e-5 * v[0]);
   EXPECT_NEAR(v[3], j["crack_initiation_over_peak"].get<double>(), 1e-5);
   EXPECT_NEAR(v[4], j["crack_damage_over_peak"].get<double>(), 1e-5);
   EXPECT_NEAR(v[5], j["crack_damage_two_segment_over_peak"].get<double>(), 1e-5);
+  // The three-segment fit's bends: the first is crack damage where its rise passes the test.
+  EXPECT_LT(v[7], v[8]) << row;
+  if (v[9] >= 4.0) EXPECT_NEAR(v[7], v[4], 1e-5) << row;
 
   // A malformed series.csv: named with its line, and no table printed.
   const fs::path bad = fresh_dir("analyze_bad");

@@ -209,19 +209,33 @@ int main(int argc, char** argv) {
       return 0;
     } else if (*analyze_cmd) {
       // Read every file before printing, so a malformed one leaves no half table.
-      std::vector<Metrics> ms;
+      struct Row {
+        Metrics m;
+        double first_bend = 0.0, second_bend = 0.0, rise_z = 0.0;  // of the three-segment fit, if found
+      };
+      std::vector<Row> rows;
       for (const std::string& a : analyze_paths) {
         const std::filesystem::path p = std::filesystem::is_directory(a) ? std::filesystem::path(a) / "series.csv" : std::filesystem::path(a);
-        ms.push_back(analyze(read_series_csv(p)));
+        const std::vector<Sample> s = read_series_csv(p);
+        Row r{analyze(s)};
+        const ThreeSegmentFit f = crack_three_segment_fit(s, r.m.initiation_index, r.m.peak_index);
+        if (f.found && r.m.peak_stress > 0) {
+          r.first_bend = s[f.first_hinge].axial_stress / r.m.peak_stress;
+          r.second_bend = s[f.second_hinge].axial_stress / r.m.peak_stress;
+          r.rise_z = f.first_rise_z;
+        }
+        rows.push_back(r);
       }
       std::printf("run,peak_strength_MPa,youngs_modulus_GPa,poisson_ratio,crack_initiation_over_peak,"
-                  "crack_damage_over_peak,crack_damage_two_segment_over_peak,crack_damage_volumetric_over_peak\n");
-      for (std::size_t i = 0; i < ms.size(); ++i) {
-        const Metrics& m = ms[i];
+                  "crack_damage_over_peak,crack_damage_two_segment_over_peak,crack_damage_volumetric_over_peak,"
+                  "first_bend_over_peak,second_bend_over_peak,first_bend_rise_z\n");
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        const Metrics& m = rows[i].m;
         const double of_peak = m.peak_stress > 0 ? 1 / m.peak_stress : 0.0;
-        std::printf("%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", analyze_paths[i].c_str(), m.peak_stress / 1e6,
-                    m.youngs_modulus / 1e9, m.poisson_ratio, m.crack_initiation * of_peak, m.crack_damage * of_peak,
-                    m.crack_damage_two_segment * of_peak, m.crack_damage_volumetric_2d * of_peak);
+        std::printf("%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3g\n", analyze_paths[i].c_str(),
+                    m.peak_stress / 1e6, m.youngs_modulus / 1e9, m.poisson_ratio, m.crack_initiation * of_peak,
+                    m.crack_damage * of_peak, m.crack_damage_two_segment * of_peak,
+                    m.crack_damage_volumetric_2d * of_peak, rows[i].first_bend, rows[i].second_bend, rows[i].rise_z);
       }
     } else if (*keys) {
       std::cout << scenario_keys_markdown() << render_and_timeline_keys_markdown();
