@@ -218,7 +218,7 @@ int main(int argc, char** argv) {
         const std::filesystem::path p = std::filesystem::is_directory(a) ? std::filesystem::path(a) / "series.csv" : std::filesystem::path(a);
         const std::vector<Sample> s = read_series_csv(p);
         Row r{analyze(s)};
-        const ThreeSegmentFit f = crack_three_segment_fit(s, r.m.initiation_index, r.m.peak_index);
+        const ThreeSegmentFit& f = r.m.crack_fit;
         if (f.found && r.m.peak_stress > 0) {
           r.first_bend = s[f.first_hinge].axial_stress / r.m.peak_stress;
           r.second_bend = s[f.second_hinge].axial_stress / r.m.peak_stress;

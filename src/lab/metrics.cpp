@@ -140,13 +140,6 @@ ThreeSegmentFit crack_three_segment_fit(const std::vector<Sample>& s, std::size_
   return f;
 }
 
-std::size_t crack_acceleration_onset_index(const std::vector<Sample>& s, std::size_t first,
-                                           std::size_t last) {
-  const ThreeSegmentFit f = crack_three_segment_fit(s, first, last);
-  if (f.found && f.first_rise_z >= kCrackRateRiseZ) return f.first_hinge;
-  return crack_acceleration_index(s, first, last);
-}
-
 Metrics analyze(const std::vector<Sample>& s, double initiation_fraction) {
   Metrics m;
   if (s.empty()) return m;
@@ -185,8 +178,10 @@ Metrics analyze(const std::vector<Sample>& s, double initiation_fraction) {
         break;
       }
     m.crack_initiation = s[ci].axial_stress;
-    const std::size_t cd = crack_acceleration_onset_index(s, ci, m.peak_index);
     const std::size_t cd2 = crack_acceleration_index(s, ci, m.peak_index);
+    m.crack_fit = crack_three_segment_fit(s, ci, m.peak_index);
+    const bool rises = m.crack_fit.found && m.crack_fit.first_rise_z >= kCrackRateRiseZ;
+    const std::size_t cd = rises ? m.crack_fit.first_hinge : cd2;
     m.crack_damage = s[cd].axial_stress;
     m.crack_damage_two_segment = s[cd2].axial_stress;
     m.initiation_index = ci;

@@ -23,6 +23,15 @@ struct Sample {
   double volumetric_eq5() const { return axial_strain + 2.0 * lateral_strain; }
 };
 
+/// The continuous three-segment least-squares fit of crack count vs axial strain between crack
+/// initiation and peak (crack_three_segment_fit below).
+struct ThreeSegmentFit {
+  bool found = false;            ///< false: too few samples or no fit with both rates rising
+  std::size_t first_hinge = 0;   ///< sample indices of e1 and e2
+  std::size_t second_hinge = 0;
+  double first_rise_z = 0.0;     ///< z of the rate rise at e1: cracks from e1 to e2 against the rate before e1 (Poisson)
+};
+
 struct Metrics {
   std::size_t peak_index = 0;
   double peak_stress = 0.0;         ///< Pa
@@ -30,11 +39,15 @@ struct Metrics {
   double youngs_modulus = 0.0;      ///< Pa, secant from the start to 50 % of peak
   double poisson_ratio = 0.0;       ///< -d(lateral)/d(axial) over the same range
   double crack_initiation = 0.0;    ///< Pa, stress when the crack count reaches 2 % of that at peak
-  double crack_damage = 0.0;        ///< Pa, where the crack count starts to accelerate (see below)
+  /// Pa, "the point that the crack numbers start to accelerate" (paper section 4.4): the first bend
+  /// of crack_fit where its rate rise passes kCrackRateRiseZ; otherwise (one bend, or a first bend
+  /// on counting noise) the two-segment hinge.
+  double crack_damage = 0.0;
   double crack_damage_two_segment = 0.0;  ///< Pa, the hinge of the two-segment fit (sessions 1-9)
   std::size_t initiation_index = 0; ///< the samples of crack initiation and crack damage
   std::size_t damage_index = 0;
   std::size_t damage_two_segment_index = 0;
+  ThreeSegmentFit crack_fit;        ///< the fit crack damage was read from (found = false: none)
   double crack_damage_volumetric_2d = 0.0;   ///< Pa, stress at the 2D volumetric-strain reversal
   double crack_damage_volumetric_eq5 = 0.0;  ///< Pa, same with the paper's eq. 5
   std::int64_t cracks_at_peak = 0;
@@ -59,12 +72,6 @@ std::size_t crack_acceleration_index(const std::vector<Sample>& series, std::siz
 /// (the rate rises at both bends), hinges over the same samples as the two-segment fit. It
 /// separates the stages of Diederichs and Kaiser's crack count, the paper's reference [39]:
 /// steady cracking, accelerating cracking, and the burst before the peak.
-struct ThreeSegmentFit {
-  bool found = false;            ///< false: too few samples or no fit with both rates rising
-  std::size_t first_hinge = 0;   ///< sample indices of e1 and e2
-  std::size_t second_hinge = 0;
-  double first_rise_z = 0.0;     ///< rate_rise z score of the count from first to e1 to e2
-};
 ThreeSegmentFit crack_three_segment_fit(const std::vector<Sample>& series, std::size_t first,
                                         std::size_t last);
 
@@ -75,11 +82,5 @@ ThreeSegmentFit crack_three_segment_fit(const std::vector<Sample>& series, std::
 /// 7 of 400 curves and 4 sigma in 2 (test Metrics.CrackDamageIgnoresBendsWithinCountingScatter).
 inline constexpr double kCrackRateRiseZ = 4.0;
 
-/// Crack damage: "the point that the crack numbers start to accelerate" (paper section 4.4). The
-/// first bend of crack_three_segment_fit where the crack rate rises beyond counting scatter
-/// (kCrackRateRiseZ); where it does not (a curve with one bend, a spurious first bend), the
-/// two-segment hinge. Returns a sample index.
-std::size_t crack_acceleration_onset_index(const std::vector<Sample>& series, std::size_t first,
-                                           std::size_t last);
 
 }  // namespace bpm2d
