@@ -43,11 +43,11 @@ void print_report(const RunReport& r) {
   else
     std::printf("E %.2f GPa, Poisson's ratio %.3f, peak %.2f MPa at axial strain %.4f %%\n",
                 m.youngs_modulus / 1e9, m.poisson_ratio, m.peak_stress / 1e6, 100 * m.peak_strain);
-  const double of_peak = m.peak_stress > 0 ? 100 / m.peak_stress : 0.0;  // Pa -> % of peak
   std::printf("crack initiation %.2f MPa (%.1f %% of peak), crack damage %.2f MPa (%.1f %%; two-segment "
               "hinge %.1f %%), volumetric reversal %.2f MPa\n",
-              m.crack_initiation / 1e6, m.crack_initiation * of_peak, m.crack_damage / 1e6,
-              m.crack_damage * of_peak, m.crack_damage_two_segment * of_peak, m.crack_damage_volumetric_2d / 1e6);
+              m.crack_initiation / 1e6, 100 * m.over_peak(m.crack_initiation), m.crack_damage / 1e6,
+              100 * m.over_peak(m.crack_damage), 100 * m.over_peak(m.crack_damage_two_segment),
+              m.crack_damage_volumetric_2d / 1e6);
   std::printf("cracks: %lld tension, %lld shear\n", static_cast<long long>(m.cracks_tension),
               static_cast<long long>(m.cracks_shear));
   if (!r.captures.empty()) {
@@ -219,9 +219,9 @@ int main(int argc, char** argv) {
         const std::vector<Sample> s = read_series_csv(p);
         Row r{analyze(s)};
         const ThreeSegmentFit& f = r.m.crack_fit;
-        if (f.found && r.m.peak_stress > 0) {
-          r.first_bend = s[f.first_hinge].axial_stress / r.m.peak_stress;
-          r.second_bend = s[f.second_hinge].axial_stress / r.m.peak_stress;
+        if (f.found) {
+          r.first_bend = r.m.over_peak(s[f.first_hinge].axial_stress);
+          r.second_bend = r.m.over_peak(s[f.second_hinge].axial_stress);
           r.rise_z = f.first_rise_z;
         }
         rows.push_back(r);
@@ -231,11 +231,10 @@ int main(int argc, char** argv) {
                   "first_bend_over_peak,second_bend_over_peak,first_bend_rise_z\n");
       for (std::size_t i = 0; i < rows.size(); ++i) {
         const Metrics& m = rows[i].m;
-        const double of_peak = m.peak_stress > 0 ? 1 / m.peak_stress : 0.0;
         std::printf("%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3g\n", analyze_paths[i].c_str(),
-                    m.peak_stress / 1e6, m.youngs_modulus / 1e9, m.poisson_ratio, m.crack_initiation * of_peak,
-                    m.crack_damage * of_peak, m.crack_damage_two_segment * of_peak,
-                    m.crack_damage_volumetric_2d * of_peak, rows[i].first_bend, rows[i].second_bend, rows[i].rise_z);
+                    m.peak_stress / 1e6, m.youngs_modulus / 1e9, m.poisson_ratio, m.over_peak(m.crack_initiation),
+                    m.over_peak(m.crack_damage), m.over_peak(m.crack_damage_two_segment),
+                    m.over_peak(m.crack_damage_volumetric_2d), rows[i].first_bend, rows[i].second_bend, rows[i].rise_z);
       }
     } else if (*keys) {
       std::cout << scenario_keys_markdown() << render_and_timeline_keys_markdown();

@@ -122,10 +122,9 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   j["crack_damage_two_segment_MPa"] = m.crack_damage_two_segment / 1e6;
   j["crack_damage_volumetric_MPa"] = m.crack_damage_volumetric_2d / 1e6;
   j["crack_damage_volumetric_eq5_MPa"] = m.crack_damage_volumetric_eq5 / 1e6;
-  j["crack_initiation_over_peak"] = m.peak_stress > 0 ? m.crack_initiation / m.peak_stress : 0.0;
-  j["crack_damage_over_peak"] = m.peak_stress > 0 ? m.crack_damage / m.peak_stress : 0.0;
-  j["crack_damage_two_segment_over_peak"] =
-      m.peak_stress > 0 ? m.crack_damage_two_segment / m.peak_stress : 0.0;
+  j["crack_initiation_over_peak"] = m.over_peak(m.crack_initiation);
+  j["crack_damage_over_peak"] = m.over_peak(m.crack_damage);
+  j["crack_damage_two_segment_over_peak"] = m.over_peak(m.crack_damage_two_segment);
   j["cracks_at_peak"] = m.cracks_at_peak;
   j["cracks_tension"] = m.cracks_tension;
   j["cracks_shear"] = m.cracks_shear;

@@ -140,11 +140,10 @@ bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& 
       << "set title sprintf('tensile strength %.2f MPa', " << r.tensile_strength / 1e6 << ")\n"
       << "plot '" << data.string() << "' u 1:5 w l lw 2 lc rgb '#000000' t 'indirect tensile stress'\n";
   }
-  const double of_peak = m.peak_stress > 0 ? 100 / m.peak_stress : 0.0;  // Pa -> % of peak
   g << "set title sprintf('crack initiation %.1f MPa (%.0f %% of peak), crack damage %.1f MPa (%.0f %%;"
-    << " two-segment hinge %.0f %%)', " << m.crack_initiation / 1e6 << ", " << m.crack_initiation * of_peak
-    << ", " << m.crack_damage / 1e6 << ", " << m.crack_damage * of_peak << ", "
-    << m.crack_damage_two_segment * of_peak << ")\n"
+    << " two-segment hinge %.0f %%)', " << m.crack_initiation / 1e6 << ", " << 100 * m.over_peak(m.crack_initiation)
+    << ", " << m.crack_damage / 1e6 << ", " << 100 * m.over_peak(m.crack_damage) << ", "
+    << 100 * m.over_peak(m.crack_damage_two_segment) << ")\n"
     << "set xlabel 'axial strain (%)'\nset ylabel 'axial stress (MPa)'\nset y2label 'cracks'\n"
     << "set y2tics\nset ytics nomirror\nset key top left\n"
     << "plot '" << data.string() << "' u 1:5 w l lw 2 lc rgb '#000000' t 'axial stress', "

@@ -328,18 +328,20 @@ void plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, c
       << " = " << spec.x_values[key.second] << "\\ncracks before the peak, one line per seed\" noenhanced\n"
       << "set xlabel 'axial stress / peak'\nset ylabel 'cracks / cracks at peak'\nset grid\n"
       << "set key top left\nset xrange [0:1]\nset yrange [0:1]\n"
-      << "plot for [k=0:" << g.size() - 1 << "] '" << dat.string()
-      << "' index 2*k w l lw 1.5 lc k+1 notitle, \\\n"
-      << "     for [k=0:" << g.size() - 1 << "] '" << dat.string()
-      << "' index 2*k+1 every ::0::0 w p pt 6 ps 1.5 lc k+1 notitle, \\\n"
-      << "     for [k=0:" << g.size() - 1 << "] '" << dat.string()
-      << "' index 2*k+1 every ::1::1 w p pt 7 ps 1.5 lc k+1 notitle, \\\n"
-      << "     for [k=0:" << g.size() - 1 << "] '" << dat.string()
-      << "' index 2*k+1 every ::2::2 w p pt 2 ps 1.5 lc k+1 notitle, \\\n"
-      << "     NaN w p pt 6 ps 1.5 lc 'black' t 'crack initiation (2 % of the cracks at peak)', \\\n"
-      << "     NaN w p pt 7 ps 1.5 lc 'black' t 'crack damage (start of the crack acceleration)', \\\n"
-      << "     NaN w p pt 2 ps 1.5 lc 'black' t 'two-segment hinge (the earlier reading)'\n"
-      << "set output\n";
+      << "plot for [k=0:" << g.size() - 1 << "] '" << dat.string() << "' index 2*k w l lw 1.5 lc k+1 notitle";
+    // The markers, in the order of block 2k+1's rows: one plot per marker, its legend entry after.
+    static const struct {
+      int point_type;
+      const char* title;
+    } kMarkers[] = {{6, "crack initiation (2 % of the cracks at peak)"},
+                    {7, "crack damage (start of the crack acceleration)"},
+                    {2, "two-segment hinge (the earlier reading)"}};
+    for (std::size_t i = 0; i < std::size(kMarkers); ++i)
+      p << ", \\\n     for [k=0:" << g.size() - 1 << "] '" << dat.string() << "' index 2*k+1 every ::" << i
+        << "::" << i << " w p pt " << kMarkers[i].point_type << " ps 1.5 lc k+1 notitle";
+    for (const auto& mk : kMarkers)
+      p << ", \\\n     NaN w p pt " << mk.point_type << " ps 1.5 lc 'black' t '" << mk.title << "'";
+    p << "\nset output\n";
     std::string why;
     if (!run_gnuplot(p.str(), png.string() + ".tmp.png", png, why))
       std::fprintf(stderr, "bpm2d: warning: no crack-curve figure for %s: %s\n", tag.c_str(), why.c_str());

@@ -54,6 +54,8 @@ struct Metrics {
   std::int64_t cracks_tension = 0;  ///< at the end of the test
   std::int64_t cracks_shear = 0;
   bool has_peak = false;            ///< a post-peak drop was seen
+  /// A stress as a fraction of the peak (0 when there is no peak).
+  double over_peak(double stress) const { return peak_stress > 0 ? stress / peak_stress : 0.0; }
 };
 
 /// initiation_fraction: the crack-count fraction of the count at peak for crack initiation (0.02).
