@@ -15,6 +15,14 @@ target_compile_definitions(test_app PRIVATE BPM2D_TEST_BINARY="$<TARGET_FILE:bpm
 add_dependencies(test_app bpm2d)
 gtest_discover_tests(test_app DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "e2e")
 
+# Determinism across 1, 2 and 3 threads on the parallel path. Run alone (ctest -j2 would put a
+# second test beside its 2- and 3-thread runs), with threads that sleep rather than spin at the
+# step's barriers: 3 threads on 2 cores would otherwise spin away the core the third one needs.
+add_executable(test_determinism test_determinism.cpp)
+target_link_libraries(test_determinism PRIVATE bpm2d_app GTest::gtest_main)
+gtest_discover_tests(test_determinism DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS "determinism" RUN_SERIAL TRUE ENVIRONMENT "OMP_WAIT_POLICY=passive")
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
   add_subdirectory(render)
 endif()

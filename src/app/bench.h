@@ -9,7 +9,10 @@
 namespace bpm2d {
 
 struct BenchOptions {
-  std::vector<double> rmin_mm = {0.45, 0.25};  ///< the 3,700- and 12,000-particle specimens
+  /// Built-in scenarios (or files) timed at their own particle size: by default the calibrated
+  /// DanBa specimen (clumps, joint planes, 12,000 particles) and the plain biotite specimen.
+  std::vector<std::string> scenarios = {"danba_calibrated_sample1_ucs"};
+  std::vector<double> rmin_mm = {0.45, 0.25};  ///< the biotite specimen at these Rmin (3,700, 12,000)
   std::int64_t steps = 4000;                   ///< timed loading steps per thread count
   std::vector<int> threads = {1, 2};
 };

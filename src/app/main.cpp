@@ -21,16 +21,6 @@ namespace {
 
 using namespace bpm2d;
 
-/// A path to a scenario file, or the name of a built-in one.
-Scenario resolve_scenario(const std::string& arg) {
-  // With no scenario: the calibrated DanBa schist, sample 1 (the paper's own model).
-  if (arg.empty()) return builtin_scenario("danba_calibrated_sample1_ucs");
-  if (std::filesystem::exists(arg)) return load_scenario_file(arg);
-  if (arg.find('/') == std::string::npos && arg.find(".toml") == std::string::npos)
-    return builtin_scenario(arg);
-  throw ScenarioError("cannot open scenario file '" + arg + "'");
-}
-
 void print_report(const RunReport& r) {
   const Metrics& m = r.test.metrics;
   std::printf("particles %zu, bonds %zu, floaters %zu (genesis %.1f s)\n", r.genesis.particles,
@@ -97,10 +87,12 @@ int main(int argc, char** argv) {
                "capture FILE.png, vtk FILE.vtp, video_start FILE.mp4, video_stop [FILE], set_velocity V,\n"
                "print TEXT, click BUTTON, quit. End of input: the run goes on to its end.");
 
-  auto* bench = app.add_subcommand("bench", "Benchmark: ns per particle-step on the 3,700- and 12,000-particle UCS specimens");
+  auto* bench = app.add_subcommand("bench", "Benchmark: ns per particle-step on the DanBa and biotite UCS specimens");
   BenchOptions bopt;
   bench->add_option("--steps", bopt.steps, "Timed steps per case")->check(CLI::PositiveNumber);
-  bench->add_option("--rmin-mm", bopt.rmin_mm, "Specimen Rmin values (mm)");
+  bench->add_option("--rmin-mm", bopt.rmin_mm, "Biotite specimen Rmin values (mm)");
+  bench->add_option("--threads", bopt.threads, "Thread counts to time (default: 1 2)");
+  bench->add_option("--scenario", bopt.scenarios, "Scenarios timed at their own size (default: danba_calibrated_sample1_ucs)");
 
   auto* rbench = app.add_subcommand("render-bench", "Benchmark: snapshot, render, PNG and video frame times on a real specimen");
   RenderBenchOptions ropt;
@@ -170,6 +162,8 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
       print_report(run_scenario(s, opt));
     } else if (*bench) {
+      // Scenarios named alone: time only those.
+      if (bench->count("--scenario") > 0 && bench->count("--rmin-mm") == 0) bopt.rmin_mm.clear();
       return run_bench(bopt);
     } else if (*rbench) {
       return run_render_bench(ropt);

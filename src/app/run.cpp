@@ -24,6 +24,15 @@ Scenario builtin_scenario(const std::string& name) {
   throw ScenarioError("no built-in scenario '" + name + "' (built-in: " + names + ")");
 }
 
+Scenario resolve_scenario(const std::string& arg) {
+  // With no scenario: the calibrated DanBa schist, sample 1 (the paper's own model).
+  if (arg.empty()) return builtin_scenario("danba_calibrated_sample1_ucs");
+  if (std::filesystem::exists(arg)) return load_scenario_file(arg);
+  if (arg.find('/') == std::string::npos && arg.find(".toml") == std::string::npos)
+    return builtin_scenario(arg);
+  throw ScenarioError("cannot open scenario file '" + arg + "'");
+}
+
 GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& progress) {
   GenesisReport rep = generate_specimen(world, s.genesis, pair_rules(s), s.step, s.wall, s.seed, progress);
   if (s.flaws.any()) {

@@ -51,6 +51,9 @@ struct RunReport {
 /// need `bpm2d live`; retrospective triggers need `bpm2d run` (two passes).
 void check_timeline_for_mode(const Scenario& s, bool live);
 
+/// A path to a scenario file, or the name of a built-in one (empty: danba_calibrated_sample1_ucs).
+Scenario resolve_scenario(const std::string& arg);
+
 /// Builds the specimen of a scenario (genesis only).
 GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& progress = {});
 

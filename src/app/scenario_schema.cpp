@@ -485,6 +485,10 @@ std::vector<KeySpec> build_schema() {
       real_key("solver.dt_s", "s", 0, at_least(0), "fixed time step; 0 = automatic", BPM2D_FIELD(step.dt)));
   t.push_back(real_key("solver.mass_scale", "-", 0, at_least(1),
                        "density scaling for quasi-static runs; 1 = off", BPM2D_FIELD(step.mass_scale)));
+  t.push_back(bool_key("solver.body_scaling",
+                       "per-body density scaling: each body's inertia raised so its critical step "
+                       "reaches the unclumped particles' (quasi-static runs)",
+                       BPM2D_FIELD(step.body_scaling)));
   t.push_back(bool_key("solver.fix_rotation", "freeze all particle rotations (paper Fig. 8)",
                        BPM2D_FIELD(step.fix_rotation)));
   t.push_back(

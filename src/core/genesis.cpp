@@ -269,6 +269,9 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   const Box box = box_of(g);
   world.rules = rules;
   world.set_step_settings(step);
+  // Genesis packs and relaxes with the bodies' true inertia: the specimen is the same with and
+  // without per-body density scaling, which then applies to the test (platen_test.h).
+  world.set_body_scaling(false);
   world.set_wall_settings(wall);
   const double kw = wall.kn_factor * 2.0 * material.Ec;
   world.add_wall({Vec2(0, 0), Vec2(0, 1), Vec2(0, 0), kw});        // 0 bottom
@@ -400,6 +403,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   rep.particles = world.p.size();
   rep.bonds = world.bonds.count_intact();
   world.cracks.clear();  // relaxation may break a few bonds; the test starts with an empty log
+  world.set_body_scaling(step.body_scaling);
   report_progress("genesis done", 1.0);
   return rep;
 }

@@ -117,6 +117,12 @@ struct StepSettings {
   double dt_safety = 0.8;     ///< dt = safety * dt_crit, in (0, 1]
   double dt = 0.0;            ///< s; 0 = automatic (safety * critical)
   double mass_scale = 1.0;    ///< density scaling for quasi-static runs (>= 1; 1 = off)
+  /// Per-body density scaling (PFC's quasi-static practice): every body, a particle or a clump,
+  /// gets its own translational and rotational inertial mass, raised where needed so that its
+  /// critical step is at least the smallest translational critical step of an unclumped particle;
+  /// the time step then follows that particle instead of the stiffest clump rotation. Gravity-free
+  /// quasi-static loading only: the inertia changes, the stiffnesses and strengths do not.
+  bool body_scaling = false;
   bool fix_rotation = false;  ///< freeze all particle rotations (paper Fig. 8)
   int threads = 0;            ///< OpenMP threads; 0 = all cores
   int parallel_min_particles = 2000;  ///< below this the step runs serially (same results)

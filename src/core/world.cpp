@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -62,6 +63,8 @@ std::int32_t World::add_particle(const Vec2& x, double r, std::int32_t material)
   p.r.push_back(0.0);
   p.mass.push_back(0.0);
   p.inertia.push_back(0.0);
+  p.scale_t.push_back(1.0);
+  p.scale_r.push_back(1.0);
   const MaterialSettings& m = rules.materials.at(static_cast<std::size_t>(material));
   p.kn.push_back(2.0 * kThickness * m.Ec);
   p.ks.push_back(2.0 * kThickness * m.Ec / m.kn_ks);
@@ -119,6 +122,8 @@ void World::build_clumps() {
   clumps.q.assign(nc, Vec2(1, 0));
   clumps.mass.resize(nc);
   clumps.inertia.resize(nc);
+  clumps.scale_t.assign(nc, 1.0);
+  clumps.scale_r.assign(nc, 1.0);
   clumps.offset.assign(1, 0);
   for (std::size_t c = 0; c < nc; ++c) {
     for (auto j : members[c]) {
@@ -172,7 +177,6 @@ void World::set_step_settings(const StepSettings& s) {
   step_ = s;
   for (std::size_t i = 0; i < p.size(); ++i) set_radius(static_cast<std::int32_t>(i), p.r[i]);
   update_clump_mass();
-  if (step_.threads > 0) omp_set_num_threads(step_.threads);
 }
 
 void World::set_friction_override(double mu) {
@@ -199,7 +203,7 @@ void World::permute(const std::vector<std::int32_t>& order) {
     vec = std::move(out);
   };
   pick(p.x); pick(p.v); pick(p.f); pick(p.w); pick(p.moment); pick(p.rot); pick(p.r);
-  pick(p.mass); pick(p.inertia); pick(p.kn); pick(p.ks); pick(p.mu); pick(p.material); pick(p.fixed);
+  pick(p.mass); pick(p.inertia); pick(p.scale_t); pick(p.scale_r); pick(p.kn); pick(p.ks); pick(p.mu); pick(p.material); pick(p.fixed);
   pick(p.x_ref); pick(p.clump); pick(p.layer);
   // Bonds keep their state; renumbered pairs are re-sorted by (a, b) with a < b.
   std::vector<std::size_t> kept;
@@ -410,6 +414,7 @@ void World::rebuild_neighbours() {
     bond_adj_.build(n, bonds.a, bonds.b);
     bond_adj_dirty_ = false;
   }
+  build_slots();
   // Wall candidates: particles within reach of each wall.
   const std::size_t nw = walls.size();
   wall_candidates_.assign(nw, {});
@@ -436,12 +441,14 @@ void World::rebuild_neighbours() {
   for (std::size_t w = 0; w < nw; ++w) wall_build_[w] = walls[w].point;
   max_disp2_ = 0.0;
   need_rebuild_ = false;
+  bodies_dirty_ = true;
 }
 
-double World::critical_dt() {
+void World::stiffness_sums(std::vector<double>& ktran, std::vector<double>& krot) {
   if (need_rebuild_ || bond_adj_dirty_) rebuild_neighbours();
   const std::size_t n = p.size();
-  std::vector<double> ktran(n, 0.0), krot(n, 0.0);
+  ktran.assign(n, 0.0);
+  krot.assign(n, 0.0);
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     const auto a = contacts.a[k], b = contacts.b[k];
     const double kk = contacts.law[k].kn + contacts.law[k].ks;
@@ -471,29 +478,97 @@ double World::critical_dt() {
         ktran[i] += walls[w].kn + ks;
         krot[i] += ks * p.r[i] * p.r[i];
       }
-  double dt = 1.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (p.clump[i] >= 0) continue;  // members move with their clump: the body's estimate below
-    if (ktran[i] > 0.0) dt = std::min(dt, std::sqrt(p.mass[i] / ktran[i]));
-    if (krot[i] > 0.0) dt = std::min(dt, std::sqrt(p.inertia[i] / krot[i]));
+}
+
+namespace {
+/// A clump is one body: its members' stiffnesses act on its mass; about its centroid, a member's
+/// translational stiffness k at arm r adds k r^2 to the rotational one.
+void clump_stiffness(const World& w, std::size_t c, const std::vector<double>& ktran,
+                     const std::vector<double>& krot, double& kt, double& kr) {
+  kt = 0.0;
+  kr = 0.0;
+  for (std::int32_t s = w.clumps.offset[c]; s < w.clumps.offset[c + 1]; ++s) {
+    const auto j = w.clumps.members[s];
+    const double arm = (w.p.x[j] - w.clumps.x[c]).norm() + w.p.r[j];
+    kt += ktran[j];
+    kr += krot[j] + ktran[j] * arm * arm;
   }
-  // A clump is one body: its members' stiffnesses act on its mass; about its centroid, a member's
-  // translational stiffness k at arm r adds k r^2 to the rotational one.
+}
+}  // namespace
+
+void World::build_slots() {
+  const std::size_t n = p.size();
+  slot_offset_.assign(n + 1, 0);
+  contact_slot_.assign(2 * contacts.size(), 0);
+  bond_slot_.assign(2 * bonds.size(), 0);
+  std::int32_t pos = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    slot_offset_[i] = pos;
+    for (std::int32_t s = contact_adj_.offset[i]; s < contact_adj_.offset[i + 1]; ++s)
+      contact_slot_[contact_adj_.entry[s]] = pos++;  // entry = 2k + side
+    for (std::int32_t s = bond_adj_.offset[i]; s < bond_adj_.offset[i + 1]; ++s)
+      bond_slot_[bond_adj_.entry[s]] = pos++;
+  }
+  slot_offset_[n] = pos;
+  slots_.assign(static_cast<std::size_t>(pos), Slot{});
+}
+
+double World::critical_dt() {
+  std::vector<double> ktran, krot;
+  stiffness_sums(ktran, krot);
+  double dt = 1.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.clump[i] >= 0) continue;  // members move with their clump: the body's estimate below
+    if (ktran[i] > 0.0) dt = std::min(dt, std::sqrt(p.mass[i] * p.scale_t[i] / ktran[i]));
+    if (krot[i] > 0.0) dt = std::min(dt, std::sqrt(p.inertia[i] * p.scale_r[i] / krot[i]));
+  }
   for (std::size_t c = 0; c < clumps.size(); ++c) {
-    double kt = 0.0, kr = 0.0;
-    for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
-      const auto j = clumps.members[s];
-      const double arm = (p.x[j] - clumps.x[c]).norm() + p.r[j];
-      kt += ktran[j];
-      kr += krot[j] + ktran[j] * arm * arm;
-    }
-    if (kt > 0.0) dt = std::min(dt, std::sqrt(clumps.mass[c] / kt));
-    if (kr > 0.0) dt = std::min(dt, std::sqrt(clumps.inertia[c] / kr));
+    double kt, kr;
+    clump_stiffness(*this, c, ktran, krot, kt, kr);
+    if (kt > 0.0) dt = std::min(dt, std::sqrt(clumps.mass[c] * clumps.scale_t[c] / kt));
+    if (kr > 0.0) dt = std::min(dt, std::sqrt(clumps.inertia[c] * clumps.scale_r[c] / kr));
   }
   return dt;
 }
 
+void World::compute_body_scaling() {
+  std::vector<double> ktran, krot;
+  stiffness_sums(ktran, krot);
+  // The reference: the smallest translational step of an unclumped particle (with none, nothing
+  // is scaled).
+  double ref = 1.0;
+  bool any = false;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.clump[i] < 0 && ktran[i] > 0.0) {
+      ref = std::min(ref, std::sqrt(p.mass[i] / ktran[i]));
+      any = true;
+    }
+  // Scale s = (ref / own step)^2 = ref^2 k / m where above 1, so that sqrt(s m / k) = ref.
+  const double ref2 = any ? ref * ref : 0.0;
+  auto scale = [ref2](double inertia, double k) {
+    return k > 0.0 ? std::max(1.0, ref2 * k / inertia) : 1.0;
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.scale_t[i] = p.clump[i] < 0 ? scale(p.mass[i], ktran[i]) : 1.0;
+    p.scale_r[i] = p.clump[i] < 0 ? scale(p.inertia[i], krot[i]) : 1.0;
+  }
+  for (std::size_t c = 0; c < clumps.size(); ++c) {
+    double kt, kr;
+    clump_stiffness(*this, c, ktran, krot, kt, kr);
+    clumps.scale_t[c] = scale(clumps.mass[c], kt);
+    clumps.scale_r[c] = scale(clumps.inertia[c], kr);
+  }
+}
+
 void World::update_dt() {
+  if (step_.body_scaling) {
+    compute_body_scaling();
+  } else {
+    std::fill(p.scale_t.begin(), p.scale_t.end(), 1.0);
+    std::fill(p.scale_r.begin(), p.scale_r.end(), 1.0);
+    std::fill(clumps.scale_t.begin(), clumps.scale_t.end(), 1.0);
+    std::fill(clumps.scale_r.begin(), clumps.scale_r.end(), 1.0);
+  }
   const double critical = critical_dt();
   if (step_.dt > 0.0 && step_.dt > critical) throw UnstableTimeStep(step_.dt, critical);
   dt_ = step_.dt > 0.0 ? step_.dt : step_.dt_safety * critical;
@@ -501,9 +576,27 @@ void World::update_dt() {
 
 void World::step() {
   if (need_rebuild_ || bond_adj_dirty_) rebuild_neighbours();
-  compute_interactions();
-  integrate_particles();
-  if (clumps.size() > 0) integrate_clumps();
+  if (bodies_dirty_) build_bodies();
+  // One parallel region per step: the interaction sweep, a barrier (the bodies need every
+  // result), the body sweep, and the region's end (the next step's interactions need every
+  // position). Dynamic chunks let a thread that lost its core to another process take fewer of
+  // them; every result is independent of which thread computed it, so this changes no bit.
+  const bool par = parallel_worthwhile();
+  const int threads = step_.threads > 0 ? step_.threads : omp_get_max_threads();
+  std::int64_t breaks = 0;
+  double maxd2 = max_disp2_;
+#pragma omp parallel num_threads(threads) if (par) reduction(+ : breaks) reduction(max : maxd2)
+  {
+    sweep_interactions(breaks);
+    sweep_bodies(maxd2);
+  }
+  breaks_pending_ = breaks > 0;
+  max_disp2_ = maxd2;
+  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+    double sum = 0.0;
+    for (auto i : wall_candidates_[wi]) sum += wall_fn_[wi * p.size() + i];
+    walls[wi].force = sum;
+  }
   collect_breaks();
   for (auto& w : walls) w.point += w.velocity * dt_;
   // Verlet-list criterion: two particles approaching each other close the skin at twice the
@@ -517,7 +610,36 @@ void World::step() {
   time_ += dt_;
 }
 
-void World::compute_interactions() {
+void World::build_bodies() {
+  // Bodies in particle order: a free particle, or a clump at the place of its first member.
+  bodies_.clear();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::int32_t c = p.clump[i];
+    if (c < 0)
+      bodies_.push_back(static_cast<std::int32_t>(i));
+    else if (static_cast<std::size_t>(c) >= clumps.size())
+      throw std::logic_error("particle " + std::to_string(i) + " is in clump " + std::to_string(c) +
+                             ", which has no body: World::build_clumps first");
+    else if (clumps.members[clumps.offset[c]] == static_cast<std::int32_t>(i))
+      bodies_.push_back(~c);
+  }
+  bodies_dirty_ = false;
+}
+
+namespace {
+constexpr int kChunk = 256;  // interactions or bodies per dynamic chunk
+}  // namespace
+
+void World::scatter(const std::int32_t* slot_of, std::int64_t k, const PairForce& f) {
+  Slot& sa = slots_[slot_of[2 * k]];
+  sa.f = -f.force_b;
+  sa.m = f.moment_a;
+  Slot& sb = slots_[slot_of[2 * k + 1]];
+  sb.f = f.force_b;
+  sb.m = f.moment_b;
+}
+
+void World::sweep_interactions(std::int64_t& breaks) {
   const double dt = dt_;
   const auto nc = static_cast<std::int64_t>(contacts.size());
   const auto nb = static_cast<std::int64_t>(bonds.size());
@@ -525,65 +647,66 @@ void World::compute_interactions() {
   const Vec2* v = p.v.data();
   const double* w = p.w.data();
   const double* r = p.r.data();
-  const bool par = parallel_worthwhile();
   const bool smooth = rules.joints.enabled && rules.joints.smooth && !joint_planes.empty();
   const Vec2 nj0 = joint_planes.empty() ? Vec2(0.0, 1.0) : joint_planes.front().normal;
   const bool flat = bonds.has_flat_joints();
-  std::int64_t breaks = 0;
-#pragma omp parallel if (par)
-  {
 #pragma omp for schedule(static) nowait
-    for (std::int64_t k = 0; k < nc; ++k) {
-      const std::int32_t a = contacts.a[k], b = contacts.b[k];
-      // Most pairs of the list are within the skin but not touching: skip them before the sqrt.
-      const double reach = r[a] + r[b];
-      if ((x[b] - x[a]).squaredNorm() >= reach * reach) {
-        contacts.result[k] = PairForce{};
-        contacts.fs[k] = 0.0;
-        contacts.fn[k] = 0.0;
-        continue;
-      }
-      const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
-      contacts.result[k] = linear_contact(contacts.law[k], contacts.fs[k], kin, contacts.fn[k]);
+  for (std::int64_t k = 0; k < nc; ++k) {
+    const std::int32_t a = contacts.a[k], b = contacts.b[k];
+    // Most pairs of the list are within the skin but not touching: skip them before the sqrt.
+    const double reach = r[a] + r[b];
+    if ((x[b] - x[a]).squaredNorm() >= reach * reach) {
+      contacts.result[k] = PairForce{};
+      contacts.fs[k] = 0.0;
+      contacts.fn[k] = 0.0;
+      scatter(contact_slot_.data(), k, PairForce{});
+      continue;
     }
-#pragma omp for schedule(static) reduction(+ : breaks)
-    for (std::int64_t k = 0; k < nb; ++k) {
-      const std::int32_t a = bonds.a[k], b = bonds.b[k];
-      const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
-      if (smooth && bonds.kind[k] == ContactKind::Joint) {
-        // Smooth joint: along the plane's normal, oriented from A's band to B's (the bands are
-        // numbered along the normal), instead of contact + bond along the centre line.
-        const Vec2 nj = p.layer[b] > p.layer[a] ? nj0 : Vec2(-nj0);
-        bonds.result[k] = smooth_joint(bonds.law[k], bonds.contact[k].mu, bonds.state[k], bonds.intact[k] != 0, nj,
-                                       (v[b] - v[a]) * dt, kin, bonds.broke[k]);
-        bonds.contact_fn[k] = std::max(-bonds.state[k].fn, 0.0);
-        if (bonds.broke[k] != BondBreak::None) ++breaks;
-        continue;
-      }
-      if (flat && bonds.fj_on[k]) {
-        double fn = 0.0, fs = 0.0, m = 0.0;
-        FlatJointBreaks& br = bonds.fj_broke[k];
-        bonds.result[k] = flat_joint(bonds.fj[k], bonds.fj_state[k], kin, br, fn, fs, m);
-        bonds.broke[k] = br.total() == 0 ? BondBreak::None
-                                         : (br.tension > 0 ? BondBreak::Tension : BondBreak::Shear);
-        if (br.total() > 0) ++breaks;
-        bonds.state[k] = ParallelBondState{std::max(fn, 0.0), fs, m};
-        bonds.contact_fn[k] = std::max(-fn, 0.0);
-        continue;
-      }
-      // The linear contact and the parallel bond act in parallel on the same relative motion.
-      PairForce f = linear_contact(bonds.contact[k], bonds.contact_fs[k], kin, bonds.contact_fn[k]);
-      if (bonds.intact[k]) {
-        const PairForce fb = parallel_bond(bonds.law[k], bonds.state[k], kin, bonds.broke[k]);
-        if (bonds.broke[k] != BondBreak::None) ++breaks;
-        f.force_b += fb.force_b;
-        f.moment_a += fb.moment_a;
-        f.moment_b += fb.moment_b;
-      }
-      bonds.result[k] = f;
-    }
+    const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
+    const PairForce f = linear_contact(contacts.law[k], contacts.fs[k], kin, contacts.fn[k]);
+    contacts.result[k] = f;
+    scatter(contact_slot_.data(), k, f);
   }
-  breaks_pending_ = breaks > 0;
+  // The implicit barrier at the end of this loop covers both loops.
+#pragma omp for schedule(static)
+  for (std::int64_t k = 0; k < nb; ++k) {
+    const std::int32_t a = bonds.a[k], b = bonds.b[k];
+    const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
+    if (smooth && bonds.kind[k] == ContactKind::Joint) {
+      // Smooth joint: along the plane's normal, oriented from A's band to B's (the bands are
+      // numbered along the normal), instead of contact + bond along the centre line.
+      const Vec2 nj = p.layer[b] > p.layer[a] ? nj0 : Vec2(-nj0);
+      bonds.result[k] = smooth_joint(bonds.law[k], bonds.contact[k].mu, bonds.state[k], bonds.intact[k] != 0, nj,
+                                     (v[b] - v[a]) * dt, kin, bonds.broke[k]);
+      bonds.contact_fn[k] = std::max(-bonds.state[k].fn, 0.0);
+      if (bonds.broke[k] != BondBreak::None) ++breaks;
+      scatter(bond_slot_.data(), k, bonds.result[k]);
+      continue;
+    }
+    if (flat && bonds.fj_on[k]) {
+      double fn = 0.0, fs = 0.0, m = 0.0;
+      FlatJointBreaks& br = bonds.fj_broke[k];
+      bonds.result[k] = flat_joint(bonds.fj[k], bonds.fj_state[k], kin, br, fn, fs, m);
+      bonds.broke[k] = br.total() == 0 ? BondBreak::None
+                                       : (br.tension > 0 ? BondBreak::Tension : BondBreak::Shear);
+      if (br.total() > 0) ++breaks;
+      bonds.state[k] = ParallelBondState{std::max(fn, 0.0), fs, m};
+      bonds.contact_fn[k] = std::max(-fn, 0.0);
+      scatter(bond_slot_.data(), k, bonds.result[k]);
+      continue;
+    }
+    // The linear contact and the parallel bond act in parallel on the same relative motion.
+    PairForce f = linear_contact(bonds.contact[k], bonds.contact_fs[k], kin, bonds.contact_fn[k]);
+    if (bonds.intact[k]) {
+      const PairForce fb = parallel_bond(bonds.law[k], bonds.state[k], kin, bonds.broke[k]);
+      if (bonds.broke[k] != BondBreak::None) ++breaks;
+      f.force_b += fb.force_b;
+      f.moment_a += fb.moment_a;
+      f.moment_b += fb.moment_b;
+    }
+    bonds.result[k] = f;
+    scatter(bond_slot_.data(), k, f);
+  }
 }
 
 namespace {
@@ -595,140 +718,134 @@ inline double damped(double force, double velocity, double alpha) {
   return force + damp;
 }
 
-/// Sum of a particle's interaction results in adjacency order (fixed, whatever the threads).
-/// Side B receives +force_b and moment_b, side A -force_b and moment_a; written without a branch.
-inline void gather(const Adjacency& adj, const PairForce* result, std::int64_t i, Vec2& f, double& m) {
-  const std::int32_t end = adj.offset[i + 1];
-  for (std::int32_t s = adj.offset[i]; s < end; ++s) {
-    const std::int32_t e = adj.entry[s];
-    const PairForce& pf = result[e >> 1];
-    const double side = static_cast<double>(((e & 1) << 1) - 1);  // +1 for B, -1 for A
-    f += side * pf.force_b;
-    m += (e & 1) ? pf.moment_b : pf.moment_a;
-  }
-}
 }  // namespace
 
-void World::integrate_particles() {
-  const auto n = static_cast<std::int64_t>(p.size());
-  const double dt = dt_;
-  const double alpha = step_.damping;
-  const bool fix_rot = step_.fix_rotation;
+void World::particle_force(std::int64_t i) {
   const std::size_t nw = walls.size();
-  double maxd2 = max_disp2_;
-#pragma omp parallel for schedule(static) reduction(max : maxd2) if (parallel_worthwhile())
-  for (std::int64_t i = 0; i < n; ++i) {
-    Vec2 f(0.0, 0.0);
-    double m = 0.0;
-    gather(contact_adj_, contacts.result.data(), i, f, m);
-    gather(bond_adj_, bonds.result.data(), i, f, m);
-    if (wall_mask_[i]) {
-      for (std::size_t wi = 0; wi < nw; ++wi) {
-        if (!(wall_mask_[i] & (1u << wi))) continue;
-        const Wall& wall = walls[wi];
-        const double pen = p.r[i] - (p.x[i] - wall.point).dot(wall.normal);
-        const double fn = pen > 0.0 ? wall.kn * pen : 0.0;
-        wall_fn_[wi * p.size() + i] = fn;
-        f += fn * wall.normal;
-        if (wall.mu > 0.0) {
-          // Incremental shear along t = perp(normal); the contact point is r behind the centre,
-          // so its slip velocity is (v - v_wall).t - w r and the force's moment is -r fs.
-          double& fs = wall_fs_[wi * p.size() + i];
-          if (pen > 0.0) {
-            const Vec2 t = perp(wall.normal);
-            const double slip = (p.v[i] - wall.velocity).dot(t) - p.w[i] * p.r[i];
-            const double limit = wall.mu * fn;
-            fs = std::clamp(fs - wall.ks * slip * dt, -limit, limit);
-            f += fs * t;
-            m -= p.r[i] * fs;
-          } else {
-            fs = 0.0;
-          }
+  const double dt = dt_;
+  Vec2 f(0.0, 0.0);
+  double m = 0.0;
+  // The particle's slots in order (fixed, whatever the threads): contacts', then bonds'.
+  for (std::int32_t s = slot_offset_[i]; s < slot_offset_[i + 1]; ++s) {
+    f += slots_[s].f;
+    m += slots_[s].m;
+  }
+  if (wall_mask_[i]) {
+    for (std::size_t wi = 0; wi < nw; ++wi) {
+      if (!(wall_mask_[i] & (1u << wi))) continue;
+      const Wall& wall = walls[wi];
+      const double pen = p.r[i] - (p.x[i] - wall.point).dot(wall.normal);
+      const double fn = pen > 0.0 ? wall.kn * pen : 0.0;
+      wall_fn_[wi * p.size() + i] = fn;
+      f += fn * wall.normal;
+      if (wall.mu > 0.0) {
+        // Incremental shear along t = perp(normal); the contact point is r behind the centre,
+        // so its slip velocity is (v - v_wall).t - w r and the force's moment is -r fs.
+        double& fs = wall_fs_[wi * p.size() + i];
+        if (pen > 0.0) {
+          const Vec2 t = perp(wall.normal);
+          const double slip = (p.v[i] - wall.velocity).dot(t) - p.w[i] * p.r[i];
+          const double limit = wall.mu * fn;
+          fs = std::clamp(fs - wall.ks * slip * dt, -limit, limit);
+          f += fs * t;
+          m -= p.r[i] * fs;
+        } else {
+          fs = 0.0;
         }
       }
     }
-    p.f[i] = f;
-    p.moment[i] = m;
-    if (p.clump[i] >= 0) continue;  // moved with its clump (integrate_clumps)
-    // Local non-viscous damping (PFC): each component's force reduced by alpha |F| against the
-    // velocity; the central-difference update then advances v by half-steps and x by full steps.
-    Vec2& vi = p.v[i];
-    const double inv_m = 1.0 / p.mass[i];
-    const std::uint8_t fixed = p.fixed[i];
-    for (int c = 0; c < 2; ++c) {
-      if (fixed & (1u << c)) continue;
-      vi[c] += damped(f[c], vi[c], alpha) * inv_m * dt;
-    }
-    p.x[i] += vi * dt;
-    if (fixed & 4u) {
-      p.rot[i] += p.w[i] * dt;
-    } else if (!fix_rot) {
-      p.w[i] += damped(m, p.w[i], alpha) / p.inertia[i] * dt;
-      p.rot[i] += p.w[i] * dt;
-    } else {
-      p.w[i] = 0.0;
-    }
-    const double d2 = (p.x[i] - x_build_[i]).squaredNorm();
-    if (d2 > maxd2) maxd2 = d2;
   }
-  max_disp2_ = maxd2;
-  for (std::size_t wi = 0; wi < nw; ++wi) {
-    double sum = 0.0;
-    for (auto i : wall_candidates_[wi]) sum += wall_fn_[wi * p.size() + i];
-    walls[wi].force = sum;
+  p.f[i] = f;
+  p.moment[i] = m;
+}
+
+void World::sweep_bodies(double& maxd2) {
+  const auto nbody = static_cast<std::int64_t>(bodies_.size());
+#pragma omp for schedule(static)
+  for (std::int64_t k = 0; k < nbody; ++k) {
+    const std::int32_t body = bodies_[k];
+    if (body >= 0) {
+      particle_force(body);
+      integrate_particle(body, maxd2);
+    } else {
+      const std::int32_t c = ~body;
+      for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s)
+        particle_force(clumps.members[s]);
+      integrate_clump(c, maxd2);
+    }
   }
 }
 
-void World::integrate_clumps() {
-  const auto nc = static_cast<std::int64_t>(clumps.size());
+void World::integrate_particle(std::int64_t i, double& maxd2) {
   const double dt = dt_;
   const double alpha = step_.damping;
-  const bool fix_rot = step_.fix_rotation;
-  double maxd2 = max_disp2_;
-#pragma omp parallel for schedule(static) reduction(max : maxd2) if (parallel_worthwhile())
-  for (std::int64_t c = 0; c < nc; ++c) {
-    // Sum of the members' forces and moments about the centroid, in member order.
-    Vec2 f(0.0, 0.0);
-    double m = 0.0;
-    const Vec2 xc = clumps.x[c];
-    for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
-      const auto j = clumps.members[s];
-      f += p.f[j];
-      m += p.moment[j] + cross(p.x[j] - xc, p.f[j]);
-    }
-    Vec2& v = clumps.v[c];
-    for (int k = 0; k < 2; ++k) {
-      v[k] += damped(f[k], v[k], alpha) / clumps.mass[c] * dt;
-    }
-    clumps.x[c] += v * dt;
-    double& w = clumps.w[c];
-    if (!fix_rot) {
-      w += damped(m, w, alpha) / clumps.inertia[c] * dt;
-    } else {
-      w = 0.0;
-    }
-    // Orientation update by the Cayley transform (exactly unit length, no library trig):
-    // q <- q (1 + i h/2) / (1 - i h/2), h = w dt, a rotation by 2 atan(h/2) = h (1 - h^2/12 ...).
-    const double h = w * dt;
-    const double den = 1.0 + 0.25 * h * h;
-    const double cr = (1.0 - 0.25 * h * h) / den, sr = h / den;
-    Vec2& q = clumps.q[c];
-    q = Vec2(q.x() * cr - q.y() * sr, q.x() * sr + q.y() * cr);
-    q /= std::sqrt(q.squaredNorm());  // rounding would otherwise let |q|, and the grain, drift
-    const Vec2 xnew = clumps.x[c];
-    for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
-      const auto j = clumps.members[s];
-      const Vec2& r0 = clumps.rel0[s];
-      const Vec2 r(q.x() * r0.x() - q.y() * r0.y(), q.y() * r0.x() + q.x() * r0.y());
-      p.x[j] = xnew + r;
-      p.v[j] = v + w * perp(r);
-      p.w[j] = w;
-      p.rot[j] += w * dt;
-      const double d2 = (p.x[j] - x_build_[j]).squaredNorm();
-      if (d2 > maxd2) maxd2 = d2;
-    }
+  // Local non-viscous damping (PFC): each component's force reduced by alpha |F| against the
+  // velocity; the central-difference update then advances v by half-steps and x by full steps.
+  const Vec2 f = p.f[i];
+  const double m = p.moment[i];
+  Vec2& vi = p.v[i];
+  const double inv_m = 1.0 / (p.mass[i] * p.scale_t[i]);
+  const std::uint8_t fixed = p.fixed[i];
+  for (int c = 0; c < 2; ++c) {
+    if (fixed & (1u << c)) continue;
+    vi[c] += damped(f[c], vi[c], alpha) * inv_m * dt;
   }
-  max_disp2_ = maxd2;
+  p.x[i] += vi * dt;
+  if (fixed & 4u) {
+    p.rot[i] += p.w[i] * dt;
+  } else if (!step_.fix_rotation) {
+    p.w[i] += damped(m, p.w[i], alpha) / (p.inertia[i] * p.scale_r[i]) * dt;
+    p.rot[i] += p.w[i] * dt;
+  } else {
+    p.w[i] = 0.0;
+  }
+  const double d2 = (p.x[i] - x_build_[i]).squaredNorm();
+  if (d2 > maxd2) maxd2 = d2;
+}
+
+void World::integrate_clump(std::int32_t c, double& maxd2) {
+  const double dt = dt_;
+  const double alpha = step_.damping;
+  // Sum of the members' forces and moments about the centroid, in member order.
+  Vec2 f(0.0, 0.0);
+  double m = 0.0;
+  const Vec2 xc = clumps.x[c];
+  for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
+    const auto j = clumps.members[s];
+    f += p.f[j];
+    m += p.moment[j] + cross(p.x[j] - xc, p.f[j]);
+  }
+  Vec2& v = clumps.v[c];
+  for (int k = 0; k < 2; ++k) {
+    v[k] += damped(f[k], v[k], alpha) / (clumps.mass[c] * clumps.scale_t[c]) * dt;
+  }
+  clumps.x[c] += v * dt;
+  double& w = clumps.w[c];
+  if (!step_.fix_rotation) {
+    w += damped(m, w, alpha) / (clumps.inertia[c] * clumps.scale_r[c]) * dt;
+  } else {
+    w = 0.0;
+  }
+  // Orientation update by the Cayley transform (exactly unit length, no library trig):
+  // q <- q (1 + i h/2) / (1 - i h/2), h = w dt, a rotation by 2 atan(h/2) = h (1 - h^2/12 ...).
+  const double h = w * dt;
+  const double den = 1.0 + 0.25 * h * h;
+  const double cr = (1.0 - 0.25 * h * h) / den, sr = h / den;
+  Vec2& q = clumps.q[c];
+  q = Vec2(q.x() * cr - q.y() * sr, q.x() * sr + q.y() * cr);
+  q /= std::sqrt(q.squaredNorm());  // rounding would otherwise let |q|, and the grain, drift
+  const Vec2 xnew = clumps.x[c];
+  for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
+    const auto j = clumps.members[s];
+    const Vec2& r0 = clumps.rel0[s];
+    const Vec2 r(q.x() * r0.x() - q.y() * r0.y(), q.y() * r0.x() + q.x() * r0.y());
+    p.x[j] = xnew + r;
+    p.v[j] = v + w * perp(r);
+    p.w[j] = w;
+    p.rot[j] += w * dt;
+    const double d2 = (p.x[j] - x_build_[j]).squaredNorm();
+    if (d2 > maxd2) maxd2 = d2;
+  }
 }
 
 void World::collect_breaks() {

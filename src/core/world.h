@@ -85,6 +85,9 @@ struct Particles {
   std::vector<double> w, moment, rot;
   // properties
   std::vector<double> r, mass, inertia;  ///< mass and inertia include mass scaling
+  /// Per-body density scaling (StepSettings::body_scaling) of the translational and rotational
+  /// inertia in the equations of motion: 1 = none. Set by World::update_dt.
+  std::vector<double> scale_t, scale_r;
   std::vector<double> kn, ks, mu;        ///< particle stiffnesses kn_p = 2 t Ec, ks_p, friction
   std::vector<std::int32_t> material;    ///< index into World::rules.materials
   /// Degrees of freedom whose velocity is prescribed (PFC's "fix"): bit 0 x, bit 1 y, bit 2 rotation.
@@ -142,6 +145,7 @@ struct Clumps {
   std::vector<double> w;                ///< angular velocity
   std::vector<Vec2> q;                  ///< orientation as (cos, sin), updated without library trig
   std::vector<double> mass, inertia;
+  std::vector<double> scale_t, scale_r;  ///< per-body density scaling, as Particles::scale_t
   std::vector<std::int32_t> offset;     ///< members of clump c: members[offset[c] .. offset[c+1])
   std::vector<std::int32_t> members;
   std::vector<Vec2> rel0;               ///< member offsets from the centroid at creation
@@ -191,13 +195,18 @@ class World {
   // --- settings ---
   void set_step_settings(const StepSettings& s);
   const StepSettings& step_settings() const { return step_; }
+  /// Turn per-body density scaling on or off (StepSettings::body_scaling); the next update_dt
+  /// sets the scales, nothing else changes.
+  void set_body_scaling(bool on) { step_.body_scaling = on; }
   void set_wall_settings(const WallSettings& s) { wall_settings_ = s; }
   const WallSettings& wall_settings() const { return wall_settings_; }
-  /// Critical time step estimate: min over particles of sqrt(m / k_tran) and sqrt(I / k_rot), with
-  /// k summed over all candidate contacts (within the skin) and intact bonds.
+  /// Critical time step estimate: min over bodies of sqrt(m / k_tran) and sqrt(I / k_rot), with
+  /// k summed over all candidate contacts (within the skin) and intact bonds, and m and I those
+  /// of the equations of motion (with any per-body scaling).
   double critical_dt();
-  /// Set dt from the settings (fixed or safety * critical). Throws UnstableTimeStep when a fixed
-  /// step is above the critical one.
+  /// Set dt from the settings (fixed or safety * critical). With body_scaling, first sets each
+  /// body's density scaling so that its critical step is at least the smallest translational one
+  /// of an unclumped particle. Throws UnstableTimeStep when a fixed step is above the critical one.
   void update_dt();
   double dt() const { return dt_; }
   void set_dt(double dt) { dt_ = dt; }
@@ -237,15 +246,24 @@ class World {
   double rmax() const { return rmax_; }
 
  private:
-  void compute_interactions();
-  void integrate_particles();
-  void integrate_clumps();
+  // The step's sweeps, called inside its parallel region (each an `omp for`).
+  void sweep_interactions(std::int64_t& breaks);
+  void sweep_bodies(double& maxd2);
+  /// Gathers particle i's interaction results and wall forces into p.f and p.moment.
+  void particle_force(std::int64_t i);
+  void integrate_particle(std::int64_t i, double& maxd2);
+  void integrate_clump(std::int32_t c, double& maxd2);
+  void build_bodies();
   void update_clump_mass();
   PairEnds ends(std::int32_t a, std::int32_t b) const {
     return {p.r[a], p.r[b], p.material[a], p.material[b], p.clump[a], p.clump[b], p.layer[a],
             p.layer[b]};
   }
   void collect_breaks();
+  /// Per particle: translational and rotational stiffness summed over its candidate contacts,
+  /// intact bonds and walls (the critical-step estimate's k).
+  void stiffness_sums(std::vector<double>& ktran, std::vector<double>& krot);
+  void compute_body_scaling();
   /// Below a few thousand particles the fork/join of a parallel loop costs more than it saves
   /// (and an oversubscribed core makes it far worse); results do not depend on this choice.
   bool parallel_worthwhile() const {
@@ -268,6 +286,23 @@ class World {
   NeighborGrid grid_;
   std::vector<std::int32_t> pair_a_, pair_b_;  ///< candidate pairs of the last build
   Adjacency contact_adj_, bond_adj_;
+  /// The gather's input, in the order it is summed: particle i's slots are
+  /// slots_[slot_offset_[i] .. slot_offset_[i+1]), its contacts' then its bonds', each in
+  /// adjacency order. Interaction k writes its A side to slots_[*_slot_[2k]] (-force_b, moment_a)
+  /// and its B side to slots_[*_slot_[2k+1]] (force_b, moment_b), so the gather reads memory in
+  /// order and without a branch, and sums exactly what it summed from the per-pair results.
+  struct Slot {
+    Vec2 f{0.0, 0.0};
+    double m = 0.0;
+  };
+  std::vector<Slot> slots_;
+  std::vector<std::int32_t> slot_offset_, contact_slot_, bond_slot_;
+  void build_slots();
+  /// Writes interaction k's result into its two slots (slot_of: contact_slot_ or bond_slot_).
+  void scatter(const std::int32_t* slot_of, std::int64_t k, const PairForce& f);
+  /// The bodies the integration sweeps, in particle order: i >= 0 a free particle, ~c clump c.
+  std::vector<std::int32_t> bodies_;
+  bool bodies_dirty_ = true;
   bool bond_adj_dirty_ = true;
   // per wall: candidate particles and the force each received in the last step
   std::vector<std::vector<std::int32_t>> wall_candidates_;

@@ -1,0 +1,109 @@
+// Determinism across thread counts on the parallel path: the step's sweeps run in parallel even
+// for these small specimens (parallel_min_particles = 0), and a loading run past the peak gives the
+// same state bit for bit on 1, 2 and 3 threads. Each variant takes other laws: parallel bonds and
+// contacts; clumps and joint planes with per-body density scaling; smooth joints, flat joints and
+// flaws with platen friction.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "app/run.h"
+
+namespace bpm2d {
+namespace {
+
+/// FNV-1a over the bytes of everything the step advances, and the crack log.
+struct Hash {
+  std::uint64_t h = 1469598103934665603ULL;
+  void bytes(const void* data, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ULL;
+  }
+  template <class T>
+  void array(const std::vector<T>& v) {
+    bytes(v.data(), v.size() * sizeof(T));
+  }
+};
+
+struct Outcome {
+  std::uint64_t hash = 0;
+  std::int64_t steps = 0;
+  std::size_t cracks = 0;
+  std::string stop;
+};
+
+Outcome run(Scenario s, int threads) {
+  s.step.threads = threads;
+  s.step.parallel_min_particles = 0;  // the parallel path, whatever the size
+  World w;
+  build_specimen(w, s);
+  const PlatenTestResult r = run_platen_test(w, s.test, s.loading, SampleObserver{});
+  Hash h;
+  h.array(w.p.x);
+  h.array(w.p.v);
+  h.array(w.p.w);
+  h.array(w.p.rot);
+  h.array(w.clumps.x);
+  h.array(w.clumps.q);
+  h.array(w.bonds.state);
+  h.array(w.bonds.intact);
+  h.array(w.bonds.contact_fs);
+  h.array(w.contacts.a);
+  h.array(w.contacts.fs);
+  for (const FlatJointState& f : w.bonds.fj_state) h.bytes(&f, sizeof f);
+  for (const CrackEvent& c : w.cracks) {
+    h.bytes(&c.step, sizeof c.step);
+    h.bytes(&c.a, sizeof c.a);
+    h.bytes(&c.b, sizeof c.b);
+    h.bytes(&c.mode, sizeof c.mode);
+  }
+  for (const Sample& smp : r.series) h.bytes(&smp.axial_stress, sizeof smp.axial_stress);
+  return {h.h, r.steps, w.cracks.size(), r.stop_reason};
+}
+
+/// The calibrated DanBa model cut down to a 10 x 20 mm specimen (about 470 particles).
+Scenario small_danba() {
+  Scenario s = builtin_scenario("danba_calibrated_sample1_ucs");
+  s.genesis.width = 0.010;
+  s.genesis.height = 0.020;
+  s.clumps.radius = 0.6e-3;
+  s.clumps.radius_spread = 0.2e-3;
+  s.timeline.clear();
+  return s;
+}
+
+void expect_same_on_1_2_3_threads(const Scenario& s) {
+  const Outcome one = run(s, 1);
+  ASSERT_EQ(one.stop, "post-peak") << "the run should pass its peak";
+  ASSERT_GT(one.cracks, 10u);
+  for (int t : {2, 3}) {
+    const Outcome o = run(s, t);
+    EXPECT_EQ(o.steps, one.steps) << t << " threads";
+    EXPECT_EQ(o.cracks, one.cracks) << t << " threads";
+    EXPECT_EQ(o.hash, one.hash) << t << " threads";
+  }
+}
+
+TEST(Determinism, BondsAndContactsOn123Threads) {
+  expect_same_on_1_2_3_threads(builtin_scenario("small_ucs"));
+}
+
+TEST(Determinism, ClumpsJointPlanesAndBodyScalingOn123Threads) {
+  Scenario s = small_danba();
+  s.step.body_scaling = true;
+  expect_same_on_1_2_3_threads(s);
+}
+
+TEST(Determinism, SmoothAndFlatJointsFlawsAndPlatenFrictionOn123Threads) {
+  Scenario s = small_danba();
+  s.joints.smooth = true;
+  s.flat_joint.scope = FlatJointScope::Matrix;
+  s.flaws.open_fraction = 0.05;
+  s.flaws.damage_fraction = 0.02;
+  s.loading.platen_friction = 0.3;
+  expect_same_on_1_2_3_threads(s);
+}
+
+}  // namespace
+}  // namespace bpm2d
