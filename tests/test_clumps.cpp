@@ -232,3 +232,62 @@ TEST(JointPlanes, DipAndSpacingOnAGrid) {
 
 }  // namespace
 }  // namespace bpm2d
+
+namespace bpm2d {
+namespace {
+
+/// The clump pair with a free particle bonded to member 1 on its right.
+World clump_with_free_neighbour(bool body_scaling) {
+  World w = clump_pair();
+  w.add_particle(Vec2(1.6e-3, 0.3e-3), 0.4e-3, 0);  // touches member 1
+  w.install_bonds(0.01, 3);
+  StepSettings st = w.step_settings();
+  st.body_scaling = body_scaling;
+  w.set_step_settings(st);
+  return w;
+}
+
+TEST(BodyScaling, OffLeavesEveryBodyItsOwnInertia) {
+  World w = clump_with_free_neighbour(false);
+  ASSERT_EQ(w.bonds.size(), 1u);
+  w.update_dt();
+  for (double s : w.p.scale_t) EXPECT_EQ(s, 1.0);
+  for (double s : w.clumps.scale_r) EXPECT_EQ(s, 1.0);
+  EXPECT_DOUBLE_EQ(w.dt(), w.step_settings().dt_safety * w.critical_dt());
+}
+
+TEST(BodyScaling, EveryBodyReachesTheFreeParticlesStep) {
+  World w = clump_with_free_neighbour(true);
+  const double dt_unscaled = [] {
+    World u = clump_with_free_neighbour(false);
+    return u.critical_dt();
+  }();
+  w.update_dt();
+  // The free particle's translational step: m / (kn + ks of its bond and contact).
+  const ParallelBond& pb = w.bonds.law[0];
+  const LinearContact& lc = w.bonds.contact[0];
+  const double k = (pb.kn + pb.ks) * pb.area + lc.kn + lc.ks;
+  const double ref = std::sqrt(w.p.mass[2] / k);
+  EXPECT_EQ(w.p.scale_t[2], 1.0) << "the reference body keeps its mass";
+  EXPECT_GT(w.clumps.scale_r[0], 1.0) << "the clump's rotation limited the unscaled step";
+  EXPECT_LT(dt_unscaled, ref);
+  EXPECT_NEAR(w.critical_dt(), ref, 1e-12 * ref);
+  EXPECT_NEAR(w.dt(), w.step_settings().dt_safety * ref, 1e-12 * ref);
+  // The scaled body obeys M = (s I) dw/dt: the free particle moving up drags member 1 through the
+  // bond, off the centroid; one step's spin change of the clump is M dt / (s I).
+  w.p.v[2] = Vec2(0.0, 0.01);
+  const std::vector<Vec2> x_before = w.p.x;
+  const Vec2 xc = w.clumps.x[0];
+  const double w0 = w.clumps.w[0];
+  w.run(1);
+  double moment = 0.0;
+  for (int j : {0, 1}) moment += w.p.moment[j] + cross(x_before[j] - xc, w.p.f[j]);
+  ASSERT_GT(std::fabs(moment), 0.0);
+  const double expect = w0 + moment / (w.clumps.inertia[0] * w.clumps.scale_r[0]) * w.dt();
+  EXPECT_NEAR(w.clumps.w[0], expect, 1e-12 * std::fabs(expect));
+  EXPECT_GT(std::fabs(w.clumps.w[0] - (w0 + moment / w.clumps.inertia[0] * w.dt())), 1e-3 * std::fabs(expect))
+      << "unscaled inertia would give another spin";
+}
+
+}  // namespace
+}  // namespace bpm2d

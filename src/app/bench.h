@@ -15,6 +15,8 @@ struct BenchOptions {
   std::vector<double> rmin_mm = {0.45, 0.25};  ///< the biotite specimen at these Rmin (3,700, 12,000)
   std::int64_t steps = 4000;                   ///< timed loading steps per thread count
   std::vector<int> threads = {1, 2};
+  bool under_load = true;  ///< also time each thread count beside one competing busy process
+  bool limits = true;      ///< print the counted traffic and work against measured machine rates
 };
 
 /// Runs the benchmark and prints a table to stdout. Returns 0.

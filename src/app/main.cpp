@@ -92,6 +92,9 @@ int main(int argc, char** argv) {
   bench->add_option("--steps", bopt.steps, "Timed steps per case")->check(CLI::PositiveNumber);
   bench->add_option("--rmin-mm", bopt.rmin_mm, "Biotite specimen Rmin values (mm)");
   bench->add_option("--threads", bopt.threads, "Thread counts to time (default: 1 2)");
+  bool no_load = false, no_limits = false;
+  bench->add_flag("--no-load", no_load, "Skip the rows timed beside a competing busy process");
+  bench->add_flag("--no-limits", no_limits, "Skip the memory-bandwidth and flop-rate comparison");
   bench->add_option("--scenario", bopt.scenarios, "Scenarios timed at their own size (default: danba_calibrated_sample1_ucs)");
 
   auto* rbench = app.add_subcommand("render-bench", "Benchmark: snapshot, render, PNG and video frame times on a real specimen");
@@ -164,6 +167,8 @@ int main(int argc, char** argv) {
     } else if (*bench) {
       // Scenarios named alone: time only those.
       if (bench->count("--scenario") > 0 && bench->count("--rmin-mm") == 0) bopt.rmin_mm.clear();
+      bopt.under_load = !no_load;
+      bopt.limits = !no_limits;
       return run_bench(bopt);
     } else if (*rbench) {
       return run_render_bench(ropt);
