@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <cstring>
 #include <map>
 #include <utility>
@@ -159,6 +160,101 @@ double measure_flops(int threads) {
   return best;
 }
 
+/// A block of nx x ny copies of a specimen side by side (the same material at a larger size, for
+/// the scaling table): particles, clumps, layers and bonds copied, nothing bonded across the seams.
+World tiled(const World& base, int nx, int ny) {
+  double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+  for (std::size_t i = 0; i < base.p.size(); ++i) {
+    xmin = std::min(xmin, base.p.x[i].x() - base.p.r[i]);
+    xmax = std::max(xmax, base.p.x[i].x() + base.p.r[i]);
+    ymin = std::min(ymin, base.p.x[i].y() - base.p.r[i]);
+    ymax = std::max(ymax, base.p.x[i].y() + base.p.r[i]);
+  }
+  World w;
+  w.rules = base.rules;
+  w.set_step_settings(base.step_settings());
+  w.set_wall_settings(base.wall_settings());
+  w.joint_planes = base.joint_planes;
+  const std::size_t n = base.p.size();
+  std::int32_t clump_ids = 0;
+  for (std::int32_t c : base.p.clump) clump_ids = std::max(clump_ids, c + 1);
+  for (int ty = 0; ty < ny; ++ty)
+    for (int tx = 0; tx < nx; ++tx) {
+      const Vec2 shift(tx * (xmax - xmin), ty * (ymax - ymin));
+      const auto tile = static_cast<std::int32_t>(ty * nx + tx);
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::int32_t j = w.add_particle(base.p.x[i] + shift, base.p.r[i], base.p.material[i]);
+        w.p.clump[j] = base.p.clump[i] < 0 ? -1 : base.p.clump[i] + tile * clump_ids;
+        w.p.layer[j] = base.p.layer[i];
+      }
+      const auto off = static_cast<std::int32_t>(tile * static_cast<std::int32_t>(n));
+      Bonds& b = w.bonds;
+      for (std::size_t k = 0; k < base.bonds.size(); ++k) {
+        b.a.push_back(base.bonds.a[k] + off);
+        b.b.push_back(base.bonds.b[k] + off);
+        b.law.push_back(base.bonds.law[k]);
+        b.state.push_back(base.bonds.state[k]);
+        b.contact.push_back(base.bonds.contact[k]);
+        b.contact_fs.push_back(base.bonds.contact_fs[k]);
+        b.contact_fn.push_back(base.bonds.contact_fn[k]);
+        b.intact.push_back(base.bonds.intact[k]);
+        b.kind.push_back(base.bonds.kind[k]);
+      }
+    }
+  w.bonds.result.resize(w.bonds.size());
+  w.bonds.broke.assign(w.bonds.size(), BondBreak::None);
+  if (base.clumps.size() > 0) w.build_clumps();
+  w.invalidate_neighbours();
+  return w;
+}
+
+/// Resident memory of this process (bytes), from /proc/self/statm.
+double resident_bytes() {
+  long pages = 0, resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
+/// Time per particle-step and memory per particle from about 1,000 to 1,000,000 particles: blocks
+/// of the small biotite specimen, loaded by platens, on the largest thread count asked for.
+void bench_scaling(const BenchOptions& opt) {
+  Scenario s = builtin_scenario("small_ucs");
+  World base;
+  build_specimen(base, s);
+  const int threads = opt.threads.back();
+  std::printf("\nScaling: blocks of %zu-particle small_ucs tiles (no bonds across the seams), %d threads\n",
+              base.p.size(), threads);
+  std::printf("%9s %7s %9s %8s %14s %14s\n", "particles", "tiles", "steps", "wall(s)", "ns/particle-st",
+              "B/particle");
+  // nx x ny tiles of 10 x 20 mm: nearly square blocks of about 1e3, 1e4, 1e5 and 1e6 particles.
+  const std::pair<int, int> blocks[] = {{2, 1}, {7, 3}, {21, 10}, {65, 33}};
+  for (const auto& [nx, ny] : blocks) {
+    const double rss0 = resident_bytes();
+    World w = tiled(base, nx, ny);
+    StepSettings st = w.step_settings();
+    st.threads = threads;
+    w.set_step_settings(st);
+    LoadingSettings loading = s.loading;
+    loading.record_every = 20;
+    int samples = 0;
+    run_platen_test(w, TestKind::Uniaxial, loading, [&](const World&, const Sample&) { return ++samples < 2; });
+    const double np = static_cast<double>(w.p.size());
+    const auto steps = static_cast<std::int64_t>(
+        std::clamp(2.0e7 / np, 20.0, static_cast<double>(opt.steps)));
+    const auto t0 = std::chrono::steady_clock::now();
+    w.run(steps);
+    const double sec = seconds_since(t0);
+    const double bytes = (resident_bytes() - rss0) / np;
+    std::printf("%9zu %7d %9lld %8.3f %14.1f %14.0f\n", w.p.size(), nx * ny, static_cast<long long>(steps),
+                sec, 1e9 * sec / (static_cast<double>(steps) * np), bytes);
+    std::fflush(stdout);
+  }
+  std::printf("B/particle = growth of resident memory over the block's construction and its first steps\n");
+}
+
 /// One specimen: genesis once, then the same loading steps timed on each thread count.
 void bench_specimen(const std::string& label, Scenario s, const BenchOptions& opt) {
   s.step.threads = 2;
@@ -233,6 +329,7 @@ int run_bench(const BenchOptions& opt) {
   std::printf("contacts = entries of the contact list (pairs within the neighbour skin) + intact bonds;"
               " +L = beside one competing busy process; same result = state hash equal to the first"
               " row's of the specimen\n");
+  if (opt.scaling) bench_scaling(opt);
   if (opt.limits) {
     std::printf("\nHow far from the limit: traffic and work per particle-step counted from the code, against"
                 " this machine's measured streaming bandwidth and multiply-add rate\n");

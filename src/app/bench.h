@@ -16,6 +16,7 @@ struct BenchOptions {
   std::int64_t steps = 4000;                   ///< timed loading steps per thread count
   std::vector<int> threads = {1, 2};
   bool under_load = true;  ///< also time each thread count beside one competing busy process
+  bool scaling = true;     ///< print the scaling table, ~1,000 to ~1,000,000 particles
   bool limits = true;      ///< print the counted traffic and work against measured machine rates
 };
 

@@ -92,7 +92,8 @@ int main(int argc, char** argv) {
   bench->add_option("--steps", bopt.steps, "Timed steps per case")->check(CLI::PositiveNumber);
   bench->add_option("--rmin-mm", bopt.rmin_mm, "Biotite specimen Rmin values (mm)");
   bench->add_option("--threads", bopt.threads, "Thread counts to time (default: 1 2)");
-  bool no_load = false, no_limits = false;
+  bool no_load = false, no_limits = false, no_scaling = false;
+  bench->add_flag("--no-scaling", no_scaling, "Skip the scaling table (1,000 to 1,000,000 particles)");
   bench->add_flag("--no-load", no_load, "Skip the rows timed beside a competing busy process");
   bench->add_flag("--no-limits", no_limits, "Skip the memory-bandwidth and flop-rate comparison");
   bench->add_option("--scenario", bopt.scenarios, "Scenarios timed at their own size (default: danba_calibrated_sample1_ucs)");
@@ -169,6 +170,7 @@ int main(int argc, char** argv) {
       if (bench->count("--scenario") > 0 && bench->count("--rmin-mm") == 0) bopt.rmin_mm.clear();
       bopt.under_load = !no_load;
       bopt.limits = !no_limits;
+      bopt.scaling = !no_scaling;
       return run_bench(bopt);
     } else if (*rbench) {
       return run_render_bench(ropt);

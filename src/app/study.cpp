@@ -456,8 +456,10 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
   ProgressLine line(progress && stderr_is_terminal());
   std::string error;
   try {
+    // Runs go side by side with one thread each: no more of them than cores (jobs x threads <=
+    // cores), or each would wait on the others' time slices.
     run_parallel(
-        rows.size(), spec.jobs,
+        rows.size(), std::min(spec.jobs, std::max(1, omp_get_num_procs())),
         [&](std::size_t i) {
           RunRow& row = rows[i];
           std::vector<std::pair<std::string, double>> set;

@@ -25,7 +25,7 @@ struct StudySpec {
   std::string base_toml;              ///< the base as TOML (overrides are applied to this text)
   int seeds = 10;
   std::uint64_t first_seed = 1;
-  int jobs = 2;                       ///< runs at a time, one thread each
+  int jobs = 2;                       ///< runs at a time, one thread each (at most the cores)
   std::vector<std::string> metrics;   ///< summary.json keys
   std::vector<std::string> x_keys;
   std::vector<double> x_values;       ///< the x axis: one value per point (x_rows: their first column)

@@ -761,7 +761,7 @@ void World::particle_force(std::int64_t i) {
 
 void World::sweep_bodies(double& maxd2) {
   const auto nbody = static_cast<std::int64_t>(bodies_.size());
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (std::int64_t k = 0; k < nbody; ++k) {
     const std::int32_t body = bodies_[k];
     if (body >= 0) {
