@@ -323,7 +323,7 @@ int run_bench(const BenchOptions& opt) {
     Scenario s = builtin_scenario("biotite_ucs");
     s.genesis.rmin = rmin * 1e-3;
     char label[64];
-    std::snprintf(label, sizeof label, "biotite_ucs Rmin %.2f mm", rmin);
+    std::snprintf(label, sizeof label, "biotite_ucs@Rmin=%.2fmm", rmin);
     bench_specimen(label, s, opt);
   }
   std::printf("contacts = entries of the contact list (pairs within the neighbour skin) + intact bonds;"
