@@ -97,6 +97,8 @@ TEST(Determinism, ClumpsJointPlanesAndBodyScalingOn123Threads) {
 
 TEST(Determinism, SmoothAndFlatJointsFlawsAndPlatenFrictionOn123Threads) {
   Scenario s = small_danba();
+  // Without body scaling: with it, this combination of laws becomes unstable (README, Speed).
+  s.step.body_scaling = false;
   s.joints.smooth = true;
   s.flat_joint.scope = FlatJointScope::Matrix;
   s.flaws.open_fraction = 0.05;

@@ -248,3 +248,22 @@ TEST(WallFriction, RollingKeepsAngularMomentumAboutTheContactAndNeverExceedsMuFn
 
 }  // namespace
 }  // namespace bpm2d
+
+namespace bpm2d {
+namespace {
+
+TEST(NeighborGrid, ABlownUpAssemblyIsAnErrorNotAnAllocation) {
+  NeighborGrid g;
+  std::vector<std::int32_t> a, b;
+  const std::vector<double> r = {1e-3, 1e-3, 1e-3};
+  std::vector<Vec2> x = {Vec2(0, 0), Vec2(2e-3, 0), Vec2(4e-3, 0)};
+  EXPECT_NO_THROW(g.find_pairs(x, r, 1e-3, 2e-4, a, b));
+  EXPECT_EQ(a.size(), 2u);
+  x[2] = Vec2(std::numeric_limits<double>::quiet_NaN(), 0.0);
+  EXPECT_THROW(g.find_pairs(x, r, 1e-3, 2e-4, a, b), std::runtime_error);
+  x[2] = Vec2(50.0, 50.0);  // 50 m away with 2.2 mm cells: over 1e8 cells
+  EXPECT_THROW(g.find_pairs(x, r, 1e-3, 2e-4, a, b), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace bpm2d

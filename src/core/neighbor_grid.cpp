@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace bpm2d {
 
@@ -15,7 +17,9 @@ void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<doub
   if (n < 2) return;
   double xmin = std::numeric_limits<double>::max(), ymin = xmin;
   double xmax = -xmin, ymax = -xmin;
+  bool finite = true;
   for (const auto& p : x) {
+    finite = finite && std::isfinite(p.x()) && std::isfinite(p.y());
     xmin = std::min(xmin, p.x());
     xmax = std::max(xmax, p.x());
     ymin = std::min(ymin, p.y());
@@ -23,6 +27,15 @@ void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<doub
   }
   // A cell at least one largest interaction range wide: neighbours lie in the 3 x 3 block.
   const double cell = 2.0 * rmax + skin;
+  // An assembly whose extent is not finite, or that would need over 1e8 cells, has blown up (a
+  // time step above the stability limit of its laws): say so instead of exhausting memory.
+  const double cells_x = (xmax - xmin) / cell, cells_y = (ymax - ymin) / cell;
+  if (!finite || !std::isfinite(cells_x) || !std::isfinite(cells_y) || (cells_x + 1.0) * (cells_y + 1.0) > 1e8)
+    throw std::runtime_error("the assembly blew up: its " + std::to_string(n) +
+                             " particles spread over " + std::to_string(xmax - xmin) + " x " +
+                             std::to_string(ymax - ymin) +
+                             " m; the time step is above the stability limit of these laws "
+                             "(try a smaller solver.dt_safety, or solver.body_scaling = false)");
   const auto nx = static_cast<std::int32_t>(std::max(1.0, std::floor((xmax - xmin) / cell) + 1));
   const auto ny = static_cast<std::int32_t>(std::max(1.0, std::floor((ymax - ymin) / cell) + 1));
   const std::size_t ncell = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
