@@ -579,8 +579,10 @@ void World::step() {
   if (bodies_dirty_) build_bodies();
   // One parallel region per step: the interaction sweep, a barrier (the bodies need every
   // result), the body sweep, and the region's end (the next step's interactions need every
-  // position). Dynamic chunks let a thread that lost its core to another process take fewer of
-  // them; every result is independent of which thread computed it, so this changes no bit.
+  // position). Static halves: each thread keeps the same particles' data in its cache from sweep
+  // to sweep (dynamic chunks measured slower here; a thread that loses its core to another
+  // process still holds the other at the barrier: README, Speed). Every result is independent of
+  // which thread computed it, so the schedule changes no bit.
   const bool par = parallel_worthwhile();
   const int threads = step_.threads > 0 ? step_.threads : omp_get_max_threads();
   std::int64_t breaks = 0;
@@ -626,9 +628,6 @@ void World::build_bodies() {
   bodies_dirty_ = false;
 }
 
-namespace {
-constexpr int kChunk = 256;  // interactions or bodies per dynamic chunk
-}  // namespace
 
 void World::scatter(const std::int32_t* slot_of, std::int64_t k, const PairForce& f) {
   Slot& sa = slots_[slot_of[2 * k]];

@@ -7,17 +7,20 @@
 //
 // The step (World::step), in order:
 //   1. if any particle or wall has moved more than half the skin since the last neighbour build,
-//      rebuild the contact list from the cell grid (contacts keep their shear force across rebuilds);
-//   2. contact law over the contact array, parallel bond law over the bond array (parallel loops;
-//      each interaction writes only its own result slot, so no race and no order dependence);
-//   3. per particle (parallel): gather its interactions' results through a fixed adjacency list, add
-//      wall forces, apply local non-viscous damping, integrate by central differences;
-//   4. serially, in index order: sum wall reactions, append broken bonds to the crack log.
+//      rebuild the contact list from the cell grid (contacts keep their shear force across rebuilds)
+//      and the gather slots;
+//   2. one parallel region: the contact law over the contact array and the parallel bond law over
+//      the bond array, each interaction writing its two results into the slots of its particles
+//      (no race, no order dependence); one barrier; then the body sweep: a free particle sums its
+//      slots in order, adds wall forces, is damped and integrated; a clump does that sum for each
+//      member, then moves as one rigid body and places its members;
+//   3. serially, in index order: sum wall reactions, append broken bonds to the crack log.
 // Rejected alternatives: atomics or per-thread force buffers for the scatter (either depends on the
 // thread count or costs a reduction over N per thread); a merged contact+bond array (bonds are fixed
-// at genesis while contacts change; one array each keeps both loops branch-free). Because every sum
-// runs in a fixed order independent of the thread partition, results are bit-identical for any number
-// of threads, not only for a fixed one (tests/test_determinism.cpp checks 1 vs 2 threads).
+// at genesis while contacts change; one array each keeps both loops branch-free); a separate clump
+// loop (a third barrier per step). Because every sum runs in a fixed order independent of the
+// thread partition, results are bit-identical for any number of threads, not only for a fixed one
+// (tests/test_determinism.cpp checks 1, 2 and 3 threads on the parallel path).
 #pragma once
 
 #include <cstdint>
