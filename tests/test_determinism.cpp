@@ -9,22 +9,10 @@
 #include <vector>
 
 #include "app/run.h"
+#include "core/state_hash.h"
 
 namespace bpm2d {
 namespace {
-
-/// FNV-1a over the bytes of everything the step advances, and the crack log.
-struct Hash {
-  std::uint64_t h = 1469598103934665603ULL;
-  void bytes(const void* data, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ULL;
-  }
-  template <class T>
-  void array(const std::vector<T>& v) {
-    bytes(v.data(), v.size() * sizeof(T));
-  }
-};
 
 struct Outcome {
   std::uint64_t hash = 0;
@@ -39,25 +27,9 @@ Outcome run(Scenario s, int threads) {
   World w;
   build_specimen(w, s);
   const PlatenTestResult r = run_platen_test(w, s.test, s.loading, SampleObserver{});
-  Hash h;
-  h.array(w.p.x);
-  h.array(w.p.v);
-  h.array(w.p.w);
-  h.array(w.p.rot);
-  h.array(w.clumps.x);
-  h.array(w.clumps.q);
-  h.array(w.bonds.state);
-  h.array(w.bonds.intact);
-  h.array(w.bonds.contact_fs);
-  h.array(w.contacts.a);
-  h.array(w.contacts.fs);
-  for (const FlatJointState& f : w.bonds.fj_state) h.bytes(&f, sizeof f);
-  for (const CrackEvent& c : w.cracks) {
-    h.bytes(&c.step, sizeof c.step);
-    h.bytes(&c.a, sizeof c.a);
-    h.bytes(&c.b, sizeof c.b);
-    h.bytes(&c.mode, sizeof c.mode);
-  }
+  Fnv1a h;
+  const std::uint64_t state = state_hash(w);
+  h.bytes(&state, sizeof state);
   for (const Sample& smp : r.series) h.bytes(&smp.axial_stress, sizeof smp.axial_stress);
   return {h.h, r.steps, w.cracks.size(), r.stop_reason};
 }

@@ -15,36 +15,11 @@
 #include <utility>
 
 #include "app/run.h"
+#include "core/state_hash.h"
 
 namespace bpm2d {
 
 namespace {
-
-/// FNV-1a over the bytes of the state the step advances: positions, velocities, rotations, bond
-/// state and the crack log's length. Two runs with equal hashes took the same path bit for bit.
-struct StateHash {
-  std::uint64_t h = 1469598103934665603ULL;
-  void bytes(const void* data, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ULL;
-  }
-  template <class T>
-  void array(const std::vector<T>& v) {
-    bytes(v.data(), v.size() * sizeof(T));
-  }
-};
-
-std::uint64_t hash_state(const World& w) {
-  StateHash s;
-  s.array(w.p.x);
-  s.array(w.p.v);
-  s.array(w.p.w);
-  s.array(w.bonds.state);
-  s.array(w.bonds.intact);
-  const std::size_t cracks = w.cracks.size();
-  s.bytes(&cracks, sizeof cracks);
-  return s.h;
-}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -288,7 +263,7 @@ void bench_specimen(const std::string& label, Scenario s, const BenchOptions& op
     const double sec = seconds_since(t0);
     stop_process(busy);
     interactions = (interactions + w.contacts.size() + w.bonds.count_intact()) / 2;
-    const std::uint64_t h = hash_state(w);
+    const std::uint64_t h = state_hash(w);
     if (&c == &cases.front()) ref_hash = h;
     const double steps = static_cast<double>(opt.steps);
     const double ns = 1e9 * sec / (steps * static_cast<double>(w.p.size()));
