@@ -13,6 +13,7 @@
 #include <thread>
 
 #include <unistd.h>
+#include "app/plot.h"
 
 #include "app/capture.h"
 #include "app/run.h"
@@ -480,6 +481,33 @@ TEST(Live, StdinCommandsSteerTheRunAndRewriteLivePng) {
   EXPECT_EQ(live.width, 480);
   EXPECT_TRUE(fs::exists(dir / "out" / "a.png"));
   EXPECT_TRUE(fs::exists(dir / "out" / "summary.json"));
+}
+
+}  // namespace
+}  // namespace bpm2d
+
+namespace bpm2d {
+namespace {
+
+TEST(Gnuplot, PathsAreDataAndCommandsAreRefused) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("bpm2d it's $(touch PWNED) -x " + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path png = dir / "a'b.png";
+  std::string why;
+  const std::string plot = "set terminal pngcairo size 64,64\nset output " + gp_quote(png.string() + ".tmp.png") +
+                           "\nplot x\nset output\n";
+  ASSERT_TRUE(run_gnuplot(plot, png.string() + ".tmp.png", png, why)) << why;
+  EXPECT_TRUE(fs::exists(png));
+  EXPECT_FALSE(fs::exists("PWNED"));
+  EXPECT_EQ(gp_quote("|cmd"), "'./|cmd'");
+  EXPECT_THROW(gp_quote("a\nb"), std::invalid_argument);
+  const fs::path png2 = dir / "b.png";
+  const std::string evil = "set title \"`touch PWNED2`\"\n" + plot;
+  EXPECT_FALSE(run_gnuplot(evil, png2.string() + ".tmp.png", png2, why));
+  EXPECT_FALSE(run_gnuplot("x = system (\"touch PWNED2\")\n" + plot, png2.string() + ".tmp.png", png2, why));
+  EXPECT_FALSE(fs::exists("PWNED2"));
+  fs::remove_all(dir);
 }
 
 }  // namespace

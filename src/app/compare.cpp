@@ -71,17 +71,17 @@ LoopReport run_compare(const CompareOptions& opt) {
   write_file_atomic(rfile, rd.str());
   const std::filesystem::path png = out / "residual.png";
   std::ostringstream g;
-  g << "set terminal pngcairo size 1400,600 font 'DejaVu Sans,12'\nset output '" << png.string() << ".tmp.png'\n"
+  g << "set terminal pngcairo size 1400,600 font 'DejaVu Sans,12'\nset output " << gp_quote(png.string() + ".tmp.png") << "\n"
     << "set multiplot layout 1,2 title \"" << opt.data.filename().string() << " against " << s.name
     << error_title(rep) << "\" noenhanced\nset grid\nset key left top\n"
     << "set xlabel 'strain (%)'\nset ylabel 'axial stress (MPa)'\n"
-    << "plot '" << mfile.string() << "' u 1:3 w l lw 2 lc rgb '#000000' t 'measured axial', "
-    << (measured.has_lateral ? "'" + mfile.string() + "' u 2:3 w l lw 2 lc rgb '#1f77b4' t 'measured lateral', " : "")
-    << "'" << sfile.string() << "' u 1:3 w l lw 2 dt 2 lc rgb '#d62728' t 'simulated axial', "
-    << "'" << sfile.string() << "' u 2:3 w l lw 2 dt 2 lc rgb '#ff7f0e' t 'simulated lateral'\n"
+    << "plot " << gp_quote(mfile) << " u 1:3 w l lw 2 lc rgb '#000000' t 'measured axial', "
+    << (measured.has_lateral ? gp_quote(mfile) + " u 2:3 w l lw 2 lc rgb '#1f77b4' t 'measured lateral', " : "")
+    << "" << gp_quote(sfile) << " u 1:3 w l lw 2 dt 2 lc rgb '#d62728' t 'simulated axial', "
+    << "" << gp_quote(sfile) << " u 2:3 w l lw 2 dt 2 lc rgb '#ff7f0e' t 'simulated lateral'\n"
     << "set xlabel 'axial stress (MPa)'\nset ylabel 'simulated - measured strain (%)'\n"
-    << "plot '" << rfile.string() << "' u 1:2 w lp lw 2 pt 7 lc rgb '#d62728' t 'axial residual'"
-    << (measured.has_lateral ? ", '" + rfile.string() + "' u 1:3 w lp lw 2 pt 7 lc rgb '#ff7f0e' t 'lateral residual'" : "")
+    << "plot " << gp_quote(rfile) << " u 1:2 w lp lw 2 pt 7 lc rgb '#d62728' t 'axial residual'"
+    << (measured.has_lateral ? ", " + gp_quote(rfile) + " u 1:3 w lp lw 2 pt 7 lc rgb '#ff7f0e' t 'lateral residual'" : "")
     << "\nunset multiplot\nset output\n";
   std::string why;
   if (!run_gnuplot(g.str(), png.string() + ".tmp.png", png, why))

@@ -336,7 +336,7 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
   const std::string after_name = added ? "after" : "after (rejected)";
   const std::filesystem::path png = out / "loop.png";
   std::ostringstream g;
-  g << "set terminal pngcairo size 1500,1000 font 'DejaVu Sans,12'\nset output '" << png.string() << ".tmp.png'\n"
+  g << "set terminal pngcairo size 1500,1000 font 'DejaVu Sans,12'\nset output " << gp_quote(png.string() + ".tmp.png") << "\n"
     << "set termoption noenhanced\nset multiplot layout 2,2 title \"" << title << "\"\nset grid\nset key right bottom\n"
     << "set xlabel 'strain (%)'\nset ylabel 'axial stress (MPa)'\n"
     << "set title 'axial (right) and lateral (left) strain'\n";
@@ -360,9 +360,9 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
     const double ds = 0.25 * (shi - slo), dv = 0.25 * (vhi - vlo);
     if (ds > 0) g << "set xrange [" << (slo - ds) * 100 << ":" << (shi + ds) * 100 << "]\n";
     if (dv > 0) vol_range = "set xrange [" + fmt("%.6g", (vlo - dv) * 100) + ":" + fmt("%.6g", (vhi + dv) * 100) + "]\n";
-    meas_ax = "'" + mfile.string() + "' u 1:4 w l lw 3 lc rgb '#000000' t 'measured', ";
-    meas_lat = cx.measured.has_lateral ? "'" + mfile.string() + "' u 2:4 w l lw 3 lc rgb '#000000' notitle, " : "";
-    meas_vol = cx.measured.has_lateral ? "'" + mfile.string() + "' u 3:4 w l lw 3 lc rgb '#000000' t 'measured', " : "";
+    meas_ax = gp_quote(mfile) + " u 1:4 w l lw 3 lc rgb '#000000' t 'measured', ";
+    meas_lat = cx.measured.has_lateral ? gp_quote(mfile) + " u 2:4 w l lw 3 lc rgb '#000000' notitle, " : "";
+    meas_vol = cx.measured.has_lateral ? gp_quote(mfile) + " u 3:4 w l lw 3 lc rgb '#000000' t 'measured', " : "";
   } else {
     // Target stresses as horizontal lines, the closure strain as a vertical one.
     const KeyTargets& t = cx.targets;
@@ -385,26 +385,24 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
         << t.closure_strain * 100 << ", graph 1 nohead dt 3 lw 2 lc rgb '#2ca02c'\nset label " << idx + 1
         << " 'target end of closure' at first " << t.closure_strain * 100 << ", graph 0.05 offset 0.5,0\n";
   }
-  g << "plot " << meas_ax << meas_lat << "'" << bfile.string() << "' u 1:4 w l lw 2 dt 2 lc rgb '#d62728' t 'before', '"
-    << bfile.string() << "' u 2:4 w l lw 2 dt 2 lc rgb '#d62728' notitle, '" << afile.string()
-    << "' u 1:4 w l lw 2 lc rgb '#1f77b4' t '" << after_name << "', '" << afile.string()
-    << "' u 2:4 w l lw 2 lc rgb '#1f77b4' notitle\nunset arrow\nunset label\n" << vol_range
+  g << "plot " << meas_ax << meas_lat << "" << gp_quote(bfile) << " u 1:4 w l lw 2 dt 2 lc rgb '#d62728' t 'before', "
+    << gp_quote(bfile) << " u 2:4 w l lw 2 dt 2 lc rgb '#d62728' notitle, " << gp_quote(afile) << " u 1:4 w l lw 2 lc rgb '#1f77b4' t '" << after_name << "', " << gp_quote(afile) << " u 2:4 w l lw 2 lc rgb '#1f77b4' notitle\nunset arrow\nunset label\n" << vol_range
     << "set title 'volumetric strain (axial + 2 lateral)'\nset xlabel 'volumetric strain (%)'\n"
-    << "plot " << meas_vol << "'" << bfile.string() << "' u 3:4 w l lw 2 dt 2 lc rgb '#d62728' t 'before', '"
-    << afile.string() << "' u 3:4 w l lw 2 lc rgb '#1f77b4' t '" << after_name << "'\n";
+    << "plot " << meas_vol << "" << gp_quote(bfile) << " u 3:4 w l lw 2 dt 2 lc rgb '#d62728' t 'before', "
+    << gp_quote(afile) << " u 3:4 w l lw 2 lc rgb '#1f77b4' t '" << after_name << "'\n";
   if (cx.curve_mode) {
     g << "set xrange [*:*]\nset title 'residual (simulated - measured) at the metric''s stress levels'\n"
       << "set xlabel 'axial stress (MPa)'\nset ylabel 'strain residual (%)'\n"
-      << "plot '" << rfile.string() << "' u 1:2 w lp lw 2 pt 7 dt 2 lc rgb '#d62728' t 'axial before', '"
-      << rfile.string() << "' u 1:4 w lp lw 2 pt 7 lc rgb '#1f77b4' t 'axial " << after_name << "'"
-      << (cx.measured.has_lateral ? ", '" + rfile.string() + "' u 1:3 w lp lw 2 pt 6 dt 2 lc rgb '#ff7f0e' t 'lateral before', '" +
-                                        rfile.string() + "' u 1:5 w lp lw 2 pt 6 lc rgb '#9467bd' t 'lateral " + after_name + "'"
+      << "plot " << gp_quote(rfile) << " u 1:2 w lp lw 2 pt 7 dt 2 lc rgb '#d62728' t 'axial before', "
+      << gp_quote(rfile) << " u 1:4 w lp lw 2 pt 7 lc rgb '#1f77b4' t 'axial " << after_name << "'"
+      << (cx.measured.has_lateral ? ", " + gp_quote(rfile) + " u 1:3 w lp lw 2 pt 6 dt 2 lc rgb '#ff7f0e' t 'lateral before', " +
+                                        gp_quote(rfile) + " u 1:5 w lp lw 2 pt 6 lc rgb '#9467bd' t 'lateral " + after_name + "'"
                                   : "")
       << "\n";
   } else {
     g << "set title 'relative error of each target'\nset xlabel ''\nset ylabel 'simulated - target (%)'\n"
       << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
-      << "set xtics rotate by -20\nplot '" << rfile.string() << "' u 3:xtic(2) lc rgb '#d62728' t 'before', '' u 4 lc rgb '#1f77b4' t '"
+      << "set xtics rotate by -20\nplot " << gp_quote(rfile) << " u 3:xtic(2) lc rgb '#d62728' t 'before', '' u 4 lc rgb '#1f77b4' t '"
       << after_name << "'\n";
   }
   g << "unset multiplot\nset output\n";

@@ -10,7 +10,11 @@
 #include <stdexcept>
 #include <vector>
 
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+extern char** environ;
 
 #include "app/output.h"
 #include "lab/measured_curve.h"
@@ -67,12 +71,12 @@ bool plot_crack_kinds(const std::vector<CrackLog>& logs, const std::filesystem::
   write_file_atomic(csv, c.str());
   std::ostringstream p;
   p << "set terminal pngcairo size 900,600 font 'DejaVu Sans,12'\n"
-    << "set output '" << png.string() << ".tmp.png'\n"
+    << "set output " << gp_quote(png.string() + ".tmp.png") << "\n"
     << "set title \"" << title << "\\ncracks before the peak by kind, " << runs << "\" noenhanced\n"
     << "set datafile separator ','\nset style data histograms\nset style histogram rowstacked\n"
     << "set style fill solid 0.85 border -1\nset boxwidth 0.8\nset key top left\nset grid ytics\n"
     << "set xlabel 'axial stress / peak (tenths)'\nset ylabel 'cracks'\n"
-    << "plot '" << csv.string() << "' every ::1 u 3:xtic(sprintf('%.1f-%.1f', $1, $2)) t 'matrix tension' lc rgb '#4daf4a', "
+    << "plot " << gp_quote(csv) << " every ::1 u 3:xtic(sprintf('%.1f-%.1f', $1, $2)) t 'matrix tension' lc rgb '#4daf4a', "
     << "'' every ::1 u 4 t 'matrix shear' lc rgb '#a6d96a', "
     << "'' every ::1 u 5 t 'quartz-mica tension' lc rgb '#e41a1c', "
     << "'' every ::1 u 6 t 'quartz-mica shear' lc rgb '#fb9a99', "
@@ -82,24 +86,68 @@ bool plot_crack_kinds(const std::vector<CrackLog>& logs, const std::filesystem::
   return run_gnuplot(p.str(), png.string() + ".tmp.png", png, why_not);
 }
 
+std::string gp_quote(const std::filesystem::path& path) {
+  std::string text = path.string();
+  // gnuplot reads a file name starting with '<' or '|' as a command to run: make it a path.
+  if (!text.empty() && (text.front() == '<' || text.front() == '|')) text = "./" + text;
+  std::string out = "'";
+  for (char c : text) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      throw std::invalid_argument("cannot draw a figure at a path with a control character: " + text);
+    out += c;
+    if (c == '\'') out += '\'';
+  }
+  return out + "'";
+}
+
 bool run_gnuplot(const std::string& script, const std::filesystem::path& tmp_png,
                  const std::filesystem::path& png, std::string& why_not) {
-  const std::filesystem::path script_path = tmp_png.string() + ".gp";
-  write_file_atomic(script_path, script);
-  const std::string cmd = "gnuplot '" + script_path.string() + "' 2>&1";
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (!pipe) {
-    why_not = "cannot start gnuplot";
+  // Our scripts never use gnuplot's command substitution (backquotes) or its system(): text that
+  // does came from a name or label in a scenario, and is refused rather than run.
+  bool calls_system = false;
+  for (std::size_t at = script.find("system"); at != std::string::npos; at = script.find("system", at + 1)) {
+    std::size_t k = at + 6;
+    while (k < script.size() && (script[k] == ' ' || script[k] == '\t')) ++k;
+    calls_system = calls_system || (k < script.size() && script[k] == '(');
+  }
+  if (script.find('`') != std::string::npos || calls_system) {
+    why_not = "refused to draw: a name or label holds a backquote or 'system', which gnuplot would run";
     return false;
   }
+  const std::filesystem::path script_path = tmp_png.string() + ".gp";
+  write_file_atomic(script_path, script);
+  // gnuplot runs without a shell: its argument vector is {"gnuplot", script}, so no character of a
+  // path can become a command. Its output and errors come back through a pipe for the message.
+  int out[2];
+  if (::pipe(out) != 0) {
+    why_not = "cannot start gnuplot (no pipe)";
+    std::filesystem::remove(script_path);
+    return false;
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addclose(&actions, out[0]);
+  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, out[1], STDERR_FILENO);
+  posix_spawn_file_actions_addclose(&actions, out[1]);
+  const std::string script_arg = script_path.string();
+  char arg0[] = "gnuplot";
+  char* argv[] = {arg0, const_cast<char*>(script_arg.c_str()), nullptr};
+  pid_t pid = 0;
+  const int spawned = ::posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(out[1]);
   std::string log;
   char buf[256];
-  while (std::fgets(buf, sizeof buf, pipe)) log += buf;
-  const int rc = ::pclose(pipe);
+  for (ssize_t got; (got = ::read(out[0], buf, sizeof buf)) > 0;) log.append(buf, static_cast<std::size_t>(got));
+  ::close(out[0]);
+  int status = 0;
+  const bool ran = spawned == 0 && ::waitpid(pid, &status, 0) == pid;
   std::filesystem::remove(script_path);
-  if (rc != 0 || !std::filesystem::exists(tmp_png)) {
+  if (!ran || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || !std::filesystem::exists(tmp_png)) {
     std::filesystem::remove(tmp_png);
-    why_not = "gnuplot failed (is gnuplot-nox installed?): " + log.substr(0, 300);
+    why_not = spawned != 0 ? "cannot start gnuplot (is gnuplot-nox installed?)"
+                           : "gnuplot failed: " + log.substr(0, 300);
     return false;
   }
   std::filesystem::rename(tmp_png, png);
@@ -122,7 +170,7 @@ bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& 
   std::ostringstream g;
   const bool ucs = r.kind == TestKind::Uniaxial;
   g << "set terminal pngcairo size 1600,640 font 'DejaVu Sans,12' enhanced\n"
-    << "set output '" << tmp.string() << "'\n"
+    << "set output " << gp_quote(tmp) << "\n"
     << "set datafile separator ' '\n"
     << "set multiplot layout 1,2 title \"" << title << "\" noenhanced\n"
     << "set grid lc rgb '#dddddd'\n"
@@ -131,14 +179,14 @@ bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& 
     g << "set xlabel 'strain (%)'\nset ylabel 'axial stress (MPa)'\n"
       << "set title sprintf('E = %.1f GPa, {/Symbol n} = %.3f, peak %.1f MPa', " << m.youngs_modulus / 1e9
       << ", " << m.poisson_ratio << ", " << m.peak_stress / 1e6 << ")\n"
-      << "plot '" << data.string() << "' u 1:5 w l lw 2 lc rgb '#000000' t 'axial', "
+      << "plot " << gp_quote(data) << " u 1:5 w l lw 2 lc rgb '#000000' t 'axial', "
       << "'' u 2:5 w l lw 2 lc rgb '#1f77b4' t 'lateral', "
       << "'' u 3:5 w l lw 2 lc rgb '#2ca02c' t 'volumetric (2D: axial + lateral)', "
       << "'' u 4:5 w l lw 1 dt 2 lc rgb '#2ca02c' t 'volumetric (eq. 5: axial + 2 lateral)'\n";
   } else {
     g << "set xlabel 'platen displacement / diameter (%)'\nset ylabel '2F/({/Symbol p}Dt) (MPa)'\n"
       << "set title sprintf('tensile strength %.2f MPa', " << r.tensile_strength / 1e6 << ")\n"
-      << "plot '" << data.string() << "' u 1:5 w l lw 2 lc rgb '#000000' t 'indirect tensile stress'\n";
+      << "plot " << gp_quote(data) << " u 1:5 w l lw 2 lc rgb '#000000' t 'indirect tensile stress'\n";
   }
   g << "set title sprintf('crack initiation %.1f MPa (%.0f %% of peak), crack damage %.1f MPa (%.0f %%;"
     << " two-segment hinge %.0f %%)', " << m.crack_initiation / 1e6 << ", " << 100 * m.over_peak(m.crack_initiation)
@@ -146,7 +194,7 @@ bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& 
     << 100 * m.over_peak(m.crack_damage_two_segment) << ")\n"
     << "set xlabel 'axial strain (%)'\nset ylabel 'axial stress (MPa)'\nset y2label 'cracks'\n"
     << "set y2tics\nset ytics nomirror\nset key top left\n"
-    << "plot '" << data.string() << "' u 1:5 w l lw 2 lc rgb '#000000' t 'axial stress', "
+    << "plot " << gp_quote(data) << " u 1:5 w l lw 2 lc rgb '#000000' t 'axial stress', "
     << "'' u 1:6 axes x1y2 w l lw 2 lc rgb '#d62728' t 'cracks (all)', "
     << "'' u 1:7 axes x1y2 w l lw 1 lc rgb '#ff7f0e' t 'tension', "
     << "'' u 1:8 axes x1y2 w l lw 1 lc rgb '#9467bd' t 'shear'\n"

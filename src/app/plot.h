@@ -30,7 +30,12 @@ struct CrackLog {
 bool plot_crack_kinds(const std::vector<CrackLog>& logs, const std::filesystem::path& csv,
                       const std::filesystem::path& png, const std::string& title, std::string& why_not);
 
-/// Runs gnuplot on a script; the script writes to `tmp_png`, renamed to `png` on success.
+/// A path as a gnuplot single-quoted string, quotes included ('' for each '): scripts name files
+/// only through this, so a path is data in the script as it is in gnuplot's argument vector.
+/// Throws std::invalid_argument for a path with a line break or other control character.
+std::string gp_quote(const std::filesystem::path& path);
+
+/// Runs gnuplot on a script (no shell); the script writes to `tmp_png`, renamed to `png` on success.
 bool run_gnuplot(const std::string& script, const std::filesystem::path& tmp_png,
                  const std::filesystem::path& png, std::string& why_not);
 

@@ -323,12 +323,12 @@ void plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, c
     const std::filesystem::path png = dir / ("crack_curves_" + tag + ".png");
     std::ostringstream p;
     p << "set terminal pngcairo size 900,650 font 'DejaVu Sans,12'\n"
-      << "set output '" << png.string() << ".tmp.png'\n"
+      << "set output " << gp_quote(png.string() + ".tmp.png") << "\n"
       << "set title \"" << spec.name << ", " << x_label_of(spec)
       << " = " << spec.x_values[key.second] << "\\ncracks before the peak, one line per seed\" noenhanced\n"
       << "set xlabel 'axial stress / peak'\nset ylabel 'cracks / cracks at peak'\nset grid\n"
       << "set key top left\nset xrange [0:1]\nset yrange [0:1]\n"
-      << "plot for [k=0:" << g.size() - 1 << "] '" << dat.string() << "' index 2*k w l lw 1.5 lc k+1 notitle";
+      << "plot for [k=0:" << g.size() - 1 << "] " << gp_quote(dat) << " index 2*k w l lw 1.5 lc k+1 notitle";
     // The markers, in the order of block 2k+1's rows: one plot per marker, its legend entry after.
     static const struct {
       int point_type;
@@ -337,7 +337,7 @@ void plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, c
                     {7, "crack damage (start of the crack acceleration)"},
                     {2, "two-segment hinge (the earlier reading)"}};
     for (std::size_t i = 0; i < std::size(kMarkers); ++i)
-      p << ", \\\n     for [k=0:" << g.size() - 1 << "] '" << dat.string() << "' index 2*k+1 every ::" << i
+      p << ", \\\n     for [k=0:" << g.size() - 1 << "] " << gp_quote(dat) << " index 2*k+1 every ::" << i
         << "::" << i << " w p pt " << kMarkers[i].point_type << " ps 1.5 lc k+1 notitle";
     for (const auto& mk : kMarkers)
       p << ", \\\n     NaN w p pt " << mk.point_type << " ps 1.5 lc 'black' t '" << mk.title << "'";
@@ -581,7 +581,7 @@ void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows,
     const std::filesystem::path png = out / (spec.metrics[mi] + ".png");
     std::ostringstream g;
     g << "set terminal pngcairo size 900,600 font 'DejaVu Sans,12' enhanced\n"
-      << "set output '" << png.string() << ".tmp.png'\n"
+      << "set output " << gp_quote(png.string() + ".tmp.png") << "\n"
       << "set title \"" << spec.name << ": " << spec.metrics[mi] << " (mean +/- std over "
       << spec.seeds << " seeds)\" noenhanced\n"
       << "set xlabel \"" << x_label_of(spec) << "\" noenhanced\n"
@@ -589,7 +589,7 @@ void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows,
       << "plot ";
     for (std::size_t si = 0; si < series.size(); ++si) {
       if (si) g << ", ";
-      g << "'" << datfile.string() << "' index " << si << " u 1:" << 2 + 2 * mi << ":" << 3 + 2 * mi
+      g << "" << gp_quote(datfile) << " index " << si << " u 1:" << 2 + 2 * mi << ":" << 3 + 2 * mi
         << " w yerrorlines lw 2 pt 7 t \"";
       if (spec.series_values.empty()) g << "bpm2d";
       else g << (spec.series_label.empty() ? spec.series_keys.front() : spec.series_label) << " = " << series[si];
