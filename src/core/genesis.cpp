@@ -270,7 +270,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   world.rules = rules;
   world.set_step_settings(step);
   // Genesis packs and relaxes with the bodies' true inertia: the specimen is the same with and
-  // without per-body density scaling, which then applies to the test (platen_test.h).
+  // without per-body density scaling, which applies from the test's World::update_dt on.
   world.set_body_scaling(false);
   world.set_wall_settings(wall);
   const double kw = wall.kn_factor * 2.0 * material.Ec;
