@@ -4,7 +4,7 @@ include(GoogleTest)
 # Physics: closed-form checks of each law, energy and period, time step, genesis, determinism.
 add_executable(test_physics test_laws.cpp test_dynamics.cpp test_genesis.cpp test_metrics.cpp
                test_clumps.cpp test_loop.cpp test_flaws.cpp test_smooth_joint.cpp
-               test_flat_joint.cpp)
+               test_flat_joint.cpp test_thread_governor.cpp)
 target_link_libraries(test_physics PRIVATE bpm2d_lab GTest::gtest_main)
 gtest_discover_tests(test_physics DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 

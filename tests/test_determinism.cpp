@@ -1,6 +1,7 @@
 // Determinism across thread counts on the parallel path: the step's sweeps run in parallel even
 // for these small specimens (parallel_min_particles = 0), and a loading run past the peak gives the
-// same state bit for bit on 1, 2 and 3 threads. Each variant takes other laws: parallel bonds and
+// same state bit for bit on 1, 2 and 3 threads, and with the thread count switching within the run
+// (solver.adapt_threads). Each variant takes other laws: parallel bonds and
 // contacts; clumps and joint planes with per-body density scaling; smooth joints, flat joints and
 // flaws with platen friction.
 #include <gtest/gtest.h>
@@ -19,10 +20,12 @@ struct Outcome {
   std::int64_t steps = 0;
   std::size_t cracks = 0;
   std::string stop;
+  int probes = 0;  ///< thread-count probes the governor made
 };
 
-Outcome run(Scenario s, int threads) {
+Outcome run(Scenario s, int threads, bool adapt = false) {
   s.step.threads = threads;
+  s.step.adapt_threads = adapt;  // off: exactly `threads` on every step
   s.step.parallel_min_particles = 0;  // the parallel path, whatever the size
   World w;
   build_specimen(w, s);
@@ -31,7 +34,7 @@ Outcome run(Scenario s, int threads) {
   const std::uint64_t state = state_hash(w);
   h.bytes(&state, sizeof state);
   for (const Sample& smp : r.series) h.bytes(&smp.axial_stress, sizeof smp.axial_stress);
-  return {h.h, r.steps, w.cracks.size(), r.stop_reason};
+  return {h.h, r.steps, w.cracks.size(), r.stop_reason, w.governor().probes()};
 }
 
 /// The calibrated DanBa model cut down to a 10 x 20 mm specimen (about 470 particles).
@@ -55,6 +58,10 @@ void expect_same_on_1_2_3_threads(const Scenario& s) {
     EXPECT_EQ(o.cracks, one.cracks) << t << " threads";
     EXPECT_EQ(o.hash, one.hash) << t << " threads";
   }
+  // Adaptive: the governor's probes switch between 1 and 2 threads within the run.
+  const Outcome a = run(s, 2, true);
+  EXPECT_GT(a.probes, 0);
+  EXPECT_EQ(a.hash, one.hash) << "adaptive threads";
 }
 
 TEST(Determinism, BondsAndContactsOn123Threads) {

@@ -203,9 +203,9 @@ TEST(FlatJoint, InAWorldEachElementIsOneCrack) {
       EXPECT_EQ(c.mode, CrackMode::Tension);
       EXPECT_NEAR(c.length, 2.0 * kR / n, 1e-15);
     }
-    EXPECT_EQ(w.bonds.count_intact(), 0u);
+    EXPECT_EQ(w.intact_bond_count(), 0u);
     // The opening at the break is sigma_c / kn, kn the bond's plus the contact's per area.
-    const double kn = w.bonds.fj[0].kn;
+    const double kn = w.flat_joints.joint[0].kn;
     EXPECT_NEAR(w.p.x[1].x() - 2 * kR, 5e6 / kn, 3.0 * 1e-3 * w.dt());
   }
 }
@@ -217,7 +217,8 @@ TEST(FlatJoint, ScopeNoneInstallsNothingAndBadElementCountsAreRefused) {
   w.add_particle(Vec2(2 * kR, 0), kR, 0);
   ASSERT_EQ(w.install_bonds(0.1, 1), 1u);
   EXPECT_EQ(w.install_flat_joints(FlatJointSettings{}), 0u);
-  EXPECT_FALSE(w.bonds.has_flat_joints());
+  EXPECT_EQ(w.flat_joints.size(), 0u);
+  EXPECT_EQ(w.bonds.size(), 1u);
   FlatJointSettings bad;
   bad.scope = FlatJointScope::All;
   bad.elements = 5;
@@ -294,8 +295,11 @@ TEST(FlatJoint, FlawsStayPointContacts) {
   FlatJointSettings fs;
   fs.scope = FlatJointScope::All;
   EXPECT_EQ(w.install_flat_joints(fs), plain);
+  // The flaws stay parallel-bonded point contacts; every other intact bond became a flat joint.
+  for (std::size_t k = 0; k < w.flat_joints.size(); ++k) EXPECT_EQ(w.flat_joints.contact[k].gap, 0.0);
   for (std::size_t k = 0; k < w.bonds.size(); ++k)
-    if (w.bonds.contact[k].gap != 0.0) EXPECT_EQ(w.bonds.fj_on[k], 0);
+    if (w.bonds.intact[k]) EXPECT_NE(w.bonds.contact[k].gap, 0.0);
+  EXPECT_EQ(w.bond_count(), w.bonds.size() + w.flat_joints.size());
 }
 
 }  // namespace

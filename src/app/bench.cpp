@@ -51,8 +51,9 @@ void stop_process(pid_t pid) {
 }
 
 /// The least memory traffic of one step, counted from the arrays the step reads or writes once
-/// each: per interaction its pair, law, state, result and two gather slots; per particle its hot
-/// state, properties and slots' offsets. Particle data read through the pairs is assumed cached.
+/// each: per interaction its pair, law, state, result and two gather slots (each bond law with its
+/// own sizes); per particle its hot state, properties and slots' offsets. Particle data read
+/// through the pairs is assumed cached.
 double bytes_per_step(const World& w) {
   const double nb = static_cast<double>(w.bonds.size());
   const double nc = static_cast<double>(w.contacts.size());
@@ -67,7 +68,14 @@ double bytes_per_step(const World& w) {
   // write x, v, w, rot, f, moment (read-modify-write counted twice)
   const double per_particle = 4 * sizeof(Vec2) + 7 * sizeof(double) + 2 * sizeof(std::int32_t) +
                               2 * sizeof(std::uint8_t) + 2 * (2 * sizeof(Vec2) + 3 * sizeof(double));
-  return nb * per_bond + nc * per_contact + np * per_particle;
+  const double per_smooth = 2 * sizeof(std::int32_t) + sizeof(ParallelBond) + sizeof(LinearContact) +
+                            sizeof(ParallelBondState) + sizeof(double) + 3 * sizeof(std::uint8_t) +
+                            sizeof(PairForce) + 2 * (sizeof(std::int32_t) + slot);
+  const double per_flat = 2 * sizeof(std::int32_t) + sizeof(FlatJoint) + sizeof(FlatJointState) +
+                          sizeof(FlatJointBreaks) + sizeof(ParallelBondState) + sizeof(double) +
+                          sizeof(std::uint8_t) + sizeof(PairForce) + 2 * (sizeof(std::int32_t) + slot);
+  return nb * per_bond + static_cast<double>(w.smooth_joints.size()) * per_smooth +
+         static_cast<double>(w.flat_joints.size()) * per_flat + nc * per_contact + np * per_particle;
 }
 
 /// Floating-point operations of one step counted from the laws' formulas (sqrt and division as
@@ -138,6 +146,8 @@ double measure_flops(int threads) {
 /// A block of nx x ny copies of a specimen side by side (the same material at a larger size, for
 /// the scaling table): particles, clumps, layers and bonds copied, nothing bonded across the seams.
 World tiled(const World& base, int nx, int ny) {
+  if (base.smooth_joints.size() > 0 || base.flat_joints.size() > 0)
+    throw std::invalid_argument("bench: the scaling blocks copy parallel bonds only");
   double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
   for (std::size_t i = 0; i < base.p.size(); ++i) {
     xmin = std::min(xmin, base.p.x[i].x() - base.p.r[i]);
@@ -178,6 +188,7 @@ World tiled(const World& base, int nx, int ny) {
     }
   w.bonds.result.resize(w.bonds.size());
   w.bonds.broke.assign(w.bonds.size(), BondBreak::None);
+  w.order_bonds();
   if (base.clumps.size() > 0) w.build_clumps();
   w.invalidate_neighbours();
   return w;
@@ -211,6 +222,7 @@ void bench_scaling(const BenchOptions& opt) {
     World w = tiled(base, nx, ny);
     StepSettings st = w.step_settings();
     st.threads = threads;
+    st.adapt_threads = false;
     w.set_step_settings(st);
     LoadingSettings loading = s.loading;
     loading.record_every = 20;
@@ -241,37 +253,46 @@ void bench_specimen(const std::string& label, Scenario s, const BenchOptions& op
   struct Case {
     int threads;
     bool loaded;
+    bool adapt;  ///< StepSettings::adapt_threads: up to `threads`, one when that is faster
   };
   std::vector<Case> cases;
-  for (int t : opt.threads) cases.push_back({t, false});
-  if (opt.under_load)
-    for (int t : opt.threads) cases.push_back({t, true});
+  const int most = *std::max_element(opt.threads.begin(), opt.threads.end());
+  for (int t : opt.threads) cases.push_back({t, false, false});
+  if (most > 1) cases.push_back({most, false, true});
+  if (opt.under_load) {
+    for (int t : opt.threads) cases.push_back({t, true, false});
+    if (most > 1) cases.push_back({most, true, true});
+  }
   for (const Case& c : cases) {
     const int t = c.threads;
     World w = base;
     StepSettings st = w.step_settings();
     st.threads = t;
+    st.adapt_threads = c.adapt;
     w.set_step_settings(st);
+    // The competing process runs from the warm-up on, as it would beside a whole run.
+    const pid_t busy = c.loaded ? start_busy_process() : 0;
     // Warm up into the loading regime (platens placed, contacts formed), then time plain steps.
     int samples = 0;
     run_platen_test(w, TestKind::Uniaxial, s.loading,
                     [&](const World&, const Sample&) { return ++samples < 20; });
-    std::size_t interactions = w.contacts.size() + w.bonds.count_intact();
-    const pid_t busy = c.loaded ? start_busy_process() : 0;
+    std::size_t interactions = w.contacts.size() + w.intact_bond_count();
     const auto t0 = std::chrono::steady_clock::now();
     w.run(opt.steps);
     const double sec = seconds_since(t0);
     stop_process(busy);
-    interactions = (interactions + w.contacts.size() + w.bonds.count_intact()) / 2;
+    interactions = (interactions + w.contacts.size() + w.intact_bond_count()) / 2;
     const std::uint64_t h = state_hash(w);
     if (&c == &cases.front()) ref_hash = h;
     const double steps = static_cast<double>(opt.steps);
     const double ns = 1e9 * sec / (steps * static_cast<double>(w.p.size()));
-    std::printf("%-28s %9zu %9zu %5d%-3s %10.3f %14.1f %14.1f %10.1f %s\n", label.c_str(), w.p.size(),
-                interactions, t, c.loaded ? "+L" : "", sec, ns,
+    std::string tag = c.adapt ? "a" : "";
+    if (c.loaded) tag += "+L";
+    std::printf("%-28s %9zu %9zu %4d%-4s %10.3f %14.1f %14.1f %10.1f %s\n", label.c_str(), w.p.size(),
+                interactions, t, tag.c_str(), sec, ns,
                 1e9 * sec / (steps * static_cast<double>(interactions)), genesis_s,
                 h == ref_hash ? "yes" : "NO");
-    if (opt.limits && !c.loaded) {
+    if (opt.limits && !c.loaded && !c.adapt) {
       const double np = static_cast<double>(w.p.size());
       if (limits_.empty() || limits_.back().first != label) limits_.push_back({label, Limit{}});
       Limit& l = limits_.back().second;
@@ -302,8 +323,9 @@ int run_bench(const BenchOptions& opt) {
     bench_specimen(label, s, opt);
   }
   std::printf("contacts = entries of the contact list (pairs within the neighbour skin) + intact bonds;"
-              " +L = beside one competing busy process; same result = state hash equal to the first"
-              " row's of the specimen\n");
+              " a = adaptive (solver.adapt_threads: up to that many threads, one where it times faster);"
+              " +L = beside one competing busy process from the warm-up on; same result = state hash equal"
+              " to the first row's of the specimen\n");
   if (opt.scaling) bench_scaling(opt);
   if (opt.limits) {
     std::printf("\nHow far from the limit: traffic and work per particle-step counted from the code, against"

@@ -106,8 +106,8 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   nlohmann::json j;
   j["test"] = r.kind == TestKind::Uniaxial ? "uniaxial" : "brazilian";
   j["particles"] = w.p.size();
-  j["bonds_at_start"] = w.bonds.size();
-  j["bonds_intact_at_end"] = w.bonds.count_intact();
+  j["bonds_at_start"] = w.bond_count();
+  j["bonds_intact_at_end"] = w.intact_bond_count();
   j["specimen_width_mm"] = r.width * 1e3;
   j["specimen_height_mm"] = r.height * 1e3;
   j["time_step_s"] = r.dt;

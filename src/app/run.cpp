@@ -44,7 +44,7 @@ GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& 
     rep.steps += cycle_to_equilibrium(world, 1e-3, 20000);
     for (auto& v : world.p.v) v.setZero();
     for (auto& w : world.p.w) w = 0.0;
-    rep.bonds = world.bonds.count_intact();
+    rep.bonds = world.intact_bond_count();
     world.cracks.clear();
   }
   // Flat joints take over the settled bonds and contacts with their forces: no new equilibrium.

@@ -493,6 +493,10 @@ std::vector<KeySpec> build_schema() {
                        BPM2D_FIELD(step.fix_rotation)));
   t.push_back(
       integer_key("solver.threads", at_least(0), "OpenMP threads; 0 = all cores", BPM2D_FIELD(step.threads)));
+  t.push_back(bool_key("solver.adapt_threads",
+                       "time one thread against `threads` every 2,000 steps and use the faster (a "
+                       "competing process can make more threads slower); same results either way",
+                       BPM2D_FIELD(step.adapt_threads)));
   t.push_back(integer_key("solver.parallel_min_particles", at_least(0),
                           "below this particle count the step runs serially (same results)",
                           BPM2D_FIELD(step.parallel_min_particles)));

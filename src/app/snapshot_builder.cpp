@@ -45,8 +45,9 @@ Vec2 contact_point(const World& w, std::int32_t a, std::int32_t b) {
 std::vector<std::int32_t> bonded_fragments(const World& w) {
   const std::size_t n = w.p.size();
   UnionFind uf(n);
-  for (std::size_t k = 0; k < w.bonds.size(); ++k)
-    if (w.bonds.intact[k]) uf.unite(w.bonds.a[k], w.bonds.b[k]);
+  w.for_each_bond([&uf](const BondedPair& q) {
+    if (q.intact) uf.unite(q.a, q.b);
+  });
   std::vector<std::int32_t> id(n, -1), root_id(n, -1);
   std::int32_t next = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -66,7 +67,7 @@ std::vector<double> particle_mean_stress(const World& w) {
     trace[a] += (c - w.p.x[a]).dot(-pf.force_b);
   };
   for (std::size_t k = 0; k < w.contacts.size(); ++k) add_pair(w.contacts.a[k], w.contacts.b[k], w.contacts.result[k]);
-  for (std::size_t k = 0; k < w.bonds.size(); ++k) add_pair(w.bonds.a[k], w.bonds.b[k], w.bonds.result[k]);
+  w.for_each_bond([&add_pair](const BondedPair& q) { add_pair(q.a, q.b, q.force); });
   // Platens: the wall law (world.cpp) from the current positions; its contact point is on the wall.
   for (const Wall& wall : w.walls) {
     if (!wall.active) continue;
@@ -130,17 +131,16 @@ Snapshot make_snapshot(const World& w, const std::vector<Sample>& series, const 
   s.ymin = static_cast<float>(ymin);
   s.ymax = static_cast<float>(ymax);
 
-  s.links.reserve(w.bonds.size() + w.contacts.size() / 4);
-  for (std::size_t k = 0; k < w.bonds.size(); ++k) {
+  s.links.reserve(w.bond_count() + w.contacts.size() / 4);
+  w.for_each_bond([&s](const BondedPair& q) {
     SnapshotLink l;
-    l.a = w.bonds.a[k];
-    l.b = w.bonds.b[k];
-    l.bonded = w.bonds.intact[k] != 0;
-    const double tension = l.bonded ? w.bonds.state[k].fn : 0.0;
-    l.force = static_cast<float>(tension - w.bonds.contact_fn[k]);
-    l.kind = w.bonds.kind[k];
+    l.a = q.a;
+    l.b = q.b;
+    l.bonded = q.intact;
+    l.force = static_cast<float>(q.tension - q.compression);
+    l.kind = q.kind;
     s.links.push_back(l);
-  }
+  });
   for (std::size_t k = 0; k < w.contacts.size(); ++k) {
     if (!(w.contacts.fn[k] > 0.0)) continue;
     SnapshotLink l;
@@ -209,11 +209,9 @@ VtkFrame make_vtk_frame(const World& w, const Sample& sample) {
                       w.p.clump.size() == n ? w.p.clump[i] : -1, w.p.layer.size() == n ? w.p.layer[i] : -1,
                       fragment[i]};
   }
-  for (std::size_t k = 0; k < w.bonds.size(); ++k) {
-    const bool intact = w.bonds.intact[k] != 0;
-    f.links.push_back({w.bonds.a[k], w.bonds.b[k], (intact ? w.bonds.state[k].fn : 0.0) - w.bonds.contact_fn[k],
-                       static_cast<std::uint8_t>(intact ? 1 : 2), w.bonds.kind[k]});
-  }
+  w.for_each_bond([&f](const BondedPair& q) {
+    f.links.push_back({q.a, q.b, q.tension - q.compression, static_cast<std::uint8_t>(q.intact ? 1 : 2), q.kind});
+  });
   for (std::size_t k = 0; k < w.contacts.size(); ++k)
     if (w.contacts.fn[k] > 0.0)
       f.links.push_back({w.contacts.a[k], w.contacts.b[k], -w.contacts.fn[k], 0, ContactKind::Matrix});

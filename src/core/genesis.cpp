@@ -192,11 +192,11 @@ std::size_t eliminate_floaters(World& w, int min_contacts, double search) {
 /// Intact bonds at each particle.
 std::vector<int> intact_bond_counts(const World& w) {
   std::vector<int> nb(w.p.size(), 0);
-  for (std::size_t k = 0; k < w.bonds.size(); ++k)
-    if (w.bonds.intact[k]) {
-      ++nb[w.bonds.a[k]];
-      ++nb[w.bonds.b[k]];
-    }
+  w.for_each_bond([&nb](const BondedPair& q) {
+    if (!q.intact) return;
+    ++nb[q.a];
+    ++nb[q.b];
+  });
   return nb;
 }
 }  // namespace
@@ -401,7 +401,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   for (auto& w : world.p.w) w = 0.0;
   if (g.remove_loose_grains) rep.loose_removed = remove_protruding_loose_grains(world);
   rep.particles = world.p.size();
-  rep.bonds = world.bonds.count_intact();
+  rep.bonds = world.intact_bond_count();
   world.cracks.clear();  // relaxation may break a few bonds; the test starts with an empty log
   world.set_body_scaling(step.body_scaling);
   report_progress("genesis done", 1.0);

@@ -125,6 +125,9 @@ struct StepSettings {
   bool body_scaling = false;
   bool fix_rotation = false;  ///< freeze all particle rotations (paper Fig. 8)
   int threads = 0;            ///< OpenMP threads; 0 = all cores
+  /// Let the step switch between one thread and `threads` by timing both now and then
+  /// (thread_governor.h); results are the same either way.
+  bool adapt_threads = true;
   int parallel_min_particles = 2000;  ///< below this the step runs serially (same results)
 };
 

@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -20,6 +21,114 @@ constexpr double kPi = std::numbers::pi;
 
 std::size_t Bonds::count_intact() const {
   return static_cast<std::size_t>(std::count(intact.begin(), intact.end(), std::uint8_t{1}));
+}
+
+namespace {
+std::size_t count_set(const std::vector<std::uint8_t>& v) {
+  return static_cast<std::size_t>(std::count_if(v.begin(), v.end(), [](std::uint8_t x) { return x != 0; }));
+}
+
+/// How permute renumbers one law's pairs: new entry u is old entry from[u], with ends a[u] < b[u]
+/// sorted by (a, b); flip[u] is set when the old A became the new B.
+struct PairRenumber {
+  std::vector<std::size_t> from;
+  std::vector<std::int32_t> a, b;
+  std::vector<std::uint8_t> flip;
+};
+
+PairRenumber renumber_pairs(const std::vector<std::int32_t>& a, const std::vector<std::int32_t>& b,
+                            const std::vector<std::int32_t>& remap) {
+  std::vector<std::size_t> kept;
+  std::vector<std::pair<std::int32_t, std::int32_t>> ends;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const std::int32_t na = remap[a[k]], nb = remap[b[k]];
+    if (na < 0 || nb < 0) continue;
+    kept.push_back(k);
+    ends.emplace_back(std::min(na, nb), std::max(na, nb));
+  }
+  std::vector<std::size_t> idx(kept.size());
+  for (std::size_t k = 0; k < idx.size(); ++k) idx[k] = k;
+  std::sort(idx.begin(), idx.end(), [&](std::size_t u, std::size_t v) { return ends[u] < ends[v]; });
+  PairRenumber r;
+  for (std::size_t u : idx) {
+    const std::size_t k = kept[u];
+    r.from.push_back(k);
+    r.a.push_back(ends[u].first);
+    r.b.push_back(ends[u].second);
+    r.flip.push_back(remap[a[k]] > remap[b[k]] ? 1 : 0);
+  }
+  return r;
+}
+
+template <class T>
+void pick_entries(std::vector<T>& v, const std::vector<std::size_t>& from) {
+  std::vector<T> out(from.size());
+  for (std::size_t u = 0; u < from.size(); ++u) out[u] = v[from[u]];
+  v = std::move(out);
+}
+}  // namespace
+
+std::size_t World::intact_bond_count() const {
+  return bonds.count_intact() + count_set(smooth_joints.intact) + count_set(flat_joints.intact);
+}
+
+std::int32_t World::bond_a(BondRef r) const {
+  switch (r.law) {
+    case BondLaw::Parallel: return bonds.a[r.k];
+    case BondLaw::Smooth: return smooth_joints.a[r.k];
+    case BondLaw::Flat: return flat_joints.a[r.k];
+  }
+  return -1;
+}
+
+std::int32_t World::bond_b(BondRef r) const {
+  switch (r.law) {
+    case BondLaw::Parallel: return bonds.b[r.k];
+    case BondLaw::Smooth: return smooth_joints.b[r.k];
+    case BondLaw::Flat: return flat_joints.b[r.k];
+  }
+  return -1;
+}
+
+BondedPair World::bonded_pair(BondRef r) const {
+  BondedPair q;
+  const std::int32_t k = r.k;
+  switch (r.law) {
+    case BondLaw::Parallel:
+      q = {bonds.a[k], bonds.b[k], bonds.kind[k], bonds.intact[k] != 0,
+           bonds.intact[k] ? bonds.state[k].fn : 0.0, bonds.contact_fn[k], bonds.result[k]};
+      break;
+    case BondLaw::Smooth:
+      // fn = -kn A U_n carries both signs: its compression is contact_fn, so tension is its
+      // positive part only.
+      q = {smooth_joints.a[k], smooth_joints.b[k], ContactKind::Joint, smooth_joints.intact[k] != 0,
+           smooth_joints.intact[k] ? std::max(smooth_joints.state[k].fn, 0.0) : 0.0,
+           smooth_joints.contact_fn[k], smooth_joints.result[k]};
+      break;
+    case BondLaw::Flat:
+      q = {flat_joints.a[k], flat_joints.b[k], flat_joints.kind[k], flat_joints.intact[k] != 0,
+           flat_joints.intact[k] ? flat_joints.net[k].fn : 0.0, flat_joints.contact_fn[k],
+           flat_joints.result[k]};
+      break;
+  }
+  return q;
+}
+
+void World::order_bonds() {
+  bond_order_.clear();
+  bond_order_.reserve(bonds.size() + smooth_joints.size() + flat_joints.size());
+  for (std::size_t k = 0; k < bonds.size(); ++k)
+    bond_order_.push_back({BondLaw::Parallel, static_cast<std::int32_t>(k)});
+  for (std::size_t k = 0; k < smooth_joints.size(); ++k)
+    bond_order_.push_back({BondLaw::Smooth, static_cast<std::int32_t>(k)});
+  for (std::size_t k = 0; k < flat_joints.size(); ++k)
+    bond_order_.push_back({BondLaw::Flat, static_cast<std::int32_t>(k)});
+  // Each array is sorted by (a, b) and no pair is in two: a stable sort by the ends merges them.
+  std::stable_sort(bond_order_.begin(), bond_order_.end(), [this](BondRef u, BondRef v) {
+    const std::int32_t ua = bond_a(u), va = bond_a(v);
+    return ua < va || (ua == va && bond_b(u) < bond_b(v));
+  });
+  bond_adj_dirty_ = true;
 }
 
 void Adjacency::build(std::size_t n, const std::vector<std::int32_t>& a,
@@ -204,59 +313,64 @@ void World::permute(const std::vector<std::int32_t>& order) {
   pick(p.x); pick(p.v); pick(p.f); pick(p.w); pick(p.moment); pick(p.rot); pick(p.r);
   pick(p.mass); pick(p.inertia); pick(p.scale_t); pick(p.scale_r); pick(p.kn); pick(p.ks); pick(p.mu); pick(p.material); pick(p.fixed);
   pick(p.x_ref); pick(p.clump); pick(p.layer);
-  // Bonds keep their state; renumbered pairs are re-sorted by (a, b) with a < b.
-  std::vector<std::size_t> kept;
-  std::vector<std::pair<std::int32_t, std::int32_t>> ends;
-  for (std::size_t k = 0; k < bonds.size(); ++k) {
-    std::int32_t a = remap[bonds.a[k]], b = remap[bonds.b[k]];
-    if (a < 0 || b < 0) continue;
-    kept.push_back(k);
-    ends.emplace_back(std::min(a, b), std::max(a, b));
-  }
-  std::vector<std::size_t> idx(kept.size());
-  for (std::size_t k = 0; k < idx.size(); ++k) idx[k] = k;
-  std::sort(idx.begin(), idx.end(), [&](std::size_t u, std::size_t v) { return ends[u] < ends[v]; });
-  Bonds nb;
-  for (std::size_t u : idx) {
-    const std::size_t k = kept[u];
-    nb.a.push_back(ends[u].first);
-    nb.b.push_back(ends[u].second);
-    nb.law.push_back(bonds.law[k]);
-    ParallelBondState st = bonds.state[k];
+  // Bonded pairs keep their state; renumbered pairs are re-sorted by (a, b) with a < b.
+  {
+    const PairRenumber r = renumber_pairs(bonds.a, bonds.b, remap);
+    Bonds& d = bonds;
+    d.a = r.a;
+    d.b = r.b;
+    pick_entries(d.law, r.from); pick_entries(d.state, r.from); pick_entries(d.contact, r.from);
+    pick_entries(d.contact_fs, r.from); pick_entries(d.contact_fn, r.from);
+    pick_entries(d.intact, r.from); pick_entries(d.kind, r.from);
     // If the pair's direction flipped (n -> -n, t -> -t), the shear force on the new B is minus
     // that on the old B along -t, so fs is unchanged; the couple on the new B is minus the old one.
-    if (remap[bonds.a[k]] > remap[bonds.b[k]]) st.m = -st.m;
-    nb.state.push_back(st);
-    nb.contact.push_back(bonds.contact[k]);
-    nb.contact_fs.push_back(bonds.contact_fs[k]);
-    nb.contact_fn.push_back(bonds.contact_fn[k]);
-    nb.intact.push_back(bonds.intact[k]);
-    nb.kind.push_back(bonds.kind[k]);
-    if (bonds.has_flat_joints()) {
-      nb.fj_on.push_back(bonds.fj_on[k]);
-      nb.fj.push_back(bonds.fj[k]);
-      FlatJointState fs = bonds.fj_state[k];
+    for (std::size_t u = 0; u < r.from.size(); ++u)
+      if (r.flip[u]) d.state[u].m = -d.state[u].m;
+    d.result.assign(d.size(), PairForce{});
+    d.broke.assign(d.size(), BondBreak::None);
+  }
+  {
+    // A flipped smooth joint sees n_j -> -n_j and du -> -du: U_n and fs are unchanged; its side
+    // follows the (renumbered) bands.
+    const PairRenumber r = renumber_pairs(smooth_joints.a, smooth_joints.b, remap);
+    SmoothJoints& d = smooth_joints;
+    d.a = r.a;
+    d.b = r.b;
+    pick_entries(d.law, r.from); pick_entries(d.contact, r.from); pick_entries(d.state, r.from);
+    pick_entries(d.contact_fn, r.from); pick_entries(d.intact, r.from);
+    d.side.resize(d.size());
+    for (std::size_t u = 0; u < d.size(); ++u) d.side[u] = p.layer[d.b[u]] > p.layer[d.a[u]] ? 1 : -1;
+    d.result.assign(d.size(), PairForce{});
+    d.broke.assign(d.size(), BondBreak::None);
+  }
+  {
+    const PairRenumber r = renumber_pairs(flat_joints.a, flat_joints.b, remap);
+    FlatJoints& d = flat_joints;
+    d.a = r.a;
+    d.b = r.b;
+    pick_entries(d.joint, r.from); pick_entries(d.state, r.from); pick_entries(d.intact, r.from);
+    pick_entries(d.kind, r.from); pick_entries(d.net, r.from); pick_entries(d.contact_fn, r.from);
+    pick_entries(d.bond, r.from); pick_entries(d.contact, r.from);
+    for (std::size_t u = 0; u < d.size(); ++u) {
+      if (!r.flip[u]) continue;
       // A flipped pair sees its interface from the other side: s_e -> -s_e, the elements in
       // reverse order (gaps and shear stresses belong to the element, not to the side).
-      if (remap[bonds.a[k]] > remap[bonds.b[k]]) {
-        const int ne = bonds.fj[k].elements;
-        std::uint8_t bonded = 0;
-        for (int e = 0; e < ne; ++e)
-          if (fs.bonded & (1u << e)) bonded = static_cast<std::uint8_t>(bonded | (1u << (ne - 1 - e)));
-        std::reverse(fs.g.begin(), fs.g.begin() + ne);
-        std::reverse(fs.tau.begin(), fs.tau.begin() + ne);
-        fs.bonded = bonded;
-      }
-      nb.fj_state.push_back(fs);
+      FlatJointState& fs = d.state[u];
+      const int ne = d.joint[u].elements;
+      std::uint8_t bonded = 0;
+      for (int e = 0; e < ne; ++e)
+        if (fs.bonded & (1u << e)) bonded = static_cast<std::uint8_t>(bonded | (1u << (ne - 1 - e)));
+      std::reverse(fs.g.begin(), fs.g.begin() + ne);
+      std::reverse(fs.tau.begin(), fs.tau.begin() + ne);
+      fs.bonded = bonded;
+      d.net[u].m = -d.net[u].m;
     }
+    d.result.assign(d.size(), PairForce{});
+    d.broke.assign(d.size(), FlatJointBreaks{});
   }
-  nb.result.resize(nb.size());
-  nb.broke.assign(nb.size(), BondBreak::None);
-  if (nb.has_flat_joints()) nb.fj_broke.assign(nb.size(), FlatJointBreaks{});
-  bonds = std::move(nb);
+  order_bonds();
   contacts = Contacts{};
   cracks.clear();
-  bond_adj_dirty_ = true;
   need_rebuild_ = true;
   rmax_ = 0.0;
   for (double r : p.r) rmax_ = std::max(rmax_, r);
@@ -299,26 +413,45 @@ std::size_t World::install_bonds(double gap_ratio, std::uint64_t seed) {
   remove_all_bonds();
   rebuild_neighbours();
   Random rng(seed ^ 0xb0d5b0d5ULL);
+  // The pair rule routes each pair to its law: joint-plane pairs to the smooth joints when the
+  // joint set asks for them, every other pair to the parallel bonds.
+  const bool smooth = rules.joints.enabled && rules.joints.smooth;
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     const std::int32_t a = contacts.a[k], b = contacts.b[k];
     const double ra = p.r[a], rb = p.r[b];
     const double gap = (p.x[b] - p.x[a]).norm() - ra - rb;
     if (gap >= gap_ratio * std::min(ra, rb)) continue;
+    const ParallelBond law = rules.bond(ends(a, b), rng);
+    const ContactKind kind = rules.kind(ends(a, b));
+    if (smooth && kind == ContactKind::Joint) {
+      SmoothJoints& d = smooth_joints;
+      d.a.push_back(a);
+      d.b.push_back(b);
+      d.law.push_back(law);
+      d.contact.push_back(contacts.law[k]);
+      d.state.emplace_back();
+      d.contact_fn.push_back(contacts.fn[k]);
+      d.intact.push_back(1);
+      d.side.push_back(p.layer[b] > p.layer[a] ? 1 : -1);
+      continue;
+    }
     bonds.a.push_back(a);
     bonds.b.push_back(b);
-    bonds.law.push_back(rules.bond(ends(a, b), rng));
+    bonds.law.push_back(law);
     bonds.state.emplace_back();
     bonds.contact.push_back(contacts.law[k]);
     bonds.contact_fs.push_back(contacts.fs[k]);
     bonds.contact_fn.push_back(contacts.fn[k]);
     bonds.intact.push_back(1);
-    bonds.kind.push_back(rules.kind(ends(a, b)));
+    bonds.kind.push_back(kind);
   }
   bonds.result.resize(bonds.size());
   bonds.broke.assign(bonds.size(), BondBreak::None);
-  bond_adj_dirty_ = true;
+  smooth_joints.result.resize(smooth_joints.size());
+  smooth_joints.broke.assign(smooth_joints.size(), BondBreak::None);
+  order_bonds();
   need_rebuild_ = true;  // the bonded pairs leave the contact list
-  return bonds.size();
+  return bond_count();
 }
 
 std::size_t World::install_flat_joints(const FlatJointSettings& s) {
@@ -326,17 +459,12 @@ std::size_t World::install_flat_joints(const FlatJointSettings& s) {
   if (s.elements < 1 || s.elements > kMaxFlatJointElements)
     throw std::invalid_argument("flat joints take 1 to " + std::to_string(kMaxFlatJointElements) +
                                 " elements, not " + std::to_string(s.elements));
-  const bool smooth = rules.joints.enabled && rules.joints.smooth;
-  const std::size_t n = bonds.size();
-  bonds.fj_on.assign(n, 0);
-  bonds.fj.assign(n, FlatJoint{});
-  bonds.fj_state.assign(n, FlatJointState{});
-  bonds.fj_broke.assign(n, FlatJointBreaks{});
+  // Smooth-joint pairs are in their own array and keep their law; a parallel-bonded pair that
+  // the scope takes moves from the bonds to the flat joints.
+  Bonds keep;
+  FlatJoints& fj = flat_joints;
   std::size_t installed = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    // Broken bonds and flaws (open or bridged: their contact waits for an aperture to close)
-    // stay point contacts.
-    if (!bonds.intact[k] || bonds.contact[k].gap != 0.0) continue;
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
     const ContactKind kind = bonds.kind[k];
     bool take = false;
     switch (s.scope) {
@@ -345,9 +473,25 @@ std::size_t World::install_flat_joints(const FlatJointSettings& s) {
       case FlatJointScope::MatrixInterface:
         take = kind == ContactKind::Matrix || kind == ContactKind::ClumpInterface;
         break;
-      case FlatJointScope::All: take = !(smooth && kind == ContactKind::Joint); break;
+      case FlatJointScope::All: take = true; break;
     }
-    if (!take) continue;
+    // Broken bonds and flaws (open or bridged: their contact waits for an aperture to close)
+    // stay point contacts.
+    if (!bonds.intact[k] || bonds.contact[k].gap != 0.0) take = false;
+    if (!take) {
+      keep.a.push_back(bonds.a[k]);
+      keep.b.push_back(bonds.b[k]);
+      keep.law.push_back(bonds.law[k]);
+      keep.state.push_back(bonds.state[k]);
+      keep.contact.push_back(bonds.contact[k]);
+      keep.contact_fs.push_back(bonds.contact_fs[k]);
+      keep.contact_fn.push_back(bonds.contact_fn[k]);
+      keep.intact.push_back(bonds.intact[k]);
+      keep.kind.push_back(kind);
+      keep.result.push_back(bonds.result[k]);
+      keep.broke.push_back(bonds.broke[k]);
+      continue;
+    }
     const FlatJoint f = flat_joint_from(bonds.law[k], bonds.contact[k], s.elements);
     const ParallelBondState& st = bonds.state[k];
     // The contact's normal force at the current positions (its stored one is a step old); its
@@ -355,17 +499,30 @@ std::size_t World::install_flat_joints(const FlatJointSettings& s) {
     const std::int32_t a = bonds.a[k], b = bonds.b[k];
     const double u = p.r[a] + p.r[b] - (p.x[b] - p.x[a]).norm() - bonds.contact[k].gap;
     const double fc = u > 0.0 ? bonds.contact[k].kn * u : 0.0;
-    bonds.fj[k] = f;
-    bonds.fj_state[k] = flat_joint_state_from(f, st.fn - fc, st.fs + (u > 0.0 ? bonds.contact_fs[k] : 0.0), st.m);
-    bonds.fj_on[k] = 1;
+    fj.a.push_back(a);
+    fj.b.push_back(b);
+    fj.joint.push_back(f);
+    fj.state.push_back(flat_joint_state_from(f, st.fn - fc, st.fs + (u > 0.0 ? bonds.contact_fs[k] : 0.0), st.m));
+    fj.broke.emplace_back();
+    fj.intact.push_back(1);
+    fj.kind.push_back(kind);
+    fj.net.push_back(st);
+    fj.contact_fn.push_back(bonds.contact_fn[k]);
+    fj.bond.push_back(bonds.law[k]);
+    fj.contact.push_back(bonds.contact[k]);
+    fj.result.push_back(bonds.result[k]);
     ++installed;
   }
+  bonds = std::move(keep);
+  order_bonds();
   return installed;
 }
 
 void World::remove_all_bonds() {
   bonds = Bonds{};
-  bond_adj_dirty_ = true;
+  smooth_joints = SmoothJoints{};
+  flat_joints = FlatJoints{};
+  order_bonds();
   need_rebuild_ = true;
 }
 
@@ -379,10 +536,13 @@ void World::rebuild_neighbours() {
   grid_.find_pairs(p.x, p.r, rmax_, skin_, pair_a_, pair_b_);
   {
     std::size_t q = 0;
+    const std::size_t nbond = bond_order_.size();
     for (std::size_t k = 0; k < pair_a_.size(); ++k) {
       const std::int32_t a = pair_a_[k], b = pair_b_[k];
-      while (q < bonds.size() && (bonds.a[q] < a || (bonds.a[q] == a && bonds.b[q] < b))) ++q;
-      if (q < bonds.size() && bonds.a[q] == a && bonds.b[q] == b) continue;
+      while (q < nbond && (bond_a(bond_order_[q]) < a ||
+                           (bond_a(bond_order_[q]) == a && bond_b(bond_order_[q]) < b)))
+        ++q;
+      if (q < nbond && bond_a(bond_order_[q]) == a && bond_b(bond_order_[q]) == b) continue;
       if (p.clump[a] >= 0 && p.clump[a] == p.clump[b]) continue;  // members of one rigid clump
       next.a.push_back(a);
       next.b.push_back(b);
@@ -410,7 +570,12 @@ void World::rebuild_neighbours() {
   contacts = std::move(next);
   contact_adj_.build(n, contacts.a, contacts.b);
   if (bond_adj_dirty_) {
-    bond_adj_.build(n, bonds.a, bonds.b);
+    std::vector<std::int32_t> oa(bond_order_.size()), ob(bond_order_.size());
+    for (std::size_t m = 0; m < bond_order_.size(); ++m) {
+      oa[m] = bond_a(bond_order_[m]);
+      ob[m] = bond_b(bond_order_[m]);
+    }
+    bond_adj_.build(n, oa, ob);
     bond_adj_dirty_ = false;
   }
   build_slots();
@@ -456,13 +621,28 @@ void World::stiffness_sums(std::vector<double>& ktran, std::vector<double>& krot
     krot[a] += contacts.law[k].ks * p.r[a] * p.r[a];
     krot[b] += contacts.law[k].ks * p.r[b] * p.r[b];
   }
-  for (std::size_t k = 0; k < bonds.size(); ++k) {
-    const auto a = bonds.a[k], b = bonds.b[k];
-    const ParallelBond& pb0 = bonds.law[k];
-    // A flat joint keeps its stiffness in compression after its elements break.
-    const bool stiff = bonds.intact[k] || (bonds.has_flat_joints() && bonds.fj_on[k]);
-    const ParallelBond pb = stiff ? pb0 : ParallelBond{};
-    const LinearContact& lc = bonds.contact[k];
+  // In bond order (the sums' order fixes their last bits). A flat joint keeps its stiffness in
+  // compression after its elements break; a smooth joint counts as the bond and contact it has
+  // in place of the centre-line pair (a bound for its critical step).
+  for (const BondRef& ref : bond_order_) {
+    const std::int32_t k = ref.k;
+    ParallelBond pb;
+    LinearContact lc;
+    switch (ref.law) {
+      case BondLaw::Parallel:
+        if (bonds.intact[k]) pb = bonds.law[k];
+        lc = bonds.contact[k];
+        break;
+      case BondLaw::Smooth:
+        if (smooth_joints.intact[k]) pb = smooth_joints.law[k];
+        lc = smooth_joints.contact[k];
+        break;
+      case BondLaw::Flat:
+        pb = flat_joints.bond[k];
+        lc = flat_joints.contact[k];
+        break;
+    }
+    const auto a = bond_a(ref), b = bond_b(ref);
     const double kk = (pb.kn + pb.ks) * pb.area + lc.kn + lc.ks;
     const double ks = pb.ks * pb.area + lc.ks;
     ktran[a] += kk;
@@ -500,13 +680,20 @@ void World::build_slots() {
   slot_offset_.assign(n + 1, 0);
   contact_slot_.assign(2 * contacts.size(), 0);
   bond_slot_.assign(2 * bonds.size(), 0);
+  smooth_slot_.assign(2 * smooth_joints.size(), 0);
+  flat_slot_.assign(2 * flat_joints.size(), 0);
+  std::int32_t* law_slot[3] = {bond_slot_.data(), smooth_slot_.data(), flat_slot_.data()};
   std::int32_t pos = 0;
   for (std::size_t i = 0; i < n; ++i) {
     slot_offset_[i] = pos;
     for (std::int32_t s = contact_adj_.offset[i]; s < contact_adj_.offset[i + 1]; ++s)
       contact_slot_[contact_adj_.entry[s]] = pos++;  // entry = 2k + side
-    for (std::int32_t s = bond_adj_.offset[i]; s < bond_adj_.offset[i + 1]; ++s)
-      bond_slot_[bond_adj_.entry[s]] = pos++;
+    // Bonded pairs in bond order whatever their law: entry = 2 m + side, m into bond_order_.
+    for (std::int32_t s = bond_adj_.offset[i]; s < bond_adj_.offset[i + 1]; ++s) {
+      const std::int32_t e = bond_adj_.entry[s];
+      const BondRef ref = bond_order_[static_cast<std::size_t>(e >> 1)];
+      law_slot[static_cast<int>(ref.law)][2 * ref.k + (e & 1)] = pos++;
+    }
   }
   slot_offset_[n] = pos;
   slots_.assign(static_cast<std::size_t>(pos), Slot{});
@@ -583,14 +770,18 @@ void World::step() {
   // process still holds the other at the barrier: README, Speed). Every result is independent of
   // which thread computed it, so the schedule changes no bit.
   const bool par = parallel_worthwhile();
-  const int threads = step_.threads > 0 ? step_.threads : omp_get_max_threads();
+  const int most = step_.threads > 0 ? step_.threads : omp_get_max_threads();
+  const bool adapt = par && step_.adapt_threads && most > 1;
+  const int threads = adapt ? governor_.next(most) : most;
+  const auto t0 = adapt ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
   std::int64_t breaks = 0;
   double maxd2 = max_disp2_;
-#pragma omp parallel num_threads(threads) if (par) reduction(+ : breaks) reduction(max : maxd2)
+#pragma omp parallel num_threads(threads) if (par && threads > 1) reduction(+ : breaks) reduction(max : maxd2)
   {
     sweep_interactions(breaks);
     sweep_bodies(maxd2);
   }
+  if (adapt) governor_.took(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   breaks_pending_ = breaks > 0;
   max_disp2_ = maxd2;
   for (std::size_t wi = 0; wi < walls.size(); ++wi) {
@@ -645,9 +836,9 @@ void World::sweep_interactions(std::int64_t& breaks) {
   const Vec2* v = p.v.data();
   const double* w = p.w.data();
   const double* r = p.r.data();
-  const bool smooth = rules.joints.enabled && rules.joints.smooth && !joint_planes.empty();
+  if (smooth_joints.size() > 0 && joint_planes.empty())
+    throw std::logic_error("smooth joints without a joint plane: their normal is undefined");
   const Vec2 nj0 = joint_planes.empty() ? Vec2(0.0, 1.0) : joint_planes.front().normal;
-  const bool flat = bonds.has_flat_joints();
 #pragma omp for schedule(static) nowait
   for (std::int64_t k = 0; k < nc; ++k) {
     const std::int32_t a = contacts.a[k], b = contacts.b[k];
@@ -665,34 +856,41 @@ void World::sweep_interactions(std::int64_t& breaks) {
     contacts.result[k] = f;
     scatter(contact_slot_.data(), k, f);
   }
-  // The implicit barrier at the end of this loop covers both loops.
+  // Smooth joints: along the plane's normal, oriented from A's band to B's, instead of contact +
+  // bond along the centre line.
+  const auto ns = static_cast<std::int64_t>(smooth_joints.size());
+  SmoothJoints& sj = smooth_joints;
+#pragma omp for schedule(static) nowait
+  for (std::int64_t k = 0; k < ns; ++k) {
+    const std::int32_t a = sj.a[k], b = sj.b[k];
+    const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
+    const Vec2 nj = sj.side[k] > 0 ? nj0 : Vec2(-nj0);
+    const PairForce f = smooth_joint(sj.law[k], sj.contact[k].mu, sj.state[k], sj.intact[k] != 0, nj,
+                                     (v[b] - v[a]) * dt, kin, sj.broke[k]);
+    sj.result[k] = f;
+    sj.contact_fn[k] = std::max(-sj.state[k].fn, 0.0);
+    if (sj.broke[k] != BondBreak::None) ++breaks;
+    scatter(smooth_slot_.data(), k, f);
+  }
+  const auto nf = static_cast<std::int64_t>(flat_joints.size());
+  FlatJoints& fj = flat_joints;
+#pragma omp for schedule(static) nowait
+  for (std::int64_t k = 0; k < nf; ++k) {
+    const std::int32_t a = fj.a[k], b = fj.b[k];
+    const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
+    double fn = 0.0, fs = 0.0, m = 0.0;
+    const PairForce f = flat_joint(fj.joint[k], fj.state[k], kin, fj.broke[k], fn, fs, m);
+    if (fj.broke[k].total() > 0) ++breaks;
+    fj.net[k] = ParallelBondState{std::max(fn, 0.0), fs, m};
+    fj.contact_fn[k] = std::max(-fn, 0.0);
+    fj.result[k] = f;
+    scatter(flat_slot_.data(), k, f);
+  }
+  // The implicit barrier at the end of this loop covers all four.
 #pragma omp for schedule(static)
   for (std::int64_t k = 0; k < nb; ++k) {
     const std::int32_t a = bonds.a[k], b = bonds.b[k];
     const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
-    if (smooth && bonds.kind[k] == ContactKind::Joint) {
-      // Smooth joint: along the plane's normal, oriented from A's band to B's (the bands are
-      // numbered along the normal), instead of contact + bond along the centre line.
-      const Vec2 nj = p.layer[b] > p.layer[a] ? nj0 : Vec2(-nj0);
-      bonds.result[k] = smooth_joint(bonds.law[k], bonds.contact[k].mu, bonds.state[k], bonds.intact[k] != 0, nj,
-                                     (v[b] - v[a]) * dt, kin, bonds.broke[k]);
-      bonds.contact_fn[k] = std::max(-bonds.state[k].fn, 0.0);
-      if (bonds.broke[k] != BondBreak::None) ++breaks;
-      scatter(bond_slot_.data(), k, bonds.result[k]);
-      continue;
-    }
-    if (flat && bonds.fj_on[k]) {
-      double fn = 0.0, fs = 0.0, m = 0.0;
-      FlatJointBreaks& br = bonds.fj_broke[k];
-      bonds.result[k] = flat_joint(bonds.fj[k], bonds.fj_state[k], kin, br, fn, fs, m);
-      bonds.broke[k] = br.total() == 0 ? BondBreak::None
-                                       : (br.tension > 0 ? BondBreak::Tension : BondBreak::Shear);
-      if (br.total() > 0) ++breaks;
-      bonds.state[k] = ParallelBondState{std::max(fn, 0.0), fs, m};
-      bonds.contact_fn[k] = std::max(-fn, 0.0);
-      scatter(bond_slot_.data(), k, bonds.result[k]);
-      continue;
-    }
     // The linear contact and the parallel bond act in parallel on the same relative motion.
     PairForce f = linear_contact(bonds.contact[k], bonds.contact_fs[k], kin, bonds.contact_fn[k]);
     if (bonds.intact[k]) {
@@ -846,42 +1044,66 @@ void World::integrate_clump(std::int32_t c, double& maxd2) {
   }
 }
 
+CrackEvent World::crack_at(std::int32_t a, std::int32_t b, ContactKind kind) const {
+  const Vec2 d = p.x[b] - p.x[a];
+  const double len = d.norm();
+  const Vec2 n = len > 0.0 ? Vec2(d / len) : Vec2(1.0, 0.0);
+  const double overlap = p.r[a] + p.r[b] - len;
+  CrackEvent ev;
+  ev.step = step_count_;
+  ev.time = time_;
+  ev.a = a;
+  ev.b = b;
+  ev.position = p.x[a] + (p.r[a] - 0.5 * overlap) * n;
+  ev.normal = n;
+  ev.kind = kind;
+  return ev;
+}
+
 void World::collect_breaks() {
   if (!breaks_pending_) return;  // most steps break nothing: skip the sweep over every bond
   breaks_pending_ = false;
-  for (std::size_t k = 0; k < bonds.size(); ++k) {
-    if (bonds.broke[k] == BondBreak::None) continue;
-    const std::int32_t a = bonds.a[k], b = bonds.b[k];
-    const Vec2 d = p.x[b] - p.x[a];
-    const double len = d.norm();
-    const Vec2 n = len > 0.0 ? Vec2(d / len) : Vec2(1.0, 0.0);
-    const double overlap = p.r[a] + p.r[b] - len;
-    CrackEvent ev;
-    ev.step = step_count_;
-    ev.time = time_;
-    ev.a = a;
-    ev.b = b;
-    ev.position = p.x[a] + (p.r[a] - 0.5 * overlap) * n;
-    ev.normal = n;
-    ev.kind = bonds.kind[k];
-    if (bonds.has_flat_joints() && bonds.fj_on[k]) {
-      // One crack per broken element, of the element's length; tension ones first.
-      FlatJointBreaks& br = bonds.fj_broke[k];
-      ev.length = bonds.fj[k].element_length();
-      for (int i = 0; i < br.total(); ++i) {
-        ev.mode = i < br.tension ? CrackMode::Tension : CrackMode::Shear;
+  // In bond order, so the log lists a step's cracks by pair whatever the law.
+  for (const BondRef& ref : bond_order_) {
+    const std::int32_t k = ref.k;
+    switch (ref.law) {
+      case BondLaw::Parallel: {
+        if (bonds.broke[k] == BondBreak::None) break;
+        CrackEvent ev = crack_at(bonds.a[k], bonds.b[k], bonds.kind[k]);
+        ev.length = 2.0 * bonds.law[k].radius;
+        ev.mode = bonds.broke[k] == BondBreak::Tension ? CrackMode::Tension : CrackMode::Shear;
         cracks.push_back(ev);
+        bonds.intact[k] = 0;
+        bonds.broke[k] = BondBreak::None;
+        break;
       }
-      br = FlatJointBreaks{};
-      bonds.intact[k] = bonds.fj_state[k].any_bonded() ? 1 : 0;
-      bonds.broke[k] = BondBreak::None;
-      continue;
+      case BondLaw::Smooth: {
+        SmoothJoints& sj = smooth_joints;
+        if (sj.broke[k] == BondBreak::None) break;
+        CrackEvent ev = crack_at(sj.a[k], sj.b[k], ContactKind::Joint);
+        ev.length = 2.0 * sj.law[k].radius;
+        ev.mode = sj.broke[k] == BondBreak::Tension ? CrackMode::Tension : CrackMode::Shear;
+        cracks.push_back(ev);
+        sj.intact[k] = 0;
+        sj.broke[k] = BondBreak::None;
+        break;
+      }
+      case BondLaw::Flat: {
+        // One crack per broken element, of the element's length; tension ones first.
+        FlatJoints& fj = flat_joints;
+        FlatJointBreaks& br = fj.broke[k];
+        if (br.total() == 0) break;
+        CrackEvent ev = crack_at(fj.a[k], fj.b[k], fj.kind[k]);
+        ev.length = fj.joint[k].element_length();
+        for (int e = 0; e < br.total(); ++e) {
+          ev.mode = e < br.tension ? CrackMode::Tension : CrackMode::Shear;
+          cracks.push_back(ev);
+        }
+        br = FlatJointBreaks{};
+        fj.intact[k] = fj.state[k].any_bonded() ? 1 : 0;
+        break;
+      }
     }
-    ev.length = 2.0 * bonds.law[k].radius;
-    ev.mode = bonds.broke[k] == BondBreak::Tension ? CrackMode::Tension : CrackMode::Shear;
-    cracks.push_back(ev);
-    bonds.intact[k] = 0;
-    bonds.broke[k] = BondBreak::None;
   }
 }
 
@@ -899,15 +1121,15 @@ double World::strain_energy() const {
     if (c.kn > 0.0) e += 0.5 * contacts.fn[k] * contacts.fn[k] / c.kn;
     if (c.ks > 0.0) e += 0.5 * contacts.fs[k] * contacts.fs[k] / c.ks;
   }
-  const bool smooth = rules.joints.enabled && rules.joints.smooth && !joint_planes.empty();
-  for (std::size_t k = 0; k < bonds.size(); ++k) {
-    if (bonds.has_flat_joints() && bonds.fj_on[k]) {
-      e += flat_joint_energy(bonds.fj[k], bonds.fj_state[k]);
+  for (const BondRef& ref : bond_order_) {
+    const std::int32_t k = ref.k;
+    if (ref.law == BondLaw::Flat) {
+      e += flat_joint_energy(flat_joints.joint[k], flat_joints.state[k]);
       continue;
     }
-    if (smooth && bonds.kind[k] == ContactKind::Joint) {  // smooth joint: its two springs only
-      const ParallelBond& b = bonds.law[k];
-      const ParallelBondState& s = bonds.state[k];
+    if (ref.law == BondLaw::Smooth) {  // smooth joint: its two springs only
+      const ParallelBond& b = smooth_joints.law[k];
+      const ParallelBondState& s = smooth_joints.state[k];
       e += 0.5 * s.fn * s.fn / (b.kn * b.area) + 0.5 * s.fs * s.fs / (b.ks * b.area);
       continue;
     }
@@ -938,11 +1160,13 @@ double World::unbalanced_force_ratio() const {
       fc += contacts.result[k].force_b.norm();
       ++nc;
     }
-  for (std::size_t k = 0; k < bonds.size(); ++k)
-    if (bonds.intact[k] || bonds.contact_fn[k] > 0.0) {
-      fc += bonds.result[k].force_b.norm();
+  for (const BondRef& ref : bond_order_) {
+    const BondedPair q = bonded_pair(ref);
+    if (q.intact || q.compression > 0.0) {
+      fc += q.force.force_b.norm();
       ++nc;
     }
+  }
   if (nc == 0 || fc <= 0.0) return fu > 0.0 ? 1.0 : 0.0;
   return (fu / static_cast<double>(p.size())) / (fc / static_cast<double>(nc));
 }
@@ -956,8 +1180,8 @@ std::vector<int> World::contact_counts() const {
       ++n[b];
     }
   }
-  for (std::size_t k = 0; k < bonds.size(); ++k) {
-    const auto a = bonds.a[k], b = bonds.b[k];
+  for (const BondRef& ref : bond_order_) {
+    const auto a = bond_a(ref), b = bond_b(ref);
     if ((p.x[b] - p.x[a]).squaredNorm() < (p.r[a] + p.r[b]) * (p.r[a] + p.r[b])) {
       ++n[a];
       ++n[b];

@@ -1,23 +1,30 @@
-// The World: particles, walls, contacts and parallel bonds as structures of arrays, and the time step.
+// The World: particles, walls, contacts and bonded pairs as structures of arrays, and the time step.
 //
 // Layout (STYLE.md habits 1-3): what the force loop touches every step (positions, velocities,
-// forces) is kept apart from properties (radius, mass, stiffness) and bookkeeping (ids). Contacts and
-// bonds are each one array of their own, swept by one loop; each law is a pure function of its
-// parameters, its stored state and the relative motion (linear_contact.h, parallel_bond.h).
+// forces) is kept apart from properties (radius, mass, stiffness) and bookkeeping (ids). Contacts
+// are one array; bonded pairs are one array per law (Bonds: the paper's parallel bond with its
+// linear contact; SmoothJoints; FlatJoints), each swept by its own loop without a branch on the
+// law. Each law is a pure function of its parameters, its stored state and the relative motion
+// (linear_contact.h, parallel_bond.h, smooth_joint.h, flat_joint.h). The pair rule routes a pair
+// to its array at genesis (install_bonds; install_flat_joints moves bonds to flat joints).
+// bond_order() merges the three arrays by pair (a, b): the gather sums, the crack log lists and the
+// reports visit bonded pairs in that order, so where a pair's law lives changes no bit.
+// Adding a law: its pure function, its array, its loop in sweep_interactions and its case in the
+// BondRef switches (bonded_pair, stiffness_sums, collect_breaks, strain_energy, permute).
 //
 // The step (World::step), in order:
 //   1. if any particle or wall has moved more than half the skin since the last neighbour build,
 //      rebuild the contact list from the cell grid (contacts keep their shear force across rebuilds)
 //      and the gather slots;
-//   2. one parallel region: the contact law over the contact array and the parallel bond law over
-//      the bond array, each interaction writing its two results into the slots of its particles
-//      (no race, no order dependence); one barrier; then the body sweep: a free particle sums its
-//      slots in order, adds wall forces, is damped and integrated; a clump does that sum for each
-//      member, then moves as one rigid body and places its members;
+//   2. one parallel region: the contact law over the contact array and each bond law over its
+//      array, each interaction writing its two results into the slots of its particles (no race,
+//      no order dependence); one barrier; then the body sweep: a free particle sums its slots in
+//      order, adds wall forces, is damped and integrated; a clump does that sum for each member,
+//      then moves as one rigid body and places its members;
 //   3. serially, in index order: sum wall reactions, append broken bonds to the crack log.
 // Rejected alternatives: atomics or per-thread force buffers for the scatter (either depends on the
 // thread count or costs a reduction over N per thread); a merged contact+bond array (bonds are fixed
-// at genesis while contacts change; one array each keeps both loops branch-free); a separate clump
+// at genesis while contacts change; one array each keeps the loops branch-free); a separate clump
 // loop (a third barrier per step). Because every sum runs in a fixed order independent of the
 // thread partition, results are bit-identical for any number of threads, not only for a fixed one
 // (tests/test_determinism.cpp checks 1, 2 and 3 threads on the parallel path).
@@ -35,6 +42,7 @@
 #include "core/pair_properties.h"
 #include "core/parallel_bond.h"
 #include "core/settings.h"
+#include "core/thread_governor.h"
 #include "core/vec2.h"
 
 namespace bpm2d {
@@ -112,6 +120,25 @@ struct Contacts {
   std::size_t size() const { return a.size(); }
 };
 
+/// The three laws a bonded pair can have; each has its own array, swept by its own loop.
+enum class BondLaw : std::uint8_t { Parallel = 0, Smooth = 1, Flat = 2 };
+
+/// One bonded pair, named by its law's array and its index there.
+struct BondRef {
+  BondLaw law = BondLaw::Parallel;
+  std::int32_t k = 0;
+};
+
+/// What every bonded pair reports, whatever its law (outputs, figures, counts).
+struct BondedPair {
+  std::int32_t a = 0, b = 0;
+  ContactKind kind = ContactKind::Matrix;
+  bool intact = false;      ///< bonded (a flat joint: any element bonded)
+  double tension = 0.0;     ///< N, bond force along the normal, tension positive (0 when unbonded)
+  double compression = 0.0; ///< N, normal force of the pair's contact, compression positive
+  PairForce force;          ///< the pair's total force in the last step
+};
+
 /// Bonded contacts, PFC's linear parallel-bond model: each entry is a pair that was bonded at
 /// genesis, with its linear contact (active while the disks overlap) and its parallel bond (until
 /// it breaks). The pair keeps its entry after the bond breaks, as a plain contact; the contact
@@ -127,17 +154,46 @@ struct Bonds {
   std::vector<ContactKind> kind;
   std::vector<PairForce> result;
   std::vector<BondBreak> broke;         ///< set in the step in which the bond broke
-  // Flat joints (flat_joint.h; World::install_flat_joints): empty unless installed. A pair with
-  // fj_on set is one flat-joint interface in place of its bond and contact; its `intact` is set
-  // while any element is bonded, and `state` and `contact_fn` report its net tension and
-  // compression (for outputs only).
-  std::vector<std::uint8_t> fj_on;
-  std::vector<FlatJoint> fj;
-  std::vector<FlatJointState> fj_state;
-  std::vector<FlatJointBreaks> fj_broke;  ///< elements broken in the last step
-  bool has_flat_joints() const { return !fj_on.empty(); }
   std::size_t size() const { return a.size(); }
   std::size_t count_intact() const;
+};
+
+/// Smooth joints (smooth_joint.h): the pairs across a joint plane when joint.smooth is on. The
+/// pair rule routes them here at genesis (World::install_bonds); their kind is Joint.
+struct SmoothJoints {
+  std::vector<std::int32_t> a, b;       ///< a < b, sorted by (a, b)
+  std::vector<ParallelBond> law;        ///< the joint set's bond stiffnesses, area and strengths
+  /// The pair's linear contact: its mu is the joint's friction; its kn and ks enter only the
+  /// critical-step estimate (the joint's own springs act in its place), its gap only the flaws.
+  std::vector<LinearContact> contact;
+  std::vector<ParallelBondState> state; ///< fn, fs; m holds the normal overlap U_n
+  std::vector<double> contact_fn;       ///< compression in the last step (output)
+  std::vector<std::uint8_t> intact;
+  /// +1 when B's band lies above A's along the planes' normal, -1 below: the joint's normal
+  /// points from A's side to B's.
+  std::vector<std::int8_t> side;
+  std::vector<PairForce> result;
+  std::vector<BondBreak> broke;
+  std::size_t size() const { return a.size(); }
+};
+
+/// Flat joints (flat_joint.h; World::install_flat_joints): bonded pairs whose bond and contact
+/// were replaced by one flat-joint interface. `intact` is set while any element is bonded.
+struct FlatJoints {
+  std::vector<std::int32_t> a, b;       ///< a < b, sorted by (a, b)
+  std::vector<FlatJoint> joint;
+  std::vector<FlatJointState> state;
+  std::vector<FlatJointBreaks> broke;   ///< elements broken in the last step
+  std::vector<std::uint8_t> intact;
+  std::vector<ContactKind> kind;
+  /// Net tension (fn >= 0), shear and moment, and net compression, of the last step (outputs).
+  std::vector<ParallelBondState> net;
+  std::vector<double> contact_fn;
+  /// The bond and contact it replaced: their stiffnesses enter the critical-step estimate.
+  std::vector<ParallelBond> bond;
+  std::vector<LinearContact> contact;
+  std::vector<PairForce> result;
+  std::size_t size() const { return a.size(); }
 };
 
 /// Clumps: rigid bodies made of member particles (paper section 2.1; PHYSICS.md "Clumps").
@@ -190,6 +246,9 @@ class World {
   /// material's distributions with the given seed. Returns the number of bonds.
   std::size_t install_bonds(double gap_ratio, std::uint64_t seed);
   void remove_all_bonds();
+  /// After adding or removing entries of the law arrays by hand (each kept sorted by (a, b)):
+  /// rebuilds bond_order() and the gather's adjacency.
+  void order_bonds();
   /// Replace the intact bonds whose kind `scope` takes by flat joints (flat_joint.h), each taking
   /// over its bond's and contact's current forces. Smooth-joint pairs keep their law. Returns
   /// the number installed.
@@ -222,6 +281,8 @@ class World {
     for (std::int64_t i = 0; i < steps; ++i) step();
   }
   std::int64_t step_count() const { return step_count_; }
+  /// The thread-count choice of StepSettings::adapt_threads (its probes and the last choice).
+  const ThreadGovernor& governor() const { return governor_; }
   double time() const { return time_; }
 
   // --- measures ---
@@ -238,9 +299,26 @@ class World {
   void invalidate_neighbours() { need_rebuild_ = true; }
   void rebuild_neighbours();
 
+  // --- bonded pairs, whatever their law ---
+  /// All bonded pairs of the three law arrays, sorted by (a, b): the order in which the gather
+  /// sums them, the crack log lists them and the reports visit them.
+  const std::vector<BondRef>& bond_order() const { return bond_order_; }
+  std::size_t bond_count() const { return bond_order_.size(); }
+  std::size_t intact_bond_count() const;
+  std::int32_t bond_a(BondRef r) const;
+  std::int32_t bond_b(BondRef r) const;
+  BondedPair bonded_pair(BondRef r) const;
+  /// Calls f(const BondedPair&) for every bonded pair in bond_order().
+  template <class F>
+  void for_each_bond(F&& f) const {
+    for (const BondRef& r : bond_order_) f(bonded_pair(r));
+  }
+
   Particles p;
   Contacts contacts;
-  Bonds bonds;
+  Bonds bonds;                 ///< parallel bonds (the paper's)
+  SmoothJoints smooth_joints;  ///< joint-plane pairs under the smooth-joint model
+  FlatJoints flat_joints;      ///< pairs made flat joints
   std::vector<Wall> walls;
   PairRules rules;  ///< materials and the rules that give each pair its properties
   Clumps clumps;
@@ -263,6 +341,8 @@ class World {
             p.layer[b]};
   }
   void collect_breaks();
+  /// One crack event of bonded pair (a, b) at the current positions (mode and length unset).
+  CrackEvent crack_at(std::int32_t a, std::int32_t b, ContactKind kind) const;
   /// Per particle: translational and rotational stiffness summed over its candidate contacts,
   /// intact bonds and walls (the critical-step estimate's k).
   void stiffness_sums(std::vector<double>& ktran, std::vector<double>& krot);
@@ -274,6 +354,7 @@ class World {
   }
 
   StepSettings step_;
+  ThreadGovernor governor_;
   WallSettings wall_settings_;
   double dt_ = 1e-7;
   double time_ = 0.0;
@@ -288,7 +369,8 @@ class World {
   std::vector<Vec2> wall_build_;
   NeighborGrid grid_;
   std::vector<std::int32_t> pair_a_, pair_b_;  ///< candidate pairs of the last build
-  Adjacency contact_adj_, bond_adj_;
+  std::vector<BondRef> bond_order_;
+  Adjacency contact_adj_, bond_adj_;  ///< bond_adj_ over bond_order_
   /// The gather's input, in the order it is summed: particle i's slots are
   /// slots_[slot_offset_[i] .. slot_offset_[i+1]), its contacts' then its bonds', each in
   /// adjacency order. Interaction k writes its A side to slots_[*_slot_[2k]] (-force_b, moment_a)
@@ -299,9 +381,9 @@ class World {
     double m = 0.0;
   };
   std::vector<Slot> slots_;
-  std::vector<std::int32_t> slot_offset_, contact_slot_, bond_slot_;
+  std::vector<std::int32_t> slot_offset_, contact_slot_, bond_slot_, smooth_slot_, flat_slot_;
   void build_slots();
-  /// Writes interaction k's result into its two slots (slot_of: contact_slot_ or bond_slot_).
+  /// Writes interaction k's result into its two slots (slot_of: the law's *_slot_).
   void scatter(const std::int32_t* slot_of, std::int64_t k, const PairForce& f);
   /// The bodies the integration sweeps, in particle order: i >= 0 a free particle, ~c clump c.
   std::vector<std::int32_t> bodies_;
