@@ -6,12 +6,16 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <numbers>
 #include <regex>
 #include <sstream>
 #include <thread>
 
+#include <sys/wait.h>
 #include <unistd.h>
 #include "app/plot.h"
 
@@ -508,6 +512,27 @@ TEST(Gnuplot, PathsAreDataAndCommandsAreRefused) {
   EXPECT_FALSE(run_gnuplot("x = system (\"touch PWNED2\")\n" + plot, png2.string() + ".tmp.png", png2, why));
   EXPECT_FALSE(fs::exists("PWNED2"));
   fs::remove_all(dir);
+}
+
+TEST(Gnuplot, AFigureThatCannotBeDrawnIsAnErrorExitWithTheResultsWritten) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("bpm2d_nofig_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  // No gnuplot on the PATH: the run completes, its results are written, and it exits 4.
+  const std::string cmd = "env PATH=/nonexistent " + std::string(BPM2D_TEST_BINARY) +
+                          " run small_ucs --threads 1 --quiet --no-captures --out " + dir.string() + " > " +
+                          (dir.string() + ".log") + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream in(dir.string() + ".log");
+  const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_TRUE(WIFEXITED(rc)) << log;
+  EXPECT_EQ(WEXITSTATUS(rc), 4) << log;
+  EXPECT_NE(log.find("bpm2d: error: figure not drawn"), std::string::npos) << log;
+  EXPECT_TRUE(fs::exists(dir / "summary.json"));
+  EXPECT_TRUE(fs::exists(dir / "series.csv"));
+  EXPECT_FALSE(fs::exists(dir / "curves.png"));
+  fs::remove_all(dir);
+  fs::remove(dir.string() + ".log");
 }
 
 }  // namespace

@@ -52,8 +52,10 @@ void print_report(const RunReport& r) {
                 r.passes == 2 ? ", two passes for the retrospective triggers" : "");
   }
   std::printf("outputs in %s\n", r.out_dir.string().c_str());
-  if (!r.figure_note.empty()) std::fprintf(stderr, "bpm2d: warning: no figure: %s\n", r.figure_note.c_str());
 }
+
+/// Exit status of a run whose results are written but whose figure could not be drawn.
+constexpr int kFigureFailed = 4;
 
 }  // namespace
 
@@ -164,7 +166,14 @@ int main(int argc, char** argv) {
       check_timeline_for_mode(s, opt.live);  // refused before anything runs or is written
       std::printf("bpm2d %s %s (%s)\n", opt.live ? "live" : "run", s.name.c_str(), s.source.c_str());
       std::fflush(stdout);
-      print_report(run_scenario(s, opt));
+      const RunReport r = run_scenario(s, opt);
+      print_report(r);
+      if (!r.figure_note.empty()) {
+        // The results are complete; a figure the user asked for is not, and a script must see it.
+        std::fprintf(stderr, "bpm2d: error: figure not drawn: %s (the results are written; --no-figures "
+                     "skips the figures)\n", r.figure_note.c_str());
+        return kFigureFailed;
+      }
     } else if (*bench) {
       // Scenarios named alone: time only those.
       if (bench->count("--scenario") > 0 && bench->count("--rmin-mm") == 0) bopt.rmin_mm.clear();
