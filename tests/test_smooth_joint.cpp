@@ -1,11 +1,14 @@
 // The smooth-joint law (core/smooth_joint.h) on one pair, in closed form: it acts along the
 // plane's normal, not the centre line; it breaks at its strengths; unbonded, it slides along the
-// plane with Coulomb friction and no dilation.
+// plane with Coulomb friction and no dilation. In a World: an undamped pair conserves its energy,
+// and an unbonded pair that has slid apart carries no force.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/smooth_joint.h"
+#include "core/world.h"
 
 namespace bpm2d {
 namespace {
@@ -14,7 +17,8 @@ namespace {
 struct Pair {
   ParallelBond b = make_parallel_bond(0.5e-3, 0.5e-3, 10e9, 2.0, 1.0, 5e6, 8e6);
   Vec2 nj{std::cos(0.5235987755982988), std::sin(0.5235987755982988)};
-  PairKinematics k = pair_kinematics(Vec2(0, 0), Vec2(1e-3, 0), 0.5e-3, 0.5e-3, Vec2(0, 0), Vec2(0, 0), 0, 0, 1e-7);
+  // Touching with a 1 um overlap: an unbonded joint acts only while the disks touch.
+  PairKinematics k = pair_kinematics(Vec2(0, 0), Vec2(0.999e-3, 0), 0.5e-3, 0.5e-3, Vec2(0, 0), Vec2(0, 0), 0, 0, 1e-7);
 };
 
 TEST(SmoothJoint, ActsAlongThePlaneNormalNotTheCentreLine) {
@@ -65,6 +69,86 @@ TEST(SmoothJoint, UnbondedSlidesWithCoulombFrictionAndNoDilation) {
   EXPECT_NEAR(f.force_b.dot(p.nj), fn, 1e-9 * fn);  // no dilation: sliding leaves U_n
   EXPECT_NEAR(std::fabs(f.force_b.dot(perp(p.nj))), mu * fn, 1e-9 * fn);
   EXPECT_LT(f.force_b.dot(perp(p.nj)), 0.0);  // opposes the slip
+}
+
+/// Two disks of radius R in a World, A on the origin and B touching it along x, on either side of a
+/// joint plane whose normal is 30 degrees from the centre line, joined by a smooth joint.
+struct JointWorld {
+  static constexpr double R = 0.5e-3;
+  World w;
+  explicit JointWorld(bool bonded) {
+    MaterialSettings m;
+    w.add_material(m);
+    w.rules.joint = m;
+    w.rules.joints.enabled = true;
+    w.rules.joints.smooth = true;
+    StepSettings st;
+    st.damping = 0.0;
+    st.threads = 1;
+    st.dt_safety = 0.05;
+    w.set_step_settings(st);
+    w.add_particle(Vec2(0, 0), R, 0);
+    w.add_particle(Vec2(2 * R - 1e-6, 0), R, 0);  // touching, 1 um overlap
+    w.p.layer[0] = 0;
+    w.p.layer[1] = 1;
+    const double a = 0.5235987755982988;
+    w.joint_planes.push_back({Vec2(std::cos(a), std::sin(a)), std::cos(a) * R});
+    w.install_bonds(0.01, 1);
+    if (!bonded) w.smooth_joints.intact.assign(w.smooth_joints.size(), 0);
+    w.update_dt();
+  }
+  double energy() const { return w.kinetic_energy() + w.strain_energy(); }
+};
+
+TEST(SmoothJoint, UndampedPairConservesEnergyOverTenOscillations) {
+  JointWorld j(true);
+  World& w = j.w;
+  ASSERT_EQ(w.smooth_joints.size(), 1u);
+  ASSERT_EQ(w.bonds.size(), 0u);
+  // B set moving obliquely and A spinning: the joint's force acts off the centres, so rotation
+  // and translation exchange energy through its moments.
+  w.p.v[1] = Vec2(2e-3, 1e-3);
+  w.p.w[0] = 3.0;
+  const double e0 = j.energy();
+  ASSERT_GT(e0, 0.0);
+  // Period of the normal mode: two masses m on a spring kn A (reduced mass m / 2).
+  const ParallelBond& b = w.smooth_joints.law[0];
+  const double period = 2.0 * 3.14159265358979 * std::sqrt(0.5 * w.p.mass[0] / (b.kn * b.area));
+  const auto steps = static_cast<int>(10.0 * period / w.dt());
+  double worst = 0.0;
+  for (int i = 0; i < steps; ++i) {
+    w.step();
+    worst = std::max(worst, std::fabs(j.energy() / e0 - 1.0));
+  }
+  ASSERT_EQ(w.intact_bond_count(), 1u) << "the test wants an elastic joint";
+  // The readout's own error (kinetic energy from half-step velocities) is first order in dt:
+  // 1.2, 0.61, 0.30 and 0.15 % at dt_safety 0.1, 0.05, 0.025 and 0.0125, so nothing drifts. With
+  // the centres' translation in place of the contact point's motion it was 136 %.
+  EXPECT_LT(worst, 0.01);
+}
+
+TEST(SmoothJoint, UnbondedPairSlidApartCarriesNoForce) {
+  JointWorld j(false);
+  World& w = j.w;
+  ASSERT_EQ(w.smooth_joints.size(), 1u);
+  // Closed along the plane's normal by 0.1 um, then B slid 3 R along the plane at constant speed
+  // (A held): the joint's displacements come from the velocities.
+  const Vec2 nj = w.joint_planes[0].normal;
+  const Vec2 tj = perp(nj);
+  w.p.v[1] = -(1e-7 / w.dt()) * nj;
+  w.step();
+  ASSERT_GT(w.smooth_joints.contact_fn[0], 0.0);
+  const int steps = 2000;
+  for (int i = 0; i < steps; ++i) {
+    w.p.v[0].setZero();
+    w.p.w[0] = w.p.w[1] = 0.0;
+    w.p.v[1] = (3.0 * JointWorld::R / (steps * w.dt())) * tj;
+    w.step();
+  }
+  ASSERT_GT((w.p.x[1] - w.p.x[0]).norm(), 2.0 * JointWorld::R) << "the disks should have parted";
+  EXPECT_EQ(w.smooth_joints.contact_fn[0], 0.0);
+  EXPECT_EQ(w.smooth_joints.state[0].fs, 0.0);
+  EXPECT_EQ(w.smooth_joints.result[0].force_b.norm(), 0.0);
 }
 
 }  // namespace

@@ -865,8 +865,10 @@ void World::sweep_interactions(std::int64_t& breaks) {
     const std::int32_t a = sj.a[k], b = sj.b[k];
     const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
     const Vec2 nj = sj.side[k] > 0 ? nj0 : Vec2(-nj0);
-    const PairForce f = smooth_joint(sj.law[k], sj.contact[k].mu, sj.state[k], sj.intact[k] != 0, nj,
-                                     (v[b] - v[a]) * dt, kin, sj.broke[k]);
+    // The contact point's relative displacement, rotations included (pair_kinematics.h).
+    const Vec2 du = kin.dun * kin.n + kin.dus * perp(kin.n);
+    const PairForce f = smooth_joint(sj.law[k], sj.contact[k].mu, sj.state[k], sj.intact[k] != 0, nj, du,
+                                     kin, sj.broke[k]);
     sj.result[k] = f;
     sj.contact_fn[k] = std::max(-sj.state[k].fn, 0.0);
     if (sj.broke[k] != BondBreak::None) ++breaks;
