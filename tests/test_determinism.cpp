@@ -76,8 +76,9 @@ TEST(Determinism, ClumpsJointPlanesAndBodyScalingOn123Threads) {
 
 TEST(Determinism, SmoothAndFlatJointsFlawsAndPlatenFrictionOn123Threads) {
   Scenario s = small_danba();
-  // Without body scaling: with it, this combination of laws becomes unstable (README, Speed).
-  s.step.body_scaling = false;
+  // With body scaling, as the calibrated files run (this combination blew up under it while the
+  // smooth joint took the centres' translation and gained energy).
+  s.step.body_scaling = true;
   s.joints.smooth = true;
   s.flat_joint.scope = FlatJointScope::Matrix;
   s.flaws.open_fraction = 0.05;
