@@ -34,6 +34,24 @@ TEST(Genesis, SmallSpecimenIsPackedBondedAndFloaterFree) {
   EXPECT_TRUE(w.cracks.empty());
 }
 
+TEST(Genesis, BondsBrokenInTheFinalRelaxationAreCountedNotLogged) {
+  // Bonds too weak for the locked-in isotropic stress: the relaxation after bonding breaks some.
+  World w;
+  StepSettings st;
+  st.threads = 1;
+  MaterialSettings m;
+  m.pb_tensile = {2e4, 0.0};
+  m.pb_shear = {2e4, 0.0};
+  const GenesisReport rep = generate_specimen(w, small_box(), m, st, WallSettings{}, 3);
+  EXPECT_GT(rep.relaxation_breaks, 0u);
+  EXPECT_EQ(rep.bonds, w.intact_bond_count());
+  EXPECT_EQ(rep.bonds + rep.relaxation_breaks, w.bond_count());  // each break is one bond
+  EXPECT_TRUE(w.cracks.empty());  // the test's log starts empty
+  // Strong bonds: none.
+  World w2;
+  EXPECT_EQ(generate_specimen(w2, small_box(), MaterialSettings{}, st, WallSettings{}, 3).relaxation_breaks, 0u);
+}
+
 TEST(Genesis, UnbondedGrainStandingOutOfTheSpecimenIsRemoved) {
   // A surface grain whose bonds are gone, pushed 5 um out: a platen placed on it would close a
   // gap before it loads the specimen. It goes, and nothing else does.

@@ -119,6 +119,7 @@ nlohmann::json run_summary(const World& world, const Scenario& s, const GenesisR
   summary["seed"] = s.seed;
   summary["genesis"] = {{"particles", genesis.particles},
                         {"bonds", genesis.bonds},
+                        {"bonds_broken_in_relaxation", genesis.relaxation_breaks},
                         {"floaters", genesis.floaters},
                         {"loose_removed", genesis.loose_removed},
                         {"isotropic_stress_MPa", genesis.isotropic_stress / 1e6},

@@ -402,7 +402,9 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   if (g.remove_loose_grains) rep.loose_removed = remove_protruding_loose_grains(world);
   rep.particles = world.p.size();
   rep.bonds = world.intact_bond_count();
-  world.cracks.clear();  // relaxation may break a few bonds; the test starts with an empty log
+  // Relaxation may break a few bonds: counted in the report, while the test starts with an empty log.
+  rep.relaxation_breaks = world.cracks.size();
+  world.cracks.clear();
   world.set_body_scaling(step.body_scaling);
   report_progress("genesis done", 1.0);
   return rep;

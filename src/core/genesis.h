@@ -26,6 +26,9 @@ struct GenesisReport {
   double isotropic_stress = 0.0;       ///< Pa, measured before bonding
   double porosity = 0.0;               ///< of the box before bonding (overlaps not subtracted)
   std::int64_t steps = 0;              ///< cycles spent in genesis
+  /// Bonds that broke in the final relaxation (after bonding, before the test): not in the test's
+  /// crack log, which starts empty; `bonds` counts the intact ones after it.
+  std::size_t relaxation_breaks = 0;
   double clumped_fraction = 0.0;       ///< of the solid area
   std::size_t clumps = 0;
   std::size_t joint_planes = 0;
