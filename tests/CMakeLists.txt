@@ -8,6 +8,11 @@ add_executable(test_physics test_laws.cpp test_dynamics.cpp test_genesis.cpp tes
 target_link_libraries(test_physics PRIVATE bpm2d_lab GTest::gtest_main)
 gtest_discover_tests(test_physics DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 
+# Closed-form checks of the integrator in a World: stability limit, local damping.
+add_executable(test_verification test_verification.cpp)
+target_link_libraries(test_verification PRIVATE bpm2d_lab GTest::gtest_main)
+gtest_discover_tests(test_verification DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "verification")
+
 # Scenario files, the command line and the whole chain end to end.
 add_executable(test_app test_scenario.cpp test_end_to_end.cpp test_study.cpp test_capture.cpp test_loop_run.cpp)
 target_link_libraries(test_app PRIVATE bpm2d_app GTest::gtest_main)

@@ -8,37 +8,14 @@
 #include <numbers>
 
 #include "core/world.h"
+#include "test_support.h"
 
 namespace bpm2d {
 namespace {
 
-constexpr double kR = 0.5e-3;
-
-MaterialSettings test_material(double sigma_c, double tau_c) {
-  MaterialSettings m;
-  m.Ec = 10e9;
-  m.pb_Ec = 10e9;
-  m.kn_ks = 2.5;
-  m.pb_kn_ks = 2.5;
-  m.pb_tensile = {sigma_c, 0.0};
-  m.pb_shear = {tau_c, 0.0};
-  return m;
-}
-
-/// Two equal disks touching along x, bonded, with A held fixed and B's motion prescribed.
-World bonded_pair(const MaterialSettings& m, double gap = 0.0) {
-  World w;
-  StepSettings st;
-  st.damping = 0.0;
-  st.threads = 1;
-  w.add_material(m);
-  w.set_step_settings(st);
-  w.add_particle(Vec2(0, 0), kR, 0);
-  w.add_particle(Vec2(2 * kR + gap, 0), kR, 0);
-  EXPECT_EQ(w.install_bonds(0.1, 1), 1u);
-  w.update_dt();
-  return w;
-}
+constexpr double kR = test::kPairR;
+using test::bonded_pair;
+using test::test_material;
 
 /// Moves B (and rotates A, B) at the given velocities until the bond breaks; returns B's
 /// displacement and the relative rotation at the break.
