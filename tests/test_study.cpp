@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -12,6 +13,7 @@
 #include "app/calibrate.h"
 #include "app/run.h"
 #include "app/output.h"
+#include "app/plot.h"
 #include "app/scenario.h"
 #include "app/study.h"
 
@@ -83,6 +85,29 @@ TEST(Study, CommandLineAssignmentsSetKeysOrNameWhatIsWrong) {
   EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.width_mm"}); }).find("expected KEY=VALUE"),
             std::string::npos);
   EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.porosity=1.5"}); }).find("porosity"), std::string::npos);
+}
+
+TEST(Study, FiguresThatCannotBeDrawnAreAnErrorAfterTheResultsAreWritten) {
+  const fs::path f = write_file("nofig.toml",
+                                "[study]\nname = \"nofig\"\nbase = \"small_ucs\"\nseeds = 1\njobs = 1\n"
+                                "metrics = [\"youngs_modulus_GPa\"]\nx_keys = [\"material.Ec_GPa\"]\n"
+                                "x_values = [10]\n[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n");
+  const fs::path out = f.parent_path() / "nofig_out";
+  fs::remove_all(out);
+  // No gnuplot on the PATH while the study runs.
+  const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
+  ::setenv("PATH", "/nonexistent", 1);
+  std::string error;
+  try {
+    run_study(load_study(f), out, false);
+  } catch (const FigureFailed& e) {
+    error = e.what();
+  }
+  ::setenv("PATH", path.c_str(), 1);
+  EXPECT_NE(error.find("1 figure(s) not drawn"), std::string::npos) << error;
+  EXPECT_TRUE(fs::exists(out / "runs.csv"));
+  EXPECT_TRUE(fs::exists(out / "summary.csv"));
+  EXPECT_FALSE(fs::exists(out / "youngs_modulus_GPa.png"));
 }
 
 TEST(Study, TinySweepWritesRunsSummaryAndFigure) {

@@ -11,6 +11,7 @@
 #include "app/compare.h"
 #include "app/loop.h"
 #include "app/output.h"
+#include "app/plot.h"
 #include "app/study.h"
 #include "app/render_bench.h"
 #include "app/run.h"
@@ -54,8 +55,6 @@ void print_report(const RunReport& r) {
   std::printf("outputs in %s\n", r.out_dir.string().c_str());
 }
 
-/// Exit status of a run whose results are written but whose figure could not be drawn.
-constexpr int kFigureFailed = 4;
 
 }  // namespace
 
@@ -251,6 +250,9 @@ int main(int argc, char** argv) {
     } else if (*list) {
       for (const auto& [name, text] : embedded_scenarios()) std::printf("%.*s\n", static_cast<int>(name.size()), name.data());
     }
+  } catch (const FigureFailed& e) {
+    std::fprintf(stderr, "bpm2d: error: %s\n", e.what());
+    return kFigureFailed;
   } catch (const ScenarioError& e) {
     std::fprintf(stderr, "bpm2d: error: %s\n", e.what());
     return 2;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,14 @@ bool plot_crack_kinds(const std::vector<CrackLog>& logs, const std::filesystem::
 /// only through this, so a path is data in the script as it is in gnuplot's argument vector.
 /// Throws std::invalid_argument for a path with a line break or other control character.
 std::string gp_quote(const std::filesystem::path& path);
+
+/// Figures a command asked for that could not be drawn, thrown once every result is written: the
+/// command line exits with kFigureFailed, not 0, so a script sees the missing figures.
+class FigureFailed : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+constexpr int kFigureFailed = 4;  ///< exit status
 
 /// Runs gnuplot on a script (no shell); the script writes to `tmp_png`, renamed to `png` on success.
 bool run_gnuplot(const std::string& script, const std::filesystem::path& tmp_png,

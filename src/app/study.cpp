@@ -303,12 +303,14 @@ void fill_curve(RunRow& row, const PlatenTestResult& r) {
   row.cd2 = point(r.series[m.damage_two_segment_index]);
 }
 
-/// keep_runs: each point's crack curves, one line per seed, CI and CD marked.
-void plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
+/// keep_runs: each point's crack curves, one line per seed, CI and CD marked. Returns the number
+/// of figures that could not be drawn (each with a warning).
+int plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
                        const std::filesystem::path& dir) {
   std::map<std::pair<std::size_t, std::size_t>, std::vector<const RunRow*>> groups;
   for (const auto& r : rows)
     if (!r.curve.empty()) groups[{r.series, r.x}].push_back(&r);
+  int failed = 0;
   for (const auto& [key, g] : groups) {
     const std::string tag = point_tag(spec, series, key.first, key.second);
     const std::filesystem::path dat = dir / ("crack_curves_" + tag + ".dat");
@@ -343,17 +345,21 @@ void plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, c
       p << ", \\\n     NaN w p pt " << mk.point_type << " ps 1.5 lc 'black' t '" << mk.title << "'";
     p << "\nset output\n";
     std::string why;
-    if (!run_gnuplot(p.str(), png.string() + ".tmp.png", png, why))
+    if (!run_gnuplot(p.str(), png.string() + ".tmp.png", png, why)) {
       std::fprintf(stderr, "bpm2d: warning: no crack-curve figure for %s: %s\n", tag.c_str(), why.c_str());
+      ++failed;
+    }
   }
+  return failed;
 }
 
 /// keep_runs: each point's pre-peak cracks by kind and tenth of the peak, summed over its seeds
-/// (crack_kinds_<point>.csv and .png).
-void plot_crack_kinds(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
+/// (crack_kinds_<point>.csv and .png). Returns the number of figures that could not be drawn.
+int plot_crack_kinds(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
                       const std::filesystem::path& out) {
   std::map<std::pair<std::size_t, std::size_t>, std::vector<const RunRow*>> groups;
   for (const auto& r : rows) groups[{r.series, r.x}].push_back(&r);
+  int failed = 0;
   for (const auto& [key, g] : groups) {
     std::vector<CrackLog> logs;
     for (const RunRow* r : g)
@@ -364,9 +370,12 @@ void plot_crack_kinds(const StudySpec& spec, const std::vector<RunRow>& rows, co
     title << spec.name << ", " << x_label_of(spec) << " = " << spec.x_values[key.second];
     std::string why;
     if (!plot_crack_kinds(logs, out / "runs" / ("crack_kinds_" + tag + ".csv"),
-                          out / "runs" / ("crack_kinds_" + tag + ".png"), title.str(), why))
+                          out / "runs" / ("crack_kinds_" + tag + ".png"), title.str(), why)) {
       std::fprintf(stderr, "bpm2d: warning: no crack-kind figure for %s: %s\n", tag.c_str(), why.c_str());
+      ++failed;
+    }
   }
+  return failed;
 }
 
 double metric_of(const nlohmann::json& j, const std::string& m) {
@@ -532,6 +541,7 @@ namespace {
 
 void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
                          const std::filesystem::path& out) {
+  int failed = 0;  // figures not drawn
   // runs.csv: every run; summary.csv: mean and (sample) standard deviation over seeds.
   std::ostringstream runs, sum;
   runs << "series,x,seed";
@@ -570,8 +580,8 @@ void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows,
     dat << "\n\n";
   }
   if (spec.keep_runs) {
-    plot_crack_curves(spec, rows, series, out / "runs");
-    plot_crack_kinds(spec, rows, series, out);
+    failed += plot_crack_curves(spec, rows, series, out / "runs");
+    failed += plot_crack_kinds(spec, rows, series, out);
   }
   write_file_atomic(out / "runs.csv", runs.str());
   write_file_atomic(out / "summary.csv", sum.str());
@@ -597,9 +607,14 @@ void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows,
     }
     g << "\nset output\n";
     std::string why;
-    if (!run_gnuplot(g.str(), png.string() + ".tmp.png", png, why))
+    if (!run_gnuplot(g.str(), png.string() + ".tmp.png", png, why)) {
       std::fprintf(stderr, "bpm2d: warning: no figure for %s: %s\n", spec.metrics[mi].c_str(), why.c_str());
+      ++failed;
+    }
   }
+  if (failed > 0)
+    throw FigureFailed("study " + spec.name + ": " + std::to_string(failed) +
+                       " figure(s) not drawn (warnings above); its CSVs are written in " + out.string());
 }
 
 }  // namespace
