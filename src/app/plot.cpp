@@ -102,8 +102,8 @@ std::string gp_quote(const std::filesystem::path& path) {
 
 bool run_gnuplot(const std::string& script, const std::filesystem::path& tmp_png,
                  const std::filesystem::path& png, std::string& why_not) {
-  // Our scripts never use gnuplot's command substitution (backquotes) or its system(): text that
-  // does came from a name or label in a scenario, and is refused rather than run.
+  // Our scripts never use gnuplot's command substitution (backquotes) or its `system` function:
+  // text that does came from a name or label in a scenario, and is refused rather than run.
   bool calls_system = false;
   for (std::size_t at = script.find("system"); at != std::string::npos; at = script.find("system", at + 1)) {
     std::size_t k = at + 6;

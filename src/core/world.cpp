@@ -28,12 +28,24 @@ std::size_t count_set(const std::vector<std::uint8_t>& v) {
   return static_cast<std::size_t>(std::count_if(v.begin(), v.end(), [](std::uint8_t x) { return x != 0; }));
 }
 
+template <class T>
+void pick_entries(std::vector<T>& v, const std::vector<std::size_t>& from) {
+  std::vector<T> out(from.size());
+  for (std::size_t u = 0; u < from.size(); ++u) out[u] = v[from[u]];
+  v = std::move(out);
+}
+
 /// How permute renumbers one law's pairs: new entry u is old entry from[u], with ends a[u] < b[u]
 /// sorted by (a, b); flip[u] is set when the old A became the new B.
 struct PairRenumber {
   std::vector<std::size_t> from;
   std::vector<std::int32_t> a, b;
   std::vector<std::uint8_t> flip;
+  /// Takes each of the law's per-pair arrays in the new order.
+  template <class... V>
+  void pick(V&... arrays) const {
+    (pick_entries(arrays, from), ...);
+  }
 };
 
 PairRenumber renumber_pairs(const std::vector<std::int32_t>& a, const std::vector<std::int32_t>& b,
@@ -60,12 +72,6 @@ PairRenumber renumber_pairs(const std::vector<std::int32_t>& a, const std::vecto
   return r;
 }
 
-template <class T>
-void pick_entries(std::vector<T>& v, const std::vector<std::size_t>& from) {
-  std::vector<T> out(from.size());
-  for (std::size_t u = 0; u < from.size(); ++u) out[u] = v[from[u]];
-  v = std::move(out);
-}
 }  // namespace
 
 std::size_t World::intact_bond_count() const {
@@ -319,9 +325,7 @@ void World::permute(const std::vector<std::int32_t>& order) {
     Bonds& d = bonds;
     d.a = r.a;
     d.b = r.b;
-    pick_entries(d.law, r.from); pick_entries(d.state, r.from); pick_entries(d.contact, r.from);
-    pick_entries(d.contact_fs, r.from); pick_entries(d.contact_fn, r.from);
-    pick_entries(d.intact, r.from); pick_entries(d.kind, r.from);
+    r.pick(d.law, d.state, d.contact, d.contact_fs, d.contact_fn, d.intact, d.kind);
     // If the pair's direction flipped (n -> -n, t -> -t), the shear force on the new B is minus
     // that on the old B along -t, so fs is unchanged; the couple on the new B is minus the old one.
     for (std::size_t u = 0; u < r.from.size(); ++u)
@@ -336,8 +340,7 @@ void World::permute(const std::vector<std::int32_t>& order) {
     SmoothJoints& d = smooth_joints;
     d.a = r.a;
     d.b = r.b;
-    pick_entries(d.law, r.from); pick_entries(d.contact, r.from); pick_entries(d.state, r.from);
-    pick_entries(d.contact_fn, r.from); pick_entries(d.intact, r.from);
+    r.pick(d.law, d.contact, d.state, d.contact_fn, d.intact);
     d.side.resize(d.size());
     for (std::size_t u = 0; u < d.size(); ++u) d.side[u] = p.layer[d.b[u]] > p.layer[d.a[u]] ? 1 : -1;
     d.result.assign(d.size(), PairForce{});
@@ -348,9 +351,7 @@ void World::permute(const std::vector<std::int32_t>& order) {
     FlatJoints& d = flat_joints;
     d.a = r.a;
     d.b = r.b;
-    pick_entries(d.joint, r.from); pick_entries(d.state, r.from); pick_entries(d.intact, r.from);
-    pick_entries(d.kind, r.from); pick_entries(d.net, r.from); pick_entries(d.contact_fn, r.from);
-    pick_entries(d.bond, r.from); pick_entries(d.contact, r.from);
+    r.pick(d.joint, d.state, d.intact, d.kind, d.net, d.contact_fn, d.bond, d.contact);
     for (std::size_t u = 0; u < d.size(); ++u) {
       if (!r.flip[u]) continue;
       // A flipped pair sees its interface from the other side: s_e -> -s_e, the elements in
