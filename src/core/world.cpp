@@ -982,13 +982,15 @@ void World::integrate_particle(std::int64_t i, double& maxd2) {
   // velocity; the central-difference update then advances v by half-steps and x by full steps.
   const Vec2 f = p.f[i];
   const double m = p.moment[i];
-  Vec2& vi = p.v[i];
+  // The velocity is updated in a register and stored once: writing its two components one by one
+  // and reading them back as a pair stalls the store buffer (perf: a third of this function).
+  double vx = p.v[i].x(), vy = p.v[i].y();
   const double inv_m = 1.0 / (p.mass[i] * p.scale_t[i]);
   const std::uint8_t fixed = p.fixed[i];
-  for (int c = 0; c < 2; ++c) {
-    if (fixed & (1u << c)) continue;
-    vi[c] += damped(f[c], vi[c], alpha) * inv_m * dt;
-  }
+  if (!(fixed & 1u)) vx += damped(f.x(), vx, alpha) * inv_m * dt;
+  if (!(fixed & 2u)) vy += damped(f.y(), vy, alpha) * inv_m * dt;
+  const Vec2 vi(vx, vy);
+  p.v[i] = vi;
   p.x[i] += vi * dt;
   if (fixed & 4u) {
     p.rot[i] += p.w[i] * dt;
@@ -1014,10 +1016,11 @@ void World::integrate_clump(std::int32_t c, double& maxd2) {
     f += p.f[j];
     m += p.moment[j] + cross(p.x[j] - xc, p.f[j]);
   }
-  Vec2& v = clumps.v[c];
-  for (int k = 0; k < 2; ++k) {
-    v[k] += damped(f[k], v[k], alpha) / (clumps.mass[c] * clumps.scale_t[c]) * dt;
-  }
+  const double mc = clumps.mass[c] * clumps.scale_t[c];
+  const double vx = clumps.v[c].x() + damped(f.x(), clumps.v[c].x(), alpha) / mc * dt;
+  const double vy = clumps.v[c].y() + damped(f.y(), clumps.v[c].y(), alpha) / mc * dt;
+  const Vec2 v(vx, vy);
+  clumps.v[c] = v;
   clumps.x[c] += v * dt;
   double& w = clumps.w[c];
   if (!step_.fix_rotation) {
