@@ -9,6 +9,7 @@
 #include "app/bench.h"
 #include "app/calibrate.h"
 #include "app/compare.h"
+#include "app/interrupt.h"
 #include "app/loop.h"
 #include "app/output.h"
 #include "app/plot.h"
@@ -112,6 +113,10 @@ int main(int argc, char** argv) {
   study->add_option("--out", study_out, "Output folder (default: captures/<study name>)");
   int study_seeds = 0;
   study->add_option("--seeds", study_seeds, "Override the number of seeds")->check(CLI::PositiveNumber);
+  bool study_resume = false;
+  study->add_flag("--resume", study_resume,
+                  "Take each finished kept run (study.keep_runs) of the same scenario and build instead of "
+                  "running it again: a stopped study goes on where it stopped");
   bool study_replot = false;
   study->add_flag("--replot", study_replot,
                   "Run nothing: write the CSVs and figures again from the kept runs (keep_runs = true)");
@@ -163,10 +168,17 @@ int main(int argc, char** argv) {
       opt.captures = !no_captures;
       opt.live = static_cast<bool>(*live);
       check_timeline_for_mode(s, opt.live);  // refused before anything runs or is written
+      install_interrupt_handlers();          // Ctrl-C keeps the test so far (interrupt.h)
       std::printf("bpm2d %s %s (%s)\n", opt.live ? "live" : "run", s.name.c_str(), s.source.c_str());
       std::fflush(stdout);
       const RunReport r = run_scenario(s, opt);
       print_report(r);
+      if (r.interrupt_signal != 0) {
+        std::fprintf(stderr, "bpm2d: interrupted by %s: the test so far is in %s (summary.json \"complete\": "
+                     "false, PARTIAL says where it stopped); run the same command again to start over\n",
+                     signal_name(r.interrupt_signal).c_str(), r.out_dir.string().c_str());
+        return interrupted_exit_status(r.interrupt_signal);
+      }
       if (!r.figure_note.empty()) {
         // The results are complete; a figure the user asked for is not, and a script must see it.
         std::fprintf(stderr, "bpm2d: error: figure not drawn: %s (the results are written; --no-figures "
@@ -185,7 +197,8 @@ int main(int argc, char** argv) {
     } else if (*study) {
       StudySpec spec = load_study(study_file);
       if (study_seeds > 0) spec.seeds = study_seeds;
-      const auto dir = study_replot ? replot_study(spec, study_out) : run_study(spec, study_out, true);
+      install_interrupt_handlers();  // Ctrl-C keeps the finished runs (study.h: resume)
+      const auto dir = study_replot ? replot_study(spec, study_out) : run_study(spec, study_out, true, study_resume);
       std::printf("study %s: %zu runs%s, results in %s\n", spec.name.c_str(),
                   spec.x_values.size() * std::max<std::size_t>(1, spec.series_values.size()) *
                       static_cast<std::size_t>(spec.seeds),
@@ -250,6 +263,9 @@ int main(int argc, char** argv) {
     } else if (*list) {
       for (const auto& [name, text] : embedded_scenarios()) std::printf("%.*s\n", static_cast<int>(name.size()), name.data());
     }
+  } catch (const Interrupted& e) {
+    std::fprintf(stderr, "bpm2d: %s\n", e.what());
+    return interrupted_exit_status(e.signal);
   } catch (const FigureFailed& e) {
     std::fprintf(stderr, "bpm2d: error: %s\n", e.what());
     return kFigureFailed;

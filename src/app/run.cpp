@@ -2,9 +2,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 
 #include "app/capture.h"
+#include "app/interrupt.h"
 #include "app/live.h"
 #include "app/model.h"
 #include "app/output.h"
@@ -113,8 +115,10 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt);
 }  // namespace
 
 nlohmann::json run_summary(const World& world, const Scenario& s, const GenesisReport& genesis,
-                           const PlatenTestResult& test) {
+                           const PlatenTestResult& test, bool complete) {
   nlohmann::json summary = summary_json(world, test);
+  // false: the run was interrupted and the test ends where it stopped (interrupt.h).
+  summary["complete"] = complete;
   summary["scenario"] = s.name;
   summary["seed"] = s.seed;
   summary["genesis"] = {{"particles", genesis.particles},
@@ -148,10 +152,71 @@ void write_run_files(const std::filesystem::path& dir, const World& world, const
   write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
 }
 
+namespace {
+// The result files of a run under fixed names (the timeline's captures are listed in outputs.txt).
+constexpr const char* kRunFiles[] = {"series.csv",    "cracks.csv",      "scenario.toml",   "summary.json",
+                                     "timing.json",   "curves.png",      "crack_kinds.csv", "crack_kinds.png",
+                                     "live.png",      "outputs.txt"};
+
+/// A name a run's writers leave behind when they are killed mid-write: "x.tmp" or "x.tmp.<pid>".
+bool is_temporary_name(const std::string& name) {
+  const auto at = name.rfind(".tmp");
+  if (at == std::string::npos || at == 0) return false;
+  const std::string rest = name.substr(at + 4);
+  if (rest.empty()) return true;
+  return rest[0] == '.' && rest.size() > 1 && rest.find_first_not_of("0123456789", 1) == std::string::npos;
+}
+}  // namespace
+
+void prepare_run_folder(const std::filesystem::path& dir, const std::string& started) {
+  namespace fs = std::filesystem;
+  fs::create_directories(dir);
+  std::vector<fs::path> old;
+  for (const char* f : kRunFiles) old.push_back(dir / f);
+  // The previous run's captures, as it listed them; only plain relative paths inside the folder.
+  if (std::ifstream list(dir / "outputs.txt"); list) {
+    for (std::string line; std::getline(list, line);) {
+      const fs::path rel(line);
+      if (line.empty() || rel.is_absolute() || line.find("..") != std::string::npos) continue;
+      old.push_back(dir / rel);
+    }
+  }
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.is_regular_file() && is_temporary_name(entry.path().filename().string())) old.push_back(entry.path());
+  std::error_code ec;
+  for (const auto& f : old) {
+    fs::remove(f, ec);
+    if (ec) throw std::runtime_error("cannot remove the previous run's '" + f.string() + "': " + ec.message());
+  }
+  write_file_atomic(dir / "PARTIAL", started);
+}
+
+void finish_run_folder(const std::filesystem::path& dir, const std::vector<std::string>& written,
+                       const std::string& partial_note) {
+  std::string list;
+  for (const auto& f : written) list += f + "\n";
+  write_file_atomic(dir / "outputs.txt", list);
+  if (partial_note.empty())
+    std::filesystem::remove(dir / "PARTIAL");
+  else
+    write_file_atomic(dir / "PARTIAL", partial_note);
+}
+
+std::filesystem::path run_folder(const Scenario& s, const RunOptions& opt) {
+  return !opt.out_dir.empty()    ? opt.out_dir
+         : !s.output.dir.empty() ? std::filesystem::path(s.output.dir)
+                                 : std::filesystem::path("captures") / s.name;
+}
+
 RunReport run_scenario(const Scenario& s, const RunOptions& opt) {
   try {
     return run_scenario_checked(s, opt);
   } catch (const UnstableTimeStep& e) {
+    // Refused input writes nothing: take back the marker of the run that did not start.
+    const std::filesystem::path dir = run_folder(s, opt);
+    std::error_code ec;
+    std::filesystem::remove(dir / "PARTIAL", ec);
+    if (std::filesystem::is_empty(dir, ec)) std::filesystem::remove(dir, ec);
     // Found only once the specimen exists; named like any refused key (before any output).
     const auto it = s.key_lines.find("solver.dt_s");
     const std::string where =
@@ -169,9 +234,7 @@ namespace {
 RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   check_timeline_for_mode(s, opt.live);
   RunReport rep;
-  rep.out_dir = !opt.out_dir.empty()       ? opt.out_dir
-                : !s.output.dir.empty()    ? std::filesystem::path(s.output.dir)
-                                           : std::filesystem::path("captures") / s.name;
+  rep.out_dir = run_folder(s, opt);
   ProgressLine line(opt.progress && !opt.live && stderr_is_terminal());
   char buf[256];
   const auto say = [&line](const std::string& text) {
@@ -183,11 +246,17 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   World world;
   auto t0 = std::chrono::steady_clock::now();
   rep.genesis = build_specimen(world, s, [&](std::string_view stage, double f) {
+    throw_if_interrupted("during genesis: nothing was written, the output folder is as it was");
     std::snprintf(buf, sizeof buf, "%s: genesis %3.0f%% (%.*s)", s.name.c_str(), 100 * f,
                   static_cast<int>(stage.size()), stage.data());
     line.update(buf);
   });
   rep.genesis_seconds = seconds_since(t0);
+  // The previous run's results go before the first new file, so an interrupted run cannot pass
+  // for a finished one and old and new never mix.
+  prepare_run_folder(rep.out_dir, "bpm2d run " + s.name +
+                                      ": started and not finished (still running, or stopped without "
+                                      "writing its results)\n");
 
   double peak = 0.0;
   const auto progress = [&](const char* pass, const Sample& smp) {
@@ -209,6 +278,17 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
     TimelineDriver d1(s, {}, TimelineHooks{});
     const PlatenTestResult r1 = run_platen_test(first, s.test, s.loading,
                                                 [&](const World& w, const Sample& smp, PlatenControl& c) {
+                                                  if (const int sig = interrupt_signal()) {
+                                                    write_file_atomic(
+                                                        rep.out_dir / "PARTIAL",
+                                                        "bpm2d run " + s.name + ": interrupted by " +
+                                                            signal_name(sig) +
+                                                            " in the timeline's first pass, before any "
+                                                            "result\nRun the same command again to "
+                                                            "start over.\n");
+                                                    throw Interrupted(sig, "in the timeline's first pass: "
+                                                                           "no result was written");
+                                                  }
                                                   d1.on_sample(w, smp, c);
                                                   progress("pass 1/2  ", smp);
                                                 });
@@ -241,6 +321,12 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
     driver.on_sample(w, smp, c);
     if (live) live->on_sample(w, smp, c);
     progress(rep.passes == 2 ? "pass 2/2  " : "", smp);
+    // A signal ends the test at this sample; what it has so far is written below.
+    if (const int sig = interrupt_signal(); sig != 0 && !c.stop) {
+      c.stop = true;
+      c.stop_reason = signal_name(sig);
+      rep.interrupt_signal = sig;
+    }
   });
   driver.finish(world);
   if (live) live->finish(world);
@@ -252,13 +338,14 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   }
   rep.test_seconds = seconds_since(t0);
   line.finish();
-  if (rep.passes == 2 && !same_series(first_series, rep.test.series))
+  if (rep.passes == 2 && rep.interrupt_signal == 0 && !same_series(first_series, rep.test.series))
     throw std::runtime_error("the two passes of the timeline gave different tests (they must be identical: "
                              "the simulation is deterministic); the retrospective captures would be wrong");
 
-  const nlohmann::json summary = run_summary(world, s, rep.genesis, rep.test);
+  const nlohmann::json summary = run_summary(world, s, rep.genesis, rep.test, rep.interrupt_signal == 0);
   write_run_files(rep.out_dir, world, s, summary, rep.test);
-  nlohmann::json timing = {{"genesis_seconds", rep.genesis_seconds},
+  nlohmann::json timing = {{"build_id", build_id()},
+                           {"genesis_seconds", rep.genesis_seconds},
                            {"test_seconds", rep.test_seconds},
                            {"first_pass_seconds", rep.first_pass_seconds},
                            {"render_thread_busy_seconds", rep.render_seconds},
@@ -279,6 +366,22 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
                           rep.out_dir / "crack_kinds.csv", rep.out_dir / "crack_kinds.png", s.name, why))
       rep.figure_note = why;
   }
+  std::vector<std::string> written;
+  for (const char* f : kRunFiles)
+    if (std::filesystem::exists(rep.out_dir / f) || std::string(f) == "outputs.txt") written.emplace_back(f);
+  written.insert(written.end(), rep.captures.begin(), rep.captures.end());
+  std::string note;
+  if (rep.interrupt_signal != 0) {
+    const Sample last = rep.test.series.empty() ? Sample{} : rep.test.series.back();
+    std::snprintf(buf, sizeof buf, "interrupted by %s at step %lld (axial strain %.4f %%)",
+                  signal_name(rep.interrupt_signal).c_str(), static_cast<long long>(last.step),
+                  100 * last.axial_strain);
+    note = "bpm2d run " + s.name + ": " + buf +
+           ".\nseries.csv, cracks.csv and summary.json hold the test up to that step (summary.json: "
+           "\"complete\": false); the figures and captures show it so far.\nRun the same command "
+           "again to start over.\n";
+  }
+  finish_run_folder(rep.out_dir, written, note);
   return rep;
 }
 }  // namespace

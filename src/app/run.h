@@ -45,6 +45,8 @@ struct RunReport {
   double render_seconds = 0.0;  ///< render thread busy time (rendering, encoding, writing)
   std::vector<std::string> captures;           ///< files the timeline wrote, relative to out_dir
   std::map<std::string, int> video_frames;     ///< per video file
+  /// The signal that ended the test early (interrupt.h), 0 when it ran to its stop.
+  int interrupt_signal = 0;
 };
 
 /// Refuses (ScenarioError, file:line:col) timeline events the mode cannot run: pause and click
@@ -59,7 +61,20 @@ GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& 
 
 /// summary.json of a run: summary_json plus the scenario's name and seed and the genesis report.
 nlohmann::json run_summary(const World& world, const Scenario& s, const GenesisReport& genesis,
-                           const PlatenTestResult& test);
+                           const PlatenTestResult& test, bool complete = true);
+
+/// The folder a run writes into: RunOptions::out_dir, else the scenario's output.dir, else
+/// captures/<name>.
+std::filesystem::path run_folder(const Scenario& s, const RunOptions& opt);
+
+/// Makes `dir` ready for a new run: removes the previous run's result files (the fixed names,
+/// every file its outputs.txt lists, and temporary files left by a killed writer), so old and new
+/// results never mix, and writes the PARTIAL marker with `started`.
+void prepare_run_folder(const std::filesystem::path& dir, const std::string& started);
+/// Lists the run's files in outputs.txt; removes PARTIAL when `partial_note` is empty, else writes
+/// the note into it (the run was interrupted).
+void finish_run_folder(const std::filesystem::path& dir, const std::vector<std::string>& written,
+                       const std::string& partial_note);
 
 /// Writes a run's series.csv, cracks.csv, scenario.toml (the resolved scenario) and summary.json
 /// into `dir` (created), each atomically.
@@ -67,7 +82,10 @@ void write_run_files(const std::filesystem::path& dir, const World& world, const
                      const nlohmann::json& summary, const PlatenTestResult& test);
 
 /// Runs the whole scenario and writes series.csv, cracks.csv, summary.json, scenario.toml (the
-/// resolved scenario), curves.png and the timeline's captures into the output folder. Rendering
+/// resolved scenario), curves.png, the timeline's captures and outputs.txt (their list) into the
+/// output folder. A SIGINT or SIGTERM (interrupt.h) ends the test at its next sample and the same
+/// files are written for the test so far, with PARTIAL left in the folder and interrupt_signal
+/// set; one during genesis throws Interrupted. Rendering
 /// runs on its own thread and only reads copies (Snapshots), so the results are the same with or
 /// without captures. Throws ScenarioError (refused timeline), CaptureError (render thread).
 RunReport run_scenario(const Scenario& s, const RunOptions& opt);

@@ -16,6 +16,7 @@
 
 #include <toml++/toml.h>
 
+#include "app/interrupt.h"
 #include "app/output.h"
 #include "app/plot.h"
 #include "app/progress.h"
@@ -400,12 +401,18 @@ void run_parallel(std::size_t n, int jobs, const std::function<void(std::size_t)
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex mu;
   std::string error;
+  int signal = 0;
   auto worker = [&]() {
     for (;;) {
       const std::size_t i = next++;
       if (i >= n) return;
       try {
         fn(i);
+      } catch (const Interrupted& e) {
+        std::lock_guard<std::mutex> lock(mu);
+        signal = e.signal;
+        next = n;
+        return;
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mu);
         if (error.empty()) error = e.what();
@@ -424,6 +431,7 @@ void run_parallel(std::size_t n, int jobs, const std::function<void(std::size_t)
   for (std::size_t j = 0; j < threads; ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   if (!error.empty()) throw std::runtime_error(error);
+  if (signal != 0) throw Interrupted(signal, "after " + std::to_string(done.load()) + " of " + std::to_string(n) + " runs");
 }
 
 namespace {
@@ -456,14 +464,71 @@ std::vector<double> study_series(const StudySpec& spec) {
 
 }  // namespace
 
+namespace {
+
+/// A kept run (runs/<tag>/) read back into its row: the metrics from its summary.json, the crack
+/// curves from its series.csv. Throws ScenarioError naming the missing or malformed file.
+void read_kept_run(const StudySpec& spec, const std::filesystem::path& dir, RunRow& row) {
+  std::ifstream js(dir / "summary.json");
+  if (!js) throw ScenarioError("study " + spec.name + ": no kept run at '" + (dir / "summary.json").string() + "'");
+  try {
+    row.summary = nlohmann::json::parse(js);
+  } catch (const std::exception& e) {
+    throw ScenarioError((dir / "summary.json").string() + ": " + e.what());
+  }
+  PlatenTestResult r;
+  r.series = read_series_csv(dir / "series.csv");
+  r.metrics = analyze(r.series);
+  // The markers go where the run put crack initiation and crack damage (summary.json): the
+  // series read back from 9 digits can move the hinge fit by a sample or more.
+  auto at_stress = [&](const char* key, std::size_t& index) {
+    if (!row.summary.contains(key)) return;
+    const double target = row.summary[key].get<double>() * 1e6;
+    double best = std::numeric_limits<double>::max();
+    for (std::size_t i = 0; i <= r.metrics.peak_index; ++i)
+      if (std::fabs(r.series[i].axial_stress - target) < best) {
+        best = std::fabs(r.series[i].axial_stress - target);
+        index = i;
+      }
+  };
+  at_stress("crack_initiation_MPa", r.metrics.initiation_index);
+  at_stress("crack_damage_MPa", r.metrics.damage_index);
+  at_stress("crack_damage_two_segment_MPa", r.metrics.damage_two_segment_index);
+  fill_curve(row, r);
+}
+
+/// Whether runs/<tag>/ holds a finished run of exactly this scenario by this build, so that
+/// `--resume` may take it instead of running it again.
+bool kept_run_is_current(const std::filesystem::path& dir, const Scenario& s) {
+  const auto text = [](const std::filesystem::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return in ? ss.str() : std::string();
+  };
+  if (!std::filesystem::exists(dir / "summary.json")) return false;
+  const std::string id = build_id();
+  if (id.empty() || text(dir / "build_id") != id + "\n") return false;
+  if (text(dir / "scenario.toml") != scenario_to_toml(s)) return false;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(text(dir / "summary.json"));
+    return j.value("complete", true);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
 std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_arg,
-                                bool progress) {
+                                bool progress, bool resume) {
   const std::filesystem::path out = study_out(spec, out_arg);
   const std::vector<double> series = study_series(spec);
   std::vector<RunRow> rows = study_rows(spec, series.size());
 
   ProgressLine line(progress && stderr_is_terminal());
   std::string error;
+  std::atomic<std::size_t> reused{0};
   try {
     // Runs go side by side with one thread each: no more of them than cores (jobs x threads <=
     // cores), or each would wait on the others' time slices.
@@ -477,23 +542,45 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
           if (!spec.series_values.empty())
             for (const auto& k : spec.series_keys) set.emplace_back(k, series[row.series]);
           const Scenario s = study_variant(spec, set, row.seed);
+          const std::filesystem::path kept = out / "runs" / run_tag(spec, series, row);
+          if (resume && spec.keep_runs && kept_run_is_current(kept, s)) {
+            read_kept_run(spec, kept, row);
+            ++reused;
+            return;
+          }
+          // A signal stops the run where it is: a study keeps only finished runs.
           World world;
-          const GenesisReport genesis = build_specimen(world, s);
-          const PlatenTestResult r = run_platen_test(world, s.test, s.loading);
+          const GenesisReport genesis =
+              build_specimen(world, s, [](std::string_view, double) { throw_if_interrupted("in a study run"); });
+          const PlatenTestResult r = run_platen_test(world, s.test, s.loading, [](const World&, const Sample&) {
+            throw_if_interrupted("in a study run");
+            return true;
+          });
           row.summary = run_summary(world, s, genesis, r);
           if (spec.keep_runs) {
-            write_run_files(out / "runs" / run_tag(spec, series, row), world, s, row.summary, r);
+            write_run_files(kept, world, s, row.summary, r);
+            write_file_atomic(kept / "build_id", build_id() + "\n");  // written last: the run is whole
             fill_curve(row, r);
           }
         },
         [&](std::size_t d) {
           line.update(spec.name + ": " + std::to_string(d) + " of " + std::to_string(rows.size()) + " runs");
         });
+  } catch (const Interrupted& e) {
+    line.finish();
+    throw Interrupted(e.signal, std::string("(study ") + spec.name + ", " + e.where +
+                                    (spec.keep_runs ? "): the finished runs are kept in " + (out / "runs").string() +
+                                                          "; run the study again with --resume to run only the rest"
+                                                    : "): this study keeps no runs (study.keep_runs = false), so "
+                                                      "a rerun starts over"));
   } catch (const std::exception& e) {
     error = e.what();
   }
   line.finish();
   if (!error.empty()) throw std::runtime_error("study " + spec.name + ": a run failed: " + error);
+  if (reused > 0)
+    std::printf("study %s: %zu of %zu runs taken from %s (--resume)\n", spec.name.c_str(), reused.load(),
+                rows.size(), (out / "runs").string().c_str());
   write_study_outputs(spec, rows, series, out);
   return out;
 }
@@ -506,32 +593,7 @@ std::filesystem::path replot_study(const StudySpec& spec, const std::filesystem:
   std::vector<RunRow> rows = study_rows(spec, series.size());
   for (RunRow& row : rows) {
     const std::filesystem::path dir = out / "runs" / run_tag(spec, series, row);
-    std::ifstream js(dir / "summary.json");
-    if (!js) throw ScenarioError("study " + spec.name + ": no kept run at '" + (dir / "summary.json").string() + "'");
-    try {
-      row.summary = nlohmann::json::parse(js);
-    } catch (const std::exception& e) {
-      throw ScenarioError((dir / "summary.json").string() + ": " + e.what());
-    }
-    PlatenTestResult r;
-    r.series = read_series_csv(dir / "series.csv");
-    r.metrics = analyze(r.series);
-    // The markers go where the run put crack initiation and crack damage (summary.json): the
-    // series read back from 9 digits can move the hinge fit by a sample or more.
-    auto at_stress = [&](const char* key, std::size_t& index) {
-      if (!row.summary.contains(key)) return;
-      const double target = row.summary[key].get<double>() * 1e6;
-      double best = std::numeric_limits<double>::max();
-      for (std::size_t i = 0; i <= r.metrics.peak_index; ++i)
-        if (std::fabs(r.series[i].axial_stress - target) < best) {
-          best = std::fabs(r.series[i].axial_stress - target);
-          index = i;
-        }
-    };
-    at_stress("crack_initiation_MPa", r.metrics.initiation_index);
-    at_stress("crack_damage_MPa", r.metrics.damage_index);
-    at_stress("crack_damage_two_segment_MPa", r.metrics.damage_two_segment_index);
-    fill_curve(row, r);
+    read_kept_run(spec, dir, row);
   }
   write_study_outputs(spec, rows, series, out);
   return out;

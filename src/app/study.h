@@ -71,13 +71,19 @@ double number_in_scenario_text(const std::string& toml_text, const std::string& 
 
 /// Calls fn(i) for i in [0, n) on `jobs` threads (each index once, in no set order); on_done, if
 /// given, is called under a lock after each with the count done. The first exception stops the
-/// rest and is rethrown as std::runtime_error with its message.
+/// rest and is rethrown as std::runtime_error with its message; an Interrupted (interrupt.h) stops
+/// them too and is rethrown as Interrupted, saying how many were done.
 void run_parallel(std::size_t n, int jobs, const std::function<void(std::size_t)>& fn,
                   const std::function<void(std::size_t)>& on_done = {});
 
-/// Runs the study; prints a progress line on a terminal. Returns the output folder.
+/// Runs the study; prints a progress line on a terminal. Returns the output folder. With
+/// keep_runs each finished run is kept under <out>/runs/<tag>/ (with the build's id, written last);
+/// `resume` takes a kept run instead of running it again when it is finished, of the same scenario
+/// text and from this very build (interrupt.h build_id), so a stopped study goes on where it
+/// stopped and its outputs equal an uninterrupted study's. A SIGINT or SIGTERM stops the running
+/// runs (unfinished runs are not kept) and throws Interrupted.
 std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_dir,
-                                bool progress);
+                                bool progress, bool resume = false);
 
 /// Writes runs.csv, summary.csv and the figures again from a keep_runs study's kept runs (each
 /// run's summary.json for the metrics, its series.csv for the crack curves) without running

@@ -1,0 +1,236 @@
+// Interrupts and reused folders (#19): a run stopped by SIGINT keeps the test so far and says so; a
+// new run into a folder removes the previous run's files first; a stopped study goes on with
+// --resume and ends with the same tables as one that was never stopped.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "app/interrupt.h"
+#include "app/output.h"
+#include "app/run.h"
+#include "app/scenario_schema.h"
+#include "app/study.h"
+
+extern char** environ;
+
+namespace bpm2d {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("bpm2d_interrupt_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string text_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// small_ucs as a scenario file with extra TOML (a timeline) appended; `slow`: platens at a tenth of
+/// the speed, so that the test outlasts a signal's round trip (210,950 steps to its post-peak stop).
+fs::path small_scenario(const fs::path& dir, const std::string& name, const std::string& timeline, bool slow) {
+  Scenario s = builtin_scenario("small_ucs");
+  if (slow) s.loading.platen_velocity = 0.002;
+  const fs::path f = dir / (name + ".toml");
+  std::ofstream(f) << scenario_to_toml(s) << "\n" << timeline;
+  return f;
+}
+
+long last_step(const fs::path& series_csv) {
+  std::ifstream in(series_csv);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#' && line[0] != 's') last = line;
+  return last.empty() ? -1 : std::stol(last.substr(0, last.find(',')));
+}
+
+TEST(Interrupt, ANewRunFirstRemovesThePreviousRunsFilesAndNothingElse) {
+  const fs::path d = fresh_dir("prepare");
+  fs::create_directories(d / "frames");
+  for (const char* f : {"series.csv", "summary.json", "timing.json", "curves.png", "frames/f001.png", "old.png",
+                        "loading.mp4.tmp", "series.csv.tmp.4242", "notes.txt", "my.tmpl"})
+    std::ofstream(d / f) << "x";
+  std::ofstream(d / "outputs.txt") << "series.csv\nframes/f001.png\nold.png\n../../etc/passwd\n";
+  prepare_run_folder(d, "started\n");
+  for (const char* gone : {"series.csv", "summary.json", "timing.json", "curves.png", "frames/f001.png", "old.png",
+                           "loading.mp4.tmp", "series.csv.tmp.4242", "outputs.txt"})
+    EXPECT_FALSE(fs::exists(d / gone)) << gone;
+  // Files the run did not write stay.
+  EXPECT_TRUE(fs::exists(d / "notes.txt"));
+  EXPECT_TRUE(fs::exists(d / "my.tmpl"));
+  EXPECT_EQ(text_of(d / "PARTIAL"), "started\n");
+  finish_run_folder(d, {"series.csv", "outputs.txt"}, "");
+  EXPECT_FALSE(fs::exists(d / "PARTIAL"));
+  EXPECT_EQ(text_of(d / "outputs.txt"), "series.csv\noutputs.txt\n");
+}
+
+TEST(Interrupt, ASignalDuringGenesisWritesNothingAndLeavesTheFolderAsItWas) {
+  const fs::path d = fresh_dir("genesis");
+  Scenario s = builtin_scenario("small_ucs");
+  RunOptions opt;
+  opt.out_dir = d / "out";
+  opt.progress = false;
+  opt.figures = false;
+  run_scenario(s, opt);
+  const std::string before = text_of(d / "out" / "summary.json");
+  ASSERT_FALSE(before.empty());
+  EXPECT_TRUE(nlohmann::json::parse(before).at("complete").get<bool>());
+  EXPECT_FALSE(fs::exists(d / "out" / "PARTIAL"));
+  request_interrupt(SIGTERM);
+  int signal = 0;
+  std::string what;
+  try {
+    run_scenario(s, opt);
+  } catch (const Interrupted& e) {
+    signal = e.signal;
+    what = e.what();
+  }
+  clear_interrupt();
+  EXPECT_EQ(signal, SIGTERM);
+  EXPECT_NE(what.find("interrupted by SIGTERM during genesis"), std::string::npos) << what;
+  EXPECT_EQ(text_of(d / "out" / "summary.json"), before);
+  EXPECT_FALSE(fs::exists(d / "out" / "PARTIAL"));
+}
+
+TEST(Interrupt, SigintDuringLoadingKeepsTheTestSoFarMarksItPartialAndExits130) {
+  const fs::path d = fresh_dir("loading");
+  // First a finished run with a capture into the folder.
+  RunOptions opt;
+  opt.out_dir = d / "out";
+  opt.progress = false;
+  opt.figures = false;
+  const Scenario first = load_scenario_file(
+      small_scenario(d, "first", "[[timeline]]\nstep = 100\naction = \"capture\"\nfile = \"old.png\"\n", false));
+  run_scenario(first, opt);
+  ASSERT_TRUE(fs::exists(d / "out" / "old.png"));
+  EXPECT_NE(text_of(d / "out" / "outputs.txt").find("old.png\n"), std::string::npos);
+
+  // Then the same test in a child process, which prints READY at step 3000 and gets SIGINT then.
+  const fs::path scenario = small_scenario(d, "second", "[[timeline]]\nstep = 3000\naction = \"print\"\ntext = \"READY\"\n", true);
+  int out[2];
+  ASSERT_EQ(::pipe(out), 0);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, out[1], 1);
+  posix_spawn_file_actions_adddup2(&fa, out[1], 2);
+  posix_spawn_file_actions_addclose(&fa, out[0]);
+  const std::string bin = BPM2D_TEST_BINARY, scen = scenario.string(), dir = (d / "out").string();
+  std::vector<std::string> args = {bin, "run", scen, "--out", dir, "--quiet", "--no-figures", "--threads", "1"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, bin.c_str(), &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  ::close(out[1]);
+  FILE* child = ::fdopen(out[0], "r");
+  std::string output;
+  char buf[512];
+  bool ready = false;
+  while (std::fgets(buf, sizeof buf, child)) {
+    output += buf;
+    if (!ready && output.find("READY") != std::string::npos) {
+      ready = true;
+      ::kill(pid, SIGINT);
+    }
+  }
+  std::fclose(child);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(ready) << output;
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  EXPECT_EQ(WEXITSTATUS(status), 130) << output;
+  EXPECT_NE(output.find("interrupted by SIGINT"), std::string::npos) << output;
+
+  const nlohmann::json j = nlohmann::json::parse(text_of(d / "out" / "summary.json"));
+  EXPECT_FALSE(j.at("complete").get<bool>());
+  EXPECT_EQ(j.at("stop_reason").get<std::string>(), "SIGINT");
+  const long stopped = last_step(d / "out" / "series.csv");
+  // It stops at the next sample or so after the signal, far from the 210,950 steps of a finished run.
+  EXPECT_GE(stopped, 3000);
+  EXPECT_LT(stopped, 30000);
+  const std::string partial = text_of(d / "out" / "PARTIAL");
+  EXPECT_NE(partial.find("interrupted by SIGINT at step " + std::to_string(stopped)), std::string::npos) << partial;
+  // The first run's capture went before the second run wrote anything; no temporary file is left.
+  EXPECT_FALSE(fs::exists(d / "out" / "old.png"));
+  for (const auto& e : fs::directory_iterator(d / "out"))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  for (const char* f : {"series.csv", "cracks.csv", "scenario.toml", "summary.json"})
+    EXPECT_NE(text_of(d / "out" / "outputs.txt").find(std::string(f) + "\n"), std::string::npos) << f;
+}
+
+TEST(Interrupt, AStoppedStudyGoesOnWithResumeAndEndsWithTheSameTables) {
+  const fs::path d = fresh_dir("study");
+  const fs::path f = d / "s.toml";
+  std::ofstream(f) << "[study]\nname = \"s\"\nbase = \"small_ucs\"\nseeds = 3\njobs = 2\nkeep_runs = true\n"
+                      "metrics = [\"peak_strength_MPa\", \"youngs_modulus_GPa\"]\nx_keys = [\"material.Ec_GPa\"]\n"
+                      "x_values = [10]\n[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n";
+  const StudySpec spec = load_study(f);
+  const fs::path out = d / "out";
+  run_study(spec, out, false);
+  const std::string runs = text_of(out / "runs.csv"), summary = text_of(out / "summary.csv");
+  ASSERT_FALSE(runs.empty());
+
+  // A signal stops every run; the error says how to go on.
+  request_interrupt(SIGINT);
+  std::string what;
+  try {
+    run_study(spec, d / "stopped", false);
+  } catch (const Interrupted& e) {
+    what = e.what();
+  }
+  clear_interrupt();
+  EXPECT_NE(what.find("interrupted by SIGINT (study s, after 0 of 3 runs)"), std::string::npos) << what;
+  EXPECT_NE(what.find("--resume"), std::string::npos) << what;
+  EXPECT_FALSE(fs::exists(d / "stopped" / "runs" / "x10_seed1" / "summary.json"));
+
+  // As a stop leaves it: seed 1 finished (its peak marked, to see that it is taken, not rerun),
+  // seed 2 never started, seed 3 stopped before its build id was written.
+  const fs::path s1 = out / "runs" / "x10_seed1" / "summary.json";
+  nlohmann::json j1 = nlohmann::json::parse(text_of(s1));
+  j1["peak_strength_MPa"] = 999.0;
+  write_file_atomic(s1, j1.dump(2) + "\n");
+  fs::remove_all(out / "runs" / "x10_seed2");
+  fs::remove(out / "runs" / "x10_seed3" / "build_id");
+  run_study(spec, out, false, true);
+  const std::string resumed = text_of(out / "runs.csv");
+  EXPECT_NE(resumed.find(",999,"), std::string::npos) << resumed;
+  // The others were run again and agree with the first study to the last digit.
+  auto row_of = [](const std::string& csv, int seed) {
+    std::istringstream in(csv);
+    std::string line;
+    while (std::getline(in, line))
+      if (line.rfind("0,10," + std::to_string(seed) + ",", 0) == 0) return line;
+    return std::string();
+  };
+  EXPECT_EQ(row_of(resumed, 2), row_of(runs, 2));
+  EXPECT_EQ(row_of(resumed, 3), row_of(runs, 3));
+  ASSERT_FALSE(row_of(runs, 3).empty()) << runs;
+
+  // A kept run of another scenario text is not taken; without --resume nothing is.
+  std::ofstream(out / "runs" / "x10_seed1" / "scenario.toml", std::ios::app) << "# edited\n";
+  run_study(spec, out, false, true);
+  EXPECT_EQ(text_of(out / "runs.csv"), runs);
+  EXPECT_EQ(text_of(out / "summary.csv"), summary);
+  write_file_atomic(s1, j1.dump(2) + "\n");
+  run_study(spec, out, false);
+  EXPECT_EQ(text_of(out / "runs.csv"), runs);
+}
+
+}  // namespace
+}  // namespace bpm2d
