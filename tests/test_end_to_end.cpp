@@ -72,6 +72,17 @@ TEST_F(SmallUcs, WritesEveryOutputWithTheDefinedKeys) {
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left a temporary file";
 }
 
+TEST_F(SmallUcs, TheCriticalStepIsTrackedDuringLoadingAndStaysAboveTheStep) {
+  // The step is set once, at dt_safety = 0.8 times the critical step when loading starts; the
+  // estimate is taken again during loading (the neighbour list changes): never below the start's.
+  const PlatenTestResult& t = report_->test;
+  EXPECT_GE(t.dt_over_critical_max, 0.8 * (1 - 1e-12));
+  EXPECT_LT(t.dt_over_critical_max, 1.0);
+  const auto j = nlohmann::json::parse(slurp(*dir_ / "summary.json"));
+  EXPECT_EQ(j.at("dt_over_critical_max").get<double>(), t.dt_over_critical_max);
+  EXPECT_TRUE(j.at("complete").get<bool>());
+}
+
 TEST_F(SmallUcs, StressStrainCurveHasPeakAndPostPeakDrop) {
   const PlatenTestResult& t = report_->test;
   EXPECT_EQ(t.stop_reason, "post-peak");

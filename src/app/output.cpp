@@ -113,6 +113,8 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   j["time_step_s"] = r.dt;
   j["steps"] = r.steps;
   j["stop_reason"] = r.stop_reason;
+  j["dt_over_critical_max"] = r.dt_over_critical_max;
+  j["dt_over_critical_max_axial_strain"] = r.dt_over_critical_max_strain;
   j["youngs_modulus_GPa"] = m.youngs_modulus / 1e9;
   j["poisson_ratio"] = m.poisson_ratio;
   j["peak_strength_MPa"] = m.peak_stress / 1e6;

@@ -609,8 +609,7 @@ void World::rebuild_neighbours() {
   bodies_dirty_ = true;
 }
 
-void World::stiffness_sums(std::vector<double>& ktran, std::vector<double>& krot) {
-  if (need_rebuild_ || bond_adj_dirty_) rebuild_neighbours();
+void World::stiffness_sums(std::vector<double>& ktran, std::vector<double>& krot) const {
   const std::size_t n = p.size();
   ktran.assign(n, 0.0);
   krot.assign(n, 0.0);
@@ -701,6 +700,11 @@ void World::build_slots() {
 }
 
 double World::critical_dt() {
+  if (need_rebuild_ || bond_adj_dirty_) rebuild_neighbours();
+  return critical_dt_now();
+}
+
+double World::critical_dt_now() const {
   std::vector<double> ktran, krot;
   stiffness_sums(ktran, krot);
   double dt = 1.0;
@@ -719,6 +723,7 @@ double World::critical_dt() {
 }
 
 void World::compute_body_scaling() {
+  if (need_rebuild_ || bond_adj_dirty_) rebuild_neighbours();
   std::vector<double> ktran, krot;
   stiffness_sums(ktran, krot);
   // The reference: the smallest translational step of an unclumped particle (with none, nothing

@@ -266,6 +266,10 @@ class World {
   /// k summed over all candidate contacts (within the skin) and intact bonds, and m and I those
   /// of the equations of motion (with any per-body scaling).
   double critical_dt();
+  /// The same estimate for the present neighbour list, without rebuilding it (so it changes
+  /// nothing): between rebuilds no pair outside the list can touch, so it bounds the stable step
+  /// now. The platen test tracks it during loading (PlatenTestResult::dt_over_critical_max).
+  double critical_dt_now() const;
   /// Set dt from the settings (fixed or safety * critical). With body_scaling, first sets each
   /// body's density scaling so that its critical step is at least the smallest translational one
   /// of an unclumped particle. Throws UnstableTimeStep when a fixed step is above the critical one.
@@ -345,7 +349,7 @@ class World {
   CrackEvent crack_at(std::int32_t a, std::int32_t b, ContactKind kind) const;
   /// Per particle: translational and rotational stiffness summed over its candidate contacts,
   /// intact bonds and walls (the critical-step estimate's k).
-  void stiffness_sums(std::vector<double>& ktran, std::vector<double>& krot);
+  void stiffness_sums(std::vector<double>& ktran, std::vector<double>& krot) const;
   void compute_body_scaling();
   /// Below a few thousand particles the fork/join of a parallel loop costs more than it saves
   /// (and an oversubscribed core makes it far worse); results do not depend on this choice.

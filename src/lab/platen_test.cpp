@@ -55,6 +55,17 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
                          });
 }
 
+namespace {
+/// dt over the critical step of the present neighbour list, its largest value and where it was met.
+void track_critical_step(const World& world, PlatenTestResult& res) {
+  const double ratio = res.dt / world.critical_dt_now();
+  if (ratio > res.dt_over_critical_max) {
+    res.dt_over_critical_max = ratio;
+    res.dt_over_critical_max_strain = res.series.empty() ? 0.0 : res.series.back().axial_strain;
+  }
+}
+}  // namespace
+
 PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
                                  const ControlObserver& observer) {
   PlatenTestResult res;
@@ -120,6 +131,7 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
     s.cracks_tension = tension;
     s.cracks_shear = shear;
     res.series.push_back(s);
+    if (res.series.size() % 10 == 1) track_critical_step(world, res);
     if (s.axial_stress > peak) {
       peak = s.axial_stress;
       peak_strain = s.axial_strain;
@@ -145,6 +157,7 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
     }
   }
   res.steps = world.step_count() - start;
+  track_critical_step(world, res);
   res.metrics = analyze(res.series);
   res.tensile_strength = kind == TestKind::Brazilian ? res.metrics.peak_stress : 0.0;
   return res;

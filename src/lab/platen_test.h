@@ -20,6 +20,11 @@ struct PlatenTestResult {
   double height = 0.0;           ///< m, initial platen gap
   double tensile_strength = 0.0; ///< Pa, Brazilian: 2 F_peak / (pi D t)
   double dt = 0.0;               ///< s, time step used
+  /// The largest dt / critical_dt_now() met during loading (every tenth sample and the last):
+  /// the step is set once, when loading starts, at dt_safety times the critical step; contacts
+  /// that join the neighbour list later can lower the critical step, and this says by how much.
+  double dt_over_critical_max = 0.0;
+  double dt_over_critical_max_strain = 0.0;  ///< axial strain of the sample where it was met
   std::int64_t steps = 0;
   std::int64_t start_step = 0;   ///< the world's step count when the test began (Sample::step counts from it)
   double start_time = 0.0;       ///< s, the world's time when the test began (Sample::time counts from it)
