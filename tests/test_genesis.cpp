@@ -34,6 +34,37 @@ TEST(Genesis, SmallSpecimenIsPackedBondedAndFloaterFree) {
   EXPECT_TRUE(w.cracks.empty());
 }
 
+TEST(Genesis, ReportsProgressAtLeastEvery200StepsSoAStopRequestIsAnsweredSoon) {
+  // bpm2d run stops genesis by throwing from the progress callback (app/interrupt.h): it must
+  // come often, not only at the stage ends (a stage is up to 20,000 steps).
+  World w;
+  StepSettings st;
+  st.threads = 1;
+  std::int64_t last = 0, widest = 0, calls = 0;
+  const GenesisReport rep = generate_specimen(w, small_box(), MaterialSettings{}, st, WallSettings{}, 3,
+                                              [&](std::string_view, double) {
+                                                widest = std::max(widest, w.step_count() - last);
+                                                last = w.step_count();
+                                                ++calls;
+                                              });
+  EXPECT_LE(widest, 200);
+  EXPECT_GT(calls, rep.steps / 200 / 2);
+  // And a throw from it ends genesis there.
+  World w2;
+  std::int64_t stopped_at = -1;
+  try {
+    generate_specimen(w2, small_box(), MaterialSettings{}, st, WallSettings{}, 3, [&](std::string_view, double) {
+      if (w2.step_count() >= 1000) {
+        stopped_at = w2.step_count();
+        throw std::runtime_error("stop");
+      }
+    });
+  } catch (const std::runtime_error&) {
+  }
+  EXPECT_GE(stopped_at, 1000);
+  EXPECT_LE(stopped_at, 1200);
+}
+
 TEST(Genesis, BondsBrokenInTheFinalRelaxationAreCountedNotLogged) {
   // Bonds too weak for the locked-in isotropic stress: the relaxation after bonding breaks some.
   World w;

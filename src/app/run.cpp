@@ -43,7 +43,9 @@ GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& 
     rep.damaged_flaws = f.damaged;
     rep.mean_aperture = f.mean_aperture;
     // The bonds that went carried the small genesis stresses: let the specimen settle again.
-    rep.steps += cycle_to_equilibrium(world, 1e-3, 20000);
+    rep.steps += cycle_to_equilibrium(world, 1e-3, 20000, 200, [&] {
+      if (progress) progress("settling after the flaws", 1.0);
+    });
     for (auto& v : world.p.v) v.setZero();
     for (auto& w : world.p.w) w = 0.0;
     rep.bonds = world.intact_bond_count();

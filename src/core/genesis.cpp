@@ -208,12 +208,13 @@ std::size_t estimate_particle_count(const GenesisSettings& g) {
 }
 
 std::int64_t cycle_to_equilibrium(World& world, double ratio, std::int64_t max_steps,
-                                  std::int64_t every) {
+                                  std::int64_t every, const std::function<void()>& between) {
   std::int64_t done = 0;
   while (done < max_steps) {
     world.run(every);
     done += every;
     if (world.unbalanced_force_ratio() < ratio) break;
+    if (between) between();
   }
   return done;
 }
@@ -262,8 +263,17 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   if (rules.materials.empty() || (rules.clumps.content > 0.0 && rules.materials.size() < 2))
     throw std::invalid_argument("genesis: the pair rules need a matrix (and a clump) material");
   const MaterialSettings& material = rules.materials[0];
+  // The last stage reported is reported again at each equilibrium check: a progress line that
+  // moves, and a caller's stop request (thrown from `progress`) answered within 200 steps.
+  std::string_view last_stage = "placing particles";
+  double last_fraction = 0.0;
   auto report_progress = [&](std::string_view stage, double f) {
+    last_stage = stage;
+    last_fraction = f;
     if (progress) progress(stage, f);
+  };
+  const std::function<void()> tick = [&] {
+    if (progress) progress(last_stage, last_fraction);
   };
   GenesisReport rep;
   const Box box = box_of(g);
@@ -303,7 +313,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
     const double prev = 0.5 + 0.5 * (s - 1) / stages;
     scale_radii(world, target / prev);
     world.update_dt();
-    rep.steps += cycle_to_equilibrium(world, 1e-2, stage_steps);
+    rep.steps += cycle_to_equilibrium(world, 1e-2, stage_steps, 200, tick);
     report_progress("radius expansion", 0.5 * s / stages);
   }
 
@@ -316,7 +326,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
     strain = std::clamp(strain, -2e-3, 2e-3);
     scale_radii(world, 1.0 + strain);
     world.update_dt();
-    rep.steps += cycle_to_equilibrium(world, 1e-2, 10000);
+    rep.steps += cycle_to_equilibrium(world, 1e-2, 10000, 200, tick);
     const double next = wall_stress(world, box);
     if (std::fabs(next - sigma) > 1e-9 * material.Ec && std::fabs(strain) > 0.0) {
       const double secant = (next - sigma) / strain;
@@ -396,7 +406,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   for (auto& w : world.walls) w.active = false;
   world.invalidate_neighbours();
   world.update_dt();
-  rep.steps += cycle_to_equilibrium(world, 1e-3, 20000);
+  rep.steps += cycle_to_equilibrium(world, 1e-3, 20000, 200, tick);
   for (auto& v : world.p.v) v.setZero();
   for (auto& w : world.p.w) w = 0.0;
   if (g.remove_loose_grains) rep.loose_removed = remove_protruding_loose_grains(world);

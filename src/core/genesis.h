@@ -62,8 +62,9 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
                                 const ProgressFn& progress = {});
 
 /// Cycles until the unbalanced-force ratio falls below `ratio` (checked every `every` steps) or
-/// max_steps pass. Returns the steps taken.
+/// max_steps pass. Returns the steps taken. `between`, if given, is called at each check (a
+/// progress line, or a caller's stop request thrown from it).
 std::int64_t cycle_to_equilibrium(World& world, double ratio, std::int64_t max_steps,
-                                  std::int64_t every = 200);
+                                  std::int64_t every = 200, const std::function<void()>& between = {});
 
 }  // namespace bpm2d
