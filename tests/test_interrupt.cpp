@@ -79,7 +79,7 @@ TEST(Interrupt, ANewRunFirstRemovesThePreviousRunsFilesAndNothingElse) {
   EXPECT_EQ(text_of(d / "outputs.txt"), "series.csv\noutputs.txt\n");
 }
 
-TEST(Interrupt, ASignalDuringGenesisWritesNothingAndLeavesTheFolderAsItWas) {
+TEST(Interrupt, ASignalDuringGenesisOrARefusedStepWritesNothingAndLeavesTheFolderAsItWas) {
   const fs::path d = fresh_dir("genesis");
   Scenario s = builtin_scenario("small_ucs");
   RunOptions opt;
@@ -103,6 +103,12 @@ TEST(Interrupt, ASignalDuringGenesisWritesNothingAndLeavesTheFolderAsItWas) {
   clear_interrupt();
   EXPECT_EQ(signal, SIGTERM);
   EXPECT_NE(what.find("interrupted by SIGTERM during genesis"), std::string::npos) << what;
+  EXPECT_EQ(text_of(d / "out" / "summary.json"), before);
+  EXPECT_FALSE(fs::exists(d / "out" / "PARTIAL"));
+  // A time step refused once the specimen exists leaves the folder as it was too.
+  Scenario unstable = s;
+  unstable.step.dt = 1e-3;
+  EXPECT_THROW(run_scenario(unstable, opt), ScenarioError);
   EXPECT_EQ(text_of(d / "out" / "summary.json"), before);
   EXPECT_FALSE(fs::exists(d / "out" / "PARTIAL"));
 }

@@ -214,11 +214,6 @@ RunReport run_scenario(const Scenario& s, const RunOptions& opt) {
   try {
     return run_scenario_checked(s, opt);
   } catch (const UnstableTimeStep& e) {
-    // Refused input writes nothing: take back the marker of the run that did not start.
-    const std::filesystem::path dir = run_folder(s, opt);
-    std::error_code ec;
-    std::filesystem::remove(dir / "PARTIAL", ec);
-    if (std::filesystem::is_empty(dir, ec)) std::filesystem::remove(dir, ec);
     // Found only once the specimen exists; named like any refused key (before any output).
     const auto it = s.key_lines.find("solver.dt_s");
     const std::string where =
@@ -254,11 +249,17 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
     line.update(buf);
   });
   rep.genesis_seconds = seconds_since(t0);
-  // The previous run's results go before the first new file, so an interrupted run cannot pass
-  // for a finished one and old and new never mix.
-  prepare_run_folder(rep.out_dir, "bpm2d run " + s.name +
-                                      ": started and not finished (still running, or stopped without "
-                                      "writing its results)\n");
+  // The previous run's results go before the first new file (at the test's first sample, once its
+  // time step is accepted: a refused one leaves the folder as it was), so an interrupted run
+  // cannot pass for a finished one and old and new never mix.
+  bool prepared = false;
+  const auto prepare = [&] {
+    if (prepared) return;
+    prepare_run_folder(rep.out_dir, "bpm2d run " + s.name +
+                                        ": started and not finished (still running, or stopped without "
+                                        "writing its results)\n");
+    prepared = true;
+  };
 
   double peak = 0.0;
   const auto progress = [&](const char* pass, const Sample& smp) {
@@ -280,6 +281,7 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
     TimelineDriver d1(s, {}, TimelineHooks{});
     const PlatenTestResult r1 = run_platen_test(first, s.test, s.loading,
                                                 [&](const World& w, const Sample& smp, PlatenControl& c) {
+                                                  prepare();
                                                   if (const int sig = interrupt_signal()) {
                                                     write_file_atomic(
                                                         rep.out_dir / "PARTIAL",
@@ -320,6 +322,7 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
 
   t0 = std::chrono::steady_clock::now();
   rep.test = run_platen_test(world, s.test, s.loading, [&](const World& w, const Sample& smp, PlatenControl& c) {
+    prepare();
     driver.on_sample(w, smp, c);
     if (live) live->on_sample(w, smp, c);
     progress(rep.passes == 2 ? "pass 2/2  " : "", smp);
@@ -344,6 +347,7 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
     throw std::runtime_error("the two passes of the timeline gave different tests (they must be identical: "
                              "the simulation is deterministic); the retrospective captures would be wrong");
 
+  prepare();
   const nlohmann::json summary = run_summary(world, s, rep.genesis, rep.test, rep.interrupt_signal == 0);
   write_run_files(rep.out_dir, world, s, summary, rep.test);
   nlohmann::json timing = {{"build_id", build_id()},

@@ -67,7 +67,8 @@ nlohmann::json run_summary(const World& world, const Scenario& s, const GenesisR
 /// captures/<name>.
 std::filesystem::path run_folder(const Scenario& s, const RunOptions& opt);
 
-/// Makes `dir` ready for a new run: removes the previous run's result files (the fixed names,
+/// Makes `dir` ready for a new run (run_scenario calls it at the test's first sample, before any
+/// new file): removes the previous run's result files (the fixed names,
 /// every file its outputs.txt lists, and temporary files left by a killed writer), so old and new
 /// results never mix, and writes the PARTIAL marker with `started`.
 void prepare_run_folder(const std::filesystem::path& dir, const std::string& started);
