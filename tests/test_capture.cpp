@@ -17,6 +17,7 @@
 
 #include <sys/wait.h>
 #include <unistd.h>
+#include "test_files.h"
 #include "app/plot.h"
 
 #include "app/capture.h"
@@ -34,18 +35,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("bpm2d_capture_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::slurp;
+fs::path fresh_dir(const std::string& name) { return test::fresh_dir("capture_" + name); }
 
 std::string builtin_text(const std::string& name) {
   for (const auto& [n, text] : embedded_scenarios())

@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 
+#include "test_files.h"
 #include "app/run.h"
 
 namespace bpm2d {
@@ -19,20 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path fresh_dir(const std::string& name) {
-  // CTest runs each test in its own process, possibly at the same time: one folder per process.
-  const fs::path d =
-      fs::temp_directory_path() / ("bpm2d_e2e_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+using test::slurp;
+fs::path fresh_dir(const std::string& name) { return test::fresh_dir("e2e_" + name); }
 
 RunReport run_small(const fs::path& dir, int threads = 2) {
   Scenario s = builtin_scenario("small_ucs");

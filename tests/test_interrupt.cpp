@@ -19,6 +19,7 @@
 #include "app/run.h"
 #include "app/scenario_schema.h"
 #include "app/study.h"
+#include "test_files.h"
 
 extern char** environ;
 
@@ -27,18 +28,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using test::slurp;
+
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("bpm2d_interrupt_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
+  const fs::path d = test::fresh_dir("interrupt_" + name);
   fs::create_directories(d);
   return d;
-}
-
-std::string text_of(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 /// small_ucs as a scenario file with extra TOML (a timeline) appended; `slow`: platens at a tenth of
@@ -73,10 +68,10 @@ TEST(Interrupt, ANewRunFirstRemovesThePreviousRunsFilesAndNothingElse) {
   // Files the run did not write stay.
   EXPECT_TRUE(fs::exists(d / "notes.txt"));
   EXPECT_TRUE(fs::exists(d / "my.tmpl"));
-  EXPECT_EQ(text_of(d / "PARTIAL"), "started\n");
+  EXPECT_EQ(slurp(d / "PARTIAL"), "started\n");
   finish_run_folder(d, {"series.csv", "outputs.txt"}, "");
   EXPECT_FALSE(fs::exists(d / "PARTIAL"));
-  EXPECT_EQ(text_of(d / "outputs.txt"), "series.csv\noutputs.txt\n");
+  EXPECT_EQ(slurp(d / "outputs.txt"), "series.csv\noutputs.txt\n");
 }
 
 TEST(Interrupt, ASignalDuringGenesisOrARefusedStepWritesNothingAndLeavesTheFolderAsItWas) {
@@ -87,7 +82,7 @@ TEST(Interrupt, ASignalDuringGenesisOrARefusedStepWritesNothingAndLeavesTheFolde
   opt.progress = false;
   opt.figures = false;
   run_scenario(s, opt);
-  const std::string before = text_of(d / "out" / "summary.json");
+  const std::string before = slurp(d / "out" / "summary.json");
   ASSERT_FALSE(before.empty());
   EXPECT_TRUE(nlohmann::json::parse(before).at("complete").get<bool>());
   EXPECT_FALSE(fs::exists(d / "out" / "PARTIAL"));
@@ -103,13 +98,13 @@ TEST(Interrupt, ASignalDuringGenesisOrARefusedStepWritesNothingAndLeavesTheFolde
   clear_interrupt();
   EXPECT_EQ(signal, SIGTERM);
   EXPECT_NE(what.find("interrupted by SIGTERM during genesis"), std::string::npos) << what;
-  EXPECT_EQ(text_of(d / "out" / "summary.json"), before);
+  EXPECT_EQ(slurp(d / "out" / "summary.json"), before);
   EXPECT_FALSE(fs::exists(d / "out" / "PARTIAL"));
   // A time step refused once the specimen exists leaves the folder as it was too.
   Scenario unstable = s;
   unstable.step.dt = 1e-3;
   EXPECT_THROW(run_scenario(unstable, opt), ScenarioError);
-  EXPECT_EQ(text_of(d / "out" / "summary.json"), before);
+  EXPECT_EQ(slurp(d / "out" / "summary.json"), before);
   EXPECT_FALSE(fs::exists(d / "out" / "PARTIAL"));
 }
 
@@ -124,7 +119,7 @@ TEST(Interrupt, SigintDuringLoadingKeepsTheTestSoFarMarksItPartialAndExits130) {
       small_scenario(d, "first", "[[timeline]]\nstep = 100\naction = \"capture\"\nfile = \"old.png\"\n", false));
   run_scenario(first, opt);
   ASSERT_TRUE(fs::exists(d / "out" / "old.png"));
-  EXPECT_NE(text_of(d / "out" / "outputs.txt").find("old.png\n"), std::string::npos);
+  EXPECT_NE(slurp(d / "out" / "outputs.txt").find("old.png\n"), std::string::npos);
 
   // Then the same test in a child process, which prints READY at step 3000 and gets SIGINT then.
   const fs::path scenario = small_scenario(d, "second", "[[timeline]]\nstep = 3000\naction = \"print\"\ntext = \"READY\"\n", true);
@@ -163,21 +158,21 @@ TEST(Interrupt, SigintDuringLoadingKeepsTheTestSoFarMarksItPartialAndExits130) {
   EXPECT_EQ(WEXITSTATUS(status), 130) << output;
   EXPECT_NE(output.find("interrupted by SIGINT"), std::string::npos) << output;
 
-  const nlohmann::json j = nlohmann::json::parse(text_of(d / "out" / "summary.json"));
+  const nlohmann::json j = nlohmann::json::parse(slurp(d / "out" / "summary.json"));
   EXPECT_FALSE(j.at("complete").get<bool>());
   EXPECT_EQ(j.at("stop_reason").get<std::string>(), "SIGINT");
   const long stopped = last_step(d / "out" / "series.csv");
   // It stops at the next sample or so after the signal, far from the 210,950 steps of a finished run.
   EXPECT_GE(stopped, 3000);
   EXPECT_LT(stopped, 30000);
-  const std::string partial = text_of(d / "out" / "PARTIAL");
+  const std::string partial = slurp(d / "out" / "PARTIAL");
   EXPECT_NE(partial.find("interrupted by SIGINT at step " + std::to_string(stopped)), std::string::npos) << partial;
   // The first run's capture went before the second run wrote anything; no temporary file is left.
   EXPECT_FALSE(fs::exists(d / "out" / "old.png"));
   for (const auto& e : fs::directory_iterator(d / "out"))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
   for (const char* f : {"series.csv", "cracks.csv", "scenario.toml", "summary.json"})
-    EXPECT_NE(text_of(d / "out" / "outputs.txt").find(std::string(f) + "\n"), std::string::npos) << f;
+    EXPECT_NE(slurp(d / "out" / "outputs.txt").find(std::string(f) + "\n"), std::string::npos) << f;
 }
 
 TEST(Interrupt, AStoppedStudyGoesOnWithResumeAndEndsWithTheSameTables) {
@@ -189,7 +184,7 @@ TEST(Interrupt, AStoppedStudyGoesOnWithResumeAndEndsWithTheSameTables) {
   const StudySpec spec = load_study(f);
   const fs::path out = d / "out";
   run_study(spec, out, false);
-  const std::string runs = text_of(out / "runs.csv"), summary = text_of(out / "summary.csv");
+  const std::string runs = slurp(out / "runs.csv"), summary = slurp(out / "summary.csv");
   ASSERT_FALSE(runs.empty());
 
   // A signal stops every run; the error says how to go on.
@@ -208,13 +203,13 @@ TEST(Interrupt, AStoppedStudyGoesOnWithResumeAndEndsWithTheSameTables) {
   // As a stop leaves it: seed 1 finished (its peak marked, to see that it is taken, not rerun),
   // seed 2 never started, seed 3 stopped before its build id was written.
   const fs::path s1 = out / "runs" / "x10_seed1" / "summary.json";
-  nlohmann::json j1 = nlohmann::json::parse(text_of(s1));
+  nlohmann::json j1 = nlohmann::json::parse(slurp(s1));
   j1["peak_strength_MPa"] = 999.0;
   write_file_atomic(s1, j1.dump(2) + "\n");
   fs::remove_all(out / "runs" / "x10_seed2");
   fs::remove(out / "runs" / "x10_seed3" / "build_id");
   run_study(spec, out, false, true);
-  const std::string resumed = text_of(out / "runs.csv");
+  const std::string resumed = slurp(out / "runs.csv");
   EXPECT_NE(resumed.find(",999,"), std::string::npos) << resumed;
   // The others were run again and agree with the first study to the last digit.
   auto row_of = [](const std::string& csv, int seed) {
@@ -231,11 +226,11 @@ TEST(Interrupt, AStoppedStudyGoesOnWithResumeAndEndsWithTheSameTables) {
   // A kept run of another scenario text is not taken; without --resume nothing is.
   std::ofstream(out / "runs" / "x10_seed1" / "scenario.toml", std::ios::app) << "# edited\n";
   run_study(spec, out, false, true);
-  EXPECT_EQ(text_of(out / "runs.csv"), runs);
-  EXPECT_EQ(text_of(out / "summary.csv"), summary);
+  EXPECT_EQ(slurp(out / "runs.csv"), runs);
+  EXPECT_EQ(slurp(out / "summary.csv"), summary);
   write_file_atomic(s1, j1.dump(2) + "\n");
   run_study(spec, out, false);
-  EXPECT_EQ(text_of(out / "runs.csv"), runs);
+  EXPECT_EQ(slurp(out / "runs.csv"), runs);
 }
 
 }  // namespace
