@@ -1038,14 +1038,17 @@ void World::integrate_clump(std::int32_t c, double& maxd2) {
   const double h = w * dt;
   const double den = 1.0 + 0.25 * h * h;
   const double cr = (1.0 - 0.25 * h * h) / den, sr = h / den;
+  // Rotations written as a q + b perp(q) (bit for bit the component formulas: x + (-y) is x - y,
+  // and sums commute): the compiler keeps the pair in one register instead of assembling it
+  // through the stack from two scalar stores, which stalls the load that follows (perf).
   Vec2& q = clumps.q[c];
-  q = Vec2(q.x() * cr - q.y() * sr, q.x() * sr + q.y() * cr);
+  q = cr * q + sr * perp(q);
   q /= std::sqrt(q.squaredNorm());  // rounding would otherwise let |q|, and the grain, drift
   const Vec2 xnew = clumps.x[c];
   for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
     const auto j = clumps.members[s];
     const Vec2& r0 = clumps.rel0[s];
-    const Vec2 r(q.x() * r0.x() - q.y() * r0.y(), q.y() * r0.x() + q.x() * r0.y());
+    const Vec2 r = q.x() * r0 + q.y() * perp(r0);
     p.x[j] = xnew + r;
     p.v[j] = v + w * perp(r);
     p.w[j] = w;
