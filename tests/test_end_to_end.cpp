@@ -212,7 +212,9 @@ TEST_F(SmallUcs, AnalyzeMeasuresAKeptRunAgainAsItsSummary) {
   EXPECT_NEAR(v[5], j["crack_damage_two_segment_over_peak"].get<double>(), 1e-5);
   // The three-segment fit's bends: the first is crack damage where its rise passes the test.
   EXPECT_LT(v[7], v[8]) << row;
-  if (v[9] >= 4.0) EXPECT_NEAR(v[7], v[4], 1e-5) << row;
+  if (v[9] >= 4.0) {
+    EXPECT_NEAR(v[7], v[4], 1e-5) << row;
+  }
 
   // A malformed series.csv: named with its line, and no table printed.
   const fs::path bad = fresh_dir("analyze_bad");

@@ -1,12 +1,18 @@
 // File helpers shared by the command-line and output tests.
 #pragma once
 
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
+
+extern char** environ;
 
 namespace bpm2d::test {
 
@@ -25,6 +31,37 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
       std::filesystem::temp_directory_path() / ("bpm2d_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   return d;
+}
+
+/// Runs `binary` with `args` (no shell: each argument reaches it as written) and returns its exit
+/// status (-1 when it did not exit normally); its stdout and stderr together go to `output`.
+inline int run_binary(const std::string& binary, const std::vector<std::string>& args, std::string& output) {
+  int out[2];
+  if (::pipe(out) != 0) return -1;
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, out[1], 1);
+  posix_spawn_file_actions_adddup2(&fa, out[1], 2);
+  posix_spawn_file_actions_addclose(&fa, out[0]);
+  std::vector<std::string> all = {binary};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, binary.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  ::close(out[1]);
+  if (spawned != 0) {
+    ::close(out[0]);
+    return -1;
+  }
+  char buf[512];
+  for (ssize_t got; (got = ::read(out[0], buf, sizeof buf)) > 0;) output.append(buf, static_cast<std::size_t>(got));
+  ::close(out[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 }  // namespace bpm2d::test

@@ -261,7 +261,7 @@ TEST(Scenario, MissingFileIsRefused) {
     load_scenario_file("no/such/scenario.toml");
     ADD_FAILURE() << "opened a missing file";
   } catch (const ScenarioError& e) {
-    EXPECT_STREQ(e.what(), "cannot open scenario file 'no/such/scenario.toml'");
+    EXPECT_STREQ(e.what(), "cannot open scenario file 'no/such/scenario.toml': no such file");
   }
 }
 

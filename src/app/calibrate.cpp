@@ -11,6 +11,7 @@
 #include "app/run.h"
 #include "app/scenario_schema.h"
 #include "app/study.h"
+#include "app/toml_file.h"
 
 namespace bpm2d {
 
@@ -64,14 +65,7 @@ bool within(const CalibrationSpec& spec, const std::map<std::string, double>& go
 CalibrationSpec load_calibration(const std::filesystem::path& file) {
   CalibrationSpec spec;
   spec.source = file.string();
-  toml::table root;
-  try {
-    root = toml::parse_file(spec.source);
-  } catch (const toml::parse_error& e) {
-    throw ScenarioError(where(spec.source, e.source()) + "TOML syntax error: " + std::string(e.description()));
-  } catch (const std::exception&) {
-    throw ScenarioError("cannot open calibration file '" + spec.source + "'");
-  }
+  const toml::table root = parse_toml_file(file, "calibration file");
   const std::vector<std::string> keys = scenario_keys();
   for (auto&& [k, v] : root)
     if (k.str() != "calibrate" && k.str() != "targets" && k.str() != "tolerance")
@@ -156,6 +150,7 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
 }
 
 CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesystem::path& out_dir) {
+  check_output_folder(out_dir);  // refused before the first evaluation, not after the last
   CalibrationResult res;
   nlohmann::json log = nlohmann::json::array();
   // Parameters: moduli and stiffness ratios scale their base values; strengths too; each std is a

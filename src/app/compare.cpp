@@ -27,6 +27,7 @@ LoopReport run_compare(const CompareOptions& opt) {
   const std::filesystem::path out =
       opt.out_dir.empty() ? std::filesystem::path("captures") / ("compare_" + opt.data.stem().string())
                           : opt.out_dir;
+  check_output_folder(out);  // before the run, not after it
   World world;
   build_specimen(world, s);
   const PlatenTestResult sim = run_platen_test(world, s.test, s.loading);

@@ -14,6 +14,7 @@
 #include "app/run.h"
 #include "app/scenario_schema.h"
 #include "app/study.h"
+#include "app/toml_file.h"
 
 namespace bpm2d {
 
@@ -82,6 +83,7 @@ struct Eval {
 };
 
 struct Context {
+  explicit Context(const LoopOptions& o) : opt(o) {}
   const LoopOptions& opt;
   bool curve_mode = true;
   MeasuredCurve measured;
@@ -416,15 +418,7 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
 
 KeyTargets read_key_targets(const std::filesystem::path& file, std::string* scenario) {
   const std::string src = file.string();
-  toml::table root;
-  try {
-    root = toml::parse_file(src);
-  } catch (const toml::parse_error& e) {
-    throw ScenarioError(src + ":" + std::to_string(e.source().begin.line) + ": TOML syntax error: " +
-                        std::string(e.description()));
-  } catch (const std::exception&) {
-    throw ScenarioError("cannot open targets file '" + src + "'");
-  }
+  const toml::table root = parse_toml_file(file, "targets file");
   std::vector<KeyValue> pairs;
   for (auto&& [k, v] : root) {
     const std::string key(k.str());
@@ -457,7 +451,7 @@ void write_curve_csv(const std::filesystem::path& file, const std::vector<Sample
 
 nlohmann::json run_loop(const LoopOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
-  Context cx{opt};
+  Context cx(opt);
   cx.curve_mode = !opt.data.empty();
   if (cx.curve_mode == !opt.targets.empty())
     throw ScenarioError("loop: give one of --data (a measured curve) and --targets (key values)");
@@ -503,6 +497,7 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   if (scenario_name.empty()) scenario_name = "biotite_ucs";
   const std::filesystem::path out =
       opt.out_dir.empty() ? std::filesystem::path("captures") / ("loop_" + input.stem().string()) : opt.out_dir;
+  check_output_folder(out);
   std::filesystem::create_directories(out);
   const std::filesystem::path ref = (cx.curve_mode || targets_scenario.empty() || !opt.scenario.empty())
                                         ? std::filesystem::current_path() / "x"

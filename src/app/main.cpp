@@ -18,6 +18,7 @@
 #include "app/run.h"
 #include "app/scenario_schema.h"
 #include "app/timeline_schema.h"
+#include "lab/input_file.h"
 
 namespace {
 
@@ -270,6 +271,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bpm2d: error: %s\n", e.what());
     return kFigureFailed;
   } catch (const ScenarioError& e) {
+    std::fprintf(stderr, "bpm2d: error: %s\n", e.what());
+    return 2;
+  } catch (const InputError& e) {
     std::fprintf(stderr, "bpm2d: error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

@@ -1,15 +1,44 @@
 #include "app/output.h"
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 #include <unistd.h>
 
+#include "lab/input_file.h"
 #include "lab/measured_curve.h"
 
 namespace bpm2d {
+
+void check_output_folder(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  const std::string name = "output folder '" + dir.string() + "'";
+  std::error_code ec;
+  const fs::path abs = fs::weakly_canonical(fs::absolute(dir, ec), ec);
+  for (const char* pseudo : {"/proc", "/sys", "/dev"}) {
+    const fs::path root(pseudo);
+    if (std::mismatch(root.begin(), root.end(), abs.begin(), abs.end()).first == root.end())
+      throw InputError(name + " is under " + root.string() + ", which holds no files of results");
+  }
+  // The folder, or the nearest part of its path that exists: a run creates the rest.
+  fs::path at = abs;
+  while (!at.empty() && !fs::exists(at, ec) && at.has_parent_path() && at.parent_path() != at)
+    at = at.parent_path();
+  const fs::file_status st = fs::status(at, ec);
+  if (!fs::is_directory(st)) {
+    throw InputError(name + (at == abs ? " is a file, not a folder"
+                                               : ": '" + at.string() + "' on its path is a file, not a folder"));
+  }
+  if (::access(at.c_str(), W_OK | X_OK) != 0) {
+    throw InputError(name + ": " + (at == abs ? "it" : "'" + at.string() + "'") +
+                             " cannot be written into: " + std::strerror(errno));
+  }
+}
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());

@@ -16,6 +16,12 @@ namespace bpm2d {
 /// Writes `content` to `path` atomically (temporary file + rename). Throws std::runtime_error.
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);
 
+/// Refuses, before anything runs, an output folder that results could not be written into: a path
+/// that is a file, one under /proc, /sys or /dev, one whose folder (or, if it does not exist yet,
+/// nearest existing parent) is not a writable directory. Creates nothing. Throws InputError
+/// (lab/input_file.h: `bpm2d` exits 2) naming the folder and the reason.
+void check_output_folder(const std::filesystem::path& dir);
+
 std::string series_csv(const PlatenTestResult& r);
 /// Reads a series.csv back into samples (stress in Pa; the volumetric columns, which follow from
 /// the others, are skipped). Throws std::runtime_error naming the file and line of a bad row.

@@ -232,6 +232,7 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   check_timeline_for_mode(s, opt.live);
   RunReport rep;
   rep.out_dir = run_folder(s, opt);
+  check_output_folder(rep.out_dir);  // refused now, not after genesis and the whole test
   ProgressLine line(opt.progress && !opt.live && stderr_is_terminal());
   char buf[256];
   const auto say = [&line](const std::string& text) {

@@ -3,6 +3,8 @@
 // found, one per line, each as "file:line:col: message"; a half-read scenario is never returned.
 #include "app/scenario.h"
 
+#include "lab/input_file.h"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "app/scenario_schema.h"
+#include "lab/input_file.h"
 
 namespace bpm2d {
 namespace {
@@ -136,14 +139,20 @@ Scenario load_scenario_string(const std::string& text, const std::string& source
 }
 
 Scenario load_scenario_file(const std::filesystem::path& file) {
-  std::error_code ec;
-  std::ifstream in;
-  if (!std::filesystem::is_directory(file, ec)) in.open(file, std::ios::binary);
-  if (!in) throw ScenarioError("cannot open scenario file '" + file.string() + "'");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ScenarioError("cannot read scenario file '" + file.string() + "'");
-  return load_scenario_string(text.str(), file.string());
+  std::string text;
+  try {
+    text = read_input_file(file, "scenario file");
+  } catch (const InputError& e) {
+    throw ScenarioError(e.what());
+  }
+  Scenario s = load_scenario_string(text, file.string());
+  // An empty file (or one of comments) would run every default silently: a scenario names what it
+  // changes, and a run of the defaults is a built-in name (`bpm2d scenarios`).
+  if (s.key_lines.empty())
+    throw ScenarioError(file.string() + ": the scenario file holds no keys (it is empty or only comments); "
+                        "write the keys it changes (`bpm2d keys` lists them), or give a built-in "
+                        "scenario's name (`bpm2d scenarios`)");
+  return s;
 }
 
 }  // namespace bpm2d

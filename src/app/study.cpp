@@ -22,6 +22,7 @@
 #include "app/progress.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
+#include "app/toml_file.h"
 
 namespace bpm2d {
 
@@ -65,14 +66,7 @@ Scenario load_base_scenario(const std::filesystem::path& referring_file, const s
 StudySpec load_study(const std::filesystem::path& file) {
   StudySpec spec;
   spec.source = file.string();
-  toml::table root;
-  try {
-    root = toml::parse_file(file.string());
-  } catch (const toml::parse_error& e) {
-    fail(where(spec.source, e.source()) + "TOML syntax error: " + std::string(e.description()));
-  } catch (const std::exception&) {
-    fail("cannot open study file '" + spec.source + "'");
-  }
+  const toml::table root = parse_toml_file(file, "study file");
   const std::vector<std::string> known_keys = scenario_keys();
   auto check_key = [&](const std::string& k, const toml::source_region& at) {
     if (std::find(known_keys.begin(), known_keys.end(), k) == known_keys.end())
@@ -219,31 +213,51 @@ Scenario with_overrides(const std::string& toml_text,
 
 Scenario with_assignments(const Scenario& s, const std::vector<std::string>& assignments) {
   if (assignments.empty()) return s;
-  std::vector<std::pair<std::string, double>> set;
-  std::string what;
+  // Each KEY=VALUE becomes line i of a small TOML text, VALUE as the file would hold it (25, 7.5,
+  // true, "text"); a VALUE that is no TOML value is taken as a string (flat_joint.scope=matrix). So
+  // --set takes exactly what a file takes: seed=7.5 is refused, not rounded.
+  std::string text, what;
   for (const auto& a : assignments) {
     const auto eq = a.find('=');
     const std::string key = eq == std::string::npos ? "" : a.substr(0, eq);
-    const std::string text = eq == std::string::npos ? "" : a.substr(eq + 1);
-    if (key.empty() || text.empty())
+    const std::string value = eq == std::string::npos ? "" : a.substr(eq + 1);
+    if (key.empty() || value.empty())
       throw ScenarioError("--set '" + a + "': expected KEY=VALUE, e.g. specimen.width_mm=25");
-    double v = 0.0;
-    if (text == "true" || text == "false") {
-      v = text == "true" ? 1.0 : 0.0;
-    } else {
-      std::size_t used = 0;
-      try {
-        v = std::stod(text, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != text.size() || !std::isfinite(v))
-        throw ScenarioError("--set '" + a + "': the value must be a number, true or false");
+    if (key.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
+            std::string::npos ||
+        key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos)
+      throw ScenarioError("--set '" + a + "': '" + key + "' is not a key path such as specimen.width_mm (`bpm2d keys`)");
+    std::string literal = value;
+    try {
+      const toml::table one = toml::parse("v = " + value);
+      if (one.size() != 1 || !one.contains("v")) literal = toml_string(value);
+    } catch (const toml::parse_error&) {
+      literal = toml_string(value);
     }
-    set.emplace_back(key, v);
+    text += key + " = " + literal + "\n";
     what += (what.empty() ? "" : ", ") + a;
   }
-  return with_overrides(scenario_to_toml(s), set, s.source + " with --set " + what);
+  // The assignments are read alone first, so a refused one is named by its argument rather than
+  // by a line of the regenerated scenario.
+  const ScenarioKeysRead alone = read_scenario_keys(text, "--set");
+  if (!alone.issues.empty()) {
+    std::string message;
+    for (const ScenarioIssue& issue : alone.issues) {
+      const std::size_t at = issue.place.line >= 1 ? issue.place.line - 1 : 0;
+      if (!message.empty()) message += "\n";
+      message += "--set '" + (at < assignments.size() ? assignments[at] : what) + "': " + issue.message;
+    }
+    throw ScenarioError(message);
+  }
+  toml::table t = toml::parse(scenario_to_toml(s));
+  const toml::table given = toml::parse(text);
+  for (const auto& a : assignments) {
+    const std::string key = a.substr(0, a.find('='));
+    set_path(t, key, *given.at_path(key).node());
+  }
+  std::ostringstream merged;
+  merged << t;
+  return load_scenario_string(merged.str(), s.source + " with --set " + what);
 }
 
 Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::string, double>>& set,
@@ -523,6 +537,7 @@ bool kept_run_is_current(const std::filesystem::path& dir, const Scenario& s) {
 std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_arg,
                                 bool progress, bool resume) {
   const std::filesystem::path out = study_out(spec, out_arg);
+  check_output_folder(out);  // refused before the first run, not after the last
   const std::vector<double> series = study_series(spec);
   std::vector<RunRow> rows = study_rows(spec, series.size());
 

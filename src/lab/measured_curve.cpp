@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "lab/input_file.h"
+
 namespace bpm2d {
 namespace {
 
@@ -32,7 +34,7 @@ std::string fmt(double v, int digits = 4) {
 }
 
 [[noreturn]] void fail(const std::string& source, int line, const std::string& what) {
-  throw std::runtime_error(source + ":" + std::to_string(line) + ": " + what);
+  throw InputError(source + ":" + std::to_string(line) + ": " + what);
 }
 
 /// Splits one line into cells at delim; a double-quoted cell may hold the delimiter ("" is a
@@ -70,8 +72,7 @@ std::vector<std::string> split(const std::string& line, char delim) {
 Table read_table(const std::filesystem::path& path, bool rows_required) {
   Table t;
   t.source = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(t.source + ": cannot open the file");
+  std::istringstream in(read_input_file(path, "measured curve"));
   std::string raw;
   int n = 0;
   char delim = ',';

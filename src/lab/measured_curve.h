@@ -24,7 +24,7 @@ struct Table {
   std::vector<int> lines;
 };
 
-/// Throws std::runtime_error("FILE:LINE: ...") for an unreadable file, no header, or (when
+/// Throws InputError (lab/input_file.h; a std::runtime_error) "FILE:LINE: ..." for an unreadable file, no header, or (when
 /// rows_required) no data rows.
 Table read_table(const std::filesystem::path& path, bool rows_required = true);
 
@@ -55,7 +55,7 @@ struct MeasuredCurve {
 ///   axial_strain[_pct|_percent|_microstrain]    required (no suffix: a fraction)
 ///   lateral_strain[_pct|_percent|_microstrain]  optional (without it, has_lateral = false)
 ///   axial_stress_{MPa|Pa|kPa|GPa}               required (a unit suffix is required)
-/// Other columns are ignored (and named in notes). Throws std::runtime_error("FILE:LINE: ...") for
+/// Other columns are ignored (and named in notes). Throws InputError("FILE:LINE: ...") for
 /// an unreadable or empty file, a missing or duplicated column, an unknown unit suffix, a short
 /// row, a non-numeric or non-finite cell, fewer than 5 data rows, and a row where the axial strain
 /// goes backwards while the stress rises (see check_monotonic).

@@ -1,0 +1,16 @@
+// A TOML input file (study, calibration, targets) read and parsed in one place: the file through
+// read_input_file's refusals (lab/input_file.h), a syntax error as "file:line:col: TOML syntax
+// error: ...". Both throw ScenarioError, so `bpm2d` exits 2 for either.
+#pragma once
+
+#include <filesystem>
+#include <string_view>
+
+#include <toml++/toml.h>
+
+namespace bpm2d {
+
+/// The table of `file`; `what` names the kind of file in the messages ("study file").
+toml::table parse_toml_file(const std::filesystem::path& file, std::string_view what);
+
+}  // namespace bpm2d

@@ -1,0 +1,131 @@
+// Bad input at the command line, as a table: each case is an argument list, the exit status it
+// must get (2: bad input) and a piece of the message it must print; none may write an output
+// folder. The cases are what a new user gives by mistake: a folder, a FIFO or an empty file as a
+// scenario, a file as the output folder, a --set value the file would refuse.
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "test_files.h"
+
+namespace bpm2d {
+namespace {
+
+namespace fs = std::filesystem;
+using test::fresh_dir;
+using test::run_binary;
+
+struct BadInput {
+  std::vector<std::string> args;  ///< "@" in an argument is replaced by the fixtures' folder
+  const char* message;            ///< must appear in the output
+};
+
+// Every case also gets "--out @/out" where the command takes one (run, study, compare, loop,
+// calibrate), and that folder must not exist afterwards.
+const BadInput kCases[] = {
+    // A scenario that is no file, or a file without keys.
+    {{"run", "@/folder"}, "scenario file '@/folder' is a directory, not a file"},
+    {{"run", "@/fifo"}, "scenario file '@/fifo' is a FIFO (named pipe), not a file"},
+    {{"run", "/dev/null"}, "scenario file '/dev/null' is a character device, not a file"},
+    {{"run", "@/empty.toml"}, "@/empty.toml: the scenario file holds no keys"},
+    {{"run", "@/comments.toml"}, "@/comments.toml: the scenario file holds no keys"},
+    {{"run", "@/huge.toml"}, "an input file may have: is it the right file?"},
+    {{"run", "@/missing.toml"}, "cannot open scenario file '@/missing.toml'"},
+    {{"run", "no_such_scenario"}, "biotite_ucs"},
+    {{"run", "@/syntax.toml"}, "@/syntax.toml:1:"},
+    {{"run", "@/typo.toml"}, "@/typo.toml:2:1: unknown key 'specimen.widht_mm'"},
+    // An output folder results could not go into (checked before genesis).
+    {{"run", "small_ucs", "--out", "@/file.txt"}, "output folder '@/file.txt' is a file, not a folder"},
+    {{"run", "small_ucs", "--out", "@/file.txt/sub"}, "'@/file.txt' on its path is a file, not a folder"},
+    {{"run", "small_ucs", "--out", "/proc/bpm2d_out"}, "is under /proc"},
+    {{"run", "small_ucs", "--out", "/sys/bpm2d_out"}, "is under /sys"},
+    // --set takes exactly what a scenario file takes, and names the argument it refuses.
+    {{"run", "small_ucs", "--set", "seed=7.5"}, "--set 'seed=7.5': key 'seed' must be an integer, got float"},
+    {{"run", "small_ucs", "--set", "seed=true"}, "--set 'seed=true': key 'seed' must be an integer, got boolean"},
+    {{"run", "small_ucs", "--set", "joint.enabled=2"}, "key 'joint.enabled' must be a boolean (true or false), got integer"},
+    {{"run", "small_ucs", "--set", "flat_joint.elements=2.5"}, "key 'flat_joint.elements' must be an integer, got float"},
+    {{"run", "small_ucs", "--set", "specimen.width_mm=7mm"}, "key 'specimen.width_mm' must be a number, got string"},
+    {{"run", "small_ucs", "--set", "flat_joint.scope=matrx"}, "did you mean \"matrix\""},
+    {{"run", "small_ucs", "--set", "specimen.widht_mm=7"}, "did you mean 'specimen.width_mm'"},
+    {{"run", "small_ucs", "--set", "a b=1"}, "'a b' is not a key path"},
+    {{"run", "small_ucs", "--set", "specimen..width_mm=1"}, "is not a key path"},
+    {{"run", "small_ucs", "--set", "name=my test"}, "key 'name' may only hold letters"},
+    {{"run", "small_ucs", "--set", "seed"}, "--set 'seed': expected KEY=VALUE"},
+    {{"run", "small_ucs", "--set", "=3"}, "--set '=3': expected KEY=VALUE"},
+    {{"run", "small_ucs", "--set", "seed="}, "--set 'seed=': expected KEY=VALUE"},
+    {{"run", "small_ucs", "--set", "specimen.porosity=1.5"}, "--set 'specimen.porosity=1.5': key 'specimen.porosity'"},
+    {{"run", "small_ucs", "--set", "seed=1", "--set", "specimen.width_mm=-3"}, "--set 'specimen.width_mm=-3'"},
+    // The other input files go through the same reader.
+    {{"study", "@/folder"}, "study file '@/folder' is a directory, not a file"},
+    {{"study", "@/fifo"}, "study file '@/fifo' is a FIFO (named pipe), not a file"},
+    {{"study", "@/empty.toml"}, "missing [study] section"},
+    {{"study", "@/syntax.toml"}, "@/syntax.toml:1:"},
+    {{"calibrate", "@/folder"}, "calibration file '@/folder' is a directory, not a file"},
+    {{"calibrate", "/dev/null"}, "calibration file '/dev/null' is a character device, not a file"},
+    {{"compare", "--data", "@/folder", "--scenario", "small_ucs"}, "measured curve '@/folder' is a directory, not a file"},
+    {{"compare", "--data", "@/fifo", "--scenario", "small_ucs"}, "measured curve '@/fifo' is a FIFO (named pipe), not a file"},
+    {{"compare", "--data", "/dev/null", "--scenario", "small_ucs"}, "measured curve '/dev/null' is a character device"},
+    {{"compare", "--data", "@/missing.csv", "--scenario", "small_ucs"}, "cannot open measured curve '@/missing.csv': no such file"},
+    {{"loop", "--targets", "@/folder"}, "targets file '@/folder' is a directory, not a file"},
+    {{"loop", "--targets", "@/fifo"}, "targets file '@/fifo' is a FIFO (named pipe), not a file"},
+    {{"loop", "--data", "@/empty.csv"}, "@/empty.csv:1: empty file: no header row"},
+    {{"compare", "--data", "@/empty.csv", "--scenario", "small_ucs"}, "@/empty.csv:1: empty file"},
+};
+
+std::string expand(std::string s, const std::string& dir) {
+  for (std::size_t at; (at = s.find('@')) != std::string::npos;) s.replace(at, 1, dir);
+  return s;
+}
+
+class BadInputTable : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fresh_dir("bad_input");
+    fs::create_directories(dir_ / "folder");
+    ASSERT_EQ(::mkfifo((dir_ / "fifo").c_str(), 0600), 0);
+    std::ofstream(dir_ / "empty.toml").flush();
+    std::ofstream(dir_ / "empty.csv").flush();
+    std::ofstream(dir_ / "comments.toml") << "# a scenario\n\n# nothing set yet\n";
+    std::ofstream(dir_ / "syntax.toml") << "specimen = [\n";
+    std::ofstream(dir_ / "typo.toml") << "[specimen]\nwidht_mm = 7\n";
+    std::ofstream(dir_ / "file.txt") << "not a folder\n";
+    std::ofstream(dir_ / "huge.toml").flush();
+    fs::resize_file(dir_ / "huge.toml", std::uintmax_t(65) << 20);  // sparse: no disk used
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
+  const std::string d = dir_.string();
+  int index = 0;
+  for (const BadInput& c : kCases) {
+    std::vector<std::string> args;
+    for (const auto& a : c.args) args.push_back(expand(a, d));
+    const bool takes_out = args[0] == "run" || args[0] == "study" || args[0] == "compare" ||
+                           args[0] == "loop" || args[0] == "calibrate";
+    const bool has_out = std::find(args.begin(), args.end(), "--out") != args.end();
+    const fs::path out = dir_ / ("out" + std::to_string(index++));
+    if (takes_out && !has_out) {
+      args.push_back("--out");
+      args.push_back(out.string());
+    }
+    std::string output;
+    const int rc = run_binary(BPM2D_TEST_BINARY, args, output);
+    std::string shown;
+    for (const auto& a : args) shown += a + " ";
+    EXPECT_EQ(rc, 2) << shown << "\n" << output;
+    EXPECT_NE(output.find(expand(c.message, d)), std::string::npos) << shown << "\n" << output;
+    EXPECT_FALSE(fs::exists(out)) << shown;
+    EXPECT_EQ(output.find("genesis"), std::string::npos) << shown << ": refused only after genesis\n" << output;
+  }
+  EXPECT_GE(index, 40);
+}
+
+}  // namespace
+}  // namespace bpm2d
