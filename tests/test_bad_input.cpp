@@ -127,5 +127,40 @@ TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
   EXPECT_GE(index, 40);
 }
 
+
+// Legal keys that make an impossible run: the run stops with the cause instead of exiting 0 with
+// impossible numbers (mass_scale 1e12 let the platens pass through each other, axial strain 423 %,
+// peak 5e7 MPa; kn_ks 1e-6 gave E 72,934 GPa and a Poisson's ratio of -550).
+TEST(Cli, ABlownUpTestStopsWithItsCauseKeepsTheTestSoFarAndExits5) {
+  const fs::path d = fresh_dir("blown_up");
+  std::string output;
+  const int rc = run_binary(BPM2D_TEST_BINARY,
+                            {"run", "small_ucs", "--set", "solver.mass_scale=1e12", "--no-figures", "--no-captures",
+                             "--quiet", "--out", d.string()},
+                            output);
+  EXPECT_EQ(rc, 5) << output;
+  EXPECT_NE(output.find("the assembly blew up"), std::string::npos) << output;
+  const std::string summary = test::slurp(d / "summary.json");
+  EXPECT_NE(summary.find("\"complete\": false"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"failure\": \"at test step"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"stop_reason\": \"failure\""), std::string::npos) << summary;
+  EXPECT_TRUE(fs::exists(d / "series.csv"));
+  EXPECT_NE(test::slurp(d / "PARTIAL").find("failed after step"), std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST(Cli, AnImpossiblePoissonsRatioIsFlaggedInTheSummaryAndOnTheTerminal) {
+  const fs::path d = fresh_dir("implausible");
+  std::string output;
+  const int rc = run_binary(BPM2D_TEST_BINARY,
+                            {"run", "small_ucs", "--set", "material.kn_ks=1e-6", "--no-figures", "--no-captures",
+                             "--quiet", "--out", d.string()},
+                            output);
+  EXPECT_EQ(rc, 0) << output;
+  EXPECT_NE(output.find("warning: implausible result: poisson_ratio"), std::string::npos) << output;
+  EXPECT_NE(test::slurp(d / "summary.json").find("\"implausible\": ["), std::string::npos);
+  fs::remove_all(d);
+}
+
 }  // namespace
 }  // namespace bpm2d

@@ -70,8 +70,6 @@ struct FourDisks {
     w.add_particle(Vec2(6.05 * R, 0), R, 0);
     w.install_bonds(0.01, 1);
     w.rebuild_neighbours();
-    for (auto& r : w.bonds.result) r = PairForce{};
-    for (auto& r : w.contacts.result) r = PairForce{};
     for (auto& f : w.contacts.fn) f = 0.0;
   }
 };
@@ -93,7 +91,7 @@ TEST(SnapshotBuilder, LinkSignsFragmentsAndStressSign) {
   w.bonds.state[1].fn = 99.0;      // (a broken bond's stale force must not show)
   w.bonds.contact_fn[1] = 7.0;
   w.contacts.fn[cd] = 3.0;         // C-D: unbonded contact pressing with 3 N/m
-  w.bonds.result[0].force_b = Vec2(10.0, 0.0);  // B pushed away from A: A-B in compression
+  w.set_bond_force({BondLaw::Parallel, 0}, {Vec2(10.0, 0.0), 0.0, 0.0});  // B pushed away from A: A-B in compression
 
   const std::vector<Sample> series(3);
   const Snapshot s = make_snapshot(w, series, "hand", "UCS");
@@ -119,7 +117,7 @@ TEST(SnapshotBuilder, LinkSignsFragmentsAndStressSign) {
   EXPECT_NEAR(s.particles[1].stress, expect, 1e-6 * expect);
   EXPECT_EQ(s.particles[2].stress, 0.0f);
   // The same pair pulling its disks together is tension: negative.
-  w.bonds.result[0].force_b = Vec2(-10.0, 0.0);
+  w.set_bond_force({BondLaw::Parallel, 0}, {Vec2(-10.0, 0.0), 0.0, 0.0});
   EXPECT_LT(particle_mean_stress(w)[0], 0.0);
 
   // Bounds and inset history come along.

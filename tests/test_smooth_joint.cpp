@@ -148,7 +148,7 @@ TEST(SmoothJoint, UnbondedPairSlidApartCarriesNoForce) {
   ASSERT_GT((w.p.x[1] - w.p.x[0]).norm(), 2.0 * JointWorld::R) << "the disks should have parted";
   EXPECT_EQ(w.smooth_joints.contact_fn[0], 0.0);
   EXPECT_EQ(w.smooth_joints.state[0].fs, 0.0);
-  EXPECT_EQ(w.smooth_joints.result[0].force_b.norm(), 0.0);
+  EXPECT_EQ(w.bond_force({BondLaw::Smooth, 0}).force_b.norm(), 0.0);
 }
 
 }  // namespace

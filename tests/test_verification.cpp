@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "core/world.h"
@@ -81,6 +83,58 @@ TEST(Verification, LocalDampingTakesOneMinusAlphaOverOnePlusAlphaEachHalfCycle) 
       EXPECT_NEAR(ratio / expect, 1.0, 0.01) << "alpha " << alpha << ", half cycle " << k;
     }
   }
+}
+
+
+// The blow-up guard (World::set_blowup_guard, on by default): the step in which a state stops
+// being a number, or a particle's displacement since the neighbour build passes half the skin by
+// half the smallest radius (it moved at least half that radius in the step), throws AssemblyBlewUp.
+// Detection delay, counted from the first step that is wrong, on the oscillator above (a 1 mm
+// disk, amplitude 4e-10 m at the start): a NaN is caught in the step that makes it; a time step
+// twice the stability limit, where the motion grows 14-fold a step, within 10 steps.
+TEST(Guard, ANotANumberIsCaughtInTheStepThatMakesIt) {
+  Oscillator o(0.0);
+  o.w.p.v[1] = Vec2(1e-3, 0.0);
+  for (int i = 0; i < 20; ++i) o.w.step();
+  o.w.p.v[1] = Vec2(std::nan(""), 0.0);
+  EXPECT_THROW(o.w.step(), AssemblyBlewUp);
+}
+
+TEST(Guard, AParticleThatJumpsHalfItsRadiusInOneStepIsCaught) {
+  Oscillator o(0.0);
+  o.w.bonds.intact[0] = 0;  // B free, moving away from A: its velocity is its step
+  for (int i = 0; i < 20; ++i) o.w.step();
+  // A quarter of the radius in one step passes; 0.7 of it is caught (the guard's bound is half the
+  // radius beyond half the skin, 0.1 radius here: a jump of 0.5 to 0.6 radius, whatever came before).
+  o.w.p.v[1] = Vec2(0.25 * test::kPairR / o.w.dt(), 0.0);
+  EXPECT_NO_THROW(o.w.step());
+  o.w.p.v[1] = Vec2(0.7 * test::kPairR / o.w.dt(), 0.0);
+  EXPECT_THROW(o.w.step(), AssemblyBlewUp);
+}
+
+TEST(Guard, ATimeStepTwiceTheStabilityLimitIsCaughtWithinTenSteps) {
+  for (const double f : {2.0, 1.5}) {
+    Oscillator o(0.0);
+    o.w.p.v[1] = Vec2(1e-3, 0.0);
+    for (int i = 0; i < 20; ++i) o.w.step();
+    o.w.set_dt(f * 2.0 / o.omega);
+    int steps = 0;
+    try {
+      for (; steps < 1000; ++steps) o.w.step();
+    } catch (const AssemblyBlewUp& e) {
+      EXPECT_NE(std::string(e.what()).find("stability limit"), std::string::npos) << e.what();
+    }
+    ++steps;  // the step that threw
+    EXPECT_LE(steps, f == 2.0 ? 10 : 15) << f << " x the limit";
+    std::printf("[ measured ] time step %.1f x the stability limit: caught at the %d-th step\n", f, steps);
+  }
+}
+
+TEST(Guard, OffItLetsTheStepGoOn) {
+  Oscillator o(0.0);
+  o.w.set_blowup_guard(false);
+  o.w.p.v[1] = Vec2(0.6 * test::kPairR / o.w.dt(), 0.0);
+  EXPECT_NO_THROW(o.w.step());
 }
 
 }  // namespace

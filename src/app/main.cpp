@@ -174,6 +174,11 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
       const RunReport r = run_scenario(s, opt);
       print_report(r);
+      if (!r.failure.empty()) {
+        std::fprintf(stderr, "bpm2d: error: %s\nthe test up to its last good sample is in %s (summary.json "
+                     "\"complete\": false)\n", r.failure.c_str(), r.out_dir.string().c_str());
+        return kTestFailed;
+      }
       if (r.interrupt_signal != 0) {
         std::fprintf(stderr, "bpm2d: interrupted by %s: the test so far is in %s (summary.json \"complete\": "
                      "false, PARTIAL says where it stopped); run the same command again to start over\n",

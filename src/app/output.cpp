@@ -1,6 +1,7 @@
 #include "app/output.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -183,6 +184,18 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
       {"crack_damage_volumetric_MPa", "axial stress at the largest 2D volumetric strain (axial + lateral) before peak"},
       {"crack_damage_volumetric_eq5_MPa", "the same with the paper's eq. 5, axial + 2 lateral"},
       {"tensile_strength_MPa", "Brazilian: 2 F / (pi D t)"}};
+  // A value no elastic solid can have is named here rather than left to pass for a result (the
+  // key is absent when there is none). A number that is not finite is written as null by JSON.
+  std::vector<std::string> implausible;
+  for (const auto& [key, value] : j.items())
+    if (value.is_null() || (value.is_number_float() && !std::isfinite(value.get<double>())))
+      implausible.push_back(key + ": not a finite number");
+  if (!(m.youngs_modulus > 0.0) || !std::isfinite(m.youngs_modulus))
+    implausible.push_back("youngs_modulus_GPa: not positive (no elastic loading was measured)");
+  if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5))
+    implausible.push_back("poisson_ratio: outside (-1, 0.5), the range of an isotropic elastic solid");
+  if (!(m.peak_stress > 0.0)) implausible.push_back("peak_strength_MPa: not positive");
+  if (!implausible.empty()) j["implausible"] = implausible;
   return j;
 }
 

@@ -322,6 +322,7 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   if (opt.live) live = std::make_unique<LiveSession>(s, driver, *capture, say);
 
   t0 = std::chrono::steady_clock::now();
+  try {
   rep.test = run_platen_test(world, s.test, s.loading, [&](const World& w, const Sample& smp, PlatenControl& c) {
     prepare();
     driver.on_sample(w, smp, c);
@@ -334,6 +335,11 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
       rep.interrupt_signal = sig;
     }
   });
+  } catch (const TestFailed& e) {
+    // The test so far is kept, like an interrupted one; the exit status says it failed (main.cpp).
+    rep.test = e.partial;
+    rep.failure = e.what();
+  }
   driver.finish(world);
   if (live) live->finish(world);
   if (capture) {
@@ -344,12 +350,18 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   }
   rep.test_seconds = seconds_since(t0);
   line.finish();
-  if (rep.passes == 2 && rep.interrupt_signal == 0 && !same_series(first_series, rep.test.series))
+  if (rep.passes == 2 && rep.interrupt_signal == 0 && rep.failure.empty() &&
+      !same_series(first_series, rep.test.series))
     throw std::runtime_error("the two passes of the timeline gave different tests (they must be identical: "
                              "the simulation is deterministic); the retrospective captures would be wrong");
 
   prepare();
-  const nlohmann::json summary = run_summary(world, s, rep.genesis, rep.test, rep.interrupt_signal == 0);
+  nlohmann::json summary =
+      run_summary(world, s, rep.genesis, rep.test, rep.interrupt_signal == 0 && rep.failure.empty());
+  if (!rep.failure.empty()) summary["failure"] = rep.failure;
+  if (summary.contains("implausible"))
+    for (const auto& why : summary["implausible"])
+      std::fprintf(stderr, "bpm2d: warning: implausible result: %s\n", why.get<std::string>().c_str());
   write_run_files(rep.out_dir, world, s, summary, rep.test);
   nlohmann::json timing = {{"build_id", build_id()},
                            {"genesis_seconds", rep.genesis_seconds},
@@ -378,7 +390,14 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
     if (std::filesystem::exists(rep.out_dir / f) || std::string(f) == "outputs.txt") written.emplace_back(f);
   written.insert(written.end(), rep.captures.begin(), rep.captures.end());
   std::string note;
-  if (rep.interrupt_signal != 0) {
+  if (!rep.failure.empty()) {
+    const Sample last = rep.test.series.empty() ? Sample{} : rep.test.series.back();
+    std::snprintf(buf, sizeof buf, "failed after step %lld (axial strain %.4f %%)",
+                  static_cast<long long>(last.step), 100 * last.axial_strain);
+    note = "bpm2d run " + s.name + ": " + buf + ": " + rep.failure +
+           ".\nseries.csv, cracks.csv and summary.json hold the test up to its last good sample "
+           "(summary.json: \"complete\": false, \"failure\").\n";
+  } else if (rep.interrupt_signal != 0) {
     const Sample last = rep.test.series.empty() ? Sample{} : rep.test.series.back();
     std::snprintf(buf, sizeof buf, "interrupted by %s at step %lld (axial strain %.4f %%)",
                   signal_name(rep.interrupt_signal).c_str(), static_cast<long long>(last.step),

@@ -33,6 +33,9 @@ struct RunOptions {
   bool live = false;
 };
 
+/// Exit status of `bpm2d run` when its test failed (RunReport::failure).
+constexpr int kTestFailed = 5;
+
 struct RunReport {
   std::filesystem::path out_dir;
   GenesisReport genesis;
@@ -47,6 +50,9 @@ struct RunReport {
   std::map<std::string, int> video_frames;     ///< per video file
   /// The signal that ended the test early (interrupt.h), 0 when it ran to its stop.
   int interrupt_signal = 0;
+  /// Why the test could not go on (lab/platen_test.h TestFailed: a blow-up, the platens past each
+  /// other), empty when it ran to its stop. The test so far is written, marked incomplete.
+  std::string failure;
 };
 
 /// Refuses (ScenarioError, file:line:col) timeline events the mode cannot run: pause and click

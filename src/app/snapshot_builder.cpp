@@ -66,7 +66,7 @@ std::vector<double> particle_mean_stress(const World& w) {
     trace[b] += (c - w.p.x[b]).dot(pf.force_b);
     trace[a] += (c - w.p.x[a]).dot(-pf.force_b);
   };
-  for (std::size_t k = 0; k < w.contacts.size(); ++k) add_pair(w.contacts.a[k], w.contacts.b[k], w.contacts.result[k]);
+  for (std::size_t k = 0; k < w.contacts.size(); ++k) add_pair(w.contacts.a[k], w.contacts.b[k], w.contact_force(k));
   w.for_each_bond([&add_pair](const BondedPair& q) { add_pair(q.a, q.b, q.force); });
   // Platens: the wall law (world.cpp) from the current positions; its contact point is on the wall.
   for (const Wall& wall : w.walls) {

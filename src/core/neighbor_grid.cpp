@@ -1,5 +1,7 @@
 #include "core/neighbor_grid.h"
 
+#include "core/blowup.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -31,7 +33,7 @@ void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<doub
   // time step above the stability limit of its laws): say so instead of exhausting memory.
   const double cells_x = (xmax - xmin) / cell, cells_y = (ymax - ymin) / cell;
   if (!finite || !std::isfinite(cells_x) || !std::isfinite(cells_y) || (cells_x + 1.0) * (cells_y + 1.0) > 1e8)
-    throw std::runtime_error("the assembly blew up: its " + std::to_string(n) +
+    throw AssemblyBlewUp("the assembly blew up: its " + std::to_string(n) +
                              " particles spread over " + std::to_string(xmax - xmin) + " x " +
                              std::to_string(ymax - ymin) +
                              " m; the time step is above the stability limit of these laws "

@@ -102,25 +102,55 @@ BondedPair World::bonded_pair(BondRef r) const {
   switch (r.law) {
     case BondLaw::Parallel:
       q = {bonds.a[k], bonds.b[k], bonds.kind[k], bonds.intact[k] != 0,
-           bonds.intact[k] ? bonds.state[k].fn : 0.0, bonds.contact_fn[k], bonds.result[k]};
+           bonds.intact[k] ? bonds.state[k].fn : 0.0, bonds.contact_fn[k], slot_force(bond_slot_, k)};
       break;
     case BondLaw::Smooth:
       // fn = -kn A U_n carries both signs: its compression is contact_fn, so tension is its
       // positive part only.
       q = {smooth_joints.a[k], smooth_joints.b[k], ContactKind::Joint, smooth_joints.intact[k] != 0,
            smooth_joints.intact[k] ? std::max(smooth_joints.state[k].fn, 0.0) : 0.0,
-           smooth_joints.contact_fn[k], smooth_joints.result[k]};
+           smooth_joints.contact_fn[k], slot_force(smooth_slot_, k)};
       break;
     case BondLaw::Flat:
       q = {flat_joints.a[k], flat_joints.b[k], flat_joints.kind[k], flat_joints.intact[k] != 0,
            flat_joints.intact[k] ? flat_joints.net[k].fn : 0.0, flat_joints.contact_fn[k],
-           flat_joints.result[k]};
+           slot_force(flat_slot_, k)};
       break;
   }
   return q;
 }
 
+const std::vector<std::int32_t>& World::slots_of(BondLaw law) const {
+  switch (law) {
+    case BondLaw::Smooth: return smooth_slot_;
+    case BondLaw::Flat: return flat_slot_;
+    case BondLaw::Parallel: break;
+  }
+  return bond_slot_;
+}
+
+PairForce World::slot_force(const std::vector<std::int32_t>& slot_of, std::size_t k) const {
+  if (2 * k + 1 >= slot_of.size()) return PairForce{};
+  const Slot& sa = slots_[static_cast<std::size_t>(slot_of[2 * k])];
+  const Slot& sb = slots_[static_cast<std::size_t>(slot_of[2 * k + 1])];
+  return PairForce{sb.f, sa.m, sb.m};
+}
+
+PairForce World::bond_force(BondRef r) const { return slot_force(slots_of(r.law), static_cast<std::size_t>(r.k)); }
+
+void World::set_bond_force(BondRef r, const PairForce& f) {
+  const std::vector<std::int32_t>& slot_of = slots_of(r.law);
+  if (2 * static_cast<std::size_t>(r.k) + 1 >= slot_of.size())
+    throw std::logic_error("set_bond_force: the pair has no slots yet (rebuild the neighbours first)");
+  scatter(slot_of.data(), r.k, f);
+}
+
 void World::order_bonds() {
+  // The lists change: the slots of the old ones mean nothing for the new (forces read zero until
+  // the next step builds them again).
+  bond_slot_.clear();
+  smooth_slot_.clear();
+  flat_slot_.clear();
   bond_order_.clear();
   bond_order_.reserve(bonds.size() + smooth_joints.size() + flat_joints.size());
   for (std::size_t k = 0; k < bonds.size(); ++k)
@@ -330,7 +360,6 @@ void World::permute(const std::vector<std::int32_t>& order) {
     // that on the old B along -t, so fs is unchanged; the couple on the new B is minus the old one.
     for (std::size_t u = 0; u < r.from.size(); ++u)
       if (r.flip[u]) d.state[u].m = -d.state[u].m;
-    d.result.assign(d.size(), PairForce{});
     d.broke.assign(d.size(), BondBreak::None);
   }
   {
@@ -343,7 +372,6 @@ void World::permute(const std::vector<std::int32_t>& order) {
     r.pick(d.law, d.contact, d.state, d.contact_fn, d.intact);
     d.side.resize(d.size());
     for (std::size_t u = 0; u < d.size(); ++u) d.side[u] = p.layer[d.b[u]] > p.layer[d.a[u]] ? 1 : -1;
-    d.result.assign(d.size(), PairForce{});
     d.broke.assign(d.size(), BondBreak::None);
   }
   {
@@ -366,11 +394,11 @@ void World::permute(const std::vector<std::int32_t>& order) {
       fs.bonded = bonded;
       d.net[u].m = -d.net[u].m;
     }
-    d.result.assign(d.size(), PairForce{});
     d.broke.assign(d.size(), FlatJointBreaks{});
   }
   order_bonds();
   contacts = Contacts{};
+  contact_slot_.clear();
   cracks.clear();
   need_rebuild_ = true;
   rmax_ = 0.0;
@@ -446,9 +474,7 @@ std::size_t World::install_bonds(double gap_ratio, std::uint64_t seed) {
     bonds.intact.push_back(1);
     bonds.kind.push_back(kind);
   }
-  bonds.result.resize(bonds.size());
   bonds.broke.assign(bonds.size(), BondBreak::None);
-  smooth_joints.result.resize(smooth_joints.size());
   smooth_joints.broke.assign(smooth_joints.size(), BondBreak::None);
   order_bonds();
   need_rebuild_ = true;  // the bonded pairs leave the contact list
@@ -489,7 +515,6 @@ std::size_t World::install_flat_joints(const FlatJointSettings& s) {
       keep.contact_fn.push_back(bonds.contact_fn[k]);
       keep.intact.push_back(bonds.intact[k]);
       keep.kind.push_back(kind);
-      keep.result.push_back(bonds.result[k]);
       keep.broke.push_back(bonds.broke[k]);
       continue;
     }
@@ -511,7 +536,6 @@ std::size_t World::install_flat_joints(const FlatJointSettings& s) {
     fj.contact_fn.push_back(bonds.contact_fn[k]);
     fj.bond.push_back(bonds.law[k]);
     fj.contact.push_back(bonds.contact[k]);
-    fj.result.push_back(bonds.result[k]);
     ++installed;
   }
   bonds = std::move(keep);
@@ -531,6 +555,8 @@ void World::rebuild_neighbours() {
   const std::size_t n = p.size();
   if (rmax_ <= 0.0) return;
   skin_ = 0.2 * rmax_;
+  rmin_ = rmax_;
+  for (double r : p.r) rmin_ = std::min(rmin_, r);
   // Candidates that are bonded pairs are swept with their bond; the rest are merged with the old
   // list (all sorted by (a, b)) so that existing contacts keep their shear force.
   Contacts next;
@@ -553,7 +579,6 @@ void World::rebuild_neighbours() {
   next.law.resize(m);
   next.fs.assign(m, 0.0);
   next.fn.assign(m, 0.0);
-  next.result.resize(m);
   std::size_t o = 0;
   for (std::size_t k = 0; k < m; ++k) {
     const std::int32_t a = next.a[k], b = next.b[k];
@@ -676,6 +701,10 @@ void clump_stiffness(const World& w, std::size_t c, const std::vector<double>& k
 }  // namespace
 
 void World::build_slots() {
+  // A bonded pair keeps the force of the last step across a rebuild (its slots only move), so a
+  // report between a rebuild and the next step reads it; a contact of the new list starts at zero.
+  std::vector<Slot> old_slots = std::move(slots_);
+  std::vector<std::int32_t> old_of[3] = {std::move(bond_slot_), std::move(smooth_slot_), std::move(flat_slot_)};
   const std::size_t n = p.size();
   slot_offset_.assign(n + 1, 0);
   contact_slot_.assign(2 * contacts.size(), 0);
@@ -697,6 +726,12 @@ void World::build_slots() {
   }
   slot_offset_[n] = pos;
   slots_.assign(static_cast<std::size_t>(pos), Slot{});
+  const std::vector<std::int32_t>* new_of[3] = {&bond_slot_, &smooth_slot_, &flat_slot_};
+  for (int l = 0; l < 3; ++l) {
+    if (old_of[l].size() != new_of[l]->size()) continue;  // the lists changed (order_bonds)
+    for (std::size_t j = 0; j < old_of[l].size(); ++j)
+      slots_[static_cast<std::size_t>((*new_of[l])[j])] = old_slots[static_cast<std::size_t>(old_of[l][j])];
+  }
 }
 
 double World::critical_dt() {
@@ -781,11 +816,12 @@ void World::step() {
   const int threads = adapt ? governor_.next(most) : most;
   const auto t0 = adapt ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
   std::int64_t breaks = 0;
+  int nonfinite = 0;
   double maxd2 = max_disp2_;
-#pragma omp parallel num_threads(threads) if (par && threads > 1) reduction(+ : breaks) reduction(max : maxd2)
+#pragma omp parallel num_threads(threads) if (par && threads > 1) reduction(+ : breaks) reduction(max : maxd2) reduction(| : nonfinite)
   {
     sweep_interactions(breaks);
-    sweep_bodies(maxd2);
+    sweep_bodies(maxd2, nonfinite);
   }
   if (adapt) governor_.took(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   breaks_pending_ = breaks > 0;
@@ -800,12 +836,29 @@ void World::step() {
   // Verlet-list criterion: two particles approaching each other close the skin at twice the
   // largest displacement; a wall and a particle at the sum of the two displacements.
   const double dmax = std::sqrt(max_disp2_);
+  // Every displacement was below skin / 2 when the step began (else it rebuilt): beyond that by
+  // half the smallest radius, some particle moved that far in this one step.
+  if (blowup_guard_ && (nonfinite != 0 || dmax > 0.5 * skin_ + 0.5 * rmin_)) throw_blowup(nonfinite != 0, dmax);
   double wmax = 0.0;
   for (std::size_t w = 0; w < walls.size(); ++w)
     wmax = std::max(wmax, (walls[w].point - wall_build_[w]).norm());
   if (2.0 * dmax > skin_ || dmax + wmax > skin_) need_rebuild_ = true;
   ++step_count_;
   time_ += dt_;
+}
+
+void World::throw_blowup(bool nonfinite, double dmax) const {
+  char buf[320];
+  if (nonfinite)
+    std::snprintf(buf, sizeof buf, "the assembly blew up: a particle's position is no longer a number");
+  else
+    std::snprintf(buf, sizeof buf,
+                  "the assembly blew up: a particle moved %.3g m in one step, %.2g times the smallest radius",
+                  dmax - 0.5 * skin_, (dmax - 0.5 * skin_) / rmin_);
+  throw AssemblyBlewUp(std::string(buf) +
+                       "; the time step is above the stability limit of these laws (a smaller "
+                       "solver.dt_safety, solver.body_scaling = false, or check solver.mass_scale, the "
+                       "stiffnesses and solver.damping)");
 }
 
 void World::build_bodies() {
@@ -851,7 +904,6 @@ void World::sweep_interactions(std::int64_t& breaks) {
     // Most pairs of the list are within the skin but not touching: skip them before the sqrt.
     const double reach = r[a] + r[b];
     if ((x[b] - x[a]).squaredNorm() >= reach * reach) {
-      contacts.result[k] = PairForce{};
       contacts.fs[k] = 0.0;
       contacts.fn[k] = 0.0;
       scatter(contact_slot_.data(), k, PairForce{});
@@ -859,7 +911,6 @@ void World::sweep_interactions(std::int64_t& breaks) {
     }
     const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
     const PairForce f = linear_contact(contacts.law[k], contacts.fs[k], kin, contacts.fn[k]);
-    contacts.result[k] = f;
     scatter(contact_slot_.data(), k, f);
   }
   // Smooth joints: along the plane's normal, oriented from A's band to B's, instead of contact +
@@ -875,7 +926,6 @@ void World::sweep_interactions(std::int64_t& breaks) {
     const Vec2 du = kin.dun * kin.n + kin.dus * perp(kin.n);
     const PairForce f = smooth_joint(sj.law[k], sj.contact[k].mu, sj.state[k], sj.intact[k] != 0, nj, du,
                                      kin, sj.broke[k]);
-    sj.result[k] = f;
     sj.contact_fn[k] = std::max(-sj.state[k].fn, 0.0);
     if (sj.broke[k] != BondBreak::None) ++breaks;
     scatter(smooth_slot_.data(), k, f);
@@ -891,7 +941,6 @@ void World::sweep_interactions(std::int64_t& breaks) {
     if (fj.broke[k].total() > 0) ++breaks;
     fj.net[k] = ParallelBondState{std::max(fn, 0.0), fs, m};
     fj.contact_fn[k] = std::max(-fn, 0.0);
-    fj.result[k] = f;
     scatter(flat_slot_.data(), k, f);
   }
   // The implicit barrier at the end of this loop covers all four.
@@ -908,7 +957,6 @@ void World::sweep_interactions(std::int64_t& breaks) {
       f.moment_a += fb.moment_a;
       f.moment_b += fb.moment_b;
     }
-    bonds.result[k] = f;
     scatter(bond_slot_.data(), k, f);
   }
 }
@@ -963,24 +1011,24 @@ void World::particle_force(std::int64_t i) {
   p.moment[i] = m;
 }
 
-void World::sweep_bodies(double& maxd2) {
+void World::sweep_bodies(double& maxd2, int& nonfinite) {
   const auto nbody = static_cast<std::int64_t>(bodies_.size());
 #pragma omp for schedule(static) nowait
   for (std::int64_t k = 0; k < nbody; ++k) {
     const std::int32_t body = bodies_[k];
     if (body >= 0) {
       particle_force(body);
-      integrate_particle(body, maxd2);
+      integrate_particle(body, maxd2, nonfinite);
     } else {
       const std::int32_t c = ~body;
       for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s)
         particle_force(clumps.members[s]);
-      integrate_clump(c, maxd2);
+      integrate_clump(c, maxd2, nonfinite);
     }
   }
 }
 
-void World::integrate_particle(std::int64_t i, double& maxd2) {
+void World::integrate_particle(std::int64_t i, double& maxd2, int& nonfinite) {
   const double dt = dt_;
   const double alpha = step_.damping;
   // Local non-viscous damping (PFC): each component's force reduced by alpha |F| against the
@@ -1006,10 +1054,13 @@ void World::integrate_particle(std::int64_t i, double& maxd2) {
     p.w[i] = 0.0;
   }
   const double d2 = (p.x[i] - x_build_[i]).squaredNorm();
-  if (d2 > maxd2) maxd2 = d2;
+  if (!(d2 <= maxd2)) {  // larger, or not a number
+    if (d2 > maxd2) maxd2 = d2;
+    else nonfinite = 1;
+  }
 }
 
-void World::integrate_clump(std::int32_t c, double& maxd2) {
+void World::integrate_clump(std::int32_t c, double& maxd2, int& nonfinite) {
   const double dt = dt_;
   const double alpha = step_.damping;
   // Sum of the members' forces and moments about the centroid, in member order.
@@ -1054,7 +1105,10 @@ void World::integrate_clump(std::int32_t c, double& maxd2) {
     p.w[j] = w;
     p.rot[j] += w * dt;
     const double d2 = (p.x[j] - x_build_[j]).squaredNorm();
-    if (d2 > maxd2) maxd2 = d2;
+    if (!(d2 <= maxd2)) {
+      if (d2 > maxd2) maxd2 = d2;
+      else nonfinite = 1;
+    }
   }
 }
 
@@ -1171,7 +1225,7 @@ double World::unbalanced_force_ratio() const {
   std::size_t nc = 0;
   for (std::size_t k = 0; k < contacts.size(); ++k)
     if (contacts.fn[k] > 0.0) {
-      fc += contacts.result[k].force_b.norm();
+      fc += contact_force(k).force_b.norm();
       ++nc;
     }
   for (const BondRef& ref : bond_order_) {

@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "core/blowup.h"
 #include "core/flat_joint.h"
 #include "core/kinds.h"
 #include "core/linear_contact.h"
@@ -116,7 +117,6 @@ struct Contacts {
   std::vector<LinearContact> law;
   std::vector<double> fs;               ///< stored shear force
   std::vector<double> fn;               ///< last normal force (output)
-  std::vector<PairForce> result;
   std::size_t size() const { return a.size(); }
 };
 
@@ -152,7 +152,6 @@ struct Bonds {
   std::vector<double> contact_fn;       ///< its last normal force (output)
   std::vector<std::uint8_t> intact;
   std::vector<ContactKind> kind;
-  std::vector<PairForce> result;
   std::vector<BondBreak> broke;         ///< set in the step in which the bond broke
   std::size_t size() const { return a.size(); }
   std::size_t count_intact() const;
@@ -172,7 +171,6 @@ struct SmoothJoints {
   /// +1 when B's band lies above A's along the planes' normal, -1 below: the joint's normal
   /// points from A's side to B's.
   std::vector<std::int8_t> side;
-  std::vector<PairForce> result;
   std::vector<BondBreak> broke;
   std::size_t size() const { return a.size(); }
 };
@@ -192,7 +190,6 @@ struct FlatJoints {
   /// The bond and contact it replaced: their stiffnesses enter the critical-step estimate.
   std::vector<ParallelBond> bond;
   std::vector<LinearContact> contact;
-  std::vector<PairForce> result;
   std::size_t size() const { return a.size(); }
 };
 
@@ -281,6 +278,12 @@ class World {
 
   // --- stepping ---
   void step();
+  /// The blow-up guard (on by default): step() throws AssemblyBlewUp (core/blowup.h) in the step in
+  /// which a particle's position stops being finite, or its displacement since the neighbour
+  /// build passes half the skin by half the smallest radius: every displacement was within half
+  /// the skin when the step began, so it moved at least half that radius in this one step, which
+  /// no stable step does. It reads what the step computes anyway, so it costs nothing.
+  void set_blowup_guard(bool on) { blowup_guard_ = on; }
   void run(std::int64_t steps) {
     for (std::int64_t i = 0; i < steps; ++i) step();
   }
@@ -312,6 +315,15 @@ class World {
   std::int32_t bond_a(BondRef r) const;
   std::int32_t bond_b(BondRef r) const;
   BondedPair bonded_pair(BondRef r) const;
+  /// The force unbonded contact k put on its pair in the last step (force_b on B, the moments on
+  /// A and B), read back from the gather's slots; zero after the lists changed (genesis' bonding,
+  /// a renumbering) until the next step, and zero for a contact found at the last rebuild.
+  PairForce contact_force(std::size_t k) const { return slot_force(contact_slot_, k); }
+  /// The same for a bonded pair (bonded_pair(r).force).
+  PairForce bond_force(BondRef r) const;
+  /// Puts `f` in the slots of bonded pair r, as if the last step had computed it: for tests and
+  /// tools that show a known force (a snapshot's force chains). Needs the slots of a rebuild.
+  void set_bond_force(BondRef r, const PairForce& f);
   /// Calls f(const BondedPair&) for every bonded pair in bond_order().
   template <class F>
   void for_each_bond(F&& f) const {
@@ -333,11 +345,14 @@ class World {
  private:
   // The step's sweeps, called inside its parallel region (each an `omp for`).
   void sweep_interactions(std::int64_t& breaks);
-  void sweep_bodies(double& maxd2);
+  void sweep_bodies(double& maxd2, int& nonfinite);
   /// Gathers particle i's interaction results and wall forces into p.f and p.moment.
   void particle_force(std::int64_t i);
-  void integrate_particle(std::int64_t i, double& maxd2);
-  void integrate_clump(std::int32_t c, double& maxd2);
+  /// Each raises maxd2 to a moved particle's squared displacement since the build, and sets
+  /// nonfinite when that is not a number (a state gone to NaN).
+  void integrate_particle(std::int64_t i, double& maxd2, int& nonfinite);
+  void integrate_clump(std::int32_t c, double& maxd2, int& nonfinite);
+  [[noreturn]] void throw_blowup(bool nonfinite, double dmax) const;
   void build_bodies();
   void update_clump_mass();
   PairEnds ends(std::int32_t a, std::int32_t b) const {
@@ -365,6 +380,8 @@ class World {
   std::int64_t step_count_ = 0;
   double skin_ = 0.0;
   double rmax_ = 0.0;
+  double rmin_ = 0.0;  ///< smallest radius at the last neighbour build
+  bool blowup_guard_ = true;
   double friction_override_ = -1.0;
   bool need_rebuild_ = true;
   bool breaks_pending_ = false;  ///< a bond broke in the last sweep
@@ -389,6 +406,10 @@ class World {
   void build_slots();
   /// Writes interaction k's result into its two slots (slot_of: the law's *_slot_).
   void scatter(const std::int32_t* slot_of, std::int64_t k, const PairForce& f);
+  /// Interaction k's result read back from its slots (exactly what scatter wrote: force_b is the
+  /// B slot's force, the moments the slots' moments); zero when slot_of has no entry for k.
+  PairForce slot_force(const std::vector<std::int32_t>& slot_of, std::size_t k) const;
+  const std::vector<std::int32_t>& slots_of(BondLaw law) const;
   /// The bodies the integration sweeps, in particle order: i >= 0 a free particle, ~c clump c.
   std::vector<std::int32_t> bodies_;
   bool bodies_dirty_ = true;

@@ -105,6 +105,13 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
 
   PlatenControl control;
   control.platen_velocity = loading.platen_velocity;
+  // Ends the test with what it has so far (its metrics from the good samples).
+  const auto fail = [&](const std::string& why) {
+    res.steps = world.step_count() - res.start_step;
+    res.stop_reason = "failure";
+    res.metrics = analyze(res.series);
+    throw TestFailed(why, res);
+  };
   double peak = 0.0, peak_strain = 0.0;
   const std::int64_t start = world.step_count();
   const double t0 = world.time();
@@ -115,7 +122,11 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
     const double v = control.platen_velocity * (ramp_time > 0.0 ? std::min(1.0, t / ramp_time) : 1.0);
     world.walls[bottom].velocity = Vec2(0, v);
     world.walls[top].velocity = Vec2(0, -v);
-    world.run(loading.record_every);
+    try {
+      world.run(loading.record_every);
+    } catch (const AssemblyBlewUp& e) {
+      fail("at test step " + std::to_string(world.step_count() - start) + ": " + e.what());
+    }
 
     Sample s;
     s.step = world.step_count() - start;
@@ -130,6 +141,14 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
       (world.cracks[counted].mode == CrackMode::Tension ? tension : shear)++;
     s.cracks_tension = tension;
     s.cracks_shear = shear;
+    // Impossible measurements end the test here, before the sample joins the series.
+    if (!std::isfinite(s.axial_stress) || !std::isfinite(s.axial_strain) || !std::isfinite(s.lateral_strain))
+      fail("at test step " + std::to_string(s.step) +
+           ": the measured stress or strain is no longer a number: the assembly blew up (a smaller solver.dt_safety, or check solver.mass_scale and the stiffnesses)");
+    if (gap <= 0.0)
+      fail("at test step " + std::to_string(s.step) + ": the platens passed each other (axial strain " + std::to_string(100.0 * s.axial_strain) +
+           " %): each sample's platen travel outran the specimen (check solver.mass_scale, solver.dt_s and "
+           "test.platen_velocity_m_s)");
     res.series.push_back(s);
     if (res.series.size() % 10 == 1) track_critical_step(world, res);
     if (s.axial_stress > peak) {

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <functional>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/world.h"
@@ -29,6 +31,16 @@ struct PlatenTestResult {
   std::int64_t start_step = 0;   ///< the world's step count when the test began (Sample::step counts from it)
   double start_time = 0.0;       ///< s, the world's time when the test began (Sample::time counts from it)
   std::string stop_reason;
+};
+
+/// The test could not go on: the assembly blew up (core/blowup.h), the platens passed each other,
+/// or a measured stress or strain stopped being a number. `partial` holds the test up to the last
+/// good sample (its metrics from those samples), so a run can still write what it had.
+class TestFailed : public std::runtime_error {
+ public:
+  TestFailed(const std::string& what, PlatenTestResult partial_test)
+      : std::runtime_error(what), partial(std::move(partial_test)) {}
+  PlatenTestResult partial;
 };
 
 /// Called after every recorded sample (progress lines, captures). Return false to stop the test.
