@@ -86,6 +86,75 @@ TEST(Verification, LocalDampingTakesOneMinusAlphaOverOnePlusAlphaEachHalfCycle) 
 }
 
 
+// A hexagonal lattice of equal bonded disks, rotations fixed, is an isotropic 2D solid whose
+// constants follow from its springs (derivation in src/core/README.md, "Closed-form checks"): with
+// K_n = kn_bar A and K_s = ks_bar A per bond, lambda = sqrt(3)/4 (K_n - K_s), mu = sqrt(3)/4 (K_n +
+// K_s), so Poisson's ratio (K_n - K_s) / (3 K_n + K_s) and Young's modulus
+// 2 sqrt(3) K_n (K_n + K_s) / (3 K_n + K_s) (per metre of thickness). A uniform strain rate is set
+// as the particles' velocities for one step, and the stress is read back from the bonds' forces
+// (sigma = sum of F l over a particle's three bond directions / its area sqrt(3)/2 l^2).
+TEST(Verification, HexagonalLatticeHasThePoissonsRatioAndModulusOfItsSprings) {
+  const double R = test::kPairR, gap = 1e-3 * R, l = 2 * R + gap;  // a gap: the contacts stay idle
+  for (const double kn_ks : {1.0, 2.5, 1e9}) {
+    World w;
+    MaterialSettings m = test::test_material(1e15, 1e15);
+    m.pb_kn_ks = kn_ks;
+    w.add_material(m);
+    StepSettings st;
+    st.damping = 0.0;
+    st.threads = 1;
+    st.fix_rotation = true;
+    w.set_step_settings(st);
+    const int nx = 10, ny = 10;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        w.add_particle(Vec2(i * l + (j % 2 ? 0.5 * l : 0.0), j * l * std::sqrt(3.0) / 2.0), R, 0);
+    // Nearest neighbours only: nx - 1 along each row, 2 nx - 1 between two rows.
+    ASSERT_EQ(w.install_bonds(0.01, 1), std::size_t(ny * (nx - 1) + (ny - 1) * (2 * nx - 1)));
+    w.update_dt();
+    const double dt = w.dt(), rate = 1e-3 / dt;  // a strain of 1e-3 in the step
+    const Vec2 o = w.p.x[0];
+    for (std::size_t i = 0; i < w.p.size(); ++i) w.p.v[i] = Vec2(rate * (w.p.x[i].x() - o.x()), 0.0);
+    const std::vector<Vec2> x0 = w.p.x;  // the step's forces act along the bonds as they began
+    w.step();
+    // Mean F l per bond direction (every bond of a direction carries the same force), summed.
+    double sxx = 0, syy = 0, sxy = 0;
+    int count[3] = {0, 0, 0};
+    double acc[3][3] = {};
+    for (std::size_t k = 0; k < w.bonds.size(); ++k) {
+      const Vec2 lv = x0[w.bonds.b[k]] - x0[w.bonds.a[k]];
+      const Vec2 fa = -w.bond_force({BondLaw::Parallel, static_cast<std::int32_t>(k)}).force_b;  // on A
+      const double ang = std::atan2(lv.y(), lv.x());
+      const int d = std::abs(ang) < 0.5 ? 0 : (ang > 0 && ang < 1.6 ? 1 : 2);
+      ++count[d];
+      acc[d][0] += fa.x() * lv.x();
+      acc[d][1] += fa.y() * lv.y();
+      acc[d][2] += fa.x() * lv.y();
+    }
+    for (int d = 0; d < 3; ++d) {
+      ASSERT_GT(count[d], 0);
+      sxx += acc[d][0] / count[d];
+      syy += acc[d][1] / count[d];
+      sxy += acc[d][2] / count[d];
+    }
+    const double area = std::sqrt(3.0) / 2.0 * l * l;
+    sxx /= area, syy /= area, sxy /= area;
+    const ParallelBond& b = w.bonds.law[0];
+    const double Kn = b.kn * b.area, Ks = b.ks * b.area;
+    const double eps = rate * dt;
+    const double lam = std::sqrt(3.0) / 4.0 * (Kn - Ks), mu = std::sqrt(3.0) / 4.0 * (Kn + Ks);
+    EXPECT_NEAR(sxx, (lam + 2 * mu) * eps, 1e-6 * (lam + 2 * mu) * eps) << kn_ks;
+    EXPECT_NEAR(syy, lam * eps, 1e-6 * (lam + 2 * mu) * eps) << kn_ks;
+    EXPECT_NEAR(sxy, 0.0, 1e-6 * (lam + 2 * mu) * eps) << kn_ks;
+    // Poisson's ratio and Young's modulus of the lattice from the measured constants.
+    const double lam_m = syy / eps, mu_m = 0.5 * (sxx - syy) / eps;
+    const double nu = lam_m / (lam_m + 2 * mu_m), E = 4 * mu_m * (lam_m + mu_m) / (lam_m + 2 * mu_m);
+    EXPECT_NEAR(nu, (Kn - Ks) / (3 * Kn + Ks), 1e-6) << kn_ks;
+    const double E0 = 2 * std::sqrt(3.0) * Kn * (Kn + Ks) / (3 * Kn + Ks);
+    EXPECT_NEAR(E, E0, 1e-6 * E0) << kn_ks;
+  }
+}
+
 // The blow-up guard (World::set_blowup_guard, on by default): the step in which a state stops
 // being a number, or a particle's displacement since the neighbour build passes half the skin by
 // half the smallest radius (it moved at least half that radius in the step), throws AssemblyBlewUp.

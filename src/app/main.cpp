@@ -281,6 +281,9 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     std::fprintf(stderr, "bpm2d: error: %s\n", e.what());
     return 2;
+  } catch (const AssemblyBlewUp& e) {
+    std::fprintf(stderr, "bpm2d: error: %s\n", e.what());  // in genesis (a test keeps its samples)
+    return kTestFailed;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bpm2d: error: %s\n", e.what());
     return 1;
