@@ -39,6 +39,10 @@ const BadInput kCases[] = {
     {{"run", "no_such_scenario"}, "biotite_ucs"},
     {{"run", "@/syntax.toml"}, "@/syntax.toml:1:"},
     {{"run", "@/typo.toml"}, "@/typo.toml:2:1: unknown key 'specimen.widht_mm'"},
+    // Huge inputs cost little: a 1 MB key name is cut short (it took 36 s), 100,000 unknown keys
+    // print 25 problems and a count (they printed 10 MB in 11 s).
+    {{"run", "@/longkey.toml"}, "...' (1000009 characters)"},
+    {{"run", "@/manykeys.toml"}, "@/manykeys.toml: and 99975 more problems (the first 25 are shown)"},
     // An output folder results could not go into (checked before genesis).
     {{"run", "small_ucs", "--out", "@/file.txt"}, "output folder '@/file.txt' is a file, not a folder"},
     {{"run", "small_ucs", "--out", "@/file.txt/sub"}, "'@/file.txt' on its path is a file, not a folder"},
@@ -94,6 +98,11 @@ class BadInputTable : public ::testing::Test {
     std::ofstream(dir_ / "syntax.toml") << "specimen = [\n";
     std::ofstream(dir_ / "typo.toml") << "[specimen]\nwidht_mm = 7\n";
     std::ofstream(dir_ / "file.txt") << "not a folder\n";
+    std::ofstream(dir_ / "longkey.toml") << "[specimen]\n" << std::string(1000000, 'k') << " = 1\n";
+    {
+      std::ofstream many(dir_ / "manykeys.toml");
+      for (int i = 0; i < 100000; ++i) many << "key" << i << " = 1\n";
+    }
     std::ofstream(dir_ / "huge.toml").flush();
     fs::resize_file(dir_ / "huge.toml", std::uintmax_t(65) << 20);  // sparse: no disk used
   }
@@ -124,7 +133,7 @@ TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
     EXPECT_FALSE(fs::exists(out)) << shown;
     EXPECT_EQ(output.find("genesis"), std::string::npos) << shown << ": refused only after genesis\n" << output;
   }
-  EXPECT_GE(index, 40);
+  EXPECT_GE(index, 45);
 }
 
 

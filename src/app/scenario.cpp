@@ -127,10 +127,13 @@ Scenario load_scenario_string(const std::string& text, const std::string& source
   if (r.issues.empty()) check_whole(r);  // cross-field checks only on values that passed their own
   if (!r.issues.empty()) {
     std::string message;
-    for (const ScenarioIssue& issue : r.issues) {
+    for (std::size_t i = 0; i < r.issues.size() && i < kMaxScenarioIssuesShown; ++i) {
       if (!message.empty()) message += "\n";
-      message += format_scenario_issue(source_name, issue);
+      message += format_scenario_issue(source_name, r.issues[i]);
     }
+    if (r.issues.size() > kMaxScenarioIssuesShown)
+      message += "\n" + source_name + ": and " + std::to_string(r.issues.size() - kMaxScenarioIssuesShown) +
+                 " more problems (the first " + std::to_string(kMaxScenarioIssuesShown) + " are shown)";
     throw ScenarioError(message);
   }
   r.scenario.source = source_name;

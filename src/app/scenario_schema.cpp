@@ -714,8 +714,18 @@ class Reader {
   }
 
   void unknown(const std::string& section, const std::string& name, const toml::key& key) {
-    std::string msg = "unknown key '" + join_path(section, name) + "'";
-    const std::string s = suggestion(section, name);
+    // A key name no scenario key comes near (a pasted line, a binary file) is shown cut short and
+    // gets no suggestion; past the issues a reader would read, none is looked for (each costs an
+    // edit distance to every key).
+    constexpr std::size_t kLongest = 64;
+    const std::string path = join_path(section, name);
+    std::string msg = "unknown key '" +
+                      (path.size() > kLongest ? path.substr(0, kLongest) + "...' (" + std::to_string(path.size()) +
+                                                    " characters)"
+                                              : path + "'");
+    const std::string s = name.size() <= kLongest && result.issues.size() < kMaxScenarioIssuesShown
+                              ? suggestion(section, name)
+                              : std::string();
     msg += s.empty() ? " (`bpm2d keys` lists them all)" : " \xE2\x80\x94 did you mean " + s + "?";
     issue(place_of(key.source()), msg);
   }

@@ -59,6 +59,9 @@ std::size_t edit_distance(std::string_view a, std::string_view b);
 /// A TOML basic string, quoted and escaped (scenario and timeline writers share it).
 std::string toml_string(const std::string& s);
 
+/// At most this many problems of one file are printed (the count of the rest follows them).
+inline constexpr std::size_t kMaxScenarioIssuesShown = 25;
+
 /// "file:line:col: message" (or "file:line:" / "file:" where the place is less known).
 std::string format_scenario_issue(const std::string& source_name, const ScenarioIssue& issue);
 
