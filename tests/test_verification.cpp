@@ -1,4 +1,4 @@
-// Closed-form checks of the integrator in a World (label "verification"): the central-difference
+// Closed-form checks in a World (label "verification"): the central-difference
 // step is stable just below its limit 2 / omega and unstable just above it, the time-step rule
 // stays below that limit, and PFC's local damping takes the energy ratio (1 - alpha) / (1 + alpha)
 // each half cycle of a linear oscillator.
@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -153,6 +154,121 @@ TEST(Verification, HexagonalLatticeHasThePoissonsRatioAndModulusOfItsSprings) {
     const double E0 = 2 * std::sqrt(3.0) * Kn * (Kn + Ks) / (3 * Kn + Ks);
     EXPECT_NEAR(E, E0, 1e-6 * E0) << kn_ks;
   }
+}
+
+// Undamped collisions through World::step: two equal disks meeting head on part with their
+// relative velocity reversed (restitution 1) after pi sqrt(m* / kn) in contact (m* = m / 2, kn the
+// series contact stiffness); an oblique, frictionless impact with spin keeps the energy, the
+// momentum and each spin; a spinning clump bouncing off a frictionless wall keeps its energy.
+struct TwoDisks {
+  World w;
+  double m = 0.0;
+  TwoDisks(double dy, double mu) {
+    MaterialSettings mat = test::test_material(1e12, 1e12);
+    mat.mu = mu;
+    w.add_material(mat);
+    StepSettings st;
+    st.damping = 0.0;
+    st.threads = 1;
+    w.set_step_settings(st);
+    const double R = test::kPairR;
+    w.add_particle(Vec2(0, 0), R, 0);
+    w.add_particle(Vec2(2 * R + 1e-6, dy), R, 0);  // 1 um apart
+    m = w.p.mass[0];
+  }
+  double energy() const {
+    double e = 0.0;
+    for (std::size_t i = 0; i < 2; ++i) e += 0.5 * w.p.mass[i] * w.p.v[i].squaredNorm() + 0.5 * w.p.inertia[i] * w.p.w[i] * w.p.w[i];
+    return e;
+  }
+  bool touching() const { return (w.p.x[1] - w.p.x[0]).norm() < w.p.r[0] + w.p.r[1]; }
+};
+
+TEST(Verification, HeadOnCollisionHasRestitutionOneAndTheContactTimeOfItsSpring) {
+  TwoDisks d(0.0, 0.5);
+  World& w = d.w;
+  w.rebuild_neighbours();
+  ASSERT_EQ(w.contacts.size(), 1u);
+  const double kn = w.contacts.law[0].kn;
+  const double T = std::numbers::pi * std::sqrt(0.5 * d.m / kn);
+  w.set_dt(T / 2000.0);
+  const double v0 = 0.1;
+  w.p.v[0] = Vec2(v0, 0.0);
+  w.p.v[1] = Vec2(-v0, 0.0);
+  const double e0 = d.energy();
+  std::int64_t in_contact = 0;
+  bool met = false;
+  for (int i = 0; i < 200000 && !(met && !d.touching()); ++i) {
+    w.step();
+    if (d.touching()) {
+      met = true;
+      ++in_contact;
+    }
+  }
+  ASSERT_TRUE(met);
+  EXPECT_NEAR(in_contact * w.dt(), T, 0.002 * T);
+  EXPECT_NEAR((w.p.v[1] - w.p.v[0]).x(), 2 * v0, 0.002 * 2 * v0);  // reversed: restitution 1
+  EXPECT_NEAR(d.energy(), e0, 1e-3 * e0);
+}
+
+TEST(Verification, ObliqueFrictionlessImpactWithSpinKeepsEnergyMomentumAndSpins) {
+  TwoDisks d(0.5 * test::kPairR, 0.0);
+  World& w = d.w;
+  w.rebuild_neighbours();
+  const double kn = w.contacts.law[0].kn;
+  w.set_dt(std::numbers::pi * std::sqrt(0.5 * d.m / kn) / 2000.0);
+  w.p.v[0] = Vec2(0.1, 0.02);
+  w.p.v[1] = Vec2(-0.05, 0.0);
+  w.p.w[0] = 30.0;
+  w.p.w[1] = -12.0;
+  const double e0 = d.energy();
+  const Vec2 p0 = d.m * (w.p.v[0] + w.p.v[1]);
+  bool met = false;
+  for (int i = 0; i < 400000 && !(met && !d.touching()); ++i) {
+    w.step();
+    met = met || d.touching();
+  }
+  ASSERT_TRUE(met);
+  EXPECT_NEAR(d.energy(), e0, 1e-3 * e0);
+  EXPECT_NEAR((d.m * (w.p.v[0] + w.p.v[1]) - p0).norm(), 0.0, 1e-9 * p0.norm());
+  EXPECT_DOUBLE_EQ(w.p.w[0], 30.0);  // a frictionless contact puts no moment on a disk
+  EXPECT_DOUBLE_EQ(w.p.w[1], -12.0);
+  EXPECT_GT(std::fabs(w.p.v[0].y() - 0.02), 1e-4);  // the impact did turn the disks
+}
+
+TEST(Verification, SpinningClumpBouncesOffAFrictionlessWallWithItsEnergy) {
+  World w;
+  MaterialSettings mat = test::test_material(1e12, 1e12);
+  w.add_material(mat);
+  StepSettings st;
+  st.damping = 0.0;
+  st.threads = 1;
+  w.set_step_settings(st);
+  w.add_particle(Vec2(0, 0), 0.5e-3, 0);
+  w.add_particle(Vec2(0.8e-3, 0.3e-3), 0.4e-3, 0);  // overlapping: one rigid grain
+  w.p.clump[0] = w.p.clump[1] = 0;
+  w.build_clumps();
+  const double kw = 1e10;
+  w.add_wall({Vec2(0, -0.5e-3 - 1e-5), Vec2(0, 1), Vec2(0, 0), kw});  // the floor, 10 um below
+  w.set_dt(std::numbers::pi * std::sqrt(w.clumps.mass[0] / kw) / 4000.0);
+  w.clumps.v[0] = Vec2(0.03, -0.1);
+  w.clumps.w[0] = 20.0;
+  const auto energy = [&] {
+    return 0.5 * w.clumps.mass[0] * w.clumps.v[0].squaredNorm() + 0.5 * w.clumps.inertia[0] * w.clumps.w[0] * w.clumps.w[0];
+  };
+  w.step();  // the members take the body's motion
+  const double e0 = energy();
+  bool met = false, left = false;
+  for (int i = 0; i < 400000 && !left; ++i) {
+    w.step();
+    const bool touching = std::fabs(w.walls[0].force) > 0.0;
+    met = met || touching;
+    left = met && !touching;
+  }
+  ASSERT_TRUE(left);
+  EXPECT_GT(w.clumps.v[0].y(), 0.0);  // bounced
+  EXPECT_NEAR(energy(), e0, 2e-3 * e0);
+  EXPECT_DOUBLE_EQ(w.clumps.v[0].x(), 0.03);  // a frictionless floor pushes only upward
 }
 
 // The blow-up guard (World::set_blowup_guard, on by default): the step in which a state stops
