@@ -1,7 +1,9 @@
-// Closed-form checks in a World (label "verification"): the central-difference
-// step is stable just below its limit 2 / omega and unstable just above it, the time-step rule
-// stays below that limit, and PFC's local damping takes the energy ratio (1 - alpha) / (1 + alpha)
-// each half cycle of a linear oscillator.
+// Closed-form checks in a World, through the step the runs use (label "verification"): the
+// central-difference step is stable just below its limit 2 / omega and unstable just above it,
+// the time-step rule stays below that limit; PFC's local damping takes the energy ratio
+// (1 - alpha) / (1 + alpha) each half cycle of a linear oscillator; a hexagonal lattice has the
+// Poisson's ratio and modulus of its springs; undamped collisions (disk-disk head on and oblique,
+// clump-wall) keep energy and momentum, with the contact time of the spring; the blow-up guard.
 #include <gtest/gtest.h>
 
 #include <algorithm>
