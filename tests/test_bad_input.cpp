@@ -42,6 +42,9 @@ const BadInput kCases[] = {
     // Huge inputs cost little: a 1 MB key name is cut short (it took 36 s), 100,000 unknown keys
     // print 25 problems and a count (they printed 10 MB in 11 s).
     {{"run", "@/longkey.toml"}, "...' (1000009 characters)"},
+    // A PFC name takes Pa: 16.9 is a modulus written in GPa.
+    {{"run", "@/emod.toml"}, "@/emod.toml:2:8: key 'material.emod' is in Pa, got 16.9 Pa, which no rock has"},
+    {{"run", "small_ucs", "--set", "material.pb_ten=30"}, "--set 'material.pb_ten=30': key 'material.pb_ten' is in Pa"},
     {{"run", "@/manykeys.toml"}, "@/manykeys.toml: and 99975 more problems (the first 25 are shown)"},
     // An output folder results could not go into (checked before genesis).
     {{"run", "small_ucs", "--out", "@/file.txt"}, "output folder '@/file.txt' is a file, not a folder"},
@@ -98,6 +101,7 @@ class BadInputTable : public ::testing::Test {
     std::ofstream(dir_ / "syntax.toml") << "specimen = [\n";
     std::ofstream(dir_ / "typo.toml") << "[specimen]\nwidht_mm = 7\n";
     std::ofstream(dir_ / "file.txt") << "not a folder\n";
+    std::ofstream(dir_ / "emod.toml") << "[material]\nemod = 16.9\n";
     std::ofstream(dir_ / "longkey.toml") << "[specimen]\n" << std::string(1000000, 'k') << " = 1\n";
     {
       std::ofstream many(dir_ / "manykeys.toml");
@@ -133,7 +137,7 @@ TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
     EXPECT_FALSE(fs::exists(out)) << shown;
     EXPECT_EQ(output.find("genesis"), std::string::npos) << shown << ": refused only after genesis\n" << output;
   }
-  EXPECT_GE(index, 45);
+  EXPECT_GE(index, 47);
 }
 
 

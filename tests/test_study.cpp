@@ -85,6 +85,11 @@ TEST(Study, CommandLineAssignmentsSetKeysOrNameWhatIsWrong) {
   EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.width_mm"}); }).find("expected KEY=VALUE"),
             std::string::npos);
   EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.porosity=1.5"}); }).find("porosity"), std::string::npos);
+  // Text values, and a PFC alias in place of its key (in its own unit, Pa).
+  const Scenario t = with_assignments(base, {"flat_joint.scope=matrix", "material.emod=20e9", "seed=11"});
+  EXPECT_EQ(t.flat_joint.scope, FlatJointScope::Matrix);
+  EXPECT_DOUBLE_EQ(t.material.Ec, 20e9);
+  EXPECT_EQ(t.seed, 11u);
 }
 
 TEST(Study, FiguresThatCannotBeDrawnAreAnErrorAfterTheResultsAreWritten) {

@@ -762,6 +762,12 @@ class Reader {
           if (!spec.hint.empty()) msg += ": " + spec.hint;
           return issue(at_value, msg);
         }
+        // PFC's names take Pa: "emod = 16.9" is a modulus written in GPa, not a material of 16.9 Pa.
+        if (entry.alias && unit == "Pa" && v > 0.0 && v < 1e3)
+          return issue(at_value, what + " is in Pa, got " + number_text(v) +
+                                     " Pa, which no rock has (moduli 1e9 to 1e11 Pa, strengths 1e5 to 1e9 Pa): "
+                                     "write it in Pa (" + number_text(v) + "e9 for GPa, " + number_text(v) +
+                                     "e6 for MPa), or use '" + spec.path + "' in " + spec.unit);
         const double si = shift10(v, unit_pow10);
         if (!std::isfinite(si)) return issue(at_value, what + " is too large, got " + number_text(v));
         value = si;
@@ -886,6 +892,16 @@ ScenarioKeysRead read_scenario_keys(const std::string& text, const std::string& 
   }
   reader.read_table(root);
   return std::move(reader.result);
+}
+
+std::string canonical_scenario_key(const std::string& path) {
+  const auto dot = path.find('.');
+  const std::string section = dot == std::string::npos ? "" : path.substr(0, dot);
+  const std::string name = dot == std::string::npos ? path : path.substr(dot + 1);
+  const auto sec = index().sections.find(section);
+  if (sec == index().sections.end()) return "";
+  const auto it = sec->second.find(name);
+  return it == sec->second.end() ? "" : it->second.spec->path;
 }
 
 std::vector<std::string> scenario_keys() {

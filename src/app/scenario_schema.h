@@ -42,6 +42,9 @@ struct ScenarioKeysRead {
 /// whole-scenario checks (specimen size, particle count) are made by load_scenario_string.
 ScenarioKeysRead read_scenario_keys(const std::string& text, const std::string& source_name);
 
+/// The canonical path of a key as written ("material.emod" -> "material.Ec_GPa"); "" if none.
+std::string canonical_scenario_key(const std::string& path);
+
 /// Canonical key paths ("material.Ec_GPa", "name", ...) in table order.
 std::vector<std::string> scenario_keys();
 

@@ -253,6 +253,13 @@ Scenario with_assignments(const Scenario& s, const std::vector<std::string>& ass
   const toml::table given = toml::parse(text);
   for (const auto& a : assignments) {
     const std::string key = a.substr(0, a.find('='));
+    // A PFC alias replaces the canonical key the base holds (both would be the key given twice).
+    const std::string canonical = canonical_scenario_key(key);
+    if (!canonical.empty() && canonical != key) {
+      const auto dot = canonical.find('.');
+      if (dot == std::string::npos) t.erase(canonical);
+      else if (toml::table* sec = t[canonical.substr(0, dot)].as_table()) sec->erase(canonical.substr(dot + 1));
+    }
     set_path(t, key, *given.at_path(key).node());
   }
   std::ostringstream merged;
