@@ -396,7 +396,8 @@ class World {
   /// slots_[slot_offset_[i] .. slot_offset_[i+1]), its contacts' then its bonds', each in
   /// adjacency order. Interaction k writes its A side to slots_[*_slot_[2k]] (-force_b, moment_a)
   /// and its B side to slots_[*_slot_[2k+1]] (force_b, moment_b), so the gather reads memory in
-  /// order and without a branch, and sums exactly what it summed from the per-pair results.
+  /// order and without a branch. The slots are also the one record of each pair's last force:
+  /// slot_force() reads it back exactly (bonded_pair, contact_force; no per-pair copy is kept).
   struct Slot {
     Vec2 f{0.0, 0.0};
     double m = 0.0;
