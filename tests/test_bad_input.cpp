@@ -42,6 +42,11 @@ const BadInput kCases[] = {
     // Huge inputs cost little: a 1 MB key name is cut short (it took 36 s), 100,000 unknown keys
     // print 25 problems and a count (they printed 10 MB in 11 s).
     {{"run", "@/longkey.toml"}, "...' (1000009 characters)"},
+    // Geometry that cannot be built as asked.
+    {{"run", "danba_calibrated_sample1_ucs", "--set", "clump.radius_spread_mm=0.64"}, "key 'clump.radius_spread_mm' = 0.64 must be below 'clump.radius_mm' = 0.64"},
+    {{"run", "danba_calibrated_sample1_ucs", "--set", "clump.radius_mm=0.2", "--set", "clump.radius_spread_mm=0.1"}, "key 'clump.radius_mm' = 0.2 is below 'specimen.Rmin_mm' = 0.25"},
+    {{"run", "danba_calibrated_sample1_ucs", "--set", "joint.spacing_spread_mm=2"}, "key 'joint.spacing_spread_mm' = 2 must be below 'joint.spacing_mm' = 2"},
+    {{"run", "danba_calibrated_sample1_ucs", "--set", "joint.spacing_mm=0.002"}, "planes, more than 1000 (is it in mm?)"},
     // A PFC name takes Pa: 16.9 is a modulus written in GPa.
     {{"run", "@/emod.toml"}, "@/emod.toml:2:8: key 'material.emod' is in Pa, got 16.9 Pa, which no rock has"},
     {{"run", "small_ucs", "--set", "material.pb_ten=30"}, "--set 'material.pb_ten=30': key 'material.pb_ten' is in Pa"},
@@ -137,7 +142,7 @@ TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
     EXPECT_FALSE(fs::exists(out)) << shown;
     EXPECT_EQ(output.find("genesis"), std::string::npos) << shown << ": refused only after genesis\n" << output;
   }
-  EXPECT_GE(index, 47);
+  EXPECT_GE(index, 51);
 }
 
 

@@ -41,6 +41,9 @@ SourcePlace first_given(const ScenarioKeysRead& r, std::initializer_list<const c
 bool is_given(const ScenarioKeysRead& r, const char* key) { return r.given.count(key) != 0; }
 
 /// Checks across keys: specimen size against particle size, particle count, test against shape.
+/// More joint planes than this across a specimen is a spacing written in the wrong unit.
+constexpr double kMaxJointPlanes = 1000.0;
+
 void check_whole(ScenarioKeysRead& r) {
   const Scenario& s = r.scenario;
   const GenesisSettings& g = s.genesis;
@@ -105,6 +108,38 @@ void check_whole(ScenarioKeysRead& r) {
       const SourcePlace at = first_given(r, {min_key.c_str(), mean_key.c_str()});
       r.issues.push_back({at, "key '" + min_key + "' = " + num(st->min / 1e6) + " must be below '" + mean_key +
                                   "' = " + num(st->mean / 1e6) + " (the mean of the strength distribution)"});
+    }
+  }
+
+  // Clumps and joint planes whose geometry cannot be built as asked.
+  if (s.clumps.content > 0.0) {
+    const ClumpSettings& c = s.clumps;
+    if (c.radius_spread >= c.radius) {
+      const SourcePlace at = first_given(r, {"clump.radius_spread_mm", "clump.radius_mm"});
+      r.issues.push_back({at, "key 'clump.radius_spread_mm' = " + num(c.radius_spread * 1e3) +
+                                  " must be below 'clump.radius_mm' = " + num(c.radius * 1e3) +
+                                  " (radii are drawn in [radius - spread, radius + spread])"});
+    }
+    if (c.radius < g.rmin) {
+      const SourcePlace at = first_given(r, {"clump.radius_mm", "specimen.Rmin_mm"});
+      r.issues.push_back({at, "key 'clump.radius_mm' = " + num(c.radius * 1e3) + " is below 'specimen.Rmin_mm' = " +
+                                  num(g.rmin * 1e3) + ": a clump smaller than one particle holds no grain"});
+    }
+  }
+  if (s.joints.enabled) {
+    const JointSettings& j = s.joints;
+    if (j.spacing_spread >= j.spacing) {
+      const SourcePlace at = first_given(r, {"joint.spacing_spread_mm", "joint.spacing_mm"});
+      r.issues.push_back({at, "key 'joint.spacing_spread_mm' = " + num(j.spacing_spread * 1e3) +
+                                  " must be below 'joint.spacing_mm' = " + num(j.spacing * 1e3) +
+                                  " (spacings are drawn in [spacing - spread, spacing + spread])"});
+    }
+    const double extent = disk ? g.diameter : std::hypot(g.width, g.height);
+    if (extent / j.spacing > kMaxJointPlanes) {
+      const SourcePlace at = first_given(r, {"joint.spacing_mm"});
+      r.issues.push_back({at, "key 'joint.spacing_mm' = " + num(j.spacing * 1e3) + " would cut the specimen with about " +
+                                  num(extent / j.spacing, "%.0f") + " planes, more than " +
+                                  num(kMaxJointPlanes, "%.0f") + " (is it in mm?)"});
     }
   }
 
