@@ -85,6 +85,9 @@ const BadInput kCases[] = {
     {{"compare", "--data", "@/missing.csv", "--scenario", "small_ucs"}, "cannot open measured curve '@/missing.csv': no such file"},
     {{"loop", "--targets", "@/folder"}, "targets file '@/folder' is a directory, not a file"},
     {{"loop", "--targets", "@/fifo"}, "targets file '@/fifo' is a FIFO (named pipe), not a file"},
+    // A measured curve that is no loading curve (it was compared, with "error 0.00 %").
+    {{"loop", "--data", "@/zero.csv"}, "@/zero.csv:2: no positive axial stress"},
+    {{"compare", "--data", "@/zero.csv", "--scenario", "small_ucs"}, "@/zero.csv:2: no positive axial stress"},
     {{"loop", "--data", "@/empty.csv"}, "@/empty.csv:1: empty file: no header row"},
     {{"compare", "--data", "@/empty.csv", "--scenario", "small_ucs"}, "@/empty.csv:1: empty file"},
 };
@@ -107,6 +110,8 @@ class BadInputTable : public ::testing::Test {
     std::ofstream(dir_ / "typo.toml") << "[specimen]\nwidht_mm = 7\n";
     std::ofstream(dir_ / "file.txt") << "not a folder\n";
     std::ofstream(dir_ / "emod.toml") << "[material]\nemod = 16.9\n";
+    std::ofstream(dir_ / "zero.csv") << "axial_strain,lateral_strain,axial_stress_MPa\n0,0,0\n0.001,0,0\n"
+                                        "0.002,0,0\n0.003,0,0\n0.004,0,0\n0.005,0,0\n";
     std::ofstream(dir_ / "longkey.toml") << "[specimen]\n" << std::string(1000000, 'k') << " = 1\n";
     {
       std::ofstream many(dir_ / "manykeys.toml");
@@ -142,7 +147,7 @@ TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
     EXPECT_FALSE(fs::exists(out)) << shown;
     EXPECT_EQ(output.find("genesis"), std::string::npos) << shown << ": refused only after genesis\n" << output;
   }
-  EXPECT_GE(index, 51);
+  EXPECT_GE(index, 53);
 }
 
 

@@ -584,5 +584,57 @@ TEST(LoopTargets, MeanRelativeError) {
   EXPECT_NEAR(target_error(c, s).mean_relative_error_pct, 100.0, 1e-6);
 }
 
+
+// What is no loading curve is refused with the reason (it used to be read, and compared with
+// "error 0.00 %"); the committed measured curves pass without a unit warning.
+TEST(MeasuredCurve, DegenerateCurvesAreRefusedWithTheirReason) {
+  const fs::path d = fs::temp_directory_path() / ("bpm2d_degenerate_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  const auto curve = [&](const std::string& name, const std::string& rows) {
+    std::ofstream(d / name) << "axial_strain,lateral_strain,axial_stress_MPa\n" << rows;
+    return d / name;
+  };
+  const struct {
+    const char* name;
+    const char* rows;
+    const char* message;
+  } cases[] = {
+      {"zero.csv", "0,0,0\n0.001,0,0\n0.002,0,0\n0.003,0,0\n0.004,0,0\n0.005,0,0\n", "no positive axial stress"},
+      {"negative.csv", "0,0,-1\n0.001,0,-2\n0.002,0,-3\n0.003,0,-4\n0.004,0,-5\n0.005,0,-6\n", "no positive axial stress"},
+      {"flat.csv", "0,0,5\n0.001,0,5\n0.002,0,5\n0.003,0,5\n0.004,0,5\n0.005,0,5\n", "the loading branch"},
+      {"unloading.csv", "0,0,50\n0.001,0,40\n0.002,0,30\n0.003,0,20\n0.004,0,10\n0.005,0,5\n", "the loading branch"},
+      {"nostrain.csv", "0,0,1\n0,0,2\n0,0,3\n0,0,4\n0,0,5\n0,0,6\n", "the axial strain does not grow"},
+  };
+  for (const auto& c : cases) {
+    const std::string e = error_of([&] { read_measured_csv(curve(c.name, c.rows)); });
+    EXPECT_NE(e.find(c.message), std::string::npos) << c.name << ": " << e;
+    EXPECT_NE(e.find(c.name), std::string::npos) << e;  // the file, and its line
+  }
+  // Likely unit mistakes are read, with a warning: stress in Pa under an MPa header, strain in
+  // percent under a fraction header, lateral expansion positive.
+  const MeasuredCurve pa = read_measured_csv(curve("pa.csv", "0,0,0\n0.001,-0.0003,2e7\n0.002,-0.0006,4e7\n0.003,-0.001,6e7\n0.004,-0.0015,8e7\n0.005,-0.002,5e7\n"));
+  EXPECT_TRUE(has_note(pa, "is the stress column in Pa or kPa?"));
+  const MeasuredCurve pct = read_measured_csv(curve("pct.csv", "0,0,0\n0.1,-0.03,20\n0.2,-0.06,40\n0.3,-0.1,60\n0.4,-0.15,80\n0.5,-0.2,50\n"));
+  EXPECT_TRUE(has_note(pct, "is the column in percent?"));
+  const MeasuredCurve sign = read_measured_csv(curve("sign.csv", "0,0,0\n0.001,0.0003,20\n0.002,0.0006,40\n0.003,0.001,60\n0.004,0.0015,80\n0.005,0.002,50\n"));
+  EXPECT_TRUE(has_note(sign, "is its sign convention the other one?"));
+  fs::remove_all(d);
+}
+
+TEST(LoopSharedData, EveryStressStrainCurveReadsWithoutAUnitWarning) {
+  NEED_SHARED_DATA();
+  int read = 0;
+  for (const auto& e : fs::recursive_directory_iterator(data)) {
+    const std::string n = e.path().filename().string();
+    const bool curve = n.find("stress_strain") != std::string::npos || n == "uniGGG57d.csv" ||
+                       n == "Mancos_Unconf100_PL7_derived_SI.csv";
+    if (!curve) continue;
+    const MeasuredCurve c = read_shared_dataset(e.path());
+    for (const auto& note : c.notes) EXPECT_EQ(note.find("warning:"), std::string::npos) << n << ": " << note;
+    ++read;
+  }
+  EXPECT_EQ(read, 8);
+}
+
 }  // namespace
 }  // namespace bpm2d

@@ -209,6 +209,44 @@ void check_monotonic(const MeasuredCurve& c) {
   }
 }
 
+/// Refuses what is no loading curve, with the reason: no positive peak (all-zero or negative
+/// stress), fewer than kMinLoadingPoints rows from the first to the peak (flat, unloading-only),
+/// an axial strain that does not grow towards the peak (all-zero strain). Adds a warning note for
+/// a likely unit mistake: a peak above 5,000 MPa (Pa or kPa read as MPa), a peak axial strain
+/// above 0.2 as a fraction (percent read as a fraction), lateral strain growing from half the
+/// peak to the peak (expansion is negative: the sign convention flipped).
+void check_loading_curve(MeasuredCurve& c) {
+  constexpr std::size_t kMinLoadingPoints = 5;
+  auto ln = [&](std::size_t i) { return c.line.empty() ? static_cast<int>(i + 1) : c.line[i]; };
+  const std::size_t p = c.peak_index();
+  if (!(c.stress_Pa[p] > 0.0))
+    fail(c.source, ln(p), "no positive axial stress (the largest is " + fmt(c.stress_Pa[p] / 1e6) +
+                              " MPa): a loading curve is compression-positive and rises to a peak");
+  if (p + 1 < kMinLoadingPoints)
+    fail(c.source, ln(p), "the loading branch (first row to the peak, " + fmt(c.stress_Pa[p] / 1e6) +
+                              " MPa here) has " + std::to_string(p + 1) + " rows; at least " +
+                              std::to_string(kMinLoadingPoints) +
+                              " are needed (a flat or unloading-only curve has none)");
+  if (!(c.axial_strain[p] > c.axial_strain[0]))
+    fail(c.source, ln(p), "the axial strain does not grow from the first row (" + fmt(c.axial_strain[0]) +
+                              ") to the peak (" + fmt(c.axial_strain[p]) + "): no loading branch");
+  if (c.stress_Pa[p] > 5e9)
+    c.notes.push_back("warning: the peak is " + fmt(c.stress_Pa[p] / 1e6) +
+                      " MPa, beyond any rock's strength: is the stress column in Pa or kPa?");
+  if (c.axial_strain[p] > 0.2)
+    c.notes.push_back("warning: the axial strain at the peak is " + fmt(c.axial_strain[p]) +
+                      " (a fraction): is the column in percent?");
+  // Near the peak a specimen expands sideways whatever it did at low stress (crack closure can
+  // make the early lateral strain contract, as in the GGG granite): the sign is judged from half
+  // the peak to the peak.
+  std::size_t half = 0;
+  while (half < p && c.stress_Pa[half] < 0.5 * c.stress_Pa[p]) ++half;
+  if (c.has_lateral && half < p && c.lateral_strain[p] > c.lateral_strain[half])
+    c.notes.push_back("warning: the lateral strain grows from half the peak to the peak (" +
+                      fmt(c.lateral_strain[half]) + " to " + fmt(c.lateral_strain[p]) +
+                      "); expansion is negative here: is its sign convention the other one?");
+}
+
 MeasuredCurve read_measured_csv(const std::filesystem::path& path) {
   const Table t = read_table(path);
   ColumnSpec spec;
@@ -276,6 +314,7 @@ MeasuredCurve read_measured_csv(const std::filesystem::path& path) {
     c.notes.push_back("ignored columns: " + s);
   }
   check_monotonic(c);
+  check_loading_curve(c);
   return c;
 }
 
@@ -314,6 +353,7 @@ MeasuredCurve read_shared_dataset(const std::filesystem::path& path) {
     c.notes.push_back(std::string("layout: ") + L.name);
     for (const auto& s : c.columns) c.notes.push_back("read " + s);
     check_monotonic(c);
+    check_loading_curve(c);
     if (L.contact) {
       c.notes.push_back("external LVDT axial strain: platen travel before contact removed");
       c = zero_at_contact(c, 0.01);

@@ -80,6 +80,10 @@ MeasuredCurve read_shared_dataset(const std::filesystem::path& path);
 /// and post-peak rows pass; noise below those sizes passes. Throws "SOURCE:LINE: ..." naming the
 /// row.
 void check_monotonic(const MeasuredCurve& c);
+/// Throws InputError for what is no loading curve (no positive peak, fewer than 5 rows up to it,
+/// no axial strain growth to it) and adds "warning: ..." notes for likely unit mistakes. Both
+/// readers call it.
+void check_loading_curve(MeasuredCurve& c);
 
 /// The first-loading branch to the peak: the rows that set a new stress maximum (a strict record
 /// of stress), from the first row up to the row of maximum stress. This is the envelope: an
