@@ -185,5 +185,20 @@ TEST(Cli, AnImpossiblePoissonsRatioIsFlaggedInTheSummaryAndOnTheTerminal) {
   fs::remove_all(d);
 }
 
+
+TEST(Cli, ATestThatReachesItsStepLimitStopsAsFailedWithItsSamples) {
+  const fs::path d = fresh_dir("step_limit");
+  std::string output;
+  const int rc = run_binary(BPM2D_TEST_BINARY,
+                            {"run", "small_ucs", "--set", "test.max_steps=5000", "--no-figures", "--no-captures",
+                             "--quiet", "--out", d.string()},
+                            output);
+  EXPECT_EQ(rc, 5) << output;
+  EXPECT_NE(output.find("the test reached test.max_steps = 5000 steps without its stop"), std::string::npos) << output;
+  const std::string series = test::slurp(d / "series.csv");
+  EXPECT_NE(series.find("\n5000,"), std::string::npos) << "the samples up to the limit are written";
+  fs::remove_all(d);
+}
+
 }  // namespace
 }  // namespace bpm2d

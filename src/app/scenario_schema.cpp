@@ -528,6 +528,13 @@ std::vector<KeySpec> build_schema() {
                        BPM2D_FIELD(loading.platen_friction)));
   t.push_back(integer_key("test.record_every", at_least(1), "steps between samples of the time series",
                           BPM2D_FIELD(loading.record_every)));
+  t.push_back(integer_key("test.max_steps", at_least(1),
+                          "the test stops as failed after this many steps without reaching its stop",
+                          BPM2D_FIELD(loading.max_steps)));
+  t.push_back(real_key("test.max_wall_s", "s", 0, above(0),
+                       "the test stops as failed after this much wall-clock time (a limit, not a result: "
+                       "where it stops depends on the machine)",
+                       BPM2D_FIELD(loading.max_wall_seconds)));
 
   // [output]
   t.push_back(text_key("output.dir", "output folder; empty = captures/<name>", BPM2D_FIELD(output.dir)));

@@ -1,7 +1,9 @@
 #include "lab/platen_test.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 
@@ -105,6 +107,11 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
 
   PlatenControl control;
   control.platen_velocity = loading.platen_velocity;
+  const auto g = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4g", v);
+    return std::string(b);
+  };
   // Ends the test with what it has so far (its metrics from the good samples).
   const auto fail = [&](const std::string& why) {
     res.steps = world.step_count() - res.start_step;
@@ -115,6 +122,7 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
   double peak = 0.0, peak_strain = 0.0;
   const std::int64_t start = world.step_count();
   const double t0 = world.time();
+  const auto wall0 = std::chrono::steady_clock::now();
   res.start_step = start;
   res.start_time = t0;
   for (;;) {
@@ -146,7 +154,7 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
       fail("at test step " + std::to_string(s.step) +
            ": the measured stress or strain is no longer a number: the assembly blew up (a smaller solver.dt_safety, or check solver.mass_scale and the stiffnesses)");
     if (gap <= 0.0)
-      fail("at test step " + std::to_string(s.step) + ": the platens passed each other (axial strain " + std::to_string(100.0 * s.axial_strain) +
+      fail("at test step " + std::to_string(s.step) + ": the platens passed each other (axial strain " + g(100.0 * s.axial_strain) +
            " %): each sample's platen travel outran the specimen (check solver.mass_scale, solver.dt_s and "
            "test.platen_velocity_m_s)");
     res.series.push_back(s);
@@ -174,6 +182,15 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
       res.stop_reason = "max axial strain";
       break;
     }
+    if (s.step >= loading.max_steps)
+      fail("the test reached test.max_steps = " + std::to_string(loading.max_steps) +
+           " steps without its stop (post-peak or test.max_axial_strain; axial strain " +
+           g(100.0 * s.axial_strain) + " %): raise test.max_steps, or check "
+           "test.platen_velocity_m_s and the stop keys");
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > loading.max_wall_seconds)
+      fail("the test ran longer than test.max_wall_s = " + g(loading.max_wall_seconds) +
+           " s at test step " + std::to_string(s.step) + " (axial strain " + g(100.0 * s.axial_strain) +
+           " %): raise test.max_wall_s, or check test.platen_velocity_m_s and the stop keys");
   }
   res.steps = world.step_count() - start;
   track_critical_step(world, res);

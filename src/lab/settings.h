@@ -17,6 +17,11 @@ struct LoadingSettings {
   /// Coulomb friction between the platens and the particles (0: frictionless, as in Potyondy and
   /// Cundall 2004). The platens' shear stiffness is their normal stiffness over the matrix kn/ks.
   double platen_friction = 0.0;
+  /// Limits that end a test which would otherwise run on (a loading far too slow, a stop that is
+  /// never met): the test stops as failed (TestFailed) with what it has. Generous defaults: 100
+  /// times the steps of the slowest committed test (420,550), a day of wall-clock time.
+  std::int64_t max_steps = 50'000'000;
+  double max_wall_seconds = 86'400.0;
 };
 
 }  // namespace bpm2d
