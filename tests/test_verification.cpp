@@ -2,7 +2,8 @@
 // central-difference step is stable just below its limit 2 / omega and unstable just above it,
 // the time-step rule stays below that limit; PFC's local damping takes the energy ratio
 // (1 - alpha) / (1 + alpha) each half cycle of a linear oscillator; a hexagonal lattice has the
-// Poisson's ratio and modulus of its springs; undamped collisions (disk-disk head on and oblique,
+// Poisson's ratio and modulus of its springs; a bonded pair in compression the stiffness
+// t (Ec + pb_Ec); undamped collisions (disk-disk head on and oblique,
 // clump-wall) keep energy and momentum, with the contact time of the spring; the blow-up guard.
 #include <gtest/gtest.h>
 
@@ -271,6 +272,34 @@ TEST(Verification, SpinningClumpBouncesOffAFrictionlessWallWithItsEnergy) {
   EXPECT_GT(w.clumps.v[0].y(), 0.0);  // bounced
   EXPECT_NEAR(energy(), e0, 2e-3 * e0);
   EXPECT_DOUBLE_EQ(w.clumps.v[0].x(), 0.03);  // a frictionless floor pushes only upward
+}
+
+// The paper's pair stiffness: two touching bonded disks pressed together carry their linear
+// contact (series of the two 2 t Ec springs: t Ec) and their parallel bond (kn_bar A = pb_Ec
+// lambda t for equal disks) side by side, so the pair's normal stiffness is t (Ec + pb_Ec) at
+// lambda = 1; pulled apart, only the bond acts (t pb_Ec).
+TEST(Verification, BondedPairInCompressionHasStiffnessEcPlusPbEc) {
+  for (const double sign : {1.0, -1.0}) {  // pressed, then pulled
+    MaterialSettings m = test::test_material(1e15, 1e15);
+    m.Ec = 10e9;
+    m.pb_Ec = 25e9;
+    World w = test::bonded_pair(m, 0.0);
+    StepSettings st = w.step_settings();
+    st.fix_rotation = true;
+    w.set_step_settings(st);
+    const double delta = 1e-9;  // m closed (or opened) in the one step
+    // Both disks held (a held disk keeps the velocity it is given): B moves delta in one step.
+    w.p.fixed[0] = w.p.fixed[1] = 7;
+    w.p.v[1] = Vec2(-sign * delta / w.dt(), 0.0);
+    w.step();
+    // The bond counts the step's relative motion; the contact reads the overlap at the start of a
+    // step: one more step at rest, and both act on the closed distance.
+    w.p.v[1] = Vec2(0.0, 0.0);
+    w.step();
+    const double f = w.bond_force({BondLaw::Parallel, 0}).force_b.x();  // on B, +x when pushed away
+    const double k = sign > 0 ? m.Ec + m.pb_Ec : m.pb_Ec;  // t = 1 m
+    EXPECT_NEAR(f, sign * k * delta, 1e-9 * k * delta) << (sign > 0 ? "pressed" : "pulled");
+  }
 }
 
 // The blow-up guard (World::set_blowup_guard, on by default): the step in which a state stops
