@@ -3,7 +3,7 @@
 // the time-step rule stays below that limit; PFC's local damping takes the energy ratio
 // (1 - alpha) / (1 + alpha) each half cycle of a linear oscillator; a hexagonal lattice has the
 // Poisson's ratio and modulus of its springs; a bonded pair in compression the stiffness
-// t (Ec + pb_Ec); undamped collisions (disk-disk head on and oblique,
+// t (Ec + pb_Ec), and breaks when T / A + |M| R / I reaches sigma_c; undamped collisions (disk-disk head on and oblique,
 // clump-wall) keep energy and momentum, with the contact time of the spring; the blow-up guard.
 #include <gtest/gtest.h>
 
@@ -299,6 +299,33 @@ TEST(Verification, BondedPairInCompressionHasStiffnessEcPlusPbEc) {
     const double f = w.bond_force({BondLaw::Parallel, 0}).force_b.x();  // on B, +x when pushed away
     const double k = sign > 0 ? m.Ec + m.pb_Ec : m.pb_Ec;  // t = 1 m
     EXPECT_NEAR(f, sign * k * delta, 1e-9 * k * delta) << (sign > 0 ? "pressed" : "pulled");
+  }
+}
+
+// The break test in a World: a bonded pair opened and bent at a constant rate, both disks held,
+// gains T / A + |M| R / I = kn_bar (u + R_bar theta) each step; it must break in the step where
+// that sum first reaches sigma_c, as a tension crack, and not one step before.
+TEST(Verification, BondBreaksWhenTensionAndBendingReachTheTensileStrength) {
+  const int n0 = 50;
+  const double du = 1e-10, R = test::kPairR;
+  const double dtheta = du / R;  // the bending term equals the tension term
+  MaterialSettings probe = test::test_material(1e15, 1e15);
+  const double kn = probe.pb_Ec / (2 * R);
+  const double per_step = kn * (du + R * dtheta);  // Pa
+  for (const bool bend : {true, false}) {
+    const double sigma_c = (n0 - 0.5) * (bend ? per_step : kn * du);
+    World w = test::bonded_pair(test::test_material(sigma_c, 1e15), 0.0);
+    w.p.fixed[0] = w.p.fixed[1] = 7;
+    w.p.v[1] = Vec2(du / w.dt(), 0.0);
+    w.p.w[1] = bend ? dtheta / w.dt() : 0.0;
+    for (int i = 1; i < n0; ++i) {
+      w.step();
+      ASSERT_TRUE(w.bonds.intact[0]) << "broke at step " << i << ", before sigma_c";
+    }
+    w.step();
+    EXPECT_FALSE(w.bonds.intact[0]) << "intact after step " << n0;
+    ASSERT_EQ(w.cracks.size(), 1u);
+    EXPECT_EQ(w.cracks[0].mode, CrackMode::Tension);
   }
 }
 
