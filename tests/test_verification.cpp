@@ -3,7 +3,8 @@
 // the time-step rule stays below that limit; PFC's local damping takes the energy ratio
 // (1 - alpha) / (1 + alpha) each half cycle of a linear oscillator; a hexagonal lattice has the
 // Poisson's ratio and modulus of its springs; a bonded pair in compression the stiffness
-// t (Ec + pb_Ec), and breaks when T / A + |M| R / I reaches sigma_c; undamped collisions (disk-disk head on and oblique,
+// t (Ec + pb_Ec), and breaks when T / A + |M| R / I reaches sigma_c; a wave in a bonded chain the speed
+// 2R sqrt(kn_bar A / m); undamped collisions (disk-disk head on and oblique,
 // clump-wall) keep energy and momentum, with the contact time of the spring; the blow-up guard.
 #include <gtest/gtest.h>
 
@@ -327,6 +328,44 @@ TEST(Verification, BondBreaksWhenTensionAndBendingReachTheTensileStrength) {
     ASSERT_EQ(w.cracks.size(), 1u);
     EXPECT_EQ(w.cracks[0].mode, CrackMode::Tension);
   }
+}
+
+// A wave in a chain of bonded disks (spacing l = 2R and a hair, so the contacts stay idle;
+// rotations fixed) travels at c = l sqrt(K / m), K = kn_bar A the bond's normal spring: the long
+// waves' speed of a discrete chain, 2R sqrt(kn_bar A / m). The first disk is driven at a constant
+// small velocity; the front (where a disk first reaches half that velocity) is timed between the
+// 100th and the 200th disk.
+TEST(Verification, WaveInABondedChainTravelsAtTwoRSqrtKnAOverM) {
+  const int n = 300;
+  const double R = test::kPairR, l = 2 * R * (1 + 1e-3);
+  World w;
+  const MaterialSettings mat = test::test_material(1e15, 1e15);
+  w.add_material(mat);
+  StepSettings st;
+  st.damping = 0.0;
+  st.threads = 1;
+  st.fix_rotation = true;
+  w.set_step_settings(st);
+  for (int i = 0; i < n; ++i) w.add_particle(Vec2(i * l, 0.0), R, 0);
+  ASSERT_EQ(w.install_bonds(0.01, 1), std::size_t(n - 1));
+  w.update_dt();
+  // From the inputs: K = kn_bar A = pb_Ec / (2R) x 2 lambda R t = pb_Ec (lambda 1, t 1 m), m = rho pi R^2 t.
+  const double K = mat.pb_Ec * mat.pb_lambda, m = mat.density * std::numbers::pi * R * R;
+  const double c = l * std::sqrt(K / m);
+  const double v0 = 1e-3;
+  w.p.fixed[0] = 7;
+  w.p.v[0] = Vec2(v0, 0.0);
+  double t100 = -1, t200 = -1;
+  for (int i = 0; i < 20000 && t200 < 0; ++i) {
+    w.step();
+    if (t100 < 0 && w.p.v[100].x() >= 0.5 * v0) t100 = w.time();
+    if (t200 < 0 && w.p.v[200].x() >= 0.5 * v0) t200 = w.time();
+  }
+  ASSERT_GT(t100, 0.0);
+  ASSERT_GT(t200, t100);
+  const double speed = 100 * l / (t200 - t100);
+  EXPECT_NEAR(speed, c, 0.02 * c);
+  std::printf("[ measured ] wave speed %.1f m/s against l sqrt(K / m) = %.1f m/s\n", speed, c);
 }
 
 // The blow-up guard (World::set_blowup_guard, on by default): the step in which a state stops
