@@ -151,16 +151,21 @@ TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
 }
 
 
+/// `bpm2d run small_ucs --set ASSIGNMENT` into `dir`, without figures or captures; its exit status.
+int run_small_ucs(const std::string& assignment, const fs::path& dir, std::string& output) {
+  return run_binary(BPM2D_TEST_BINARY,
+                    {"run", "small_ucs", "--set", assignment, "--no-figures", "--no-captures", "--quiet", "--out",
+                     dir.string()},
+                    output);
+}
+
 // Legal keys that make an impossible run: the run stops with the cause instead of exiting 0 with
 // impossible numbers (mass_scale 1e12 let the platens pass through each other, axial strain 423 %,
 // peak 5e7 MPa; kn_ks 1e-6 gave E 72,934 GPa and a Poisson's ratio of -550).
 TEST(Cli, ABlownUpTestStopsWithItsCauseKeepsTheTestSoFarAndExits5) {
   const fs::path d = fresh_dir("blown_up");
   std::string output;
-  const int rc = run_binary(BPM2D_TEST_BINARY,
-                            {"run", "small_ucs", "--set", "solver.mass_scale=1e12", "--no-figures", "--no-captures",
-                             "--quiet", "--out", d.string()},
-                            output);
+  const int rc = run_small_ucs("solver.mass_scale=1e12", d, output);
   EXPECT_EQ(rc, 5) << output;
   EXPECT_NE(output.find("the assembly blew up"), std::string::npos) << output;
   const std::string summary = test::slurp(d / "summary.json");
@@ -175,10 +180,7 @@ TEST(Cli, ABlownUpTestStopsWithItsCauseKeepsTheTestSoFarAndExits5) {
 TEST(Cli, AnImpossiblePoissonsRatioIsFlaggedInTheSummaryAndOnTheTerminal) {
   const fs::path d = fresh_dir("implausible");
   std::string output;
-  const int rc = run_binary(BPM2D_TEST_BINARY,
-                            {"run", "small_ucs", "--set", "material.kn_ks=1e-6", "--no-figures", "--no-captures",
-                             "--quiet", "--out", d.string()},
-                            output);
+  const int rc = run_small_ucs("material.kn_ks=1e-6", d, output);
   EXPECT_EQ(rc, 0) << output;
   EXPECT_NE(output.find("warning: implausible result: poisson_ratio"), std::string::npos) << output;
   EXPECT_NE(test::slurp(d / "summary.json").find("\"implausible\": ["), std::string::npos);
@@ -189,10 +191,7 @@ TEST(Cli, AnImpossiblePoissonsRatioIsFlaggedInTheSummaryAndOnTheTerminal) {
 TEST(Cli, ATestThatReachesItsStepLimitStopsAsFailedWithItsSamples) {
   const fs::path d = fresh_dir("step_limit");
   std::string output;
-  const int rc = run_binary(BPM2D_TEST_BINARY,
-                            {"run", "small_ucs", "--set", "test.max_steps=5000", "--no-figures", "--no-captures",
-                             "--quiet", "--out", d.string()},
-                            output);
+  const int rc = run_small_ucs("test.max_steps=5000", d, output);
   EXPECT_EQ(rc, 5) << output;
   EXPECT_NE(output.find("the test reached test.max_steps = 5000 steps without its stop"), std::string::npos) << output;
   const std::string series = test::slurp(d / "series.csv");

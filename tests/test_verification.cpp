@@ -21,6 +21,19 @@
 namespace bpm2d {
 namespace {
 
+/// An empty World with one material, undamped, on one thread (rotations fixed if asked): the
+/// start of every check below that builds its own assembly.
+World undamped_world(const MaterialSettings& m, bool fix_rotation = false) {
+  World w;
+  w.add_material(m);
+  StepSettings st;
+  st.damping = 0.0;
+  st.threads = 1;
+  st.fix_rotation = fix_rotation;
+  w.set_step_settings(st);
+  return w;
+}
+
 /// One degree of freedom: the bonded pair across a gap (the bond alone acts, so the spring is
 /// linear), A held, rotations fixed, B moving along the bond: k = kn_bar A, omega = sqrt(k / m).
 struct Oscillator {
@@ -101,15 +114,9 @@ TEST(Verification, LocalDampingTakesOneMinusAlphaOverOnePlusAlphaEachHalfCycle) 
 TEST(Verification, HexagonalLatticeHasThePoissonsRatioAndModulusOfItsSprings) {
   const double R = test::kPairR, gap = 1e-3 * R, l = 2 * R + gap;  // a gap: the contacts stay idle
   for (const double kn_ks : {1.0, 2.5, 1e9}) {
-    World w;
     MaterialSettings m = test::test_material(1e15, 1e15);
     m.pb_kn_ks = kn_ks;
-    w.add_material(m);
-    StepSettings st;
-    st.damping = 0.0;
-    st.threads = 1;
-    st.fix_rotation = true;
-    w.set_step_settings(st);
+    World w = undamped_world(m, true);
     const int nx = 10, ny = 10;
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i)
@@ -170,11 +177,7 @@ struct TwoDisks {
   TwoDisks(double dy, double mu) {
     MaterialSettings mat = test::test_material(1e12, 1e12);
     mat.mu = mu;
-    w.add_material(mat);
-    StepSettings st;
-    st.damping = 0.0;
-    st.threads = 1;
-    w.set_step_settings(st);
+    w = undamped_world(mat);
     const double R = test::kPairR;
     w.add_particle(Vec2(0, 0), R, 0);
     w.add_particle(Vec2(2 * R + 1e-6, dy), R, 0);  // 1 um apart
@@ -241,13 +244,7 @@ TEST(Verification, ObliqueFrictionlessImpactWithSpinKeepsEnergyMomentumAndSpins)
 }
 
 TEST(Verification, SpinningClumpBouncesOffAFrictionlessWallWithItsEnergy) {
-  World w;
-  MaterialSettings mat = test::test_material(1e12, 1e12);
-  w.add_material(mat);
-  StepSettings st;
-  st.damping = 0.0;
-  st.threads = 1;
-  w.set_step_settings(st);
+  World w = undamped_world(test::test_material(1e12, 1e12));
   w.add_particle(Vec2(0, 0), 0.5e-3, 0);
   w.add_particle(Vec2(0.8e-3, 0.3e-3), 0.4e-3, 0);  // overlapping: one rigid grain
   w.p.clump[0] = w.p.clump[1] = 0;
@@ -338,14 +335,8 @@ TEST(Verification, BondBreaksWhenTensionAndBendingReachTheTensileStrength) {
 TEST(Verification, WaveInABondedChainTravelsAtTwoRSqrtKnAOverM) {
   const int n = 300;
   const double R = test::kPairR, l = 2 * R * (1 + 1e-3);
-  World w;
   const MaterialSettings mat = test::test_material(1e15, 1e15);
-  w.add_material(mat);
-  StepSettings st;
-  st.damping = 0.0;
-  st.threads = 1;
-  st.fix_rotation = true;
-  w.set_step_settings(st);
+  World w = undamped_world(mat, true);
   for (int i = 0; i < n; ++i) w.add_particle(Vec2(i * l, 0.0), R, 0);
   ASSERT_EQ(w.install_bonds(0.01, 1), std::size_t(n - 1));
   w.update_dt();

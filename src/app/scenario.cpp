@@ -111,15 +111,18 @@ void check_whole(ScenarioKeysRead& r) {
     }
   }
 
-  // Clumps and joint planes whose geometry cannot be built as asked.
+  // Clumps and joint planes whose geometry cannot be built as asked. A value drawn uniform in
+  // [mean - spread, mean + spread] (mm keys) needs its spread below its mean.
+  const auto spread_below_mean = [&](const char* spread_key, double spread, const char* mean_key, double mean,
+                                     const char* what) {
+    if (spread < mean) return;
+    r.issues.push_back({first_given(r, {spread_key, mean_key}),
+                        "key '" + std::string(spread_key) + "' = " + num(spread * 1e3) + " must be below '" + mean_key +
+                            "' = " + num(mean * 1e3) + " (" + what + " are drawn in [mean - spread, mean + spread])"});
+  };
   if (s.clumps.content > 0.0) {
     const ClumpSettings& c = s.clumps;
-    if (c.radius_spread >= c.radius) {
-      const SourcePlace at = first_given(r, {"clump.radius_spread_mm", "clump.radius_mm"});
-      r.issues.push_back({at, "key 'clump.radius_spread_mm' = " + num(c.radius_spread * 1e3) +
-                                  " must be below 'clump.radius_mm' = " + num(c.radius * 1e3) +
-                                  " (radii are drawn in [radius - spread, radius + spread])"});
-    }
+    spread_below_mean("clump.radius_spread_mm", c.radius_spread, "clump.radius_mm", c.radius, "radii");
     if (c.radius < g.rmin) {
       const SourcePlace at = first_given(r, {"clump.radius_mm", "specimen.Rmin_mm"});
       r.issues.push_back({at, "key 'clump.radius_mm' = " + num(c.radius * 1e3) + " is below 'specimen.Rmin_mm' = " +
@@ -128,12 +131,7 @@ void check_whole(ScenarioKeysRead& r) {
   }
   if (s.joints.enabled) {
     const JointSettings& j = s.joints;
-    if (j.spacing_spread >= j.spacing) {
-      const SourcePlace at = first_given(r, {"joint.spacing_spread_mm", "joint.spacing_mm"});
-      r.issues.push_back({at, "key 'joint.spacing_spread_mm' = " + num(j.spacing_spread * 1e3) +
-                                  " must be below 'joint.spacing_mm' = " + num(j.spacing * 1e3) +
-                                  " (spacings are drawn in [spacing - spread, spacing + spread])"});
-    }
+    spread_below_mean("joint.spacing_spread_mm", j.spacing_spread, "joint.spacing_mm", j.spacing, "spacings");
     const double extent = disk ? g.diameter : std::hypot(g.width, g.height);
     if (extent / j.spacing > kMaxJointPlanes) {
       const SourcePlace at = first_given(r, {"joint.spacing_mm"});
