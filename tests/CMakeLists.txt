@@ -8,6 +8,11 @@ add_executable(test_physics test_laws.cpp test_dynamics.cpp test_genesis.cpp tes
 target_link_libraries(test_physics PRIVATE bpm2d_lab GTest::gtest_main)
 gtest_discover_tests(test_physics DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 
+# A World's bytes for checkpoints: restored, it goes on bit for bit; bad bytes are refused.
+add_executable(test_checkpoint test_checkpoint.cpp)
+target_link_libraries(test_checkpoint PRIVATE bpm2d_app GTest::gtest_main)
+gtest_discover_tests(test_checkpoint DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+
 # Closed-form checks of the integrator in a World: stability limit, local damping.
 add_executable(test_verification test_verification.cpp)
 target_link_libraries(test_verification PRIVATE bpm2d_lab GTest::gtest_main)

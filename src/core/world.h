@@ -218,6 +218,8 @@ struct Adjacency {
 class World {
  public:
   World() = default;
+  /// checkpoint.cpp: the one list of what a World's bytes hold (every private field it reads).
+  friend struct WorldArchive;
 
   // --- construction ---
   /// Add a particle of the given material; returns its index (its stable id).
@@ -257,6 +259,14 @@ class World {
   /// Turn per-body density scaling on or off (StepSettings::body_scaling); the next update_dt
   /// sets the scales, nothing else changes.
   void set_body_scaling(bool on) { step_.body_scaling = on; }
+  /// How many threads the step uses, and whether it may switch (StepSettings::threads,
+  /// adapt_threads). Results do not depend on either, so a restored World (checkpoint.h) may take
+  /// other values than the World that was saved; set_step_settings would also recompute masses
+  /// and clump frames, which a restored World must keep as they were.
+  void set_threads(int threads, bool adapt) {
+    step_.threads = threads;
+    step_.adapt_threads = adapt;
+  }
   void set_wall_settings(const WallSettings& s) { wall_settings_ = s; }
   const WallSettings& wall_settings() const { return wall_settings_; }
   /// Critical time step estimate: min over bodies of sqrt(m / k_tran) and sqrt(I / k_rot), with

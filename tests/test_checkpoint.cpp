@@ -1,0 +1,118 @@
+// A World's bytes (core/checkpoint.h): a World restored from them, with the rules from its
+// scenario, goes on bit for bit as the World that wrote them, on any thread count; bytes that
+// cannot be a World's are refused and change nothing.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <string>
+
+#include "app/model.h"
+#include "app/run.h"
+#include "core/checkpoint.h"
+#include "core/state_hash.h"
+
+namespace bpm2d {
+namespace {
+
+/// Every law at once on a 10 x 20 mm cut of the calibrated DanBa model: clumps, joint planes as
+/// smooth joints, flat joints, flaws, platen friction, body scaling.
+Scenario every_law() {
+  Scenario s = builtin_scenario("danba_calibrated_sample1_ucs");
+  s.genesis.width = 0.010;
+  s.genesis.height = 0.020;
+  s.clumps.radius = 0.6e-3;
+  s.clumps.radius_spread = 0.2e-3;
+  s.timeline.clear();
+  s.step.body_scaling = true;
+  s.joints.smooth = true;
+  s.flat_joint.scope = FlatJointScope::Matrix;
+  s.flaws.open_fraction = 0.05;
+  s.flaws.damage_fraction = 0.02;
+  s.loading.platen_friction = 0.3;
+  s.step.threads = 1;
+  s.step.adapt_threads = false;
+  s.step.parallel_min_particles = 0;
+  return s;
+}
+
+/// The specimen part way into a uniaxial test: the platen test stopped after `samples` samples,
+/// its platens still moving.
+World loaded_part_way(const Scenario& s, int samples) {
+  World w;
+  build_specimen(w, s);
+  int seen = 0;
+  run_platen_test(w, s.test, s.loading, [&](const World&, const Sample&, PlatenControl& c) {
+    if (++seen >= samples) c.stop = true;
+  });
+  return w;
+}
+
+World restored(const Scenario& s, const std::string& bytes, int threads) {
+  World w;
+  w.rules = pair_rules(s);
+  deserialize_world(bytes, w);
+  w.set_threads(threads, false);
+  return w;
+}
+
+TEST(Checkpoint, ARestoredWorldGoesOnBitForBitOnOneAndTwoThreads) {
+  const Scenario s = every_law();
+  World original = loaded_part_way(s, 40);
+  ASSERT_GT(original.smooth_joints.size(), 0u);
+  ASSERT_GT(original.flat_joints.size(), 0u);
+  ASSERT_GT(original.clumps.size(), 0u);
+  const std::string bytes = serialize_world(original);
+  const std::size_t cracks_then = original.cracks.size();
+  const std::int64_t step_then = original.step_count();
+
+  World one = restored(s, bytes, 1);
+  EXPECT_EQ(state_hash(one), state_hash(original));
+  EXPECT_EQ(serialize_world(one), bytes) << "the round trip keeps every byte";
+  World two = restored(s, bytes, 2);
+
+  // On into the peak: bonds break, contacts form, the neighbour list is rebuilt. Every byte
+  // agrees at every 500th step, not only the physics: a field the step reads but the bytes
+  // left out (the displacement since the neighbour build, say) moves the next rebuild, which
+  // shows in the build positions even where it has not changed a force yet.
+  const int more = 30000;
+  int differ = 0;
+  for (int done = 0; done < more; done += 500) {
+    original.run(500);
+    one.run(500);
+    two.run(500);
+    if (serialize_world(one) != serialize_world(original)) ++differ;
+  }
+  EXPECT_EQ(differ, 0) << "of " << more / 500 << " comparisons";
+  ASSERT_GT(original.cracks.size(), cracks_then + 20) << "the continuation should break bonds";
+  EXPECT_EQ(one.step_count(), step_then + more);
+  EXPECT_EQ(state_hash(one), state_hash(original));
+  EXPECT_EQ(state_hash(two), state_hash(original));
+  EXPECT_EQ(serialize_world(one), serialize_world(original));
+  EXPECT_EQ(one.walls[1].force, original.walls[1].force);
+}
+
+TEST(Checkpoint, BytesThatCannotBeAWorldsAreRefusedAndChangeNothing) {
+  Scenario s = builtin_scenario("small_ucs");
+  s.step.threads = 1;
+  World w = loaded_part_way(s, 5);
+  const std::string bytes = serialize_world(w);
+  World target = restored(s, bytes, 1);
+  const std::uint64_t before = state_hash(target);
+  for (std::size_t cut : {std::size_t{0}, std::size_t{7}, bytes.size() / 2, bytes.size() - 1})
+    EXPECT_THROW(deserialize_world(std::string_view(bytes).substr(0, cut), target), CheckpointError) << cut;
+  EXPECT_THROW(deserialize_world(bytes + "x", target), CheckpointError);
+  std::string huge = bytes;
+  const std::uint64_t count = 1ULL << 60;  // the first array's count: far more than the bytes hold
+  huge.replace(0, sizeof count, reinterpret_cast<const char*>(&count), sizeof count);
+  EXPECT_THROW(deserialize_world(huge, target), CheckpointError);
+  // Bytes of the right length whose indices point outside the arrays (a corrupt file that
+  // passed its checksum, or another build's layout).
+  World corrupt = loaded_part_way(s, 5);
+  ASSERT_GT(corrupt.bonds.size(), 0u);
+  corrupt.bonds.b[0] = static_cast<std::int32_t>(corrupt.p.size()) + 10;
+  EXPECT_THROW(deserialize_world(serialize_world(corrupt), target), CheckpointError);
+  EXPECT_EQ(state_hash(target), before) << "a refused load leaves the World as it was";
+}
+
+}  // namespace
+}  // namespace bpm2d
