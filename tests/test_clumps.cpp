@@ -289,5 +289,54 @@ TEST(BodyScaling, EveryBodyReachesTheFreeParticlesStep) {
       << "unscaled inertia would give another spin";
 }
 
+TEST(Equilibrium, AClumpCountsAsOneBodyInTheUnbalancedForceRatio) {
+  // A grain whose two members are pushed equally and oppositely is at rest: the ratio counts it
+  // as one body (PFC), the member-by-member count sees two unbalanced particles.
+  World w = clump_with_free_neighbour(false);
+  w.rebuild_neighbours();
+  w.set_bond_force({BondLaw::Parallel, 0}, {Vec2(3.0, 4.0), 0.0, 0.0});  // the one bond: 5 N/m
+  w.p.f[0] = Vec2(1.0, 0.0);
+  w.p.f[1] = Vec2(-1.0, 0.0);
+  w.p.f[2] = Vec2(0.0, 0.0);
+  EXPECT_EQ(w.unbalanced_force_ratio(EquilibriumMeasure::Bodies), 0.0);
+  EXPECT_DOUBLE_EQ(w.unbalanced_force_ratio(EquilibriumMeasure::Particles), (2.0 / 3.0) / 5.0);
+  // An unbalanced grain: its net force, once, over two bodies.
+  w.p.f[1] = Vec2(0.0, 0.5);
+  EXPECT_DOUBLE_EQ(w.unbalanced_force_ratio(EquilibriumMeasure::Bodies), (std::sqrt(1.25) / 2.0) / 5.0);
+}
+
+TEST(Equilibrium, WithoutClumpsBothMeasuresAreTheSameNumber) {
+  World w;
+  const GenesisReport rep = generate_specimen(w, small_box(), mat(10e9), StepSettings{}, WallSettings{}, 3);
+  ASSERT_GT(rep.particles, 100u);
+  w.run(10);
+  EXPECT_EQ(w.unbalanced_force_ratio(EquilibriumMeasure::Bodies),
+            w.unbalanced_force_ratio(EquilibriumMeasure::Particles));
+}
+
+TEST(Equilibrium, AClumpedSpecimenRelaxesToRestBeforeTheStepCap) {
+  // Counted member by member, a clumped specimen never looks balanced (a member carries its
+  // share of the grain's contact forces): the relaxation after bonding ran to its 20,000-step
+  // cap. Counted by body, it stops once the specimen is at rest.
+  PairRules r;
+  r.materials = {mat(8.45e9), mat(47.88e9)};
+  r.clumps.content = 0.5;
+  r.clumps.radius = 0.64e-3;
+  r.clumps.radius_spread = 0.32e-3;
+  GenesisSettings g = small_box();
+  World bodies;
+  const GenesisReport by_body = generate_specimen(bodies, g, r, StepSettings{}, WallSettings{}, 5);
+  g.equilibrium = EquilibriumMeasure::Particles;
+  World particles;
+  const GenesisReport by_particle = generate_specimen(particles, g, r, StepSettings{}, WallSettings{}, 5);
+  ASSERT_GT(by_body.clumps, 10u);
+  EXPECT_EQ(by_particle.steps_relaxation, 20000);
+  EXPECT_LT(by_body.steps_relaxation, 20000);
+  // The stages before the clumps are built are the same.
+  EXPECT_EQ(by_body.steps_expansion, by_particle.steps_expansion);
+  EXPECT_EQ(by_body.steps_isotropic, by_particle.steps_isotropic);
+  EXPECT_EQ(by_body.steps, by_body.steps_expansion + by_body.steps_isotropic + by_body.steps_relaxation);
+}
+
 }  // namespace
 }  // namespace bpm2d

@@ -180,7 +180,7 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
       {"poisson_ratio", "-d(lateral)/d(axial) over the same range (2D, lateral gauges at mid-height)"},
       {"crack_initiation_MPa", "axial stress when the crack count reaches 2 % of the count at peak"},
       {"crack_damage_MPa", "start of the crack acceleration: first bend of a continuous three-segment fit of crack count vs axial strain, crack initiation to peak, where the crack rate rises beyond 4 sigma of Poisson counting; else the two-segment hinge"},
-      {"crack_damage_two_segment_MPa", "hinge of a continuous two-segment fit of crack count vs axial strain, crack initiation to peak (crack_damage_MPa before session 10)"},
+      {"crack_damage_two_segment_MPa", "hinge of a continuous two-segment fit of crack count vs axial strain, crack initiation to peak (the earlier crack_damage_MPa)"},
       {"crack_damage_volumetric_MPa", "axial stress at the largest 2D volumetric strain (axial + lateral) before peak"},
       {"crack_damage_volumetric_eq5_MPa", "the same with the paper's eq. 5, axial + 2 lateral"},
       {"tensile_strength_MPa", "Brazilian: 2 F / (pi D t)"}};

@@ -475,6 +475,13 @@ std::vector<KeySpec> build_schema() {
                        "remove the unbonded grains left standing above or below the specimen, where the "
                        "platens go (they would otherwise close a gap before loading it)",
                        BPM2D_FIELD(genesis.remove_loose_grains)));
+  t.push_back(choice_key<EquilibriumMeasure>(
+      "specimen.equilibrium",
+      "what genesis's equilibrium test sums: \"bodies\" (a clump's net force as one rigid grain, "
+      "as PFC counts it) or \"particles\" (every clump member alone, the specimens made before; "
+      "the same without clumps)",
+      {{"bodies", EquilibriumMeasure::Bodies}, {"particles", EquilibriumMeasure::Particles}},
+      BPM2D_FIELD(genesis.equilibrium)));
 
   // [solver]: time stepping.
   t.push_back(real_key("solver.damping", "-", 0, between('[', 0, 1, ')'), "local non-viscous damping alpha",

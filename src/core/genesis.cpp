@@ -207,13 +207,14 @@ std::size_t estimate_particle_count(const GenesisSettings& g) {
       std::llround((1.0 - g.porosity) * box.w * box.h / (kPi * mean_r2(g))));
 }
 
-std::int64_t cycle_to_equilibrium(World& world, double ratio, std::int64_t max_steps,
-                                  std::int64_t every, const std::function<void()>& between) {
+std::int64_t cycle_to_equilibrium(World& world, EquilibriumMeasure measure, double ratio,
+                                  std::int64_t max_steps, std::int64_t every,
+                                  const std::function<void()>& between) {
   std::int64_t done = 0;
   while (done < max_steps) {
     world.run(every);
     done += every;
-    if (world.unbalanced_force_ratio() < ratio) break;
+    if (world.unbalanced_force_ratio(measure) < ratio) break;
     if (between) between();
   }
   return done;
@@ -313,7 +314,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
     const double prev = 0.5 + 0.5 * (s - 1) / stages;
     scale_radii(world, target / prev);
     world.update_dt();
-    rep.steps += cycle_to_equilibrium(world, 1e-2, stage_steps, 200, tick);
+    rep.steps_expansion += cycle_to_equilibrium(world, g.equilibrium, 1e-2, stage_steps, 200, tick);
     report_progress("radius expansion", 0.5 * s / stages);
   }
 
@@ -326,7 +327,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
     strain = std::clamp(strain, -2e-3, 2e-3);
     scale_radii(world, 1.0 + strain);
     world.update_dt();
-    rep.steps += cycle_to_equilibrium(world, 1e-2, 10000, 200, tick);
+    rep.steps_isotropic += cycle_to_equilibrium(world, g.equilibrium, 1e-2, 10000, 200, tick);
     const double next = wall_stress(world, box);
     if (std::fabs(next - sigma) > 1e-9 * material.Ec && std::fabs(strain) > 0.0) {
       const double secant = (next - sigma) / strain;
@@ -406,7 +407,8 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   for (auto& w : world.walls) w.active = false;
   world.invalidate_neighbours();
   world.update_dt();
-  rep.steps += cycle_to_equilibrium(world, 1e-3, 20000, 200, tick);
+  rep.steps_relaxation += cycle_to_equilibrium(world, g.equilibrium, 1e-3, 20000, 200, tick);
+  rep.steps = rep.steps_expansion + rep.steps_isotropic + rep.steps_relaxation;
   for (auto& v : world.p.v) v.setZero();
   for (auto& w : world.p.w) w = 0.0;
   if (g.remove_loose_grains) rep.loose_removed = remove_protruding_loose_grains(world);

@@ -25,7 +25,10 @@ struct GenesisReport {
   std::size_t loose_removed = 0;       ///< unbonded grains that stood out of the top or bottom, removed
   double isotropic_stress = 0.0;       ///< Pa, measured before bonding
   double porosity = 0.0;               ///< of the box before bonding (overlaps not subtracted)
-  std::int64_t steps = 0;              ///< cycles spent in genesis
+  std::int64_t steps = 0;              ///< cycles spent in genesis, all stages
+  std::int64_t steps_expansion = 0;    ///< of them: radius expansion
+  std::int64_t steps_isotropic = 0;    ///< isotropic stress
+  std::int64_t steps_relaxation = 0;   ///< the relaxation after bonding (and after flaws)
   /// Bonds that broke in the final relaxation (after bonding, before the test): not in the test's
   /// crack log, which starts empty; `bonds` counts the intact ones after it.
   std::size_t relaxation_breaks = 0;
@@ -61,10 +64,11 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
                                 const WallSettings& wall, std::uint64_t seed,
                                 const ProgressFn& progress = {});
 
-/// Cycles until the unbalanced-force ratio falls below `ratio` (checked every `every` steps) or
-/// max_steps pass. Returns the steps taken. `between`, if given, is called at each check (a
-/// progress line, or a caller's stop request thrown from it).
-std::int64_t cycle_to_equilibrium(World& world, double ratio, std::int64_t max_steps,
-                                  std::int64_t every = 200, const std::function<void()>& between = {});
+/// Cycles until the unbalanced-force ratio (measured as `measure` says) falls below `ratio`
+/// (checked every `every` steps) or max_steps pass. Returns the steps taken. `between`, if
+/// given, is called at each check (a progress line, or a caller's stop request thrown from it).
+std::int64_t cycle_to_equilibrium(World& world, EquilibriumMeasure measure, double ratio,
+                                  std::int64_t max_steps, std::int64_t every = 200,
+                                  const std::function<void()>& between = {});
 
 }  // namespace bpm2d

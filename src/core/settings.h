@@ -91,6 +91,14 @@ struct FlatJointSettings {
 
 enum class SpecimenShape : std::uint8_t { Rectangle, Disk };
 
+/// What "in equilibrium" sums when genesis cycles until the unbalanced-force ratio is small
+/// (World::unbalanced_force_ratio). Bodies: each free particle's net force and each clump's net
+/// force on the rigid body, as PFC counts a clump (one body). Particles: each particle's own net
+/// force, clump members one by one, the measure before clumps counted as bodies; a member's net
+/// force is its share of the grain's contact forces and does not vanish when the grain is at
+/// rest, so with clumps this ratio stays near 0.9 and the relaxation runs to its step cap.
+enum class EquilibriumMeasure : std::uint8_t { Bodies, Particles };
+
 /// Specimen genesis (Potyondy & Cundall 2004, section 3.1).
 struct GenesisSettings {
   SpecimenShape shape = SpecimenShape::Rectangle;
@@ -109,6 +117,9 @@ struct GenesisSettings {
   /// several study results were made without it; it is on in the calibrated DanBa files and the
   /// clump studies, where such grains put the platens on a gap.
   bool remove_loose_grains = false;
+  /// The equilibrium test of every cycling stage (EquilibriumMeasure). The same for specimens
+  /// without clumps; with clumps, Particles reproduces the specimens made before bodies counted.
+  EquilibriumMeasure equilibrium = EquilibriumMeasure::Bodies;
 };
 
 /// Time stepping.

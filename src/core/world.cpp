@@ -1219,9 +1219,23 @@ double World::strain_energy() const {
   return e;
 }
 
-double World::unbalanced_force_ratio() const {
+double World::unbalanced_force_ratio(EquilibriumMeasure measure) const {
   double fu = 0.0, fc = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) fu += p.f[i].norm();
+  std::size_t nbody = 0;
+  const bool members_alone = measure == EquilibriumMeasure::Particles;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.clump[i] >= 0 && !members_alone) continue;
+    fu += p.f[i].norm();
+    ++nbody;
+  }
+  if (!members_alone) {
+    for (std::size_t c = 0; c < clumps.size(); ++c) {
+      Vec2 f(0.0, 0.0);
+      for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) f += p.f[clumps.members[s]];
+      fu += f.norm();
+      ++nbody;
+    }
+  }
   std::size_t nc = 0;
   for (std::size_t k = 0; k < contacts.size(); ++k)
     if (contacts.fn[k] > 0.0) {
@@ -1236,7 +1250,7 @@ double World::unbalanced_force_ratio() const {
     }
   }
   if (nc == 0 || fc <= 0.0) return fu > 0.0 ? 1.0 : 0.0;
-  return (fu / static_cast<double>(p.size())) / (fc / static_cast<double>(nc));
+  return (fu / static_cast<double>(nbody)) / (fc / static_cast<double>(nc));
 }
 
 std::vector<int> World::contact_counts() const {

@@ -304,9 +304,12 @@ class World {
 
   // --- measures ---
   double kinetic_energy() const;
-  /// Mean |unbalanced force| over particles divided by mean |contact+bond force|: the usual
-  /// equilibrium ratio. Computed from the last step's forces.
-  double unbalanced_force_ratio() const;
+  /// Mean |unbalanced force| over bodies divided by mean |contact+bond force|: the usual
+  /// equilibrium ratio, from the last step's forces. A body is a free particle or a whole clump
+  /// (its members' forces summed, as they act on the rigid grain); with
+  /// EquilibriumMeasure::Particles every particle counts alone, clump members included. Without
+  /// clumps the two are the same number, bit for bit.
+  double unbalanced_force_ratio(EquilibriumMeasure measure = EquilibriumMeasure::Bodies) const;
   /// Number of contacts with overlap > 0 per particle, with particles and active walls.
   std::vector<int> contact_counts() const;
   /// Strain energy stored in contacts and intact bonds (for the energy tests).

@@ -43,7 +43,7 @@ struct Metrics {
   /// of crack_fit where its rate rise passes kCrackRateRiseZ; otherwise (one bend, or a first bend
   /// on counting noise) the two-segment hinge.
   double crack_damage = 0.0;
-  double crack_damage_two_segment = 0.0;  ///< Pa, the hinge of the two-segment fit (sessions 1-9)
+  double crack_damage_two_segment = 0.0;  ///< Pa, the hinge of the two-segment fit (the earlier reading)
   std::size_t initiation_index = 0; ///< the samples of crack initiation and crack damage
   std::size_t damage_index = 0;
   std::size_t damage_two_segment_index = 0;
