@@ -1,6 +1,6 @@
-// A World's bytes (core/checkpoint.h): a World restored from them, with the rules from its
-// scenario, goes on bit for bit as the World that wrote them, on any thread count; bytes that
-// cannot be a World's are refused and change nothing.
+// A World's bytes (core/checkpoint.h) and a platen test's (lab/platen_test.h): restored, with the
+// rules from the scenario, they go on bit for bit as the World and test that wrote them, on any
+// thread count; bytes that cannot be a World's are refused and change nothing.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -10,6 +10,7 @@
 #include "app/run.h"
 #include "core/checkpoint.h"
 #include "core/state_hash.h"
+#include "lab/platen_test.h"
 
 namespace bpm2d {
 namespace {
@@ -112,6 +113,57 @@ TEST(Checkpoint, BytesThatCannotBeAWorldsAreRefusedAndChangeNothing) {
   corrupt.bonds.b[0] = static_cast<std::int32_t>(corrupt.p.size()) + 10;
   EXPECT_THROW(deserialize_world(serialize_world(corrupt), target), CheckpointError);
   EXPECT_EQ(state_hash(target), before) << "a refused load leaves the World as it was";
+}
+
+bool same_samples(const std::vector<Sample>& a, const std::vector<Sample>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].step != b[i].step || a[i].time != b[i].time || a[i].axial_strain != b[i].axial_strain ||
+        a[i].lateral_strain != b[i].lateral_strain || a[i].axial_stress != b[i].axial_stress ||
+        a[i].platen_force != b[i].platen_force || a[i].cracks_tension != b[i].cracks_tension ||
+        a[i].cracks_shear != b[i].cracks_shear)
+      return false;
+  return true;
+}
+
+TEST(Checkpoint, APlatenTestResumedFromItsBytesEndsAsTheUninterruptedOne) {
+  const Scenario s = every_law();
+  World specimen;
+  build_specimen(specimen, s);
+  World whole = specimen;
+  PlatenTestState st = begin_platen_test(whole, s.test, s.loading);
+  while (advance_platen_test(whole, st, s.loading, ControlObserver{})) {
+  }
+  const PlatenTestResult full = finish_platen_test(whole, st);
+  ASSERT_EQ(full.stop_reason, "post-peak");
+  const std::size_t n = full.series.size(), peak = full.metrics.peak_index;
+  ASSERT_GT(n, peak + 4);
+  // Stopped after the first sample, a third of the way to the peak, and half way down from it.
+  for (const std::size_t k : {std::size_t{1}, peak / 3, peak + (n - peak) / 2}) {
+    World w = specimen;
+    PlatenTestState part = begin_platen_test(w, s.test, s.loading);
+    for (std::size_t i = 0; i < k; ++i) ASSERT_TRUE(advance_platen_test(w, part, s.loading, ControlObserver{}));
+    const std::string world_bytes = serialize_world(w), test_bytes = serialize_platen_test(part);
+
+    World resumed;
+    resumed.rules = pair_rules(s);
+    deserialize_world(world_bytes, resumed);
+    resumed.set_threads(2, false);  // any thread count: the results do not depend on it
+    PlatenTestState st2 = deserialize_platen_test(test_bytes);
+    EXPECT_EQ(serialize_platen_test(st2), test_bytes) << "the round trip keeps every byte";
+    while (advance_platen_test(resumed, st2, s.loading, ControlObserver{})) {
+    }
+    const PlatenTestResult r = finish_platen_test(resumed, st2);
+    EXPECT_EQ(r.stop_reason, full.stop_reason) << "stopped after sample " << k;
+    EXPECT_TRUE(same_samples(r.series, full.series)) << "stopped after sample " << k;
+    EXPECT_EQ(r.steps, full.steps);
+    EXPECT_EQ(r.dt_over_critical_max, full.dt_over_critical_max);
+    EXPECT_EQ(r.metrics.peak_stress, full.metrics.peak_stress);
+    EXPECT_EQ(r.metrics.youngs_modulus, full.metrics.youngs_modulus);
+    EXPECT_EQ(r.metrics.crack_damage, full.metrics.crack_damage);
+    EXPECT_EQ(state_hash(resumed), state_hash(whole)) << "positions, bonds, contacts, the crack log";
+  }
+  EXPECT_THROW(deserialize_platen_test("\x01\x00\x00\x00"), CheckpointError);
 }
 
 }  // namespace

@@ -1,90 +1,8 @@
 #include "core/checkpoint.h"
 
-#include <array>
-#include <cstring>
-#include <type_traits>
 #include <vector>
 
 namespace bpm2d {
-
-namespace {
-
-/// Appends values as their bytes.
-struct Writer {
-  static constexpr bool reading = false;
-  std::string out;
-  void bytes(void* data, std::size_t n) { out.append(static_cast<const char*>(data), n); }
-  std::size_t count(std::size_t n, std::size_t /*element_size*/) {
-    std::uint64_t c = n;
-    bytes(&c, sizeof c);
-    return n;
-  }
-};
-
-/// Reads them back in the same order, refusing to read past the end.
-struct Reader {
-  static constexpr bool reading = true;
-  std::string_view in;
-  std::size_t pos = 0;
-  void bytes(void* data, std::size_t n) {
-    if (in.size() - pos < n)
-      throw CheckpointError("the World's bytes end early (" + std::to_string(in.size()) + " bytes, more expected at " +
-                            std::to_string(pos) + ")");
-    std::memcpy(data, in.data() + pos, n);
-    pos += n;
-  }
-  /// An element count that cannot need more bytes than are left (a corrupt count is refused
-  /// before it allocates).
-  std::size_t count(std::size_t /*current*/, std::size_t element_size) {
-    std::uint64_t c = 0;
-    bytes(&c, sizeof c);
-    if (element_size > 0 && c > (in.size() - pos) / element_size)
-      throw CheckpointError("the World's bytes hold an array of " + std::to_string(c) +
-                            " elements, more than the bytes left");
-    return static_cast<std::size_t>(c);
-  }
-};
-
-template <class A, class T>
-  requires(std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
-void io(A& a, T& v) {
-  a.bytes(&v, sizeof v);
-}
-template <class A, class T>
-  requires std::is_enum_v<T>
-void io(A& a, T& v) {
-  a.bytes(&v, sizeof v);
-}
-template <class A>
-void io(A& a, bool& v) {
-  std::uint8_t b = v ? 1 : 0;
-  a.bytes(&b, 1);
-  if (A::reading) {
-    if (b > 1) throw CheckpointError("the World's bytes hold a flag that is neither 0 nor 1");
-    v = b != 0;
-  }
-}
-template <class A>
-void io(A& a, Vec2& v) {
-  io(a, v.x());
-  io(a, v.y());
-}
-template <class A, class T, std::size_t N>
-void io(A& a, std::array<T, N>& v) {
-  for (T& x : v) io(a, x);
-}
-template <class A, class T>
-void io(A& a, std::vector<T>& v) {
-  // The smallest number of bytes one element takes, for the count's check when reading.
-  constexpr std::size_t least = std::is_arithmetic_v<T> || std::is_enum_v<T> ? sizeof(T) : 1;
-  const std::size_t n = a.count(v.size(), least);
-  if (A::reading) v.assign(n, T{});
-  if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
-    if (n > 0) a.bytes(v.data(), n * sizeof(T));
-  } else {
-    for (T& x : v) io(a, x);
-  }
-}
 
 // Structs field by field (their padding is not state). Each size check fails the build when a
 // field is added, so that the new field is added here too (and kWorldBytesVersion bumped). The
@@ -157,6 +75,8 @@ template <class A>
 void io(A& a, Adjacency& j) {
   io(a, j.offset), io(a, j.entry);
 }
+
+namespace {
 
 /// Throws unless every index of `idx` is in [0, n).
 void check_indices(const std::vector<std::int32_t>& idx, std::size_t n, const char* what) {
@@ -292,7 +212,7 @@ struct WorldArchive {
 };
 
 std::string serialize_world(const World& w) {
-  Writer out;
+  ByteWriter out;
   WorldArchive::io_all(out, const_cast<World&>(w));  // the writer only reads
   return std::move(out.out);
 }
@@ -300,7 +220,7 @@ std::string serialize_world(const World& w) {
 void deserialize_world(std::string_view bytes, World& w) {
   World next;
   next.rules = w.rules;
-  Reader in{bytes};
+  ByteReader in{bytes};
   WorldArchive::io_all(in, next);
   if (in.pos != bytes.size())
     throw CheckpointError("the World's bytes have " + std::to_string(bytes.size() - in.pos) +

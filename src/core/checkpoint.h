@@ -8,18 +8,13 @@
 #include <string>
 #include <string_view>
 
+#include "core/bytes.h"
 #include "core/world.h"
 
 namespace bpm2d {
 
 /// Bumped whenever a field is added to, removed from or reordered in the bytes.
 constexpr std::uint32_t kWorldBytesVersion = 1;
-
-/// The bytes cannot be a World's: truncated, or sizes and indices that do not fit together.
-class CheckpointError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Every piece of state the step reads or advances: particles, clumps, contacts and the three
 /// bond arrays with their forces and histories, walls, the crack log, joint planes, the time,

@@ -1,5 +1,7 @@
 #include "lab/platen_test.h"
 
+#include "core/bytes.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -37,7 +39,8 @@ struct LateralGauge {
     width0 = mean_x(w, right) - mean_x(w, left);
   }
   /// Compression positive: a widening specimen gives a negative lateral strain.
-  double strain(const World& w) const {
+  static double strain(const World& w, const std::vector<std::int32_t>& left,
+                       const std::vector<std::int32_t>& right, double width0) {
     if (width0 <= 0.0) return 0.0;
     return -((mean_x(w, right) - mean_x(w, left)) - width0) / width0;
   }
@@ -68,9 +71,9 @@ void track_critical_step(const World& world, PlatenTestResult& res) {
 }
 }  // namespace
 
-PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
-                                 const ControlObserver& observer) {
-  PlatenTestResult res;
+PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSettings& loading) {
+  PlatenTestState st;
+  PlatenTestResult& res = st.res;
   res.kind = kind;
   const std::size_t n = world.p.size();
   double ymin = std::numeric_limits<double>::max(), ymax = -ymin, xmin = ymin, xmax = -ymin;
@@ -84,9 +87,9 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
   res.height = ymax - ymin;
   const double kw = world.wall_settings().kn_factor * 2.0 * world.rules.materials.at(0).Ec;
   for (auto& w : world.walls) w.active = false;
-  const auto bottom = world.add_wall({Vec2(0, ymin), Vec2(0, 1), Vec2(0, 0), kw});
-  const auto top = world.add_wall({Vec2(0, ymax), Vec2(0, -1), Vec2(0, 0), kw});
-  for (const auto w : {bottom, top}) {
+  st.bottom = world.add_wall({Vec2(0, ymin), Vec2(0, 1), Vec2(0, 0), kw});
+  st.top = world.add_wall({Vec2(0, ymax), Vec2(0, -1), Vec2(0, 0), kw});
+  for (const auto w : {st.bottom, st.top}) {
     world.walls[w].mu = loading.platen_friction;
     world.walls[w].ks = kw / world.rules.materials.at(0).kn_ks;
   }
@@ -95,18 +98,24 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
   res.dt = world.dt();
   world.reset_reference_positions();
   world.cracks.clear();
-  std::size_t counted = 0;
-  std::int64_t tension = 0, shear = 0;
 
   LateralGauge gauge;
   gauge.init(world, 0.5 * (ymin + ymax));
-  const double h0 = res.height;
-  const double ramp_time = loading.ramp_strain * h0 / (2.0 * loading.platen_velocity);
-  const double force_to_stress =
-      kind == TestKind::Uniaxial ? 1.0 / res.width : 2.0 / (std::numbers::pi * res.width);
+  st.gauge_left = std::move(gauge.left);
+  st.gauge_right = std::move(gauge.right);
+  st.gauge_width0 = gauge.width0;
+  st.h0 = res.height;
+  st.ramp_time = loading.ramp_strain * st.h0 / (2.0 * loading.platen_velocity);
+  st.force_to_stress = kind == TestKind::Uniaxial ? 1.0 / res.width : 2.0 / (std::numbers::pi * res.width);
+  st.control.platen_velocity = loading.platen_velocity;
+  res.start_step = world.step_count();
+  res.start_time = world.time();
+  return st;
+}
 
-  PlatenControl control;
-  control.platen_velocity = loading.platen_velocity;
+bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSettings& loading,
+                         const ControlObserver& observer) {
+  PlatenTestResult& res = st.res;
   const auto g = [](double v) {
     char b[32];
     std::snprintf(b, sizeof b, "%.4g", v);
@@ -119,84 +128,146 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
     res.metrics = analyze(res.series);
     throw TestFailed(why, res);
   };
-  double peak = 0.0, peak_strain = 0.0;
-  const std::int64_t start = world.step_count();
-  const double t0 = world.time();
-  const auto wall0 = std::chrono::steady_clock::now();
-  res.start_step = start;
-  res.start_time = t0;
-  for (;;) {
-    const double t = world.time() - t0;
-    const double v = control.platen_velocity * (ramp_time > 0.0 ? std::min(1.0, t / ramp_time) : 1.0);
-    world.walls[bottom].velocity = Vec2(0, v);
-    world.walls[top].velocity = Vec2(0, -v);
-    try {
-      world.run(loading.record_every);
-    } catch (const AssemblyBlewUp& e) {
-      fail("at test step " + std::to_string(world.step_count() - start) + ": " + e.what());
-    }
-
-    Sample s;
-    s.step = world.step_count() - start;
-    s.time = world.time() - t0;
-    const double gap = world.walls[top].point.y() - world.walls[bottom].point.y();
-    s.axial_strain = (h0 - gap) / h0;
-    s.lateral_strain = gauge.strain(world);
-    s.platen_force = 0.5 * (world.walls[top].force + world.walls[bottom].force);
-    s.axial_stress = s.platen_force * force_to_stress;
-    // The crack log only grows during the test: count the new entries since the last sample.
-    for (; counted < world.cracks.size(); ++counted)
-      (world.cracks[counted].mode == CrackMode::Tension ? tension : shear)++;
-    s.cracks_tension = tension;
-    s.cracks_shear = shear;
-    // Impossible measurements end the test here, before the sample joins the series.
-    if (!std::isfinite(s.axial_stress) || !std::isfinite(s.axial_strain) || !std::isfinite(s.lateral_strain))
-      fail("at test step " + std::to_string(s.step) +
-           ": the measured stress or strain is no longer a number: the assembly blew up (a smaller solver.dt_safety, or check solver.mass_scale and the stiffnesses)");
-    if (gap <= 0.0)
-      fail("at test step " + std::to_string(s.step) + ": the platens passed each other (axial strain " + g(100.0 * s.axial_strain) +
-           " %): each sample's platen travel outran the specimen (check solver.mass_scale, solver.dt_s and "
-           "test.platen_velocity_m_s)");
-    res.series.push_back(s);
-    if (res.series.size() % 10 == 1) track_critical_step(world, res);
-    if (s.axial_stress > peak) {
-      peak = s.axial_stress;
-      peak_strain = s.axial_strain;
-    }
-    if (observer) {
-      observer(world, s, control);
-      if (control.stop) {
-        res.stop_reason = control.stop_reason.empty() ? "stopped by observer" : control.stop_reason;
-        break;
-      }
-    }
-    // Post-peak: below the fraction of peak, with cracks, and beyond the peak strain by a tenth of
-    // it, so a brief local drop (a grain crushed at a platen) does not end the test. Only while the
-    // platens close: a hold or an unload lowers the stress on purpose.
-    if (control.platen_velocity > 0.0 && s.cracks() > 0 && s.axial_strain > 1.1 * peak_strain &&
-        s.axial_stress < loading.stop_fraction * peak) {
-      res.stop_reason = "post-peak";
-      break;
-    }
-    if (s.axial_strain >= loading.max_axial_strain) {
-      res.stop_reason = "max axial strain";
-      break;
-    }
-    if (s.step >= loading.max_steps)
-      fail("the test reached test.max_steps = " + std::to_string(loading.max_steps) +
-           " steps without its stop (post-peak or test.max_axial_strain; axial strain " +
-           g(100.0 * s.axial_strain) + " %): raise test.max_steps, or check "
-           "test.platen_velocity_m_s and the stop keys");
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > loading.max_wall_seconds)
-      fail("the test ran longer than test.max_wall_s = " + g(loading.max_wall_seconds) +
-           " s at test step " + std::to_string(s.step) + " (axial strain " + g(100.0 * s.axial_strain) +
-           " %): raise test.max_wall_s, or check test.platen_velocity_m_s and the stop keys");
+  const std::int64_t start = res.start_step;
+  const double t0 = res.start_time;
+  const std::size_t bottom = static_cast<std::size_t>(st.bottom), top = static_cast<std::size_t>(st.top);
+  const double t = world.time() - t0;
+  const double v = st.control.platen_velocity * (st.ramp_time > 0.0 ? std::min(1.0, t / st.ramp_time) : 1.0);
+  world.walls[bottom].velocity = Vec2(0, v);
+  world.walls[top].velocity = Vec2(0, -v);
+  try {
+    world.run(loading.record_every);
+  } catch (const AssemblyBlewUp& e) {
+    fail("at test step " + std::to_string(world.step_count() - start) + ": " + e.what());
   }
-  res.steps = world.step_count() - start;
+
+  Sample s;
+  s.step = world.step_count() - start;
+  s.time = world.time() - t0;
+  const double gap = world.walls[top].point.y() - world.walls[bottom].point.y();
+  s.axial_strain = (st.h0 - gap) / st.h0;
+  s.lateral_strain = LateralGauge::strain(world, st.gauge_left, st.gauge_right, st.gauge_width0);
+  s.platen_force = 0.5 * (world.walls[top].force + world.walls[bottom].force);
+  s.axial_stress = s.platen_force * st.force_to_stress;
+  // The crack log only grows during the test: count the new entries since the last sample.
+  for (; st.counted < world.cracks.size(); ++st.counted)
+    (world.cracks[st.counted].mode == CrackMode::Tension ? st.tension : st.shear)++;
+  s.cracks_tension = st.tension;
+  s.cracks_shear = st.shear;
+  // Impossible measurements end the test here, before the sample joins the series.
+  if (!std::isfinite(s.axial_stress) || !std::isfinite(s.axial_strain) || !std::isfinite(s.lateral_strain))
+    fail("at test step " + std::to_string(s.step) +
+         ": the measured stress or strain is no longer a number: the assembly blew up (a smaller solver.dt_safety, or check solver.mass_scale and the stiffnesses)");
+  if (gap <= 0.0)
+    fail("at test step " + std::to_string(s.step) + ": the platens passed each other (axial strain " + g(100.0 * s.axial_strain) +
+         " %): each sample's platen travel outran the specimen (check solver.mass_scale, solver.dt_s and "
+         "test.platen_velocity_m_s)");
+  res.series.push_back(s);
+  if (res.series.size() % 10 == 1) track_critical_step(world, res);
+  if (s.axial_stress > st.peak) {
+    st.peak = s.axial_stress;
+    st.peak_strain = s.axial_strain;
+  }
+  if (observer) {
+    observer(world, s, st.control);
+    if (st.control.stop) {
+      res.stop_reason = st.control.stop_reason.empty() ? "stopped by observer" : st.control.stop_reason;
+      return false;
+    }
+  }
+  // Post-peak: below the fraction of peak, with cracks, and beyond the peak strain by a tenth of
+  // it, so a brief local drop (a grain crushed at a platen) does not end the test. Only while the
+  // platens close: a hold or an unload lowers the stress on purpose.
+  if (st.control.platen_velocity > 0.0 && s.cracks() > 0 && s.axial_strain > 1.1 * st.peak_strain &&
+      s.axial_stress < loading.stop_fraction * st.peak) {
+    res.stop_reason = "post-peak";
+    return false;
+  }
+  if (s.axial_strain >= loading.max_axial_strain) {
+    res.stop_reason = "max axial strain";
+    return false;
+  }
+  if (s.step >= loading.max_steps)
+    fail("the test reached test.max_steps = " + std::to_string(loading.max_steps) +
+         " steps without its stop (post-peak or test.max_axial_strain; axial strain " +
+         g(100.0 * s.axial_strain) + " %): raise test.max_steps, or check "
+         "test.platen_velocity_m_s and the stop keys");
+  return true;
+}
+
+PlatenTestResult finish_platen_test(const World& world, PlatenTestState& st) {
+  PlatenTestResult& res = st.res;
+  res.steps = world.step_count() - res.start_step;
   track_critical_step(world, res);
   res.metrics = analyze(res.series);
-  res.tensile_strength = kind == TestKind::Brazilian ? res.metrics.peak_stress : 0.0;
+  res.tensile_strength = res.kind == TestKind::Brazilian ? res.metrics.peak_stress : 0.0;
   return res;
+}
+
+template <class A>
+void io(A& a, Sample& s) {
+  static_assert(sizeof(Sample) == 8 * sizeof(double), "a field was added: serialise it here");
+  io(a, s.step), io(a, s.time), io(a, s.axial_strain), io(a, s.lateral_strain), io(a, s.axial_stress);
+  io(a, s.platen_force), io(a, s.cracks_tension), io(a, s.cracks_shear);
+}
+
+namespace {
+/// The one list of a platen test's state in its bytes (the metrics are computed at its end).
+template <class A>
+void io_state(A& a, PlatenTestState& st) {
+  constexpr std::uint32_t kVersion = 1;
+  std::uint32_t version = kVersion;
+  io(a, version);
+  if (version != kVersion)
+    throw CheckpointError("a platen test's bytes of version " + std::to_string(version) + ", not " +
+                          std::to_string(kVersion));
+  PlatenTestResult& r = st.res;
+  io(a, r.kind), io(a, r.series), io(a, r.width), io(a, r.height), io(a, r.tensile_strength), io(a, r.dt);
+  io(a, r.dt_over_critical_max), io(a, r.dt_over_critical_max_strain), io(a, r.steps), io(a, r.start_step);
+  io(a, r.start_time), io(a, r.stop_reason);
+  io(a, st.bottom), io(a, st.top), io(a, st.gauge_left), io(a, st.gauge_right), io(a, st.gauge_width0);
+  io(a, st.h0), io(a, st.ramp_time), io(a, st.force_to_stress);
+  io(a, st.control.platen_velocity), io(a, st.control.stop), io(a, st.control.stop_reason);
+  io(a, st.peak), io(a, st.peak_strain), io(a, st.counted), io(a, st.tension), io(a, st.shear);
+}
+}  // namespace
+
+std::string serialize_platen_test(const PlatenTestState& st) {
+  ByteWriter out;
+  io_state(out, const_cast<PlatenTestState&>(st));  // the writer only reads
+  return std::move(out.out);
+}
+
+PlatenTestState deserialize_platen_test(std::string_view bytes) {
+  PlatenTestState st;
+  ByteReader in{bytes};
+  io_state(in, st);
+  if (in.pos != bytes.size())
+    throw CheckpointError("a platen test's bytes have " + std::to_string(bytes.size() - in.pos) + " bytes left over");
+  return st;
+}
+
+PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
+                                 const ControlObserver& observer) {
+  PlatenTestState st = begin_platen_test(world, kind, loading);
+  const auto wall0 = std::chrono::steady_clock::now();
+  while (advance_platen_test(world, st, loading, observer)) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > loading.max_wall_seconds) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.4g", loading.max_wall_seconds);
+      const Sample& s = st.res.series.back();
+      char strain[32];
+      std::snprintf(strain, sizeof strain, "%.4g", 100.0 * s.axial_strain);
+      st.res.steps = world.step_count() - st.res.start_step;
+      st.res.stop_reason = "failure";
+      st.res.metrics = analyze(st.res.series);
+      throw TestFailed(std::string("the test ran longer than test.max_wall_s = ") + b + " s at test step " +
+                           std::to_string(s.step) + " (axial strain " + strain +
+                           " %): raise test.max_wall_s, or check test.platen_velocity_m_s and the stop keys",
+                       st.res);
+    }
+  }
+  return finish_platen_test(world, st);
 }
 
 }  // namespace bpm2d

@@ -5,6 +5,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -56,6 +57,36 @@ struct PlatenControl {
 };
 /// An observer that may steer the loading; it sees the control as the loop will apply it next.
 using ControlObserver = std::function<void(const World&, const Sample&, PlatenControl&)>;
+
+/// A platen test in progress: everything the loop carries from one sample to the next, so that a
+/// test saved with its World (core/checkpoint.h) after any sample goes on bit for bit.
+struct PlatenTestState {
+  PlatenTestResult res;                   ///< the samples so far and what the test set up
+  std::int32_t bottom = 0, top = 0;       ///< the platens' indices in World::walls
+  std::vector<std::int32_t> gauge_left, gauge_right;  ///< lateral gauge particles
+  double gauge_width0 = 0.0;              ///< m, the gauges' initial distance
+  double h0 = 0.0;                        ///< m, initial platen gap
+  double ramp_time = 0.0;                 ///< s, of the platens' start-up ramp
+  double force_to_stress = 0.0;           ///< 1/m
+  PlatenControl control;
+  double peak = 0.0, peak_strain = 0.0;   ///< Pa and strain of the highest sample so far
+  std::size_t counted = 0;                ///< crack-log entries counted into the samples
+  std::int64_t tension = 0, shear = 0;
+};
+
+/// The test's start: platens placed on the specimen, time step set, gauges chosen.
+PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSettings& loading);
+/// One sample: record_every steps, then the sample, the observer and the stops. Returns false
+/// once the test has ended (st.res.stop_reason says why); throws TestFailed as run_platen_test.
+bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSettings& loading,
+                         const ControlObserver& observer);
+/// The test's end: steps, the last critical-step check, the metrics.
+PlatenTestResult finish_platen_test(const World& world, PlatenTestState& st);
+
+/// A platen test's state as bytes and back (core/bytes.h), for checkpoints; throws
+/// CheckpointError on bytes that are not one.
+std::string serialize_platen_test(const PlatenTestState& st);
+PlatenTestState deserialize_platen_test(std::string_view bytes);
 
 /// Places platens on the specimen's top and bottom, moves them towards each other at the loading
 /// velocity (ramped up over ramp_strain), records a sample every record_every steps and stops at the
