@@ -90,6 +90,19 @@ const BadInput kCases[] = {
     {{"compare", "--data", "@/zero.csv", "--scenario", "small_ucs"}, "@/zero.csv:2: no positive axial stress"},
     {{"loop", "--data", "@/empty.csv"}, "@/empty.csv:1: empty file: no header row"},
     {{"compare", "--data", "@/empty.csv", "--scenario", "small_ucs"}, "@/empty.csv:1: empty file"},
+    {{"compare", "--data", "@/nan.csv", "--scenario", "small_ucs"}, "@/nan.csv:3: column 'axial_stress_MPa': 'nan' is not finite"},
+    {{"compare", "--data", "@/text.csv", "--scenario", "small_ucs"}, "@/text.csv:3: column 'axial_stress_MPa': 'abc' is not a number"},
+    {{"loop", "--data", "@/header.csv"}, "@/header.csv:1: no data rows after the header"},
+    // Command-line values: one line each, exit status 2 like every bad input (CLI11 printed the
+    // range up to 1.8e308 written out and exited 105).
+    {{"run", "small_ucs", "--threads", "-1"}, "--threads: must not be negative, got -1"},
+    {{"run", "small_ucs", "--seed", "-5"}, "--seed: must not be negative, got -5"},
+    {{"run", "small_ucs", "--threads", "two"}, "Could not convert: --threads = two"},
+    {{"study", "@/empty.toml", "--seeds", "0"}, "--seeds: must be positive, got 0"},
+    // A specimen too large or too small for its particles, refused before genesis.
+    {{"run", "small_ucs", "--set", "specimen.Rmin_mm=0.001"}, "more than 2,000,000: raise specimen.Rmin_mm or shrink the specimen"},
+    {{"run", "small_ucs", "--set", "specimen.Rmin_mm=30"}, "key 'specimen.width_mm' must be at least 10 x Rmax"},
+    {{"run", "small_ucs", "--set", "test.record_every=0"}, "key 'test.record_every' must be >= 1, got 0"},
 };
 
 std::string expand(std::string s, const std::string& dir) {
@@ -105,6 +118,10 @@ class BadInputTable : public ::testing::Test {
     ASSERT_EQ(::mkfifo((dir_ / "fifo").c_str(), 0600), 0);
     std::ofstream(dir_ / "empty.toml").flush();
     std::ofstream(dir_ / "empty.csv").flush();
+    const char* header = "axial_strain,lateral_strain,axial_stress_MPa\n";
+    std::ofstream(dir_ / "header.csv") << header;
+    std::ofstream(dir_ / "nan.csv") << header << "0,0,0\n0.001,0,nan\n0.002,0,20\n0.003,0,30\n0.004,0,20\n";
+    std::ofstream(dir_ / "text.csv") << header << "0,0,0\n0.001,0,abc\n0.002,0,20\n";
     std::ofstream(dir_ / "comments.toml") << "# a scenario\n\n# nothing set yet\n";
     std::ofstream(dir_ / "syntax.toml") << "specimen = [\n";
     std::ofstream(dir_ / "typo.toml") << "[specimen]\nwidht_mm = 7\n";
@@ -147,7 +164,7 @@ TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
     EXPECT_FALSE(fs::exists(out)) << shown;
     EXPECT_EQ(output.find("genesis"), std::string::npos) << shown << ": refused only after genesis\n" << output;
   }
-  EXPECT_GE(index, 53);
+  EXPECT_GE(index, 63);
 }
 
 

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -58,6 +59,29 @@ void print_report(const RunReport& r) {
 }
 
 
+/// A number that must not be negative, or must be positive: CLI11's own checks name the range up
+/// to the largest double (1.8e308 written out) where a user needs one line.
+double parsed_number(const std::string& v, bool& ok) {
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  ok = end != v.c_str() && *end == '\0';
+  return x;
+}
+const CLI::Validator kNotNegative(
+    [](std::string& v) {
+      bool ok = false;
+      const double x = parsed_number(v, ok);
+      return ok && x < 0.0 ? "must not be negative, got " + v : std::string();
+    },
+    "NUMBER >= 0", "not negative");
+const CLI::Validator kPositive(
+    [](std::string& v) {
+      bool ok = false;
+      const double x = parsed_number(v, ok);
+      return ok && !(x > 0.0) ? "must be positive, got " + v : std::string();
+    },
+    "NUMBER > 0", "positive");
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -72,8 +96,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> assignments;
   run->add_option("scenario", scenario_arg, "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
   run->add_option("--out", out_dir, "Output folder (default: captures/<scenario name>)");
-  run->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")->check(CLI::NonNegativeNumber);
-  run->add_option("--seed", seed, "Override the scenario's seed")->check(CLI::NonNegativeNumber);
+  run->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")->check(kNotNegative);
+  run->add_option("--seed", seed, "Override the scenario's seed")->check(kNotNegative);
   run->add_option("--set", assignments, "Set a scenario key, KEY=VALUE (repeatable; `bpm2d keys` lists them)");
   run->add_flag("--quiet", quiet, "No progress line");
   run->add_flag("--no-figures", no_figures, "Skip the PNG figure");
@@ -84,15 +108,15 @@ int main(int argc, char** argv) {
       "live", "Run a scenario while commands on stdin steer it; DIR/live.png shows the latest frame");
   live->add_option("scenario", scenario_arg, "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
   live->add_option("--out", out_dir, "Output folder (default: captures/<scenario name>)");
-  live->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")->check(CLI::NonNegativeNumber);
-  live->add_option("--seed", seed, "Override the scenario's seed")->check(CLI::NonNegativeNumber);
+  live->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")->check(kNotNegative);
+  live->add_option("--seed", seed, "Override the scenario's seed")->check(kNotNegative);
   live->footer("Commands, one per line, applied at the next sample: pause, resume, step N, layer NAME on|off,\n"
                "capture FILE.png, vtk FILE.vtp, video_start FILE.mp4, video_stop [FILE], set_velocity V,\n"
                "print TEXT, click BUTTON, quit. End of input: the run goes on to its end.");
 
   auto* bench = app.add_subcommand("bench", "Benchmark: ns per particle-step on the DanBa and biotite UCS specimens");
   BenchOptions bopt;
-  bench->add_option("--steps", bopt.steps, "Timed steps per case")->check(CLI::PositiveNumber);
+  bench->add_option("--steps", bopt.steps, "Timed steps per case")->check(kPositive);
   bench->add_option("--rmin-mm", bopt.rmin_mm, "Biotite specimen Rmin values (mm)");
   bench->add_option("--threads", bopt.threads, "Thread counts to time (default: 1 2)");
   bool no_load = false, no_limits = false, no_scaling = false;
@@ -103,8 +127,8 @@ int main(int argc, char** argv) {
 
   auto* rbench = app.add_subcommand("render-bench", "Benchmark: snapshot, render, PNG and video frame times on a real specimen");
   RenderBenchOptions ropt;
-  rbench->add_option("--rmin-mm", ropt.rmin_mm, "Specimen Rmin (mm); 0.25 gives about 12,000 particles")->check(CLI::PositiveNumber);
-  rbench->add_option("--frames", ropt.frames, "Timed frames")->check(CLI::PositiveNumber);
+  rbench->add_option("--rmin-mm", ropt.rmin_mm, "Specimen Rmin (mm); 0.25 gives about 12,000 particles")->check(kPositive);
+  rbench->add_option("--frames", ropt.frames, "Timed frames")->check(kPositive);
   rbench->add_option("--width", ropt.width, "Frame width (px)")->check(CLI::Range(16, 3840));
   rbench->add_option("--height", ropt.height, "Frame height (px)")->check(CLI::Range(16, 2160));
 
@@ -113,7 +137,7 @@ int main(int argc, char** argv) {
   study->add_option("file", study_file, "Study file")->required();
   study->add_option("--out", study_out, "Output folder (default: captures/<study name>)");
   int study_seeds = 0;
-  study->add_option("--seeds", study_seeds, "Override the number of seeds")->check(CLI::PositiveNumber);
+  study->add_option("--seeds", study_seeds, "Override the number of seeds")->check(kPositive);
   bool study_resume = false;
   study->add_flag("--resume", study_resume,
                   "Take each finished kept run (study.keep_runs) of the same scenario and build instead of "
@@ -143,8 +167,8 @@ int main(int argc, char** argv) {
   loop->add_option("--seeds", lopt.seeds, "Seeds per evaluation")->check(CLI::Range(1, 20));
   loop->add_option("--max-runs", lopt.max_runs, "Run budget of the whole loop")->check(CLI::Range(4, 2000));
   loop->add_option("--fit-iterations", lopt.fit_iterations, "Evaluations per candidate effect")->check(CLI::Range(1, 50));
-  loop->add_option("--width-mm", lopt.width_mm, "Loop specimen width, mm (0: the scenario's)")->check(CLI::NonNegativeNumber);
-  loop->add_option("--height-mm", lopt.height_mm, "Loop specimen height, mm (0: the scenario's)")->check(CLI::NonNegativeNumber);
+  loop->add_option("--width-mm", lopt.width_mm, "Loop specimen width, mm (0: the scenario's)")->check(kNotNegative);
+  loop->add_option("--height-mm", lopt.height_mm, "Loop specimen height, mm (0: the scenario's)")->check(kNotNegative);
   bool no_calibrate = false;
   loop->add_flag("--no-calibrate", no_calibrate, "Skip step 1 (start from the scenario as it is)");
 
@@ -156,7 +180,13 @@ int main(int argc, char** argv) {
   auto* keys = app.add_subcommand("keys", "Print every scenario key (Markdown)");
   auto* list = app.add_subcommand("scenarios", "List the built-in scenarios");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every refused argument is bad input, exit status 2 as a bad
+    // scenario's (CLI11's own codes run from 100 up).
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   try {
     if (*run || *live) {
       Scenario s = with_assignments(resolve_scenario(scenario_arg), assignments);
