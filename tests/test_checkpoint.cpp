@@ -1,11 +1,19 @@
 // A World's bytes (core/checkpoint.h) and a platen test's (lab/platen_test.h): restored, with the
 // rules from the scenario, they go on bit for bit as the World and test that wrote them, on any
-// thread count; bytes that cannot be a World's are refused and change nothing.
+// thread count; bytes that cannot be a World's are refused and change nothing. The checkpoint
+// file (app/checkpoint_file.h) reads back what it wrote and names what is wrong with a damaged,
+// truncated or foreign file.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
+#include "app/checkpoint_file.h"
 #include "app/model.h"
 #include "app/run.h"
 #include "core/checkpoint.h"
@@ -164,6 +172,69 @@ TEST(Checkpoint, APlatenTestResumedFromItsBytesEndsAsTheUninterruptedOne) {
     EXPECT_EQ(state_hash(resumed), state_hash(whole)) << "positions, bonds, contacts, the crack log";
   }
   EXPECT_THROW(deserialize_platen_test("\x01\x00\x00\x00"), CheckpointError);
+}
+
+std::string slurp_bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void write_bytes(const std::filesystem::path& p, const std::string& bytes) {
+  std::ofstream(p, std::ios::binary) << bytes;
+}
+
+/// The message of the CheckpointError that reading `p` throws ("" if none).
+std::string refusal(const std::filesystem::path& p) {
+  try {
+    read_checkpoint_file(p);
+  } catch (const CheckpointError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CheckpointFile, ReadsBackWhatItWroteAndRefusesADamagedOrForeignFile) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("bpm2d_ckpt_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  CheckpointContents c;
+  c.build_id = "0123456789abcdef";
+  c.scenario = "seed = 3\n";
+  c.world = std::string("\0\1\2 world", 10);
+  c.test = "test bytes";
+  c.run = "{\"genesis_seconds\": 1.5}";
+  const fs::path file = dir / "checkpoint.bpm2d";
+  write_checkpoint_file(file, c);
+  std::size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) entries += e.is_regular_file() ? 1 : 0;
+  EXPECT_EQ(entries, 1u) << "no temporary file left beside it";
+  const CheckpointContents back = read_checkpoint_file(file);
+  EXPECT_EQ(back.build_id, c.build_id);
+  EXPECT_EQ(back.scenario, c.scenario);
+  EXPECT_EQ(back.world, c.world);
+  EXPECT_EQ(back.test, c.test);
+  EXPECT_EQ(back.run, c.run);
+
+  const std::string good = slurp_bytes(file);
+  const fs::path bad = dir / "bad.bpm2d";
+  write_bytes(bad, good.substr(0, good.size() - 1));
+  EXPECT_NE(refusal(bad).find("cut short or grown"), std::string::npos) << refusal(bad);
+  std::string flipped = good;
+  flipped[flipped.size() - 3] ^= 0x20;
+  write_bytes(bad, flipped);
+  EXPECT_NE(refusal(bad).find("checksum does not match: the file is damaged"), std::string::npos) << refusal(bad);
+  std::string version = good;
+  version[8] = 9;  // the file version follows the 8-byte magic
+  write_bytes(bad, version);
+  EXPECT_NE(refusal(bad).find("file version 9"), std::string::npos) << refusal(bad);
+  write_bytes(bad, "seed = 3\n");
+  EXPECT_NE(refusal(bad).find("'" + bad.string() + "': it is not a bpm2d checkpoint"), std::string::npos)
+      << refusal(bad);
+  write_bytes(bad, "");
+  EXPECT_NE(refusal(bad).find("end early"), std::string::npos) << refusal(bad);
+  EXPECT_NE(refusal(dir / "missing.bpm2d").find("cannot open checkpoint"), std::string::npos);
+  fs::remove_all(dir);
 }
 
 }  // namespace
