@@ -359,6 +359,51 @@ TEST(Verification, WaveInABondedChainTravelsAtTwoRSqrtKnAOverM) {
   std::printf("[ measured ] wave speed %.1f m/s against l sqrt(K / m) = %.1f m/s\n", speed, c);
 }
 
+// A cantilever: a straight chain of N + 1 bonded disks, disk 0 clamped, the tip disk moved
+// across the chain by delta and held there with its rotation free; damped to rest. The chain is
+// a discrete beam of rigid disks and elastic joints: the bond at joint i (contact point l = R +
+// gap / 2 past disk i - 1) carries the shear P and the moment P (2 (N - i) + 1) l, so
+//   dtheta_i = P (2 (N - i) + 1) l / Kr,   theta_i = sum_{j <= i} dtheta_j,
+//   y_i - y_{i-1} - l (theta_i + theta_{i-1}) = P / Ks   (the contact point's shear slip),
+// with Kr = kn_bar I and Ks = ks_bar A. The tip's deflection y_N fixes P, and with it the tip's
+// rotation theta_N. The gap keeps the pairs' linear contacts out of it (the bonds alone act).
+TEST(Verification, CantileverChainBendsAsADiscreteBeamOfItsBonds) {
+  const int n = 10;  // joints
+  const double R = test::kPairR, gap = 2e-6 * R, l = R + 0.5 * gap;
+  MaterialSettings mat = test::test_material(1e15, 1e15);
+  World w;
+  w.add_material(mat);
+  StepSettings st;
+  st.threads = 1;  // damping 0.7: the chain comes to rest
+  w.set_step_settings(st);
+  for (int i = 0; i <= n; ++i) w.add_particle(Vec2(i * 2.0 * l, 0.0), R, 0);
+  ASSERT_EQ(w.install_bonds(0.01, 1), std::size_t(n));
+  w.update_dt();
+  const ParallelBond& b = w.bonds.law[0];
+  const double Kr = b.kn * b.inertia, Ks = b.ks * b.area;
+  // Closed form per unit tip force.
+  std::vector<double> theta(n + 1, 0.0), y(n + 1, 0.0);
+  for (int i = 1; i <= n; ++i) {
+    theta[i] = theta[i - 1] + (2.0 * (n - i) + 1.0) * l / Kr;
+    y[i] = y[i - 1] + l * (theta[i] + theta[i - 1]) + 1.0 / Ks;
+  }
+  const double delta = 1e-6 * R;
+  const double P = delta / y[n], theta_tip = P * theta[n];
+  w.p.fixed[0] = 7;
+  w.p.fixed[n] = 3;  // tip: x and y prescribed, rotation free
+  const int ramp = 2000;
+  w.p.v[n] = Vec2(0.0, delta / (ramp * w.dt()));
+  w.run(ramp);
+  w.p.v[n] = Vec2(0.0, 0.0);
+  w.run(200000);
+  ASSERT_NEAR(w.p.x[n].y(), delta, 1e-9 * delta);
+  const double force = -w.bond_force({BondLaw::Parallel, n - 1}).force_b.y();  // the tip pulls back
+  EXPECT_NEAR(force, P, 1e-3 * P);
+  EXPECT_NEAR(w.p.rot[n], theta_tip, 1e-3 * std::fabs(theta_tip));
+  std::printf("[ measured ] tip force %.6g N/m against %.6g, tip rotation %.6g against %.6g rad\n", force, P,
+              w.p.rot[n], theta_tip);
+}
+
 // The blow-up guard (World::set_blowup_guard, on by default): the step in which a state stops
 // being a number, or a particle's displacement since the neighbour build passes half the skin by
 // half the smallest radius (it moved at least half that radius in the step), throws AssemblyBlewUp.
