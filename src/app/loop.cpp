@@ -15,6 +15,7 @@
 #include "app/scenario_schema.h"
 #include "app/study.h"
 #include "app/toml_file.h"
+#include "lab/format.h"
 
 namespace bpm2d {
 
@@ -272,11 +273,6 @@ Diagnosis diagnose_targets(const TargetError& te) {
   return d;
 }
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 nlohmann::json curve_error_json(const CurveError& e) {
   return {{"error_pct", e.error_pct},         {"axial_rms_pct", e.axial_rms_pct},
@@ -320,8 +316,8 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
           al = ea.lateral_residual[j];
         }
       rd << eb.levels[i] / 1e6 << ' ' << eb.axial_residual[i] * 100 << ' ' << eb.lateral_residual[i] * 100 << ' '
-         << (std::isfinite(aa) ? fmt("%.6g", aa * 100) : "NaN") << ' '
-         << (std::isfinite(al) ? fmt("%.6g", al * 100) : "NaN") << '\n';
+         << (std::isfinite(aa) ? format_number("%.6g", aa * 100) : "NaN") << ' '
+         << (std::isfinite(al) ? format_number("%.6g", al * 100) : "NaN") << '\n';
     }
   } else {
     int k = 0;
@@ -361,7 +357,7 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
     for (const auto* e : {&before, &after}) span_all(loading_branch(from_samples(e->series.front())));
     const double ds = 0.25 * (shi - slo), dv = 0.25 * (vhi - vlo);
     if (ds > 0) g << "set xrange [" << (slo - ds) * 100 << ":" << (shi + ds) * 100 << "]\n";
-    if (dv > 0) vol_range = "set xrange [" + fmt("%.6g", (vlo - dv) * 100) + ":" + fmt("%.6g", (vhi + dv) * 100) + "]\n";
+    if (dv > 0) vol_range = "set xrange [" + format_number("%.6g", (vlo - dv) * 100) + ":" + format_number("%.6g", (vhi + dv) * 100) + "]\n";
     meas_ax = gp_quote(mfile) + " u 1:4 w l lw 3 lc rgb '#000000' t 'measured', ";
     meas_lat = cx.measured.has_lateral ? gp_quote(mfile) + " u 2:4 w l lw 3 lc rgb '#000000' notitle, " : "";
     meas_vol = cx.measured.has_lateral ? gp_quote(mfile) + " u 3:4 w l lw 3 lc rgb '#000000' t 'measured', " : "";
@@ -567,8 +563,8 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     if (!cx.unfailed && std::isfinite(ci) && ci > 0.1 && ci < 0.9) target("crack_initiation_over_peak", ci, 0.04);
     if (cx.unfailed)
       rep["strength_target"] = {{"MPa", cx.meas.peak / 1e6},
-                                {"why", "the record unloads without failing at " + fmt("%.1f", cx.R.peak_stress / 1e6) +
-                                            " MPa; crack damage (" + fmt("%.1f", finite_or(cx.R.crack_damage_stress, cx.R.peak_stress) / 1e6) +
+                                {"why", "the record unloads without failing at " + format_number("%.1f", cx.R.peak_stress / 1e6) +
+                                            " MPa; crack damage (" + format_number("%.1f", finite_or(cx.R.crack_damage_stress, cx.R.peak_stress) / 1e6) +
                                             " MPa, the maximum when the volumetric strain does not reverse) is at most "
                                             "85 % of the strength (paper section 4.2), so the model gets the least "
                                             "strength that allows; the peak error counts only a simulated peak below "
@@ -699,8 +695,8 @@ nlohmann::json run_loop(const LoopOptions& opt) {
       st.conjugate = true;
       st.normal_deg = 45.0;
       st.open_fraction = 0.3;
-      form = "bridged cracks in conjugate sets (normal stiffness x " + fmt("%.2g", kBridgedNormalRatio) +
-             "): the measured specimen narrows at first, apparent Poisson's ratio " + fmt("%.3f", cx.meas.nu_low) +
+      form = "bridged cracks in conjugate sets (normal stiffness x " + format_number("%.2g", kBridgedNormalRatio) +
+             "): the measured specimen narrows at first, apparent Poisson's ratio " + format_number("%.3f", cx.meas.nu_low) +
              " at 10 % of its peak";
     } else if (eff == "initial_crack_closure") {
       form = "open, unbonded cracks";
@@ -861,9 +857,9 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rep["wall_time_s"] = wall;
   write_file_atomic(out / "loop-report.json", rep.dump(2) + "\n");
-  const std::string title = input.filename().string() + ": error " + fmt("%.1f", before.error) + " % -> " +
-                            fmt("%.1f", best_after.error) + " % (" + effect_added + "), peak error " +
-                            fmt("%+.1f", before.peak_error) + " -> " + fmt("%+.1f", best_after.peak_error) + " %";
+  const std::string title = input.filename().string() + ": error " + format_number("%.1f", before.error) + " % -> " +
+                            format_number("%.1f", best_after.error) + " % (" + effect_added + "), peak error " +
+                            format_number("%+.1f", before.peak_error) + " -> " + format_number("%+.1f", best_after.peak_error) + " %";
   const bool added = effect_added != "none";
   // When nothing was kept, the figure shows the best rejected fit, labelled so.
   const Eval* shown = added ? &best_after : (have_rejected ? &best_rejected : &before);

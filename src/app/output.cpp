@@ -11,6 +11,7 @@
 
 #include <unistd.h>
 
+#include "lab/format.h"
 #include "lab/input_file.h"
 #include "lab/measured_curve.h"
 
@@ -59,11 +60,6 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
 }
 
 namespace {
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 }  // namespace
 
 std::string series_csv(const PlatenTestResult& r) {
@@ -73,10 +69,10 @@ std::string series_csv(const PlatenTestResult& r) {
   o << "step,time_s,axial_strain,lateral_strain,volumetric_strain_2d,volumetric_strain_eq5,"
        "axial_stress_MPa,platen_force_N_per_m,cracks_tension,cracks_shear,cracks_total\n";
   for (const Sample& s : r.series) {
-    o << s.step << ',' << fmt("%.9g", s.time) << ',' << fmt("%.9g", s.axial_strain) << ','
-      << fmt("%.9g", s.lateral_strain) << ',' << fmt("%.9g", s.volumetric_2d()) << ','
-      << fmt("%.9g", s.volumetric_eq5()) << ',' << fmt("%.9g", s.axial_stress / 1e6) << ','
-      << fmt("%.9g", s.platen_force) << ',' << s.cracks_tension << ',' << s.cracks_shear << ','
+    o << s.step << ',' << format_number("%.9g", s.time) << ',' << format_number("%.9g", s.axial_strain) << ','
+      << format_number("%.9g", s.lateral_strain) << ',' << format_number("%.9g", s.volumetric_2d()) << ','
+      << format_number("%.9g", s.volumetric_eq5()) << ',' << format_number("%.9g", s.axial_stress / 1e6) << ','
+      << format_number("%.9g", s.platen_force) << ',' << s.cracks_tension << ',' << s.cracks_shear << ','
       << s.cracks() << '\n';
   }
   return o.str();
@@ -121,11 +117,11 @@ std::string cracks_csv(const World& w, const PlatenTestResult& r) {
     // the last one.
     while (sample != r.series.end() && sample->step <= step) ++sample;
     const Sample* at = sample != r.series.end() ? &*sample : (r.series.empty() ? nullptr : &r.series.back());
-    o << step << ',' << fmt("%.9g", c.time - r.start_time) << ','
-      << fmt("%.9g", at ? at->axial_strain : 0.0) << ',' << fmt("%.9g", at ? at->axial_stress / 1e6 : 0.0)
-      << ',' << fmt("%.6f", c.position.x() * 1e3) << ',' << fmt("%.6f", c.position.y() * 1e3) << ','
-      << fmt("%.6f", c.normal.x()) << ',' << fmt("%.6f", c.normal.y()) << ','
-      << fmt("%.6f", c.length * 1e3) << ',' << to_string(c.mode) << ',' << to_string(c.kind) << ','
+    o << step << ',' << format_number("%.9g", c.time - r.start_time) << ','
+      << format_number("%.9g", at ? at->axial_strain : 0.0) << ',' << format_number("%.9g", at ? at->axial_stress / 1e6 : 0.0)
+      << ',' << format_number("%.6f", c.position.x() * 1e3) << ',' << format_number("%.6f", c.position.y() * 1e3) << ','
+      << format_number("%.6f", c.normal.x()) << ',' << format_number("%.6f", c.normal.y()) << ','
+      << format_number("%.6f", c.length * 1e3) << ',' << to_string(c.mode) << ',' << to_string(c.kind) << ','
       << c.a << ',' << c.b << '\n';
   }
   return o.str();

@@ -3,8 +3,6 @@
 // found, one per line, each as "file:line:col: message"; a half-read scenario is never returned.
 #include "app/scenario.h"
 
-#include "lab/input_file.h"
-
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -15,6 +13,7 @@
 #include <vector>
 
 #include "app/scenario_schema.h"
+#include "lab/format.h"
 #include "lab/input_file.h"
 
 namespace bpm2d {
@@ -24,11 +23,6 @@ constexpr double kMinSizeOverRmax = 10.0;    ///< a specimen at least 10 particl
 constexpr double kMaxParticles = 2'000'000;  ///< beyond this a run is a mistake, not a study
 constexpr double kMinParticles = 20;
 
-std::string num(double v, const char* fmt = "%.4g") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
 
 /// The place of the first of `keys` that the file gave (a cross-field error names that line).
 SourcePlace first_given(const ScenarioKeysRead& r, std::initializer_list<const char*> keys) {
@@ -62,10 +56,10 @@ void check_whole(ScenarioKeysRead& r) {
     if (d.value >= kMinSizeOverRmax * rmax) continue;
     const SourcePlace at = first_given(r, {d.key, "specimen.Rmin_mm", "specimen.Rmax_over_Rmin"});
     r.issues.push_back({at, "key '" + std::string(d.key) + "'" + (is_given(r, d.key) ? "" : " (default)") +
-                                " must be at least " + num(kMinSizeOverRmax, "%g") +
-                                " x Rmax = " + num(kMinSizeOverRmax * rmax * 1e3) +
-                                " mm (Rmax = Rmin_mm x Rmax_over_Rmin = " + num(g.rmin * 1e3) + " x " +
-                                num(g.rmax_over_rmin) + "), got " + num(d.value * 1e3)});
+                                " must be at least " + format_number("%g", kMinSizeOverRmax) +
+                                " x Rmax = " + significant(kMinSizeOverRmax * rmax * 1e3) +
+                                " mm (Rmax = Rmin_mm x Rmax_over_Rmin = " + significant(g.rmin * 1e3) + " x " +
+                                significant(g.rmax_over_rmin) + "), got " + significant(d.value * 1e3)});
   }
 
   // Particle count: N = (1 - porosity) area / (pi E[R^2]), radii uniform in [Rmin, Rmax].
@@ -77,10 +71,10 @@ void check_whole(ScenarioKeysRead& r) {
     const SourcePlace at =
         first_given(r, {"specimen.Rmin_mm", disk ? "specimen.diameter_mm" : "specimen.width_mm",
                         "specimen.height_mm", "specimen.Rmax_over_Rmin", "specimen.porosity"});
-    const std::string size = disk ? num(g.diameter * 1e3) + " mm disk"
-                                  : num(g.width * 1e3) + " x " + num(g.height * 1e3) + " mm specimen";
-    r.issues.push_back({at, "key 'specimen.Rmin_mm' = " + num(g.rmin * 1e3) + " gives about " +
-                                num(n, n < 1e7 ? "%.0f" : "%.3g") + " particles in a " + size +
+    const std::string size = disk ? significant(g.diameter * 1e3) + " mm disk"
+                                  : significant(g.width * 1e3) + " x " + significant(g.height * 1e3) + " mm specimen";
+    r.issues.push_back({at, "key 'specimen.Rmin_mm' = " + significant(g.rmin * 1e3) + " gives about " +
+                                format_number(n < 1e7 ? "%.0f" : "%.3g", n) + " particles in a " + size +
                                 " (estimate (1 - porosity) area / (pi E[R^2])); " +
                                 (many ? "more than 2,000,000: raise specimen.Rmin_mm or shrink the specimen"
                                       : "fewer than 20: lower specimen.Rmin_mm or enlarge the specimen")});
@@ -90,7 +84,7 @@ void check_whole(ScenarioKeysRead& r) {
   if (s.flaws.open_fraction + s.flaws.damage_fraction >= 1.0) {
     const SourcePlace at = first_given(r, {"flaws.damage_fraction", "flaws.open_fraction"});
     r.issues.push_back({at, "keys 'flaws.open_fraction' + 'flaws.damage_fraction' = " +
-                                num(s.flaws.open_fraction + s.flaws.damage_fraction) +
+                                significant(s.flaws.open_fraction + s.flaws.damage_fraction) +
                                 " must stay below 1 (they take different bonds)"});
   }
 
@@ -106,8 +100,8 @@ void check_whole(ScenarioKeysRead& r) {
       const std::string min_key = std::string(c.section) + "." + name + "_min_MPa";
       const std::string mean_key = std::string(c.section) + "." + name + "_MPa";
       const SourcePlace at = first_given(r, {min_key.c_str(), mean_key.c_str()});
-      r.issues.push_back({at, "key '" + min_key + "' = " + num(st->min / 1e6) + " must be below '" + mean_key +
-                                  "' = " + num(st->mean / 1e6) + " (the mean of the strength distribution)"});
+      r.issues.push_back({at, "key '" + min_key + "' = " + significant(st->min / 1e6) + " must be below '" + mean_key +
+                                  "' = " + significant(st->mean / 1e6) + " (the mean of the strength distribution)"});
     }
   }
 
@@ -117,16 +111,16 @@ void check_whole(ScenarioKeysRead& r) {
                                      const char* what) {
     if (spread < mean) return;
     r.issues.push_back({first_given(r, {spread_key, mean_key}),
-                        "key '" + std::string(spread_key) + "' = " + num(spread * 1e3) + " must be below '" + mean_key +
-                            "' = " + num(mean * 1e3) + " (" + what + " are drawn in [mean - spread, mean + spread])"});
+                        "key '" + std::string(spread_key) + "' = " + significant(spread * 1e3) + " must be below '" + mean_key +
+                            "' = " + significant(mean * 1e3) + " (" + what + " are drawn in [mean - spread, mean + spread])"});
   };
   if (s.clumps.content > 0.0) {
     const ClumpSettings& c = s.clumps;
     spread_below_mean("clump.radius_spread_mm", c.radius_spread, "clump.radius_mm", c.radius, "radii");
     if (c.radius < g.rmin) {
       const SourcePlace at = first_given(r, {"clump.radius_mm", "specimen.Rmin_mm"});
-      r.issues.push_back({at, "key 'clump.radius_mm' = " + num(c.radius * 1e3) + " is below 'specimen.Rmin_mm' = " +
-                                  num(g.rmin * 1e3) + ": a clump smaller than one particle holds no grain"});
+      r.issues.push_back({at, "key 'clump.radius_mm' = " + significant(c.radius * 1e3) + " is below 'specimen.Rmin_mm' = " +
+                                  significant(g.rmin * 1e3) + ": a clump smaller than one particle holds no grain"});
     }
   }
   if (s.joints.enabled) {
@@ -135,9 +129,9 @@ void check_whole(ScenarioKeysRead& r) {
     const double extent = disk ? g.diameter : std::hypot(g.width, g.height);
     if (extent / j.spacing > kMaxJointPlanes) {
       const SourcePlace at = first_given(r, {"joint.spacing_mm"});
-      r.issues.push_back({at, "key 'joint.spacing_mm' = " + num(j.spacing * 1e3) + " would cut the specimen with about " +
-                                  num(extent / j.spacing, "%.0f") + " planes, more than " +
-                                  num(kMaxJointPlanes, "%.0f") + " (is it in mm?)"});
+      r.issues.push_back({at, "key 'joint.spacing_mm' = " + significant(j.spacing * 1e3) + " would cut the specimen with about " +
+                                  format_number("%.0f", extent / j.spacing) + " planes, more than " +
+                                  format_number("%.0f", kMaxJointPlanes) + " (is it in mm?)"});
     }
   }
 

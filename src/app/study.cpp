@@ -23,6 +23,7 @@
 #include "app/run.h"
 #include "app/scenario_schema.h"
 #include "app/toml_file.h"
+#include "lab/format.h"
 
 namespace bpm2d {
 
@@ -290,13 +291,8 @@ struct RunRow {
 /// The name of a study point in file names: "x<value>", or "s<series>_x<value>" when the study
 /// has series; values as %g ("x0.05", "x1e+10").
 std::string point_tag(const StudySpec& spec, const std::vector<double>& series, std::size_t si, std::size_t xi) {
-  auto g = [](double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    return std::string(buf);
-  };
-  const std::string x = "x" + g(spec.x_values[xi]);
-  return spec.series_values.empty() ? x : "s" + g(series[si]) + "_" + x;
+  const std::string x = "x" + significant(spec.x_values[xi], 6);  // printf's %g
+  return spec.series_values.empty() ? x : "s" + significant(series[si], 6) + "_" + x;
 }
 
 /// A kept run's folder name under <out>/runs/: the point's tag and the seed.

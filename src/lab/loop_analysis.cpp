@@ -7,17 +7,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "lab/format.h"
+
 namespace bpm2d {
 namespace {
 
-std::string fmt(double v, int digits = 3) {
-  std::ostringstream o;
-  o.precision(digits);
-  o << v;
-  return o.str();
-}
 
-std::string mpa(double pa) { return fmt(pa / 1e6) + " MPa"; }
+std::string mpa(double pa) { return significant(pa / 1e6, 3) + " MPa"; }
 
 double clamp01(double x) { return std::isfinite(x) ? std::clamp(x, 0.0, 1.0) : 0.0; }
 
@@ -135,13 +131,13 @@ MartinRegions martin_regions(const MeasuredCurve& curve) {
   R.linear_end_stress = sig[jle];
   if (jcc == 0)
     R.notes.push_back("no closure region: the tangent modulus is within 10 % of its maximum (" +
-                      fmt(Emax / 1e9) + " GPa) from the start");
+                      significant(Emax / 1e9, 3) + " GPa) from the start");
   else
-    R.notes.push_back("closure: tangent modulus " + fmt(Et[0] / 1e9) +
+    R.notes.push_back("closure: tangent modulus " + significant(Et[0] / 1e9, 3) +
                       " GPa at the start, 90 % of "
                       "its maximum " +
-                      fmt(Emax / 1e9) + " GPa (at " + mpa(sig[jmax]) + ") first at " +
-                      mpa(sig[jcc]) + ", axial strain " + fmt(ea[jcc] * 100.0, 4) + " %");
+                      significant(Emax / 1e9, 3) + " GPa (at " + mpa(sig[jmax]) + ") first at " +
+                      mpa(sig[jcc]) + ", axial strain " + significant(ea[jcc] * 100.0, 4) + " %");
 
   // 3. Fit window: lower half of the linear region, at least 10 % of peak wide.
   auto level_at = [&](double s) {
@@ -234,7 +230,7 @@ MartinRegions martin_regions(const MeasuredCurve& curve) {
         "damage: crack initiation set at crack damage");
   R.crack_initiation_stress = sig[jci];
   R.crack_initiation_strain = ea[jci];
-  R.notes.push_back("E " + fmt(R.E_linear / 1e9) + " GPa, nu " + fmt(R.nu_linear) +
+  R.notes.push_back("E " + significant(R.E_linear / 1e9, 3) + " GPa, nu " + significant(R.nu_linear, 3) +
                     " fitted over " + mpa(R.fit_from_stress) + " - " + mpa(R.fit_to_stress) +
                     "; crack initiation (crack volumetric strain leaves its plateau) at " +
                     mpa(R.crack_initiation_stress));
@@ -433,27 +429,27 @@ ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R
       R.max_modulus > 0 ? clamp01((1.0 - R.initial_modulus / R.max_modulus) / 0.5) : 0.0;
   const double pk_neg = clamp01(-e.peak_error_pct / 10.0),
                pk_pos = clamp01(e.peak_error_pct / 10.0);
-  auto pct = [](double x) { return fmt(100.0 * x, 3) + " %"; };
+  auto pct = [](double x) { return significant(100.0 * x, 3) + " %"; };
 
   std::vector<Candidate> c;
   {
     const double sc = A.term[1] * (A.c[1] < 0 ? 1.0 : 0.0) * (0.5 + 0.5 * concavity) * wa * pre;
     c.push_back({"initial_crack_closure", sc,
-                 "axial residual closure-shaped (term " + fmt(A.term[1], 2) + ", offset " +
+                 "axial residual closure-shaped (term " + significant(A.term[1], 2) + ", offset " +
                      pct(A.c[1]) + " of peak strain" + (A.c[1] < 0 ? "" : ", wrong sign") +
-                     "); measured tangent modulus " + fmt(R.initial_modulus / 1e9) + " -> " +
-                     fmt(R.max_modulus / 1e9) + " GPa, closure to " + mpa(R.closure_stress)});
+                     "); measured tangent modulus " + significant(R.initial_modulus / 1e9, 3) + " -> " +
+                     significant(R.max_modulus / 1e9, 3) + " GPa, closure to " + mpa(R.closure_stress)});
   }
   {
     const double lat = e.has_lateral ? (Lt.c[0] > 0 ? 1.0 : 0.7) : 1.0;
     const double sc = A.term[0] * (A.c[0] < 0 ? 1.0 : 0.0) * lat * wa * pre;
     c.push_back({"pre_existing_random_damage", sc,
-                 "axial residual proportional to stress (term " + fmt(A.term[0], 2) + ", " +
+                 "axial residual proportional to stress (term " + significant(A.term[0], 2) + ", " +
                      pct(A.c[0]) + " of peak strain at peak" +
                      (A.c[0] < 0 ? ": measured uniformly softer" : ": wrong sign") + ")"});
     const double sc2 = A.term[0] * (A.c[0] > 0 ? 1.0 : 0.0) * wa * pre;
     c.push_back({"model_too_compliant", sc2,
-                 "axial residual proportional to stress (term " + fmt(A.term[0], 2) + ", " +
+                 "axial residual proportional to stress (term " + significant(A.term[0], 2) + ", " +
                      pct(A.c[0]) + " of peak strain at peak" +
                      (A.c[0] > 0 ? ": the model uniformly softer" : ": wrong sign") + ")"});
   }
@@ -461,33 +457,33 @@ ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R
     const double sc = 0.8 * std::max(A.term[2] * wa, Lt.term[2] * wl) * pre;
     c.push_back({"crack_growth_before_peak", sc,
                  "residual growing above crack initiation " + mpa(s_ci * peak) + " (axial term " +
-                     fmt(A.term[2], 2) + ", lateral term " + fmt(Lt.term[2], 2) + ")"});
+                     significant(A.term[2], 2) + ", lateral term " + significant(Lt.term[2], 2) + ")"});
   }
   {
     const double lat = e.has_lateral ? Lt.term[2] * (Lt.c[2] < 0 ? 1.0 : 0.0) : 0.0;
     const double sc = 0.5 * pk_neg + 0.5 * lat;
     c.push_back({"platen_end_friction", sc,
-                 "peak error " + fmt(e.peak_error_pct) + " % (measured stronger counts)" +
-                     (e.has_lateral ? ", lateral near-peak term " + fmt(lat, 2) +
+                 "peak error " + significant(e.peak_error_pct, 3) + " % (measured stronger counts)" +
+                     (e.has_lateral ? ", lateral near-peak term " + significant(lat, 2) +
                                           " (measured expansion smaller near peak counts)"
                                     : ", no lateral strain")});
   }
   {
     const double sc = pk_pos / (1.0 + (e.error_pct / 5.0) * (e.error_pct / 5.0));
     c.push_back({"loading_rate", sc,
-                 "simulated peak " + fmt(e.peak_error_pct) +
-                     " % against a pre-peak strain error of " + fmt(e.error_pct) +
+                 "simulated peak " + significant(e.peak_error_pct, 3) +
+                     " % against a pre-peak strain error of " + significant(e.error_pct, 3) +
                      " % (higher peak, elastic part unchanged counts)"});
   }
   if (d.significant) {
     c.push_back({"none", 0.0,
-                 "the residual is significant (error " + fmt(e.error_pct) +
-                     " % > 1 % or |peak error| " + fmt(std::abs(e.peak_error_pct)) + " % > 2 %)"});
+                 "the residual is significant (error " + significant(e.error_pct, 3) +
+                     " % > 1 % or |peak error| " + significant(std::abs(e.peak_error_pct), 3) + " % > 2 %)"});
   } else {
     for (auto& x : c) x.score *= 0.5 * sig_ratio;
     c.push_back({"none", 1.0,
-                 "no significant residual (error " + fmt(e.error_pct) + " % <= 1 %, |peak error| " +
-                     fmt(std::abs(e.peak_error_pct)) + " % <= 2 %)"});
+                 "no significant residual (error " + significant(e.error_pct, 3) + " % <= 1 %, |peak error| " +
+                     significant(std::abs(e.peak_error_pct), 3) + " % <= 2 %)"});
   }
   std::stable_sort(c.begin(), c.end(),
                    [](const Candidate& x, const Candidate& y) { return x.score > y.score; });
@@ -499,15 +495,15 @@ ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R
   if (!d.significant) {
     d.component = "none";
     d.region = "none";
-    d.shape = "no significant residual: error " + fmt(e.error_pct) + " %, peak error " +
-              fmt(e.peak_error_pct) + " %";
+    d.shape = "no significant residual: error " + significant(e.error_pct, 3) + " %, peak error " +
+              significant(e.peak_error_pct, 3) + " %";
     return d;
   }
   if (e.error_pct <= 1.0) {
     d.component = "peak strength";
     d.region = "peak strength";
-    d.shape = "the pre-peak strains match (error " + fmt(e.error_pct) + " %); the peak is off by " +
-              fmt(e.peak_error_pct) + " %";
+    d.shape = "the pre-peak strains match (error " + significant(e.error_pct, 3) + " %); the peak is off by " +
+              significant(e.peak_error_pct, 3) + " %";
     return d;
   }
   const bool lateral_main = e.has_lateral && e.lateral_rms_pct > e.axial_rms_pct;
@@ -575,10 +571,10 @@ ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R
       if (std::abs(s[i] - f) < std::abs(s[k] - f)) k = i;
     o << (f > 0.1 ? ", " : "") << pct(r[k]);
   }
-  o << " of the peak strain. Peak " << (e.peak_error_pct >= 0 ? "+" : "") << fmt(e.peak_error_pct)
+  o << " of the peak strain. Peak " << (e.peak_error_pct >= 0 ? "+" : "") << significant(e.peak_error_pct, 3)
     << " %";
   if (e.has_post_peak)
-    o << "; post-peak stress misfit " << fmt(e.post_peak_rms_pct) << " % of peak";
+    o << "; post-peak stress misfit " << significant(e.post_peak_rms_pct, 3) << " % of peak";
   o << ".";
   d.shape = o.str();
   (void)measured;
@@ -666,14 +662,14 @@ KeyTargets key_targets(const std::vector<KeyValue>& pairs, const std::string& so
                                "crack_damage_MPa, youngs_modulus_GPa, closure_strain_pct, "
                                "peak_strain_pct, poisson_ratio)");
     if (!std::isfinite(kv.value) || (!found->signed_ok && kv.value <= 0.0))
-      throw std::runtime_error(where(kv) + "key '" + kv.key + "': " + fmt(kv.value) +
+      throw std::runtime_error(where(kv) + "key '" + kv.key + "': " + significant(kv.value, 3) +
                                " must be a positive finite number");
     double& f = t.*(found->field);
     if (std::isfinite(f))
       throw std::runtime_error(where(kv) + "key '" + kv.key + "': " + found->base +
                                " is given twice");
     f = kv.value * unit->scale;
-    t.notes.push_back(kv.key + " = " + fmt(kv.value, 6) + " (" + unit->text + ")");
+    t.notes.push_back(kv.key + " = " + significant(kv.value, 6) + " (" + unit->text + ")");
   }
   if (t.notes.empty()) throw std::runtime_error(source + ": no target keys");
   return t;

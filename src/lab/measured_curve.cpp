@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "lab/format.h"
 #include "lab/input_file.h"
 
 namespace bpm2d {
@@ -26,12 +27,6 @@ std::string trim(const std::string& s) {
   return s.substr(a, b - a);
 }
 
-std::string fmt(double v, int digits = 4) {
-  std::ostringstream o;
-  o.precision(digits);
-  o << v;
-  return o.str();
-}
 
 [[noreturn]] void fail(const std::string& source, int line, const std::string& what) {
   throw InputError(source + ":" + std::to_string(line) + ": " + what);
@@ -197,10 +192,10 @@ void check_monotonic(const MeasuredCurve& c) {
       if (c.axial_strain[i] > c.axial_strain[run_max]) run_max = i;
       if (c.axial_strain[i] < c.axial_strain[run_max] - de)
         fail(c.source, ln(i),
-             "axial strain goes backwards while the stress rises: " + fmt(c.axial_strain[run_max]) +
+             "axial strain goes backwards while the stress rises: " + significant(c.axial_strain[run_max]) +
                  " at line " + std::to_string(ln(run_max)) + " (" +
-                 fmt(c.stress_Pa[run_max] / 1e6) + " MPa), " + fmt(c.axial_strain[i]) + " here (" +
-                 fmt(c.stress_Pa[i] / 1e6) + " MPa); not a loading curve");
+                 significant(c.stress_Pa[run_max] / 1e6) + " MPa), " + significant(c.axial_strain[i]) + " here (" +
+                 significant(c.stress_Pa[i] / 1e6) + " MPa); not a loading curve");
       a = i;
     } else if (d <= -ds) {
       rising = false;
@@ -220,21 +215,21 @@ void check_loading_curve(MeasuredCurve& c) {
   auto ln = [&](std::size_t i) { return c.line.empty() ? static_cast<int>(i + 1) : c.line[i]; };
   const std::size_t p = c.peak_index();
   if (!(c.stress_Pa[p] > 0.0))
-    fail(c.source, ln(p), "no positive axial stress (the largest is " + fmt(c.stress_Pa[p] / 1e6) +
+    fail(c.source, ln(p), "no positive axial stress (the largest is " + significant(c.stress_Pa[p] / 1e6) +
                               " MPa): a loading curve is compression-positive and rises to a peak");
   if (p + 1 < kMinLoadingPoints)
-    fail(c.source, ln(p), "the loading branch (first row to the peak, " + fmt(c.stress_Pa[p] / 1e6) +
+    fail(c.source, ln(p), "the loading branch (first row to the peak, " + significant(c.stress_Pa[p] / 1e6) +
                               " MPa here) has " + std::to_string(p + 1) + " rows; at least " +
                               std::to_string(kMinLoadingPoints) +
                               " are needed (a flat or unloading-only curve has none)");
   if (!(c.axial_strain[p] > c.axial_strain[0]))
-    fail(c.source, ln(p), "the axial strain does not grow from the first row (" + fmt(c.axial_strain[0]) +
-                              ") to the peak (" + fmt(c.axial_strain[p]) + "): no loading branch");
+    fail(c.source, ln(p), "the axial strain does not grow from the first row (" + significant(c.axial_strain[0]) +
+                              ") to the peak (" + significant(c.axial_strain[p]) + "): no loading branch");
   if (c.stress_Pa[p] > 5e9)
-    c.notes.push_back("warning: the peak is " + fmt(c.stress_Pa[p] / 1e6) +
+    c.notes.push_back("warning: the peak is " + significant(c.stress_Pa[p] / 1e6) +
                       " MPa, beyond any rock's strength: is the stress column in Pa or kPa?");
   if (c.axial_strain[p] > 0.2)
-    c.notes.push_back("warning: the axial strain at the peak is " + fmt(c.axial_strain[p]) +
+    c.notes.push_back("warning: the axial strain at the peak is " + significant(c.axial_strain[p]) +
                       " (a fraction): is the column in percent?");
   // Near the peak a specimen expands sideways whatever it did at low stress (crack closure can
   // make the early lateral strain contract, as in the GGG granite): the sign is judged from half
@@ -243,7 +238,7 @@ void check_loading_curve(MeasuredCurve& c) {
   while (half < p && c.stress_Pa[half] < 0.5 * c.stress_Pa[p]) ++half;
   if (c.has_lateral && half < p && c.lateral_strain[p] > c.lateral_strain[half])
     c.notes.push_back("warning: the lateral strain grows from half the peak to the peak (" +
-                      fmt(c.lateral_strain[half]) + " to " + fmt(c.lateral_strain[p]) +
+                      significant(c.lateral_strain[half]) + " to " + significant(c.lateral_strain[p]) +
                       "); expansion is negative here: is its sign convention the other one?");
 }
 
@@ -392,7 +387,7 @@ MeasuredCurve loading_branch(const MeasuredCurve& c, std::string* note) {
     if (s > running) {
       if (unloaded) {
         const int l0 = c.line.empty() ? static_cast<int>(at_max + 1) : c.line[at_max];
-        loops.push_back(fmt(running / 1e6, 3) + " MPa down to " + fmt(low / 1e6, 3) +
+        loops.push_back(significant(running / 1e6, 3) + " MPa down to " + significant(low / 1e6, 3) +
                         " MPa (from line " + std::to_string(l0) + ")");
       }
       unloaded = false;
@@ -409,7 +404,7 @@ MeasuredCurve loading_branch(const MeasuredCurve& c, std::string* note) {
     std::ostringstream o;
     const std::size_t dropped = p + 1 - b.size();
     o << "loading branch: the stress envelope (rows setting a new stress maximum) from line "
-      << b.line.front() << " to the peak " << fmt(peak / 1e6) << " MPa at line " << b.line.back()
+      << b.line.front() << " to the peak " << significant(peak / 1e6) << " MPa at line " << b.line.back()
       << "; " << b.size() << " rows kept, " << dropped << " dropped";
     if (loops.empty()) {
       o << "; no unload-reload loop (no drop of 5 % of peak before it)";
@@ -423,7 +418,7 @@ MeasuredCurve loading_branch(const MeasuredCurve& c, std::string* note) {
       o << "; the record ends at the peak";
     else if (post.size() > 1)
       o << "; " << (c.size() - p - 1) << " rows after the peak (post-peak, to axial strain "
-        << fmt(post.axial_strain.back()) << ", stress " << fmt(post.stress_Pa.back() / 1e6)
+        << significant(post.axial_strain.back()) << ", stress " << significant(post.stress_Pa.back() / 1e6)
         << " MPa)";
     else
       o << "; " << (c.size() - p - 1)
@@ -489,10 +484,10 @@ MeasuredCurve zero_at_contact(const MeasuredCurve& c, double fraction) {
   for (auto& e : z.axial_strain) e -= ea;
   for (auto& e : z.lateral_strain) e -= el;
   z.notes.push_back("zero at contact: the last row before the peak at or below " +
-                    fmt(fraction * 100.0) + " % of peak stress is line " +
+                    significant(fraction * 100.0) + " % of peak stress is line " +
                     std::to_string(c.line.empty() ? static_cast<int>(k + 1) : c.line[k]) + "; " +
-                    std::to_string(k) + " rows before it dropped and axial strain " + fmt(ea) +
-                    ", lateral strain " + fmt(el) + " subtracted");
+                    std::to_string(k) + " rows before it dropped and axial strain " + significant(ea) +
+                    ", lateral strain " + significant(el) + " subtracted");
   return z;
 }
 

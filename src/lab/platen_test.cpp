@@ -1,13 +1,14 @@
 #include "lab/platen_test.h"
 
-#include "core/bytes.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <numbers>
+
+#include "core/bytes.h"
+#include "lab/format.h"
 
 namespace bpm2d {
 
@@ -116,11 +117,6 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
 bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSettings& loading,
                          const ControlObserver& observer) {
   PlatenTestResult& res = st.res;
-  const auto g = [](double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.4g", v);
-    return std::string(b);
-  };
   // Ends the test with what it has so far (its metrics from the good samples).
   const auto fail = [&](const std::string& why) {
     res.steps = world.step_count() - res.start_step;
@@ -159,7 +155,7 @@ bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSetting
     fail("at test step " + std::to_string(s.step) +
          ": the measured stress or strain is no longer a number: the assembly blew up (a smaller solver.dt_safety, or check solver.mass_scale and the stiffnesses)");
   if (gap <= 0.0)
-    fail("at test step " + std::to_string(s.step) + ": the platens passed each other (axial strain " + g(100.0 * s.axial_strain) +
+    fail("at test step " + std::to_string(s.step) + ": the platens passed each other (axial strain " + significant(100.0 * s.axial_strain) +
          " %): each sample's platen travel outran the specimen (check solver.mass_scale, solver.dt_s and "
          "test.platen_velocity_m_s)");
   res.series.push_back(s);
@@ -190,7 +186,7 @@ bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSetting
   if (s.step >= loading.max_steps)
     fail("the test reached test.max_steps = " + std::to_string(loading.max_steps) +
          " steps without its stop (post-peak or test.max_axial_strain; axial strain " +
-         g(100.0 * s.axial_strain) + " %): raise test.max_steps, or check "
+         significant(100.0 * s.axial_strain) + " %): raise test.max_steps, or check "
          "test.platen_velocity_m_s and the stop keys");
   return true;
 }
@@ -253,16 +249,13 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
   const auto wall0 = std::chrono::steady_clock::now();
   while (advance_platen_test(world, st, loading, observer)) {
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > loading.max_wall_seconds) {
-      char b[32];
-      std::snprintf(b, sizeof b, "%.4g", loading.max_wall_seconds);
       const Sample& s = st.res.series.back();
-      char strain[32];
-      std::snprintf(strain, sizeof strain, "%.4g", 100.0 * s.axial_strain);
       st.res.steps = world.step_count() - st.res.start_step;
       st.res.stop_reason = "failure";
       st.res.metrics = analyze(st.res.series);
-      throw TestFailed(std::string("the test ran longer than test.max_wall_s = ") + b + " s at test step " +
-                           std::to_string(s.step) + " (axial strain " + strain +
+      throw TestFailed("the test ran longer than test.max_wall_s = " + significant(loading.max_wall_seconds) +
+                           " s at test step " + std::to_string(s.step) + " (axial strain " +
+                           significant(100.0 * s.axial_strain) +
                            " %): raise test.max_wall_s, or check test.platen_velocity_m_s and the stop keys",
                        st.res);
     }
