@@ -1224,7 +1224,9 @@ double World::unbalanced_force_ratio(EquilibriumMeasure measure) const {
   std::size_t nbody = 0;
   const bool members_alone = measure == EquilibriumMeasure::Particles;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p.clump[i] >= 0 && !members_alone) continue;
+    // A member of a built clump counts with its body below (a clump id without a body yet, as
+    // between clump growth and World::build_clumps, counts alone).
+    if (!members_alone && p.clump[i] >= 0 && static_cast<std::size_t>(p.clump[i]) < clumps.size()) continue;
     fu += p.f[i].norm();
     ++nbody;
   }
