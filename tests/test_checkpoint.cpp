@@ -19,25 +19,15 @@
 #include "core/checkpoint.h"
 #include "core/state_hash.h"
 #include "lab/platen_test.h"
+#include "test_scenarios.h"
 
 namespace bpm2d {
 namespace {
 
-/// Every law at once on a 10 x 20 mm cut of the calibrated DanBa model: clumps, joint planes as
-/// smooth joints, flat joints, flaws, platen friction, body scaling.
+/// Every law at once on a 10 x 20 mm cut of the calibrated DanBa model, on one thread on the
+/// parallel path.
 Scenario every_law() {
-  Scenario s = builtin_scenario("danba_calibrated_sample1_ucs");
-  s.genesis.width = 0.010;
-  s.genesis.height = 0.020;
-  s.clumps.radius = 0.6e-3;
-  s.clumps.radius_spread = 0.2e-3;
-  s.timeline.clear();
-  s.step.body_scaling = true;
-  s.joints.smooth = true;
-  s.flat_joint.scope = FlatJointScope::Matrix;
-  s.flaws.open_fraction = 0.05;
-  s.flaws.damage_fraction = 0.02;
-  s.loading.platen_friction = 0.3;
+  Scenario s = test::small_danba_every_law();
   s.step.threads = 1;
   s.step.adapt_threads = false;
   s.step.parallel_min_particles = 0;

@@ -11,6 +11,7 @@
 
 #include "app/run.h"
 #include "core/state_hash.h"
+#include "test_scenarios.h"
 
 namespace bpm2d {
 namespace {
@@ -37,17 +38,6 @@ Outcome run(Scenario s, int threads, bool adapt = false) {
   return {h.h, r.steps, w.cracks.size(), r.stop_reason, w.governor().probes()};
 }
 
-/// The calibrated DanBa model cut down to a 10 x 20 mm specimen (about 470 particles).
-Scenario small_danba() {
-  Scenario s = builtin_scenario("danba_calibrated_sample1_ucs");
-  s.genesis.width = 0.010;
-  s.genesis.height = 0.020;
-  s.clumps.radius = 0.6e-3;
-  s.clumps.radius_spread = 0.2e-3;
-  s.timeline.clear();
-  return s;
-}
-
 void expect_same_on_1_2_3_threads(const Scenario& s) {
   const Outcome one = run(s, 1);
   ASSERT_EQ(one.stop, "post-peak") << "the run should pass its peak";
@@ -69,22 +59,15 @@ TEST(Determinism, BondsAndContactsOn123Threads) {
 }
 
 TEST(Determinism, ClumpsJointPlanesAndBodyScalingOn123Threads) {
-  Scenario s = small_danba();
+  Scenario s = test::small_danba();
   s.step.body_scaling = true;
   expect_same_on_1_2_3_threads(s);
 }
 
 TEST(Determinism, SmoothAndFlatJointsFlawsAndPlatenFrictionOn123Threads) {
-  Scenario s = small_danba();
   // With body scaling, as the calibrated files run (this combination blew up under it while the
   // smooth joint took the centres' translation and gained energy).
-  s.step.body_scaling = true;
-  s.joints.smooth = true;
-  s.flat_joint.scope = FlatJointScope::Matrix;
-  s.flaws.open_fraction = 0.05;
-  s.flaws.damage_fraction = 0.02;
-  s.loading.platen_friction = 0.3;
-  expect_same_on_1_2_3_threads(s);
+  expect_same_on_1_2_3_threads(test::small_danba_every_law());
 }
 
 }  // namespace

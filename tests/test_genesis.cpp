@@ -48,7 +48,7 @@ TEST(Genesis, ReportsProgressAtLeastEvery200StepsSoAStopRequestIsAnsweredSoon) {
                                                 ++calls;
                                               });
   EXPECT_LE(widest, 200);
-  EXPECT_GT(calls, rep.steps / 200 / 2);
+  EXPECT_GT(calls, rep.steps() / 200 / 2);
   // And a throw from it ends genesis there.
   World w2;
   std::int64_t stopped_at = -1;

@@ -43,11 +43,9 @@ GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& 
     rep.damaged_flaws = f.damaged;
     rep.mean_aperture = f.mean_aperture;
     // The bonds that went carried the small genesis stresses: let the specimen settle again.
-    const std::int64_t settle = cycle_to_equilibrium(world, s.genesis.equilibrium, 1e-3, 20000, 200, [&] {
+    rep.steps_relaxation += cycle_to_equilibrium(world, s.genesis.equilibrium, 1e-3, 20000, 200, [&] {
       if (progress) progress("settling after the flaws", 1.0);
     });
-    rep.steps += settle;
-    rep.steps_relaxation += settle;
     for (auto& v : world.p.v) v.setZero();
     for (auto& w : world.p.w) w = 0.0;
     rep.bonds = world.intact_bond_count();
@@ -132,7 +130,7 @@ nlohmann::json run_summary(const World& world, const Scenario& s, const GenesisR
                         {"loose_removed", genesis.loose_removed},
                         {"isotropic_stress_MPa", genesis.isotropic_stress / 1e6},
                         {"porosity", genesis.porosity},
-                        {"steps", genesis.steps},
+                        {"steps", genesis.steps()},
                         {"steps_by_stage",
                          {{"expansion", genesis.steps_expansion},
                           {"isotropic", genesis.steps_isotropic},

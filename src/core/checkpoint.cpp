@@ -180,10 +180,9 @@ struct WorldArchive {
       if (c >= static_cast<std::int32_t>(k.x.size()) && !w.bodies_dirty_)
         throw CheckpointError("the World's bytes hold a particle in a clump that does not exist");
     check_size(w.wall_build_.size(), w.walls.size(), "wall build positions");
-    check_size(w.wall_candidates_.size(), w.need_rebuild_ ? w.wall_candidates_.size() : w.walls.size(),
-               "wall candidate lists");
     for (const auto& cand : w.wall_candidates_) check_indices(cand, n, "a wall candidate");
     if (!w.need_rebuild_) {
+      check_size(w.wall_candidates_.size(), w.walls.size(), "wall candidate lists");
       check_size(w.wall_mask_.size(), n, "wall masks");
       check_size(w.wall_fn_.size(), w.walls.size() * n, "wall forces");
       check_size(w.wall_fs_.size(), w.walls.size() * n, "wall shear forces");

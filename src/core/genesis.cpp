@@ -408,7 +408,6 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   world.invalidate_neighbours();
   world.update_dt();
   rep.steps_relaxation += cycle_to_equilibrium(world, g.equilibrium, 1e-3, 20000, 200, tick);
-  rep.steps = rep.steps_expansion + rep.steps_isotropic + rep.steps_relaxation;
   for (auto& v : world.p.v) v.setZero();
   for (auto& w : world.p.w) w = 0.0;
   if (g.remove_loose_grains) rep.loose_removed = remove_protruding_loose_grains(world);

@@ -25,10 +25,11 @@ struct GenesisReport {
   std::size_t loose_removed = 0;       ///< unbonded grains that stood out of the top or bottom, removed
   double isotropic_stress = 0.0;       ///< Pa, measured before bonding
   double porosity = 0.0;               ///< of the box before bonding (overlaps not subtracted)
-  std::int64_t steps = 0;              ///< cycles spent in genesis, all stages
-  std::int64_t steps_expansion = 0;    ///< of them: radius expansion
-  std::int64_t steps_isotropic = 0;    ///< isotropic stress
-  std::int64_t steps_relaxation = 0;   ///< the relaxation after bonding (and after flaws)
+  std::int64_t steps_expansion = 0;    ///< cycles spent in radius expansion
+  std::int64_t steps_isotropic = 0;    ///< in installing the isotropic stress
+  std::int64_t steps_relaxation = 0;   ///< in the relaxation after bonding (and after flaws)
+  /// Cycles spent in genesis, all stages.
+  std::int64_t steps() const { return steps_expansion + steps_isotropic + steps_relaxation; }
   /// Bonds that broke in the final relaxation (after bonding, before the test): not in the test's
   /// crack log, which starts empty; `bonds` counts the intact ones after it.
   std::size_t relaxation_breaks = 0;

@@ -114,16 +114,19 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
   return st;
 }
 
+namespace {
+/// Ends the test with what it has so far (its metrics from the good samples).
+[[noreturn]] void fail_test(const World& world, PlatenTestResult& res, const std::string& why) {
+  res.steps = world.step_count() - res.start_step;
+  res.stop_reason = "failure";
+  res.metrics = analyze(res.series);
+  throw TestFailed(why, res);
+}
+}  // namespace
+
 bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSettings& loading,
                          const ControlObserver& observer) {
   PlatenTestResult& res = st.res;
-  // Ends the test with what it has so far (its metrics from the good samples).
-  const auto fail = [&](const std::string& why) {
-    res.steps = world.step_count() - res.start_step;
-    res.stop_reason = "failure";
-    res.metrics = analyze(res.series);
-    throw TestFailed(why, res);
-  };
   const std::int64_t start = res.start_step;
   const double t0 = res.start_time;
   const std::size_t bottom = static_cast<std::size_t>(st.bottom), top = static_cast<std::size_t>(st.top);
@@ -134,7 +137,7 @@ bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSetting
   try {
     world.run(loading.record_every);
   } catch (const AssemblyBlewUp& e) {
-    fail("at test step " + std::to_string(world.step_count() - start) + ": " + e.what());
+    fail_test(world, res, "at test step " + std::to_string(world.step_count() - start) + ": " + e.what());
   }
 
   Sample s;
@@ -152,10 +155,10 @@ bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSetting
   s.cracks_shear = st.shear;
   // Impossible measurements end the test here, before the sample joins the series.
   if (!std::isfinite(s.axial_stress) || !std::isfinite(s.axial_strain) || !std::isfinite(s.lateral_strain))
-    fail("at test step " + std::to_string(s.step) +
+    fail_test(world, res, "at test step " + std::to_string(s.step) +
          ": the measured stress or strain is no longer a number: the assembly blew up (a smaller solver.dt_safety, or check solver.mass_scale and the stiffnesses)");
   if (gap <= 0.0)
-    fail("at test step " + std::to_string(s.step) + ": the platens passed each other (axial strain " + significant(100.0 * s.axial_strain) +
+    fail_test(world, res, "at test step " + std::to_string(s.step) + ": the platens passed each other (axial strain " + significant(100.0 * s.axial_strain) +
          " %): each sample's platen travel outran the specimen (check solver.mass_scale, solver.dt_s and "
          "test.platen_velocity_m_s)");
   res.series.push_back(s);
@@ -184,7 +187,7 @@ bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSetting
     return false;
   }
   if (s.step >= loading.max_steps)
-    fail("the test reached test.max_steps = " + std::to_string(loading.max_steps) +
+    fail_test(world, res, "the test reached test.max_steps = " + std::to_string(loading.max_steps) +
          " steps without its stop (post-peak or test.max_axial_strain; axial strain " +
          significant(100.0 * s.axial_strain) + " %): raise test.max_steps, or check "
          "test.platen_velocity_m_s and the stop keys");
@@ -250,14 +253,11 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
   while (advance_platen_test(world, st, loading, observer)) {
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > loading.max_wall_seconds) {
       const Sample& s = st.res.series.back();
-      st.res.steps = world.step_count() - st.res.start_step;
-      st.res.stop_reason = "failure";
-      st.res.metrics = analyze(st.res.series);
-      throw TestFailed("the test ran longer than test.max_wall_s = " + significant(loading.max_wall_seconds) +
-                           " s at test step " + std::to_string(s.step) + " (axial strain " +
-                           significant(100.0 * s.axial_strain) +
-                           " %): raise test.max_wall_s, or check test.platen_velocity_m_s and the stop keys",
-                       st.res);
+      fail_test(world, st.res,
+                "the test ran longer than test.max_wall_s = " + significant(loading.max_wall_seconds) +
+                    " s at test step " + std::to_string(s.step) + " (axial strain " +
+                    significant(100.0 * s.axial_strain) +
+                    " %): raise test.max_wall_s, or check test.platen_velocity_m_s and the stop keys");
     }
   }
   return finish_platen_test(world, st);
