@@ -3,10 +3,12 @@
 // same state bit for bit on 1, 2 and 3 threads, and with the thread count switching within the run
 // (solver.adapt_threads). Each variant takes other laws: parallel bonds and
 // contacts; clumps and joint planes with per-body density scaling; smooth joints, flat joints and
-// flaws with platen friction.
+// flaws with platen friction. The same runs with the bonded pairs' vector lanes switched off
+// (World::set_vector_kernels, parallel_bond_x4.h) give the same state too.
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <vector>
 
 #include "app/run.h"
@@ -24,11 +26,12 @@ struct Outcome {
   int probes = 0;  ///< thread-count probes the governor made
 };
 
-Outcome run(Scenario s, int threads, bool adapt = false) {
+Outcome run(Scenario s, int threads, bool adapt = false, bool vector_lanes = true) {
   s.step.threads = threads;
   s.step.adapt_threads = adapt;  // off: exactly `threads` on every step
   s.step.parallel_min_particles = 0;  // the parallel path, whatever the size
   World w;
+  w.set_vector_kernels(vector_lanes);
   build_specimen(w, s);
   const PlatenTestResult r = run_platen_test(w, s.test, s.loading, SampleObserver{});
   Fnv1a h;
@@ -52,10 +55,21 @@ void expect_same_on_1_2_3_threads(const Scenario& s) {
   const Outcome a = run(s, 2, true);
   EXPECT_GT(a.probes, 0);
   EXPECT_EQ(a.hash, one.hash) << "adaptive threads";
+  // The scalar laws alone: where the CPU has vector lanes, the runs above used them.
+  if (parallel_bonds_x4() == nullptr) std::printf("note: no AVX2 here, every run took the scalar laws\n");
+  const Outcome scalar = run(s, 2, false, false);
+  EXPECT_EQ(scalar.hash, one.hash) << "scalar laws only";
 }
 
 TEST(Determinism, BondsAndContactsOn123Threads) {
   expect_same_on_1_2_3_threads(builtin_scenario("small_ucs"));
+}
+
+TEST(Determinism, SofteningBondsOn123Threads) {
+  // Softening bonds take the scalar law inside the lanes' groups.
+  Scenario s = builtin_scenario("small_ucs");
+  s.material.pb_softening = 2.0;
+  expect_same_on_1_2_3_threads(s);
 }
 
 TEST(Determinism, ClumpsJointPlanesAndBodyScalingOn123Threads) {

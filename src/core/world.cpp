@@ -944,30 +944,51 @@ void World::sweep_interactions(std::int64_t& breaks) {
     scatter(flat_slot_.data(), k, f);
   }
   // The implicit barrier at the end of this loop covers all four.
+  // Bonded pairs four at a time: the lanes when they can (parallel_bond_x4.h), else one by one.
+  // A bond's broke flag is None between steps (collect_breaks clears it), so the lanes, which
+  // never break one, leave it as it is.
+  const ParallelBondArrays lanes{bonds.a.data(), bonds.b.data(), bonds.law.data(), bonds.state.data(),
+                                 bonds.contact.data(), bonds.contact_fs.data(), bonds.contact_fn.data(),
+                                 bonds.intact.data(), x, v, w, r, dt, bond_slot_.data(), slots_.data()};
+  const ParallelBondsX4 x4 = bonds_x4_;
+  const std::int64_t groups = (nb + 3) / 4;
 #pragma omp for schedule(static)
-  for (std::int64_t k = 0; k < nb; ++k) {
-    const std::int32_t a = bonds.a[k], b = bonds.b[k];
-    const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
-    // The linear contact and the parallel bond act in parallel on the same relative motion.
-    PairForce f = linear_contact(bonds.contact[k], bonds.contact_fs[k], kin, bonds.contact_fn[k]);
-    if (bonds.intact[k]) {
-      const PairForce fb = parallel_bond(bonds.law[k], bonds.state[k], kin, bonds.broke[k]);
-      if (bonds.broke[k] != BondBreak::None) ++breaks;
-      f.force_b += fb.force_b;
-      f.moment_a += fb.moment_a;
-      f.moment_b += fb.moment_b;
-    }
-    scatter(bond_slot_.data(), k, f);
+  for (std::int64_t g = 0; g < groups; ++g) {
+    const std::int64_t k0 = 4 * g, k1 = std::min(k0 + 4, nb);
+    if (x4 != nullptr && k1 - k0 == 4 && x4(lanes, k0)) continue;
+    for (std::int64_t k = k0; k < k1; ++k) parallel_bond_pair(k, breaks);
   }
+}
+
+void World::parallel_bond_pair(std::int64_t k, std::int64_t& breaks) {
+  const std::int32_t a = bonds.a[k], b = bonds.b[k];
+  const Vec2* x = p.x.data();
+  const Vec2* v = p.v.data();
+  const double* w = p.w.data();
+  const double* r = p.r.data();
+  const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt_);
+  // The linear contact and the parallel bond act in parallel on the same relative motion.
+  PairForce f = linear_contact(bonds.contact[k], bonds.contact_fs[k], kin, bonds.contact_fn[k]);
+  if (bonds.intact[k]) {
+    const PairForce fb = parallel_bond(bonds.law[k], bonds.state[k], kin, bonds.broke[k]);
+    if (bonds.broke[k] != BondBreak::None) ++breaks;
+    f.force_b += fb.force_b;
+    f.moment_a += fb.moment_a;
+    f.moment_b += fb.moment_b;
+  }
+  scatter(bond_slot_.data(), k, f);
 }
 
 namespace {
 /// PFC's local non-viscous damping on one degree of freedom: the force reduced by alpha |F| against
 /// the velocity (paper's PFC2D; PHYSICS.md "Time stepping"). Particles and clumps share it.
 inline double damped(double force, double velocity, double alpha) {
-  const double damp = velocity > 0.0 ? -alpha * std::fabs(force)
-                                     : (velocity < 0.0 ? alpha * std::fabs(force) : 0.0);
-  return force + damp;
+  // Written as selects of one product (-(alpha |F|) is (-alpha) |F| bit for bit): the sign of a
+  // quasi-static velocity flips from step to step, and a branch on it is mispredicted half the time.
+  const double a = alpha * std::fabs(force);
+  const double up = velocity > 0.0 ? -a : 0.0;
+  const double down = velocity < 0.0 ? a : 0.0;
+  return force + (up + down);
 }
 
 }  // namespace
@@ -1073,9 +1094,9 @@ void World::integrate_clump(std::int32_t c, double& maxd2, int& nonfinite) {
     m += p.moment[j] + cross(p.x[j] - xc, p.f[j]);
   }
   const double mc = clumps.mass[c] * clumps.scale_t[c];
-  const double vx = clumps.v[c].x() + damped(f.x(), clumps.v[c].x(), alpha) / mc * dt;
-  const double vy = clumps.v[c].y() + damped(f.y(), clumps.v[c].y(), alpha) / mc * dt;
-  const Vec2 v(vx, vy);
+  // Both components in one vector division (each is its scalar formula bit for bit).
+  const Vec2 v0 = clumps.v[c];
+  const Vec2 v = v0 + Vec2(damped(f.x(), v0.x(), alpha), damped(f.y(), v0.y(), alpha)) / mc * dt;
   clumps.v[c] = v;
   clumps.x[c] += v * dt;
   double& w = clumps.w[c];
@@ -1088,7 +1109,8 @@ void World::integrate_clump(std::int32_t c, double& maxd2, int& nonfinite) {
   // q <- q (1 + i h/2) / (1 - i h/2), h = w dt, a rotation by 2 atan(h/2) = h (1 - h^2/12 ...).
   const double h = w * dt;
   const double den = 1.0 + 0.25 * h * h;
-  const double cr = (1.0 - 0.25 * h * h) / den, sr = h / den;
+  const Vec2 cs = Vec2(1.0 - 0.25 * h * h, h) / den;  // one vector division
+  const double cr = cs.x(), sr = cs.y();
   // Rotations written as a q + b perp(q) (bit for bit the component formulas: x + (-y) is x - y,
   // and sums commute): the compiler keeps the pair in one register instead of assembling it
   // through the stack from two scalar stores, which stalls the load that follows (perf).

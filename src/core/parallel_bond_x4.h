@@ -1,0 +1,55 @@
+// Four bonded pairs of the parallel-bond law at once, in AVX2 lanes (World::sweep_interactions).
+//
+// The lanes do exactly the scalar operations of pair_kinematics, linear_contact and
+// parallel_bond, one per lane in the same order (sums, products, one division, one square root,
+// selects for the branches; no fused multiply-add, as everywhere: -ffp-contract=off), so every
+// result is the scalar one bit for bit. What the lanes do not do they hand back: a group in which
+// a bond breaks this step or softens (ParallelBond::softening > 0) is left untouched and the caller
+// runs its four pairs through the scalar laws. The CPU is asked once whether it has AVX2; without
+// it, or with BPM2D_SIMD=0 in the environment, or World::set_vector_kernels(false), every pair
+// takes the scalar path (tests/test_determinism.cpp compares the two).
+#pragma once
+
+#include <cstdint>
+
+#include "core/linear_contact.h"
+#include "core/parallel_bond.h"
+#include "core/vec2.h"
+
+namespace bpm2d {
+
+/// One side of an interaction's result, as the body sweep gathers it: the force on the particle
+/// and its moment. 32 bytes (Vec2 is 16-byte aligned), written whole by the lanes.
+struct ForceSlot {
+  Vec2 f{0.0, 0.0};
+  double m = 0.0;
+};
+
+/// What the bonded-pair sweep reads and writes (World::bonds and the particles' hot state).
+struct ParallelBondArrays {
+  const std::int32_t* a = nullptr;
+  const std::int32_t* b = nullptr;
+  const ParallelBond* law = nullptr;
+  ParallelBondState* state = nullptr;
+  const LinearContact* contact = nullptr;
+  double* contact_fs = nullptr;
+  double* contact_fn = nullptr;
+  const std::uint8_t* intact = nullptr;
+  const Vec2* x = nullptr;
+  const Vec2* v = nullptr;
+  const double* w = nullptr;
+  const double* r = nullptr;
+  double dt = 0.0;
+  /// Bond k writes its A side to slots[slot_of[2k]], its B side to slots[slot_of[2k + 1]].
+  const std::int32_t* slot_of = nullptr;
+  ForceSlot* slots = nullptr;
+};
+
+/// Pairs k .. k+3: true when done in the lanes (every intact bond of the four held, none softens);
+/// false when nothing was written and the caller must run the four through the scalar laws.
+using ParallelBondsX4 = bool (*)(const ParallelBondArrays& s, std::int64_t k);
+
+/// The lanes' kernel when this CPU has AVX2 and BPM2D_SIMD is not "0", else nullptr.
+ParallelBondsX4 parallel_bonds_x4();
+
+}  // namespace bpm2d
