@@ -134,7 +134,7 @@ struct WorldArchive {
       for (std::size_t i = 0; i < slot_f.size(); ++i) w.slots_[i] = World::Slot{slot_f[i], slot_m[i]};
     }
     io(a, w.slot_offset_), io(a, w.contact_slot_), io(a, w.bond_slot_), io(a, w.smooth_slot_), io(a, w.flat_slot_);
-    io(a, w.bodies_), io(a, w.bodies_dirty_), io(a, w.bond_adj_dirty_), io(a, w.wall_candidates_);
+    io(a, w.bodies_), io(a, w.free_bodies_), io(a, w.bodies_dirty_), io(a, w.bond_adj_dirty_), io(a, w.wall_candidates_);
     io(a, w.wall_mask_), io(a, w.wall_fn_), io(a, w.wall_fs_);
   }
 
@@ -203,10 +203,17 @@ struct WorldArchive {
       check_size(w.contact_adj_.offset.size(), n + 1, "contact adjacency offsets");
       check_size(w.bond_adj_.offset.size(), n + 1, "bond adjacency offsets");
     }
-    if (!w.bodies_dirty_)
-      for (std::int32_t body : w.bodies_)
+    if (!w.bodies_dirty_) {
+      if (w.free_bodies_ < 0 || static_cast<std::size_t>(w.free_bodies_) > w.bodies_.size())
+        throw CheckpointError("the World's bytes hold more free bodies than bodies");
+      for (std::size_t j = 0; j < w.bodies_.size(); ++j) {
+        const std::int32_t body = w.bodies_[j];
+        if ((body >= 0) != (j < static_cast<std::size_t>(w.free_bodies_)))
+          throw CheckpointError("the World's bytes hold a body list out of order");
         if (body >= 0 ? static_cast<std::size_t>(body) >= n : static_cast<std::size_t>(~body) >= k.x.size())
           throw CheckpointError("the World's bytes hold a body that does not exist");
+      }
+    }
   }
 };
 

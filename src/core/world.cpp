@@ -862,7 +862,8 @@ void World::throw_blowup(bool nonfinite, double dmax) const {
 }
 
 void World::build_bodies() {
-  // Bodies in particle order: a free particle, or a clump at the place of its first member.
+  // The free particles in particle order, then the clumps in the order of their first members:
+  // two loops without a branch between the kinds (each body's update depends on no other's).
   bodies_.clear();
   for (std::size_t i = 0; i < p.size(); ++i) {
     const std::int32_t c = p.clump[i];
@@ -871,8 +872,11 @@ void World::build_bodies() {
     else if (static_cast<std::size_t>(c) >= clumps.size())
       throw std::logic_error("particle " + std::to_string(i) + " is in clump " + std::to_string(c) +
                              ", which has no body: World::build_clumps first");
-    else if (clumps.members[clumps.offset[c]] == static_cast<std::int32_t>(i))
-      bodies_.push_back(~c);
+  }
+  free_bodies_ = static_cast<std::int64_t>(bodies_.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::int32_t c = p.clump[i];
+    if (c >= 0 && clumps.members[clumps.offset[c]] == static_cast<std::int32_t>(i)) bodies_.push_back(~c);
   }
   bodies_dirty_ = false;
 }
@@ -993,145 +997,181 @@ inline double damped(double force, double velocity, double alpha) {
 
 }  // namespace
 
-void World::particle_force(std::int64_t i) {
+void World::wall_forces(std::int64_t i, Vec2& f, double& m) {
   const std::size_t nw = walls.size();
   const double dt = dt_;
-  Vec2 f(0.0, 0.0);
-  double m = 0.0;
-  // The particle's slots in order (fixed, whatever the threads): contacts', then bonds'.
-  for (std::int32_t s = slot_offset_[i]; s < slot_offset_[i + 1]; ++s) {
-    f += slots_[s].f;
-    m += slots_[s].m;
-  }
-  if (wall_mask_[i]) {
-    for (std::size_t wi = 0; wi < nw; ++wi) {
-      if (!(wall_mask_[i] & (1u << wi))) continue;
-      const Wall& wall = walls[wi];
-      const double pen = p.r[i] - (p.x[i] - wall.point).dot(wall.normal);
-      const double fn = pen > 0.0 ? wall.kn * pen : 0.0;
-      wall_fn_[wi * p.size() + i] = fn;
-      f += fn * wall.normal;
-      if (wall.mu > 0.0) {
-        // Incremental shear along t = perp(normal); the contact point is r behind the centre,
-        // so its slip velocity is (v - v_wall).t - w r and the force's moment is -r fs.
-        double& fs = wall_fs_[wi * p.size() + i];
-        if (pen > 0.0) {
-          const Vec2 t = perp(wall.normal);
-          const double slip = (p.v[i] - wall.velocity).dot(t) - p.w[i] * p.r[i];
-          const double limit = wall.mu * fn;
-          fs = std::clamp(fs - wall.ks * slip * dt, -limit, limit);
-          f += fs * t;
-          m -= p.r[i] * fs;
-        } else {
-          fs = 0.0;
-        }
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    if (!(wall_mask_[i] & (1u << wi))) continue;
+    const Wall& wall = walls[wi];
+    const double pen = p.r[i] - (p.x[i] - wall.point).dot(wall.normal);
+    const double fn = pen > 0.0 ? wall.kn * pen : 0.0;
+    wall_fn_[wi * p.size() + i] = fn;
+    f += fn * wall.normal;
+    if (wall.mu > 0.0) {
+      // Incremental shear along t = perp(normal); the contact point is r behind the centre,
+      // so its slip velocity is (v - v_wall).t - w r and the force's moment is -r fs.
+      double& fs = wall_fs_[wi * p.size() + i];
+      if (pen > 0.0) {
+        const Vec2 t = perp(wall.normal);
+        const double slip = (p.v[i] - wall.velocity).dot(t) - p.w[i] * p.r[i];
+        const double limit = wall.mu * fn;
+        fs = std::clamp(fs - wall.ks * slip * dt, -limit, limit);
+        f += fs * t;
+        m -= p.r[i] * fs;
+      } else {
+        fs = 0.0;
       }
     }
   }
-  p.f[i] = f;
-  p.moment[i] = m;
 }
 
-void World::sweep_bodies(double& maxd2, int& nonfinite) {
-  const auto nbody = static_cast<std::int64_t>(bodies_.size());
-#pragma omp for schedule(static) nowait
-  for (std::int64_t k = 0; k < nbody; ++k) {
-    const std::int32_t body = bodies_[k];
-    if (body >= 0) {
-      particle_force(body);
-      integrate_particle(body, maxd2, nonfinite);
-    } else {
-      const std::int32_t c = ~body;
-      for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s)
-        particle_force(clumps.members[s]);
-      integrate_clump(c, maxd2, nonfinite);
-    }
-  }
-}
+namespace {
 
-void World::integrate_particle(std::int64_t i, double& maxd2, int& nonfinite) {
-  const double dt = dt_;
-  const double alpha = step_.damping;
-  // Local non-viscous damping (PFC): each component's force reduced by alpha |F| against the
-  // velocity; the central-difference update then advances v by half-steps and x by full steps.
-  const Vec2 f = p.f[i];
-  const double m = p.moment[i];
-  // The velocity is updated in a register and stored once: writing its two components one by one
-  // and reading them back as a pair stalls the store buffer (perf: a third of this function).
-  double vx = p.v[i].x(), vy = p.v[i].y();
-  const double inv_m = 1.0 / (p.mass[i] * p.scale_t[i]);
-  const std::uint8_t fixed = p.fixed[i];
-  if (!(fixed & 1u)) vx += damped(f.x(), vx, alpha) * inv_m * dt;
-  if (!(fixed & 2u)) vy += damped(f.y(), vy, alpha) * inv_m * dt;
-  const Vec2 vi(vx, vy);
-  p.v[i] = vi;
-  p.x[i] += vi * dt;
-  if (fixed & 4u) {
-    p.rot[i] += p.w[i] * dt;
-  } else if (!step_.fix_rotation) {
-    p.w[i] += damped(m, p.w[i], alpha) / (p.inertia[i] * p.scale_r[i]) * dt;
-    p.rot[i] += p.w[i] * dt;
-  } else {
-    p.w[i] = 0.0;
-  }
-  const double d2 = (p.x[i] - x_build_[i]).squaredNorm();
-  if (!(d2 <= maxd2)) {  // larger, or not a number
-    if (d2 > maxd2) maxd2 = d2;
-    else nonfinite = 1;
-  }
-}
+/// What the body sweep reads and writes, as local pointers: a store through Eigen's vector types
+/// (which the compiler must assume alias anything) would otherwise make it reload every array's
+/// address from the World after each store (perf: a quarter of the sweep's instructions).
+struct BodyArrays {
+  Vec2 *x, *v, *f;
+  double *w, *moment, *rot;
+  const double *mass, *inertia, *scale_t, *scale_r;
+  const std::uint8_t *fixed, *wall_mask;
+  const Vec2* x_build;
+  const std::int32_t* slot_offset;
+  const ForceSlot* slots;
+};
 
-void World::integrate_clump(std::int32_t c, double& maxd2, int& nonfinite) {
-  const double dt = dt_;
-  const double alpha = step_.damping;
-  // Sum of the members' forces and moments about the centroid, in member order.
-  Vec2 f(0.0, 0.0);
-  double m = 0.0;
-  const Vec2 xc = clumps.x[c];
-  for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
-    const auto j = clumps.members[s];
-    f += p.f[j];
-    m += p.moment[j] + cross(p.x[j] - xc, p.f[j]);
-  }
-  const double mc = clumps.mass[c] * clumps.scale_t[c];
-  // Both components in one vector division (each is its scalar formula bit for bit).
-  const Vec2 v0 = clumps.v[c];
-  const Vec2 v = v0 + Vec2(damped(f.x(), v0.x(), alpha), damped(f.y(), v0.y(), alpha)) / mc * dt;
-  clumps.v[c] = v;
-  clumps.x[c] += v * dt;
-  double& w = clumps.w[c];
-  if (!step_.fix_rotation) {
-    w += damped(m, w, alpha) / (clumps.inertia[c] * clumps.scale_r[c]) * dt;
-  } else {
-    w = 0.0;
-  }
-  // Orientation update by the Cayley transform (exactly unit length, no library trig):
-  // q <- q (1 + i h/2) / (1 - i h/2), h = w dt, a rotation by 2 atan(h/2) = h (1 - h^2/12 ...).
-  const double h = w * dt;
-  const double den = 1.0 + 0.25 * h * h;
-  const Vec2 cs = Vec2(1.0 - 0.25 * h * h, h) / den;  // one vector division
-  const double cr = cs.x(), sr = cs.y();
-  // Rotations written as a q + b perp(q) (bit for bit the component formulas: x + (-y) is x - y,
-  // and sums commute): the compiler keeps the pair in one register instead of assembling it
-  // through the stack from two scalar stores, which stalls the load that follows (perf).
-  Vec2& q = clumps.q[c];
-  q = cr * q + sr * perp(q);
-  q /= std::sqrt(q.squaredNorm());  // rounding would otherwise let |q|, and the grain, drift
-  const Vec2 xnew = clumps.x[c];
-  for (std::int32_t s = clumps.offset[c]; s < clumps.offset[c + 1]; ++s) {
-    const auto j = clumps.members[s];
-    const Vec2& r0 = clumps.rel0[s];
-    const Vec2 r = q.x() * r0 + q.y() * perp(r0);
-    p.x[j] = xnew + r;
-    p.v[j] = v + w * perp(r);
-    p.w[j] = w;
-    p.rot[j] += w * dt;
-    const double d2 = (p.x[j] - x_build_[j]).squaredNorm();
-    if (!(d2 <= maxd2)) {
-      if (d2 > maxd2) maxd2 = d2;
+/// Largest squared displacement since the last build, and whether one is not a number.
+struct Displacement {
+  double max2;
+  int nonfinite;
+  void add(double d2) {
+    if (!(d2 <= max2)) {  // larger, or not a number
+      if (d2 > max2) max2 = d2;
       else nonfinite = 1;
     }
   }
+};
+
+}  // namespace
+
+void World::sweep_bodies(double& maxd2, int& nonfinite) {
+  const BodyArrays a{p.x.data(),       p.v.data(),       p.f.data(),       p.w.data(),
+                     p.moment.data(),  p.rot.data(),     p.mass.data(),    p.inertia.data(),
+                     p.scale_t.data(), p.scale_r.data(), p.fixed.data(),   wall_mask_.data(),
+                     x_build_.data(),  slot_offset_.data(), slots_.data()};
+  const double dt = dt_;
+  const double alpha = step_.damping;
+  const bool fix_rotation = step_.fix_rotation;
+  Displacement disp{maxd2, nonfinite};
+  // A particle's force and moment: its slots in order (fixed, whatever the threads), contacts'
+  // then bonds', and the walls it is near.
+  auto gather = [&](std::int64_t i) {
+    Vec2 f(0.0, 0.0);
+    double m = 0.0;
+    for (std::int32_t s = a.slot_offset[i]; s < a.slot_offset[i + 1]; ++s) {
+      f += a.slots[s].f;
+      m += a.slots[s].m;
+    }
+    if (a.wall_mask[i]) wall_forces(i, f, m);
+    a.f[i] = f;
+    a.moment[i] = m;
+  };
+  const std::int64_t nfree = free_bodies_;
+  const auto nbody = static_cast<std::int64_t>(bodies_.size());
+#pragma omp for schedule(static) nowait
+  for (std::int64_t k = 0; k < nfree; ++k) {
+    const std::int32_t i = bodies_[k];
+    gather(i);
+    // Local non-viscous damping (PFC): each component's force reduced by alpha |F| against the
+    // velocity; the central-difference update then advances v by half-steps and x by full steps.
+    const Vec2 f = a.f[i];
+    const double m = a.moment[i];
+    // The velocity is updated in a register and stored once: writing its two components one by
+    // one and reading them back as a pair stalls the store buffer (perf).
+    double vx = a.v[i].x(), vy = a.v[i].y();
+    const double inv_m = 1.0 / (a.mass[i] * a.scale_t[i]);
+    const std::uint8_t fixed = a.fixed[i];
+    if (!(fixed & 1u)) vx += damped(f.x(), vx, alpha) * inv_m * dt;
+    if (!(fixed & 2u)) vy += damped(f.y(), vy, alpha) * inv_m * dt;
+    const Vec2 vi(vx, vy);
+    a.v[i] = vi;
+    const Vec2 xi = a.x[i] + vi * dt;
+    a.x[i] = xi;
+    double w = a.w[i];
+    if (fixed & 4u) {
+      a.rot[i] += w * dt;
+    } else if (!fix_rotation) {
+      w += damped(m, w, alpha) / (a.inertia[i] * a.scale_r[i]) * dt;
+      a.w[i] = w;
+      a.rot[i] += w * dt;
+    } else {
+      a.w[i] = 0.0;
+    }
+    disp.add((xi - a.x_build[i]).squaredNorm());
+  }
+  Vec2* cx = clumps.x.data();
+  Vec2* cv = clumps.v.data();
+  double* cw = clumps.w.data();
+  Vec2* cq = clumps.q.data();
+  const double *cmass = clumps.mass.data(), *cinertia = clumps.inertia.data();
+  const double *cscale_t = clumps.scale_t.data(), *cscale_r = clumps.scale_r.data();
+  const std::int32_t *offset = clumps.offset.data(), *members = clumps.members.data();
+  const Vec2* rel0 = clumps.rel0.data();
+#pragma omp for schedule(static) nowait
+  for (std::int64_t k = nfree; k < nbody; ++k) {
+    const std::int32_t c = ~bodies_[k];
+    const std::int32_t s0 = offset[c], s1 = offset[c + 1];
+    for (std::int32_t s = s0; s < s1; ++s) gather(members[s]);
+    // Sum of the members' forces and moments about the centroid, in member order.
+    Vec2 f(0.0, 0.0);
+    double m = 0.0;
+    const Vec2 xc = cx[c];
+    for (std::int32_t s = s0; s < s1; ++s) {
+      const auto j = members[s];
+      f += a.f[j];
+      m += a.moment[j] + cross(a.x[j] - xc, a.f[j]);
+    }
+    const double mc = cmass[c] * cscale_t[c];
+    // Both components in one vector division (each is its scalar formula bit for bit).
+    const Vec2 v0 = cv[c];
+    const Vec2 v = v0 + Vec2(damped(f.x(), v0.x(), alpha), damped(f.y(), v0.y(), alpha)) / mc * dt;
+    cv[c] = v;
+    const Vec2 xnew = xc + v * dt;
+    cx[c] = xnew;
+    double w = cw[c];
+    if (!fix_rotation) {
+      w += damped(m, w, alpha) / (cinertia[c] * cscale_r[c]) * dt;
+    } else {
+      w = 0.0;
+    }
+    cw[c] = w;
+    // Orientation update by the Cayley transform (exactly unit length, no library trig):
+    // q <- q (1 + i h/2) / (1 - i h/2), h = w dt, a rotation by 2 atan(h/2) = h (1 - h^2/12 ...).
+    const double h = w * dt;
+    const double den = 1.0 + 0.25 * h * h;
+    const Vec2 cs = Vec2(1.0 - 0.25 * h * h, h) / den;  // one vector division
+    // Rotations written as a q + b perp(q) (bit for bit the component formulas: x + (-y) is x - y,
+    // and sums commute): the compiler keeps the pair in one register instead of assembling it
+    // through the stack from two scalar stores, which stalls the load that follows (perf).
+    Vec2 q = cq[c];
+    q = cs.x() * q + cs.y() * perp(q);
+    q /= std::sqrt(q.squaredNorm());  // rounding would otherwise let |q|, and the grain, drift
+    cq[c] = q;
+    // The members from the body's pose.
+    for (std::int32_t s = s0; s < s1; ++s) {
+      const auto j = members[s];
+      const Vec2& r0 = rel0[s];
+      const Vec2 r = q.x() * r0 + q.y() * perp(r0);
+      const Vec2 xj = xnew + r;
+      a.x[j] = xj;
+      a.v[j] = v + w * perp(r);
+      a.w[j] = w;
+      a.rot[j] += w * dt;
+      disp.add((xj - a.x_build[j]).squaredNorm());
+    }
+  }
+  maxd2 = disp.max2;
+  nonfinite = disp.nonfinite;
 }
 
 CrackEvent World::crack_at(std::int32_t a, std::int32_t b, ContactKind kind) const {

@@ -19,9 +19,9 @@
 //   2. one parallel region: the contact law over the contact array and each bond law over its
 //      array, each interaction writing its two results into the slots of its particles (no race,
 //      no order dependence; parallel bonds four at a time in AVX2 lanes where the CPU has them,
-//      the scalar laws' bits exactly: parallel_bond_x4.h); one barrier; then the body sweep: a free particle sums its slots in
-//      order, adds wall forces, is damped and integrated; a clump does that sum for each member,
-//      then moves as one rigid body and places its members;
+//      the scalar laws' bits exactly: parallel_bond_x4.h); one barrier; then the body sweep: a
+//      free particle sums its slots in order, adds wall forces, is damped and integrated; a clump
+//      does that sum for each member, then moves as one rigid body and places its members;
 //   3. serially, in index order: sum wall reactions, append broken bonds to the crack log.
 // Rejected alternatives: atomics or per-thread force buffers for the scatter (either depends on the
 // thread count or costs a reduction over N per thread); a merged contact+bond array (bonds are fixed
@@ -364,13 +364,11 @@ class World {
  private:
   // The step's sweeps, called inside its parallel region (each an `omp for`).
   void sweep_interactions(std::int64_t& breaks);
+  /// Raises maxd2 to the largest squared displacement of a particle since the build, and sets
+  /// nonfinite when one is not a number (a state gone to NaN).
   void sweep_bodies(double& maxd2, int& nonfinite);
-  /// Gathers particle i's interaction results and wall forces into p.f and p.moment.
-  void particle_force(std::int64_t i);
-  /// Each raises maxd2 to a moved particle's squared displacement since the build, and sets
-  /// nonfinite when that is not a number (a state gone to NaN).
-  void integrate_particle(std::int64_t i, double& maxd2, int& nonfinite);
-  void integrate_clump(std::int32_t c, double& maxd2, int& nonfinite);
+  /// Adds the forces of the walls particle i is near (wall_mask_) to f and m.
+  void wall_forces(std::int64_t i, Vec2& f, double& m);
   [[noreturn]] void throw_blowup(bool nonfinite, double dmax) const;
   void build_bodies();
   void update_clump_mass();
@@ -431,8 +429,10 @@ class World {
   /// B slot's force, the moments the slots' moments); zero when slot_of has no entry for k.
   PairForce slot_force(const std::vector<std::int32_t>& slot_of, std::size_t k) const;
   const std::vector<std::int32_t>& slots_of(BondLaw law) const;
-  /// The bodies the integration sweeps, in particle order: i >= 0 a free particle, ~c clump c.
+  /// The bodies the integration sweeps: the free particles i >= 0 in particle order, then the
+  /// clumps ~c in the order of their first members; free_bodies_ counts the first.
   std::vector<std::int32_t> bodies_;
+  std::int64_t free_bodies_ = 0;
   bool bodies_dirty_ = true;
   bool bond_adj_dirty_ = true;
   // per wall: candidate particles and the force each received in the last step
