@@ -902,8 +902,14 @@ void World::sweep_interactions(std::int64_t& breaks) {
   if (smooth_joints.size() > 0 && joint_planes.empty())
     throw std::logic_error("smooth joints without a joint plane: their normal is undefined");
   const Vec2 nj0 = joint_planes.empty() ? Vec2(0.0, 1.0) : joint_planes.front().normal;
+  const ContactArrays contact_lanes{contacts.a.data(), contacts.b.data(), contacts.law.data(), contacts.fs.data(),
+                                    contacts.fn.data(), x, v, w, r, dt, contact_slot_.data(), slots_.data()};
+  const LinearContactsX4 contacts_x4 = contacts_x4_;
+  const std::int64_t contact_groups = contacts_x4 != nullptr ? nc / 4 : 0;
 #pragma omp for schedule(static) nowait
-  for (std::int64_t k = 0; k < nc; ++k) {
+  for (std::int64_t g = 0; g < contact_groups; ++g) contacts_x4(contact_lanes, 4 * g);
+#pragma omp for schedule(static) nowait
+  for (std::int64_t k = 4 * contact_groups; k < nc; ++k) {
     const std::int32_t a = contacts.a[k], b = contacts.b[k];
     // Most pairs of the list are within the skin but not touching: skip them before the sqrt.
     const double reach = r[a] + r[b];
@@ -948,7 +954,7 @@ void World::sweep_interactions(std::int64_t& breaks) {
     scatter(flat_slot_.data(), k, f);
   }
   // The implicit barrier at the end of this loop covers all four.
-  // Bonded pairs four at a time: the lanes when they can (parallel_bond_x4.h), else one by one.
+  // Bonded pairs four at a time: the lanes when they can (pair_lanes.h), else one by one.
   // A bond's broke flag is None between steps (collect_breaks clears it), so the lanes, which
   // never break one, leave it as it is.
   const ParallelBondArrays lanes{bonds.a.data(), bonds.b.data(), bonds.law.data(), bonds.state.data(),

@@ -19,7 +19,7 @@
 //   2. one parallel region: the contact law over the contact array and each bond law over its
 //      array, each interaction writing its two results into the slots of its particles (no race,
 //      no order dependence; parallel bonds four at a time in AVX2 lanes where the CPU has them,
-//      the scalar laws' bits exactly: parallel_bond_x4.h); one barrier; then the body sweep: a
+//      the scalar laws' bits exactly: pair_lanes.h); one barrier; then the body sweep: a
 //      free particle sums its slots in order, adds wall forces, is damped and integrated; a clump
 //      does that sum for each member, then moves as one rigid body and places its members;
 //   3. serially, in index order: sum wall reactions, append broken bonds to the crack log.
@@ -43,7 +43,7 @@
 #include "core/neighbor_grid.h"
 #include "core/pair_properties.h"
 #include "core/parallel_bond.h"
-#include "core/parallel_bond_x4.h"
+#include "core/pair_lanes.h"
 #include "core/settings.h"
 #include "core/thread_governor.h"
 #include "core/vec2.h"
@@ -269,9 +269,12 @@ class World {
     step_.threads = threads;
     step_.adapt_threads = adapt;
   }
-  /// Whether the bonded-pair sweep may use the CPU's vector lanes (parallel_bond_x4.h; on by
+  /// Whether the contact and bonded-pair sweeps may use the CPU's vector lanes (pair_lanes.h; on by
   /// default where the CPU has them). Results are the same bit for bit either way.
-  void set_vector_kernels(bool on) { bonds_x4_ = on ? parallel_bonds_x4() : nullptr; }
+  void set_vector_kernels(bool on) {
+    bonds_x4_ = on ? parallel_bonds_x4() : nullptr;
+    contacts_x4_ = on ? linear_contacts_x4() : nullptr;
+  }
   bool vector_kernels() const { return bonds_x4_ != nullptr; }
   void set_wall_settings(const WallSettings& s) { wall_settings_ = s; }
   const WallSettings& wall_settings() const { return wall_settings_; }
@@ -421,8 +424,9 @@ class World {
   void build_slots();
   /// Bonded pair k through the scalar laws (the contact, and the parallel bond while intact).
   void parallel_bond_pair(std::int64_t k, std::int64_t& breaks);
-  /// The AVX2 lanes for four bonded pairs at once (parallel_bond_x4.h), nullptr: scalar only.
+  /// The AVX2 lanes for four bonded pairs at once (pair_lanes.h), nullptr: scalar only.
   ParallelBondsX4 bonds_x4_ = parallel_bonds_x4();
+  LinearContactsX4 contacts_x4_ = linear_contacts_x4();  ///< the same for the contact sweep
   /// Writes interaction k's result into its two slots (slot_of: the law's *_slot_).
   void scatter(const std::int32_t* slot_of, std::int64_t k, const PairForce& f);
   /// Interaction k's result read back from its slots (exactly what scatter wrote: force_b is the

@@ -1,4 +1,5 @@
-// Four bonded pairs of the parallel-bond law at once, in AVX2 lanes (World::sweep_interactions).
+// Four pairs at once in AVX2 lanes (World::sweep_interactions): the contact sweep's linear
+// contacts, and the bonded pairs' linear contact with its parallel bond.
 //
 // The lanes do exactly the scalar operations of pair_kinematics, linear_contact and
 // parallel_bond, one per lane in the same order (sums, products, one division, one square root,
@@ -7,7 +8,7 @@
 // a bond breaks this step or softens (ParallelBond::softening > 0) is left untouched and the caller
 // runs its four pairs through the scalar laws. The CPU is asked once whether it has AVX2; without
 // it, or with BPM2D_SIMD=0 in the environment, or World::set_vector_kernels(false), every pair
-// takes the scalar path (tests/test_determinism.cpp compares the two).
+// takes the scalar path (tests/test_determinism.cpp compares the two). Contacts never hand back.
 #pragma once
 
 #include <cstdint>
@@ -45,11 +46,31 @@ struct ParallelBondArrays {
   ForceSlot* slots = nullptr;
 };
 
+/// What the contact sweep reads and writes (World::contacts and the particles' hot state).
+struct ContactArrays {
+  const std::int32_t* a = nullptr;
+  const std::int32_t* b = nullptr;
+  const LinearContact* law = nullptr;
+  double* fs = nullptr;
+  double* fn = nullptr;
+  const Vec2* x = nullptr;
+  const Vec2* v = nullptr;
+  const double* w = nullptr;
+  const double* r = nullptr;
+  double dt = 0.0;
+  const std::int32_t* slot_of = nullptr;
+  ForceSlot* slots = nullptr;
+};
+
+/// Contacts k .. k+3, always done in the lanes.
+using LinearContactsX4 = void (*)(const ContactArrays& s, std::int64_t k);
+
 /// Pairs k .. k+3: true when done in the lanes (every intact bond of the four held, none softens);
 /// false when nothing was written and the caller must run the four through the scalar laws.
 using ParallelBondsX4 = bool (*)(const ParallelBondArrays& s, std::int64_t k);
 
-/// The lanes' kernel when this CPU has AVX2 and BPM2D_SIMD is not "0", else nullptr.
+/// The lanes' kernels when this CPU has AVX2 and BPM2D_SIMD is not "0", else nullptr.
 ParallelBondsX4 parallel_bonds_x4();
+LinearContactsX4 linear_contacts_x4();
 
 }  // namespace bpm2d

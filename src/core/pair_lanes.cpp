@@ -1,0 +1,237 @@
+#include "core/pair_lanes.h"
+
+#include <immintrin.h>
+
+#include <cstddef>
+#include <cstdlib>
+#include <cstring>
+
+namespace bpm2d {
+
+static_assert(sizeof(ForceSlot) == 32 && offsetof(ForceSlot, m) == 16, "a slot is stored as 4 doubles");
+static_assert(sizeof(LinearContact) == 4 * sizeof(double), "a contact is loaded as 4 doubles");
+static_assert(sizeof(ParallelBond) == 8 * sizeof(double), "a bond is loaded as 8 doubles");
+static_assert(sizeof(ParallelBondState) == 4 * sizeof(double), "a bond state is loaded as 4 doubles");
+static_assert(sizeof(Vec2) == 2 * sizeof(double), "a vector is loaded as 2 doubles");
+
+namespace {
+
+#define BPM2D_AVX2 __attribute__((target("avx2")))
+
+/// Rows r0..r3 of 4 doubles each become columns: r_j[i] <- r_i[j].
+BPM2D_AVX2 inline void transpose4(__m256d& r0, __m256d& r1, __m256d& r2, __m256d& r3) {
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1);  // r0[0] r1[0] r0[2] r1[2]
+  const __m256d t1 = _mm256_unpackhi_pd(r0, r1);  // r0[1] r1[1] r0[3] r1[3]
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3);
+  const __m256d t3 = _mm256_unpackhi_pd(r2, r3);
+  r0 = _mm256_permute2f128_pd(t0, t2, 0x20);
+  r1 = _mm256_permute2f128_pd(t1, t3, 0x20);
+  r2 = _mm256_permute2f128_pd(t0, t2, 0x31);
+  r3 = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/// Four records of 4 doubles at p[0], p[1], ... (stride in doubles) as four columns.
+BPM2D_AVX2 inline void load4x4(const double* p, std::size_t stride, __m256d& c0, __m256d& c1,
+                               __m256d& c2, __m256d& c3) {
+  c0 = _mm256_loadu_pd(p);
+  c1 = _mm256_loadu_pd(p + stride);
+  c2 = _mm256_loadu_pd(p + 2 * stride);
+  c3 = _mm256_loadu_pd(p + 3 * stride);
+  transpose4(c0, c1, c2, c3);
+}
+
+/// The vectors p[idx[0..3]] as their x and y lanes.
+BPM2D_AVX2 inline void gather_vec2(const Vec2* p, const std::int32_t* idx, __m256d& x, __m256d& y) {
+  const __m128d p0 = _mm_loadu_pd(p[idx[0]].data());
+  const __m128d p1 = _mm_loadu_pd(p[idx[1]].data());
+  const __m128d p2 = _mm_loadu_pd(p[idx[2]].data());
+  const __m128d p3 = _mm_loadu_pd(p[idx[3]].data());
+  const __m256d t02 = _mm256_insertf128_pd(_mm256_castpd128_pd256(p0), p2, 1);
+  const __m256d t13 = _mm256_insertf128_pd(_mm256_castpd128_pd256(p1), p3, 1);
+  x = _mm256_unpacklo_pd(t02, t13);
+  y = _mm256_unpackhi_pd(t02, t13);
+}
+
+BPM2D_AVX2 inline __m256d gather(const double* p, const std::int32_t* idx) {
+  return _mm256_set_pd(p[idx[3]], p[idx[2]], p[idx[1]], p[idx[0]]);
+}
+
+BPM2D_AVX2 inline __m256d neg(__m256d a) { return _mm256_xor_pd(a, _mm256_set1_pd(-0.0)); }
+BPM2D_AVX2 inline __m256d abs(__m256d a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }
+
+/// pair_kinematics for four pairs; `near` is the contact sweep's test before the kinematics.
+struct Kinematics4 {
+  __m256d near, nx, ny, tx, ty, overlap, la, lb, dun, dus, dtheta;
+};
+
+BPM2D_AVX2 inline Kinematics4 kinematics4(const Vec2* x, const Vec2* v, const double* w, const double* r,
+                                          double step, const std::int32_t* ia, const std::int32_t* ib) {
+  const __m256d zero = _mm256_setzero_pd();
+  Kinematics4 k;
+  __m256d xa, ya, xb, yb, vxa, vya, vxb, vyb;
+  gather_vec2(x, ia, xa, ya);
+  gather_vec2(x, ib, xb, yb);
+  gather_vec2(v, ia, vxa, vya);
+  gather_vec2(v, ib, vxb, vyb);
+  const __m256d wa = gather(w, ia), wb = gather(w, ib);
+  const __m256d ra = gather(r, ia), rb = gather(r, ib);
+  const __m256d dt = _mm256_set1_pd(step);
+  const __m256d dx = _mm256_sub_pd(xb, xa), dy = _mm256_sub_pd(yb, ya);
+  const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+  const __m256d d = _mm256_sqrt_pd(d2);
+  const __m256d apart = _mm256_cmp_pd(d, zero, _CMP_GT_OQ);  // d > 0 ? dx / d : (1, 0)
+  k.nx = _mm256_blendv_pd(_mm256_set1_pd(1.0), _mm256_div_pd(dx, d), apart);
+  k.ny = _mm256_and_pd(apart, _mm256_div_pd(dy, d));
+  k.tx = neg(k.ny);  // t = perp(n)
+  k.ty = k.nx;
+  k.overlap = _mm256_sub_pd(_mm256_add_pd(ra, rb), d);
+  const __m256d half_overlap = _mm256_mul_pd(_mm256_set1_pd(0.5), k.overlap);
+  k.la = _mm256_sub_pd(ra, half_overlap);
+  k.lb = _mm256_sub_pd(rb, half_overlap);
+  const __m256d spin = _mm256_add_pd(_mm256_mul_pd(wb, k.lb), _mm256_mul_pd(wa, k.la));
+  const __m256d vrx = _mm256_sub_pd(_mm256_sub_pd(vxb, vxa), _mm256_mul_pd(spin, k.tx));
+  const __m256d vry = _mm256_sub_pd(_mm256_sub_pd(vyb, vya), _mm256_mul_pd(spin, k.ty));
+  k.dun = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(vrx, k.nx), _mm256_mul_pd(vry, k.ny)), dt);
+  k.dus = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(vrx, k.tx), _mm256_mul_pd(vry, k.ty)), dt);
+  k.dtheta = _mm256_mul_pd(_mm256_sub_pd(wb, wa), dt);
+  // The scalar contact sweep's test before the kinematics, |xb - xa|^2 >= (ra + rb)^2, reads the
+  // same d2: its lanes are where d2 < reach^2 or not a number.
+  const __m256d reach = _mm256_add_pd(ra, rb);
+  k.near = _mm256_cmp_pd(d2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ);
+  return k;
+}
+
+/// linear_contact for four pairs: the force and moments (zero where u <= 0, or outside `live`),
+/// the new stored shear force and the normal force (both zero there too).
+struct Contact4 {
+  __m256d fx, fy, ma, mb, fs, fn;
+};
+
+BPM2D_AVX2 inline Contact4 contact4(const LinearContact* law, const double* stored_fs, const Kinematics4& k,
+                                    __m256d live) {
+  const __m256d zero = _mm256_setzero_pd();
+  __m256d ckn, cks, cmu, cgap;
+  load4x4(&law->kn, 4, ckn, cks, cmu, cgap);
+  const __m256d u = _mm256_sub_pd(k.overlap, cgap);
+  const __m256d touch = _mm256_and_pd(live, _mm256_cmp_pd(u, zero, _CMP_NLE_UQ));  // !(u <= 0)
+  const __m256d fn = _mm256_mul_pd(ckn, u);
+  __m256d fs = _mm256_sub_pd(_mm256_loadu_pd(stored_fs), _mm256_mul_pd(cks, k.dus));
+  const __m256d limit = _mm256_mul_pd(cmu, fn);
+  fs = _mm256_blendv_pd(fs, limit, _mm256_cmp_pd(fs, limit, _CMP_GT_OQ));
+  const __m256d neg_limit = neg(limit);
+  fs = _mm256_blendv_pd(fs, neg_limit, _mm256_cmp_pd(fs, neg_limit, _CMP_LT_OQ));
+  Contact4 c;
+  // force_b = fn n + fs perp(n); moment_b = -lb fs; moment_a = -la fs
+  c.fx = _mm256_and_pd(touch, _mm256_add_pd(_mm256_mul_pd(fn, k.nx), _mm256_mul_pd(fs, k.tx)));
+  c.fy = _mm256_and_pd(touch, _mm256_add_pd(_mm256_mul_pd(fn, k.ny), _mm256_mul_pd(fs, k.ty)));
+  c.mb = _mm256_and_pd(touch, _mm256_mul_pd(neg(k.lb), fs));
+  c.ma = _mm256_and_pd(touch, _mm256_mul_pd(neg(k.la), fs));
+  c.fs = _mm256_and_pd(touch, fs);
+  c.fn = _mm256_and_pd(touch, fn);
+  return c;
+}
+
+/// Slots: B gets (force_b, moment_b), A (-force_b, moment_a); the fourth double is padding.
+BPM2D_AVX2 inline void scatter4(const std::int32_t* so, ForceSlot* slot_base, __m256d fx, __m256d fy, __m256d ma,
+                                __m256d mb) {
+  __m256d b0 = fx, b1 = fy, b2 = mb, b3 = ma;
+  transpose4(b0, b1, b2, b3);
+  __m256d a0 = neg(fx), a1 = neg(fy), a2 = ma, a3 = mb;
+  transpose4(a0, a1, a2, a3);
+  double* slots = &slot_base->f.x();
+  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[0]), a0);
+  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[1]), b0);
+  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[2]), a1);
+  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[3]), b1);
+  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[4]), a2);
+  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[5]), b2);
+  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[6]), a3);
+  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[7]), b3);
+}
+
+/// The contact sweep's four pairs: zero where the disks are apart, else the linear contact.
+BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t k) {
+  const Kinematics4 kin = kinematics4(s.x, s.v, s.w, s.r, s.dt, s.a + k, s.b + k);
+  const Contact4 c = contact4(s.law + k, s.fs + k, kin, kin.near);
+  _mm256_storeu_pd(s.fs + k, c.fs);
+  _mm256_storeu_pd(s.fn + k, c.fn);
+  scatter4(s.slot_of + 2 * k, s.slots, c.fx, c.fy, c.ma, c.mb);
+}
+
+/// The bonded pairs: the linear contact and, where intact, the brittle parallel bond.
+BPM2D_AVX2 bool parallel_bonds_avx2(const ParallelBondArrays& s, std::int64_t k) {
+  const __m256d zero = _mm256_setzero_pd();
+  // Which lanes hold an intact bond (all bits set), and whether an intact one softens.
+  std::uint32_t intact4;
+  std::memcpy(&intact4, s.intact + k, sizeof intact4);
+  const __m256i iv = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(static_cast<int>(intact4)));
+  const __m256d intact = _mm256_castsi256_pd(_mm256_cmpgt_epi64(iv, _mm256_setzero_si256()));
+  __m256d kn, ks, radius, area, inertia, sigma_c, tau_c, softening;
+  const double* law = &s.law[k].kn;
+  load4x4(law, 8, kn, ks, radius, area);
+  load4x4(law + 4, 8, inertia, sigma_c, tau_c, softening);
+  if (_mm256_movemask_pd(_mm256_and_pd(intact, _mm256_cmp_pd(softening, zero, _CMP_GT_OQ))) != 0)
+    return false;
+  const Kinematics4 kin = kinematics4(s.x, s.v, s.w, s.r, s.dt, s.a + k, s.b + k);
+  // A bonded pair's contact has no distance test before its law.
+  const Contact4 c = contact4(s.contact + k, s.contact_fs + k, kin, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+
+  // parallel_bond (brittle): the increments, then the break test; a break goes to the scalar law
+  __m256d sfn, sfs, sm, sdamage;
+  ParallelBondState* state = s.state + k;
+  load4x4(&state->fn, 4, sfn, sfs, sm, sdamage);
+  const __m256d bfn = _mm256_add_pd(sfn, _mm256_mul_pd(_mm256_mul_pd(kn, area), kin.dun));
+  const __m256d bfs = _mm256_sub_pd(sfs, _mm256_mul_pd(_mm256_mul_pd(ks, area), kin.dus));
+  const __m256d bm = _mm256_sub_pd(sm, _mm256_mul_pd(_mm256_mul_pd(kn, inertia), kin.dtheta));
+  const __m256d sigma =
+      _mm256_add_pd(_mm256_div_pd(bfn, area), _mm256_div_pd(_mm256_mul_pd(abs(bm), radius), inertia));
+  const __m256d tension = _mm256_cmp_pd(sigma, sigma_c, _CMP_GE_OQ);
+  const __m256d shear = _mm256_cmp_pd(_mm256_div_pd(abs(bfs), area), tau_c, _CMP_GE_OQ);
+  if (_mm256_movemask_pd(_mm256_and_pd(intact, _mm256_or_pd(tension, shear))) != 0) return false;
+  // bond_force: force_b = -fn n + fs perp(n); moment_b = -lb fs + m; moment_a = -la fs - m
+  const __m256d neg_bfn = neg(bfn);
+  const __m256d bfx = _mm256_add_pd(_mm256_mul_pd(neg_bfn, kin.nx), _mm256_mul_pd(bfs, kin.tx));
+  const __m256d bfy = _mm256_add_pd(_mm256_mul_pd(neg_bfn, kin.ny), _mm256_mul_pd(bfs, kin.ty));
+  const __m256d bmb = _mm256_add_pd(_mm256_mul_pd(neg(kin.lb), bfs), bm);
+  const __m256d bma = _mm256_sub_pd(_mm256_mul_pd(neg(kin.la), bfs), bm);
+
+  // Nothing can hand the group back now: store.
+  _mm256_storeu_pd(s.contact_fs + k, c.fs);
+  _mm256_storeu_pd(s.contact_fn + k, c.fn);
+  __m256d n0 = _mm256_blendv_pd(sfn, bfn, intact), n1 = _mm256_blendv_pd(sfs, bfs, intact);
+  __m256d n2 = _mm256_blendv_pd(sm, bm, intact), n3 = sdamage;
+  transpose4(n0, n1, n2, n3);
+  double* out = &state->fn;
+  _mm256_storeu_pd(out, n0);
+  _mm256_storeu_pd(out + 4, n1);
+  _mm256_storeu_pd(out + 8, n2);
+  _mm256_storeu_pd(out + 12, n3);
+  // The pair's force: the contact's, plus the bond's where intact.
+  const __m256d fx = _mm256_blendv_pd(c.fx, _mm256_add_pd(c.fx, bfx), intact);
+  const __m256d fy = _mm256_blendv_pd(c.fy, _mm256_add_pd(c.fy, bfy), intact);
+  const __m256d mb = _mm256_blendv_pd(c.mb, _mm256_add_pd(c.mb, bmb), intact);
+  const __m256d ma = _mm256_blendv_pd(c.ma, _mm256_add_pd(c.ma, bma), intact);
+  scatter4(s.slot_of + 2 * k, s.slots, fx, fy, ma, mb);
+  return true;
+}
+
+bool avx2_wanted() {
+  const char* env = std::getenv("BPM2D_SIMD");
+  if (env != nullptr && std::strcmp(env, "0") == 0) return false;
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+}
+
+}  // namespace
+
+ParallelBondsX4 parallel_bonds_x4() {
+  static const ParallelBondsX4 chosen = avx2_wanted() ? &parallel_bonds_avx2 : nullptr;
+  return chosen;
+}
+
+LinearContactsX4 linear_contacts_x4() {
+  static const LinearContactsX4 chosen = avx2_wanted() ? &linear_contacts_avx2 : nullptr;
+  return chosen;
+}
+
+}  // namespace bpm2d
