@@ -4,7 +4,7 @@
 // (solver.adapt_threads). Each variant takes other laws: parallel bonds and
 // contacts; clumps and joint planes with per-body density scaling; smooth joints, flat joints and
 // flaws with platen friction. The same runs with the bonded pairs' vector lanes switched off
-// (World::set_vector_kernels, pair_lanes.h) give the same state too.
+// (World::set_vector_kernels: pair_lanes.h, body_lanes.h) give the same state too.
 #include <gtest/gtest.h>
 
 #include <cstdint>

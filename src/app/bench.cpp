@@ -253,11 +253,15 @@ void bench_specimen(const std::string& label, Scenario s, const BenchOptions& op
     int threads;
     bool loaded;
     bool adapt;  ///< StepSettings::adapt_threads: up to `threads`, one when that is faster
+    bool lanes = true;  ///< World::set_vector_kernels: the pair sweeps' AVX2 lanes where the CPU has them
   };
   std::vector<Case> cases;
   const int most = *std::max_element(opt.threads.begin(), opt.threads.end());
   for (int t : opt.threads) cases.push_back({t, false, false});
   if (most > 1) cases.push_back({most, false, true});
+  // The scalar laws alone, on each thread count: what the lanes save, in the same sitting.
+  if (parallel_bonds_x4() != nullptr)
+    for (int t : opt.threads) cases.push_back({t, false, false, false});
   if (opt.under_load) {
     for (int t : opt.threads) cases.push_back({t, true, false});
     if (most > 1) cases.push_back({most, true, true});
@@ -265,6 +269,7 @@ void bench_specimen(const std::string& label, Scenario s, const BenchOptions& op
   for (const Case& c : cases) {
     const int t = c.threads;
     World w = base;
+    w.set_vector_kernels(c.lanes);
     StepSettings st = w.step_settings();
     st.threads = t;
     st.adapt_threads = c.adapt;
@@ -286,12 +291,13 @@ void bench_specimen(const std::string& label, Scenario s, const BenchOptions& op
     const double steps = static_cast<double>(opt.steps);
     const double ns = 1e9 * sec / (steps * static_cast<double>(w.p.size()));
     std::string tag = c.adapt ? "a" : "";
+    if (!c.lanes) tag += "s";
     if (c.loaded) tag += "+L";
     std::printf("%-28s %9zu %9zu %4d%-4s %10.3f %14.1f %14.1f %10.1f %s\n", label.c_str(), w.p.size(),
                 interactions, t, tag.c_str(), sec, ns,
                 1e9 * sec / (steps * static_cast<double>(interactions)), genesis_s,
                 h == ref_hash ? "yes" : "NO");
-    if (opt.limits && !c.loaded && !c.adapt) {
+    if (opt.limits && !c.loaded && !c.adapt && c.lanes) {
       const double np = static_cast<double>(w.p.size());
       if (limits_.empty() || limits_.back().first != label) limits_.push_back({label, Limit{}});
       Limit& l = limits_.back().second;
@@ -323,6 +329,7 @@ int run_bench(const BenchOptions& opt) {
   }
   std::printf("contacts = entries of the contact list (pairs within the neighbour skin) + intact bonds;"
               " a = adaptive (solver.adapt_threads: up to that many threads, one where it times faster);"
+              " s = scalar laws only (the pair sweeps' AVX2 lanes off; BPM2D_SIMD=0 does the same);"
               " +L = beside one competing busy process from the warm-up on; same result = state hash equal"
               " to the first row's of the specimen\n");
   if (opt.scaling) bench_scaling(opt);

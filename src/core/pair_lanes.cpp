@@ -1,6 +1,6 @@
 #include "core/pair_lanes.h"
 
-#include <immintrin.h>
+#include "core/avx2.h"
 
 #include <cstddef>
 #include <cstdlib>
@@ -16,48 +16,7 @@ static_assert(sizeof(Vec2) == 2 * sizeof(double), "a vector is loaded as 2 doubl
 
 namespace {
 
-#define BPM2D_AVX2 __attribute__((target("avx2")))
-
-/// Rows r0..r3 of 4 doubles each become columns: r_j[i] <- r_i[j].
-BPM2D_AVX2 inline void transpose4(__m256d& r0, __m256d& r1, __m256d& r2, __m256d& r3) {
-  const __m256d t0 = _mm256_unpacklo_pd(r0, r1);  // r0[0] r1[0] r0[2] r1[2]
-  const __m256d t1 = _mm256_unpackhi_pd(r0, r1);  // r0[1] r1[1] r0[3] r1[3]
-  const __m256d t2 = _mm256_unpacklo_pd(r2, r3);
-  const __m256d t3 = _mm256_unpackhi_pd(r2, r3);
-  r0 = _mm256_permute2f128_pd(t0, t2, 0x20);
-  r1 = _mm256_permute2f128_pd(t1, t3, 0x20);
-  r2 = _mm256_permute2f128_pd(t0, t2, 0x31);
-  r3 = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
-
-/// Four records of 4 doubles at p[0], p[1], ... (stride in doubles) as four columns.
-BPM2D_AVX2 inline void load4x4(const double* p, std::size_t stride, __m256d& c0, __m256d& c1,
-                               __m256d& c2, __m256d& c3) {
-  c0 = _mm256_loadu_pd(p);
-  c1 = _mm256_loadu_pd(p + stride);
-  c2 = _mm256_loadu_pd(p + 2 * stride);
-  c3 = _mm256_loadu_pd(p + 3 * stride);
-  transpose4(c0, c1, c2, c3);
-}
-
-/// The vectors p[idx[0..3]] as their x and y lanes.
-BPM2D_AVX2 inline void gather_vec2(const Vec2* p, const std::int32_t* idx, __m256d& x, __m256d& y) {
-  const __m128d p0 = _mm_loadu_pd(p[idx[0]].data());
-  const __m128d p1 = _mm_loadu_pd(p[idx[1]].data());
-  const __m128d p2 = _mm_loadu_pd(p[idx[2]].data());
-  const __m128d p3 = _mm_loadu_pd(p[idx[3]].data());
-  const __m256d t02 = _mm256_insertf128_pd(_mm256_castpd128_pd256(p0), p2, 1);
-  const __m256d t13 = _mm256_insertf128_pd(_mm256_castpd128_pd256(p1), p3, 1);
-  x = _mm256_unpacklo_pd(t02, t13);
-  y = _mm256_unpackhi_pd(t02, t13);
-}
-
-BPM2D_AVX2 inline __m256d gather(const double* p, const std::int32_t* idx) {
-  return _mm256_set_pd(p[idx[3]], p[idx[2]], p[idx[1]], p[idx[0]]);
-}
-
-BPM2D_AVX2 inline __m256d neg(__m256d a) { return _mm256_xor_pd(a, _mm256_set1_pd(-0.0)); }
-BPM2D_AVX2 inline __m256d abs(__m256d a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }
+using namespace avx2;
 
 /// pair_kinematics for four pairs; `near` is the contact sweep's test before the kinematics.
 struct Kinematics4 {
@@ -215,22 +174,15 @@ BPM2D_AVX2 bool parallel_bonds_avx2(const ParallelBondArrays& s, std::int64_t k)
   return true;
 }
 
-bool avx2_wanted() {
-  const char* env = std::getenv("BPM2D_SIMD");
-  if (env != nullptr && std::strcmp(env, "0") == 0) return false;
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
-}
-
 }  // namespace
 
 ParallelBondsX4 parallel_bonds_x4() {
-  static const ParallelBondsX4 chosen = avx2_wanted() ? &parallel_bonds_avx2 : nullptr;
+  static const ParallelBondsX4 chosen = avx2::wanted() ? &parallel_bonds_avx2 : nullptr;
   return chosen;
 }
 
 LinearContactsX4 linear_contacts_x4() {
-  static const LinearContactsX4 chosen = avx2_wanted() ? &linear_contacts_avx2 : nullptr;
+  static const LinearContactsX4 chosen = avx2::wanted() ? &linear_contacts_avx2 : nullptr;
   return chosen;
 }
 

@@ -1084,9 +1084,7 @@ void World::sweep_bodies(double& maxd2, int& nonfinite) {
   };
   const std::int64_t nfree = free_bodies_;
   const auto nbody = static_cast<std::int64_t>(bodies_.size());
-#pragma omp for schedule(static) nowait
-  for (std::int64_t k = 0; k < nfree; ++k) {
-    const std::int32_t i = bodies_[k];
+  auto free_particle = [&](std::int32_t i) {
     gather(i);
     // Local non-viscous damping (PFC): each component's force reduced by alpha |F| against the
     // velocity; the central-difference update then advances v by half-steps and x by full steps.
@@ -1114,6 +1112,22 @@ void World::sweep_bodies(double& maxd2, int& nonfinite) {
       a.w[i] = 0.0;
     }
     disp.add((xi - a.x_build[i]).squaredNorm());
+  };
+  // Four at a time: the lanes when they can (body_lanes.h), else one by one.
+  const FreeParticleArrays lanes{a.x,       a.v,       a.f,         a.w,         a.moment, a.rot,
+                                 a.mass,    a.inertia, a.scale_t,   a.scale_r,   a.fixed,  a.wall_mask,
+                                 a.x_build, a.slot_offset, a.slots, dt,          alpha};
+  const FreeParticlesX4 x4 = fix_rotation ? nullptr : free_x4_;
+  const std::int64_t groups = (nfree + 3) / 4;
+#pragma omp for schedule(static) nowait
+  for (std::int64_t g = 0; g < groups; ++g) {
+    const std::int64_t k0 = 4 * g, k1 = std::min(k0 + 4, nfree);
+    double d2[4];
+    if (x4 != nullptr && k1 - k0 == 4 && x4(lanes, &bodies_[k0], d2)) {
+      for (double d : d2) disp.add(d);
+      continue;
+    }
+    for (std::int64_t k = k0; k < k1; ++k) free_particle(bodies_[k]);
   }
   Vec2* cx = clumps.x.data();
   Vec2* cv = clumps.v.data();
