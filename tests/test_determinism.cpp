@@ -3,8 +3,8 @@
 // same state bit for bit on 1, 2 and 3 threads, and with the thread count switching within the run
 // (solver.adapt_threads). Each variant takes other laws: parallel bonds and
 // contacts; clumps and joint planes with per-body density scaling; smooth joints, flat joints and
-// flaws with platen friction. The same runs with the bonded pairs' vector lanes switched off
-// (World::set_vector_kernels: pair_lanes.h, body_lanes.h) give the same state too.
+// flaws with platen friction. The same runs with the AVX2 lanes switched off (the scalar laws
+// alone: World::set_vector_kernels, pair_lanes.h, body_lanes.h) give the same state too.
 #include <gtest/gtest.h>
 
 #include <cstdint>
