@@ -127,15 +127,14 @@ BPM2D_AVX2 bool parallel_bonds_avx2(const ParallelBondArrays& s, std::int64_t k)
   const __m256d intact = _mm256_castsi256_pd(_mm256_cmpgt_epi64(iv, _mm256_setzero_si256()));
   __m256d kn, ks, radius, area, inertia, sigma_c, tau_c, softening;
   const double* law = &s.law[k].kn;
-  load4x4(law, 8, kn, ks, radius, area);
   load4x4(law + 4, 8, inertia, sigma_c, tau_c, softening);
   if (_mm256_movemask_pd(_mm256_and_pd(intact, _mm256_cmp_pd(softening, zero, _CMP_GT_OQ))) != 0)
     return false;
   const Kinematics4 kin = kinematics4(s.x, s.v, s.w, s.r, s.dt, s.a + k, s.b + k);
-  // A bonded pair's contact has no distance test before its law.
-  const Contact4 c = contact4(s.contact + k, s.contact_fs + k, kin, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+  load4x4(law, 8, kn, ks, radius, area);  // once the particles' values are in registers
 
-  // parallel_bond (brittle): the increments, then the break test; a break goes to the scalar law
+  // parallel_bond (brittle): the increments, then the break test; a break goes to the scalar law.
+  // The break is decided before the contact is computed, so fewer values are live at once.
   __m256d sfn, sfs, sm, sdamage;
   ParallelBondState* state = s.state + k;
   load4x4(&state->fn, 4, sfn, sfs, sm, sdamage);
@@ -147,6 +146,10 @@ BPM2D_AVX2 bool parallel_bonds_avx2(const ParallelBondArrays& s, std::int64_t k)
   const __m256d tension = _mm256_cmp_pd(sigma, sigma_c, _CMP_GE_OQ);
   const __m256d shear = _mm256_cmp_pd(_mm256_div_pd(abs(bfs), area), tau_c, _CMP_GE_OQ);
   if (_mm256_movemask_pd(_mm256_and_pd(intact, _mm256_or_pd(tension, shear))) != 0) return false;
+  // Nothing can hand the group back now. The contact (no distance test before a bonded pair's).
+  const Contact4 c = contact4(s.contact + k, s.contact_fs + k, kin, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+  _mm256_storeu_pd(s.contact_fs + k, c.fs);
+  _mm256_storeu_pd(s.contact_fn + k, c.fn);
   // bond_force: force_b = -fn n + fs perp(n); moment_b = -lb fs + m; moment_a = -la fs - m
   const __m256d neg_bfn = neg(bfn);
   const __m256d bfx = _mm256_add_pd(_mm256_mul_pd(neg_bfn, kin.nx), _mm256_mul_pd(bfs, kin.tx));
@@ -154,9 +157,6 @@ BPM2D_AVX2 bool parallel_bonds_avx2(const ParallelBondArrays& s, std::int64_t k)
   const __m256d bmb = _mm256_add_pd(_mm256_mul_pd(neg(kin.lb), bfs), bm);
   const __m256d bma = _mm256_sub_pd(_mm256_mul_pd(neg(kin.la), bfs), bm);
 
-  // Nothing can hand the group back now: store.
-  _mm256_storeu_pd(s.contact_fs + k, c.fs);
-  _mm256_storeu_pd(s.contact_fn + k, c.fn);
   __m256d n0 = _mm256_blendv_pd(sfn, bfn, intact), n1 = _mm256_blendv_pd(sfs, bfs, intact);
   __m256d n2 = _mm256_blendv_pd(sm, bm, intact), n3 = sdamage;
   transpose4(n0, n1, n2, n3);
