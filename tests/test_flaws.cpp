@@ -59,6 +59,8 @@ TEST(Flaws, OpenFractionAndDamageTakeTheirShareOfBondsDeterministically) {
   EXPECT_EQ(ra.damaged, static_cast<std::size_t>(std::llround(0.1 * bonds)));
   EXPECT_EQ(a.w.bonds.count_intact(), bonds - ra.open - ra.damaged);
   EXPECT_EQ(a.w.bonds.intact, b.w.bonds.intact);  // same seed, same flaws
+  EXPECT_EQ(rb.open, ra.open);
+  EXPECT_EQ(rb.damaged, ra.damaged);
   EXPECT_TRUE(a.w.cracks.empty());                // flaws are not cracks
   // Apertures uniform in [0, max]: mean near max / 2; every open pair's gap exceeds its overlap.
   EXPECT_NEAR(ra.mean_aperture, 1e-6, 0.25e-6);

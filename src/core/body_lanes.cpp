@@ -17,23 +17,25 @@ BPM2D_AVX2 inline __m256d damped4(__m256d force, __m256d velocity, __m256d alpha
   return _mm256_add_pd(force, _mm256_add_pd(up, down));
 }
 
+/// A particle's slots summed in order, (f.x, f.y, m, padding) at once; f and moment stored.
+BPM2D_AVX2 inline __m256d sum_slots(const FreeParticleArrays& s, std::int32_t i) {
+  const double* slots = &s.slots->f.x();
+  __m256d acc = _mm256_setzero_pd();
+  for (std::int32_t k = s.slot_offset[i]; k < s.slot_offset[i + 1]; ++k)
+    acc = _mm256_add_pd(acc, _mm256_loadu_pd(slots + 4 * static_cast<std::ptrdiff_t>(k)));
+  _mm_storeu_pd(s.f[i].data(), _mm256_castpd256_pd128(acc));
+  _mm_store_sd(s.moment + i, _mm256_extractf128_pd(acc, 1));
+  return acc;
+}
+
 BPM2D_AVX2 bool free_particles_avx2(const FreeParticleArrays& s, const std::int32_t* idx, double* d2_out) {
   const std::int32_t i0 = idx[0], i1 = idx[1], i2 = idx[2], i3 = idx[3];
   if ((s.fixed[i0] | s.fixed[i1] | s.fixed[i2] | s.fixed[i3] | s.wall_mask[i0] | s.wall_mask[i1] |
        s.wall_mask[i2] | s.wall_mask[i3]) != 0)
     return false;
   // Each particle's slots in order, (f.x, f.y, m, padding) at once: the sums of the scalar sweep.
-  const double* slots = &s.slots->f.x();
   __m256d sum[4];
-  for (int j = 0; j < 4; ++j) {
-    const std::int32_t i = idx[j];
-    __m256d acc = _mm256_setzero_pd();
-    for (std::int32_t k = s.slot_offset[i]; k < s.slot_offset[i + 1]; ++k)
-      acc = _mm256_add_pd(acc, _mm256_loadu_pd(slots + 4 * static_cast<std::ptrdiff_t>(k)));
-    _mm_storeu_pd(s.f[i].data(), _mm256_castpd256_pd128(acc));
-    _mm_store_sd(s.moment + i, _mm256_extractf128_pd(acc, 1));
-    sum[j] = acc;
-  }
+  for (int j = 0; j < 4; ++j) sum[j] = sum_slots(s, idx[j]);
   transpose4(sum[0], sum[1], sum[2], sum[3]);
   const __m256d fx = sum[0], fy = sum[1], m = sum[2];
   const __m256d dt = _mm256_set1_pd(s.dt), alpha = _mm256_set1_pd(s.alpha);
@@ -61,7 +63,70 @@ BPM2D_AVX2 bool free_particles_avx2(const FreeParticleArrays& s, const std::int3
   return true;
 }
 
+BPM2D_AVX2 bool clumps_avx2(const ClumpArrays& s, const std::int32_t* bodies, Displacement& disp) {
+  const std::int32_t c[4] = {~bodies[0], ~bodies[1], ~bodies[2], ~bodies[3]};
+  std::uint32_t walls = 0;
+  for (int j = 0; j < 4; ++j)
+    for (std::int32_t k = s.offset[c[j]]; k < s.offset[c[j] + 1]; ++k) walls |= s.p.wall_mask[s.members[k]];
+  if (walls != 0) return false;
+  // The members' forces, then each clump's sums in member order (clump_sum, as the scalar sweep).
+  double fx[4], fy[4], m[4];
+  for (int j = 0; j < 4; ++j) {
+    for (std::int32_t k = s.offset[c[j]]; k < s.offset[c[j] + 1]; ++k) sum_slots(s.p, s.members[k]);
+    Vec2 f;
+    clump_sum(s, c[j], s.x[c[j]], f, m[j]);
+    fx[j] = f.x();
+    fy[j] = f.y();
+  }
+  const __m256d dt = _mm256_set1_pd(s.p.dt), alpha = _mm256_set1_pd(s.p.alpha);
+  // v = v0 + damped(f) / (m scale_t) dt; x += v dt; w += damped(M) / (I scale_r) dt
+  __m256d vx, vy, x, y, qx, qy;
+  gather_vec2(s.v, c, vx, vy);
+  gather_vec2(s.x, c, x, y);
+  gather_vec2(s.q, c, qx, qy);
+  const __m256d mc = _mm256_mul_pd(gather(s.mass, c), gather(s.scale_t, c));
+  vx = _mm256_add_pd(vx, _mm256_mul_pd(_mm256_div_pd(damped4(_mm256_loadu_pd(fx), vx, alpha), mc), dt));
+  vy = _mm256_add_pd(vy, _mm256_mul_pd(_mm256_div_pd(damped4(_mm256_loadu_pd(fy), vy, alpha), mc), dt));
+  x = _mm256_add_pd(x, _mm256_mul_pd(vx, dt));
+  y = _mm256_add_pd(y, _mm256_mul_pd(vy, dt));
+  __m256d w = gather(s.w, c);
+  const __m256d ic = _mm256_mul_pd(gather(s.inertia, c), gather(s.scale_r, c));
+  w = _mm256_add_pd(w, _mm256_mul_pd(_mm256_div_pd(damped4(_mm256_loadu_pd(m), w, alpha), ic), dt));
+  // The Cayley transform: q <- (cr q + sr perp(q)) / |.|, (cr, sr) = (1 - h^2/4, h) / (1 + h^2/4)
+  const __m256d h = _mm256_mul_pd(w, dt);
+  const __m256d quarter_h2 = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(0.25), h), h);
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d den = _mm256_add_pd(one, quarter_h2);
+  const __m256d cr = _mm256_div_pd(_mm256_sub_pd(one, quarter_h2), den), sr = _mm256_div_pd(h, den);
+  __m256d nqx = _mm256_add_pd(_mm256_mul_pd(cr, qx), _mm256_mul_pd(sr, neg(qy)));
+  __m256d nqy = _mm256_add_pd(_mm256_mul_pd(cr, qy), _mm256_mul_pd(sr, qx));
+  const __m256d norm = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(nqx, nqx), _mm256_mul_pd(nqy, nqy)));
+  nqx = _mm256_div_pd(nqx, norm);
+  nqy = _mm256_div_pd(nqy, norm);
+  scatter_vec2(s.v, c, vx, vy);
+  scatter_vec2(s.x, c, x, y);
+  scatter(s.w, c, w);
+  scatter_vec2(s.q, c, nqx, nqy);
+  // The members, clump by clump (place_members, as the scalar sweep).
+  alignas(32) double lx[4], ly[4], lqx[4], lqy[4], lvx[4], lvy[4], lw[4];
+  _mm256_store_pd(lx, x);
+  _mm256_store_pd(ly, y);
+  _mm256_store_pd(lqx, nqx);
+  _mm256_store_pd(lqy, nqy);
+  _mm256_store_pd(lvx, vx);
+  _mm256_store_pd(lvy, vy);
+  _mm256_store_pd(lw, w);
+  for (int j = 0; j < 4; ++j)
+    place_members(s, c[j], Vec2(lx[j], ly[j]), Vec2(lqx[j], lqy[j]), Vec2(lvx[j], lvy[j]), lw[j], disp);
+  return true;
+}
+
 }  // namespace
+
+ClumpsX4 clumps_x4() {
+  static const ClumpsX4 chosen = wanted() ? &clumps_avx2 : nullptr;
+  return chosen;
+}
 
 FreeParticlesX4 free_particles_x4() {
   static const FreeParticlesX4 chosen = wanted() ? &free_particles_avx2 : nullptr;

@@ -1046,18 +1046,6 @@ struct BodyArrays {
   const ForceSlot* slots;
 };
 
-/// Largest squared displacement since the last build, and whether one is not a number.
-struct Displacement {
-  double max2;
-  int nonfinite;
-  void add(double d2) {
-    if (!(d2 <= max2)) {  // larger, or not a number
-      if (d2 > max2) max2 = d2;
-      else nonfinite = 1;
-    }
-  }
-};
-
 }  // namespace
 
 void World::sweep_bodies(double& maxd2, int& nonfinite) {
@@ -1129,42 +1117,39 @@ void World::sweep_bodies(double& maxd2, int& nonfinite) {
     }
     for (std::int64_t k = k0; k < k1; ++k) free_particle(bodies_[k]);
   }
-  Vec2* cx = clumps.x.data();
-  Vec2* cv = clumps.v.data();
-  double* cw = clumps.w.data();
-  Vec2* cq = clumps.q.data();
-  const double *cmass = clumps.mass.data(), *cinertia = clumps.inertia.data();
-  const double *cscale_t = clumps.scale_t.data(), *cscale_r = clumps.scale_r.data();
-  const std::int32_t *offset = clumps.offset.data(), *members = clumps.members.data();
-  const Vec2* rel0 = clumps.rel0.data();
-#pragma omp for schedule(static) nowait
-  for (std::int64_t k = nfree; k < nbody; ++k) {
-    const std::int32_t c = ~bodies_[k];
-    const std::int32_t s0 = offset[c], s1 = offset[c + 1];
-    for (std::int32_t s = s0; s < s1; ++s) gather(members[s]);
+  const ClumpArrays grains{lanes,
+                           clumps.x.data(),
+                           clumps.v.data(),
+                           clumps.w.data(),
+                           clumps.q.data(),
+                           clumps.mass.data(),
+                           clumps.inertia.data(),
+                           clumps.scale_t.data(),
+                           clumps.scale_r.data(),
+                           clumps.offset.data(),
+                           clumps.members.data(),
+                           clumps.rel0.data()};
+  auto clump = [&](std::int32_t c) {
+    for (std::int32_t s = grains.offset[c]; s < grains.offset[c + 1]; ++s) gather(grains.members[s]);
     // Sum of the members' forces and moments about the centroid, in member order.
-    Vec2 f(0.0, 0.0);
-    double m = 0.0;
-    const Vec2 xc = cx[c];
-    for (std::int32_t s = s0; s < s1; ++s) {
-      const auto j = members[s];
-      f += a.f[j];
-      m += a.moment[j] + cross(a.x[j] - xc, a.f[j]);
-    }
-    const double mc = cmass[c] * cscale_t[c];
+    const Vec2 xc = grains.x[c];
+    Vec2 f;
+    double m;
+    clump_sum(grains, c, xc, f, m);
+    const double mc = grains.mass[c] * grains.scale_t[c];
     // Both components in one vector division (each is its scalar formula bit for bit).
-    const Vec2 v0 = cv[c];
+    const Vec2 v0 = grains.v[c];
     const Vec2 v = v0 + Vec2(damped(f.x(), v0.x(), alpha), damped(f.y(), v0.y(), alpha)) / mc * dt;
-    cv[c] = v;
+    grains.v[c] = v;
     const Vec2 xnew = xc + v * dt;
-    cx[c] = xnew;
-    double w = cw[c];
+    grains.x[c] = xnew;
+    double w = grains.w[c];
     if (!fix_rotation) {
-      w += damped(m, w, alpha) / (cinertia[c] * cscale_r[c]) * dt;
+      w += damped(m, w, alpha) / (grains.inertia[c] * grains.scale_r[c]) * dt;
     } else {
       w = 0.0;
     }
-    cw[c] = w;
+    grains.w[c] = w;
     // Orientation update by the Cayley transform (exactly unit length, no library trig):
     // q <- q (1 + i h/2) / (1 - i h/2), h = w dt, a rotation by 2 atan(h/2) = h (1 - h^2/12 ...).
     const double h = w * dt;
@@ -1173,22 +1158,19 @@ void World::sweep_bodies(double& maxd2, int& nonfinite) {
     // Rotations written as a q + b perp(q) (bit for bit the component formulas: x + (-y) is x - y,
     // and sums commute): the compiler keeps the pair in one register instead of assembling it
     // through the stack from two scalar stores, which stalls the load that follows (perf).
-    Vec2 q = cq[c];
+    Vec2 q = grains.q[c];
     q = cs.x() * q + cs.y() * perp(q);
     q /= std::sqrt(q.squaredNorm());  // rounding would otherwise let |q|, and the grain, drift
-    cq[c] = q;
-    // The members from the body's pose.
-    for (std::int32_t s = s0; s < s1; ++s) {
-      const auto j = members[s];
-      const Vec2& r0 = rel0[s];
-      const Vec2 r = q.x() * r0 + q.y() * perp(r0);
-      const Vec2 xj = xnew + r;
-      a.x[j] = xj;
-      a.v[j] = v + w * perp(r);
-      a.w[j] = w;
-      a.rot[j] += w * dt;
-      disp.add((xj - a.x_build[j]).squaredNorm());
-    }
+    grains.q[c] = q;
+    place_members(grains, c, xnew, q, v, w, disp);
+  };
+  const ClumpsX4 clumps_x4 = fix_rotation ? nullptr : clumps_x4_;
+  const std::int64_t clump_groups = (nbody - nfree + 3) / 4;
+#pragma omp for schedule(static) nowait
+  for (std::int64_t g = 0; g < clump_groups; ++g) {
+    const std::int64_t k0 = nfree + 4 * g, k1 = std::min(k0 + 4, nbody);
+    if (clumps_x4 != nullptr && k1 - k0 == 4 && clumps_x4(grains, &bodies_[k0], disp)) continue;
+    for (std::int64_t k = k0; k < k1; ++k) clump(~bodies_[k]);
   }
   maxd2 = disp.max2;
   nonfinite = disp.nonfinite;

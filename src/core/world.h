@@ -270,12 +270,13 @@ class World {
     step_.threads = threads;
     step_.adapt_threads = adapt;
   }
-  /// Whether the contact, bonded-pair and free-particle sweeps may use the CPU's vector lanes
+  /// Whether the contact, bonded-pair, free-particle and clump sweeps may use the CPU's vector lanes
   /// (pair_lanes.h, body_lanes.h; on by default where the CPU has them). Results are the same bit for bit either way.
   void set_vector_kernels(bool on) {
     bonds_x4_ = on ? parallel_bonds_x4() : nullptr;
     contacts_x4_ = on ? linear_contacts_x4() : nullptr;
     free_x4_ = on ? free_particles_x4() : nullptr;
+    clumps_x4_ = on ? clumps_x4() : nullptr;
   }
   bool vector_kernels() const { return bonds_x4_ != nullptr; }
   void set_wall_settings(const WallSettings& s) { wall_settings_ = s; }
@@ -430,6 +431,7 @@ class World {
   ParallelBondsX4 bonds_x4_ = parallel_bonds_x4();
   LinearContactsX4 contacts_x4_ = linear_contacts_x4();  ///< the same for the contact sweep
   FreeParticlesX4 free_x4_ = free_particles_x4();        ///< and for the free particles (body_lanes.h)
+  ClumpsX4 clumps_x4_ = clumps_x4();                     ///< and for the clumps
   /// Writes interaction k's result into its two slots (slot_of: the law's *_slot_).
   void scatter(const std::int32_t* slot_of, std::int64_t k, const PairForce& f);
   /// Interaction k's result read back from its slots (exactly what scatter wrote: force_b is the
