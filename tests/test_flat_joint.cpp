@@ -298,7 +298,9 @@ TEST(FlatJoint, FlawsStayPointContacts) {
   // The flaws stay parallel-bonded point contacts; every other intact bond became a flat joint.
   for (std::size_t k = 0; k < w.flat_joints.size(); ++k) EXPECT_EQ(w.flat_joints.contact[k].gap, 0.0);
   for (std::size_t k = 0; k < w.bonds.size(); ++k) {
-    if (w.bonds.intact[k]) EXPECT_NE(w.bonds.contact[k].gap, 0.0);
+    if (w.bonds.intact[k]) {
+      EXPECT_NE(w.bonds.contact[k].gap, 0.0);
+    }
   }
   EXPECT_EQ(w.bond_count(), w.bonds.size() + w.flat_joints.size());
 }
