@@ -55,3 +55,9 @@ target_link_libraries(bpm2d PRIVATE bpm2d_app)
 
 enable_testing()
 add_subdirectory(tests)
+
+# Fuzz targets (tests/fuzz/run.sh configures a clang build with this on).
+option(BPM2D_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+if(BPM2D_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -227,5 +227,32 @@ TEST(CheckpointFile, ReadsBackWhatItWroteAndRefusesADamagedOrForeignFile) {
   fs::remove_all(dir);
 }
 
+TEST(Checkpoint, BytesTheFuzzerFoundAreRefused) {
+  // Each crashed the step (tests/fuzz/run.sh, fuzz_checkpoint: a bond adjacency naming a bond
+  // that does not exist, a slot one past the last, a particle whose material the rules lack, read
+  // with no rules) until the consistency check refused it.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(BPM2D_SOURCE_DIR) / "tests/fuzz/regressions/checkpoint";
+  // With the rules: refused (the adjacency, the slot), or, for the third, whole and stepping.
+  const std::pair<const char*, bool> cases[] = {{"crash-05b095acb56d81cdb9add1783a71ee6f96144f95.bin", true},
+                                                {"crash-b4ad5b84b054db661c8644189710e65f116f971c.bin", true},
+                                                {"crash-8c8238885dc848a9c6b324e483be3f544edc5855.bin", false}};
+  for (const auto& [name, refused] : cases) {
+    const std::string bytes = slurp_bytes(dir / name);
+    ASSERT_FALSE(bytes.empty()) << name;
+    World none;
+    EXPECT_THROW(deserialize_world(bytes, none), CheckpointError) << name << " (no rules)";
+    World w;
+    w.add_material(MaterialSettings{});
+    if (refused) {
+      EXPECT_THROW(deserialize_world(bytes, w), CheckpointError) << name;
+    } else {
+      deserialize_world(bytes, w);
+      w.set_threads(1, false);
+      EXPECT_NO_THROW(w.run(2)) << name;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace bpm2d

@@ -92,6 +92,19 @@ void check_size(std::size_t got, std::size_t want, const char* what) {
                           std::to_string(want) + " belong");
 }
 
+/// An adjacency the step will use as it is: n + 1 offsets from 0, in order, up to its entries,
+/// and every entry 2 k + side with k one of `count` interactions.
+void check_adjacency(const Adjacency& adj, std::size_t n, std::size_t count, const char* what) {
+  check_size(adj.offset.size(), n + 1, what);
+  bool ordered = adj.offset.front() == 0 && static_cast<std::size_t>(adj.offset.back()) == adj.entry.size();
+  for (std::size_t i = 0; ordered && i < n; ++i) ordered = adj.offset[i] <= adj.offset[i + 1];
+  if (!ordered) throw CheckpointError(std::string("the World's bytes hold ") + what + " out of order");
+  for (std::int32_t e : adj.entry)
+    if (e < 0 || static_cast<std::size_t>(e >> 1) >= count)
+      throw CheckpointError(std::string("the World's bytes hold ") + what + " naming interaction " +
+                            std::to_string(e >> 1) + " of " + std::to_string(count));
+}
+
 }  // namespace
 
 /// The one list of what a World's bytes hold, in order, for writing and reading alike.
@@ -147,6 +160,8 @@ struct WorldArchive {
                           p.ks.size(), p.mu.size(), p.material.size(), p.fixed.size(), p.x_ref.size(),
                           p.clump.size(), p.layer.size(), w.x_build_.size()})
       check_size(m, n, "particle values");
+    // The rules come from the scenario, set before the bytes are read (checkpoint.h).
+    check_indices(p.material, w.rules.materials.size(), "a particle's material (are the World's rules set?)");
     check_indices(w.contacts.a, n, "a contact's particle");
     check_indices(w.contacts.b, n, "a contact's particle");
     for (std::size_t m : {w.contacts.b.size(), w.contacts.law.size(), w.contacts.fs.size(), w.contacts.fn.size()})
@@ -198,11 +213,14 @@ struct WorldArchive {
       check_size(w.bond_slot_.size(), 2 * b.size(), "bond slots");
       check_size(w.smooth_slot_.size(), 2 * s.size(), "smooth-joint slots");
       check_size(w.flat_slot_.size(), 2 * f.size(), "flat-joint slots");
-      for (const auto* slots : {&w.slot_offset_, &w.contact_slot_, &w.bond_slot_, &w.smooth_slot_, &w.flat_slot_})
-        check_indices(*slots, w.slots_.size() + 1, "a slot");
-      check_size(w.contact_adj_.offset.size(), n + 1, "contact adjacency offsets");
-      check_size(w.bond_adj_.offset.size(), n + 1, "bond adjacency offsets");
+      check_indices(w.slot_offset_, w.slots_.size() + 1, "a slot offset");  // may be one past the last
+      for (const auto* slots : {&w.contact_slot_, &w.bond_slot_, &w.smooth_slot_, &w.flat_slot_})
+        check_indices(*slots, w.slots_.size(), "a slot");
     }
+    // The adjacencies the next step uses without rebuilding them: the contacts' until the next
+    // neighbour build, the bonded pairs' until the bonds change.
+    if (!w.need_rebuild_) check_adjacency(w.contact_adj_, n, w.contacts.size(), "contact adjacency offsets");
+    if (!w.bond_adj_dirty_) check_adjacency(w.bond_adj_, n, w.bond_order_.size(), "bond adjacency offsets");
     if (!w.bodies_dirty_) {
       if (w.free_bodies_ < 0 || static_cast<std::size_t>(w.free_bodies_) > w.bodies_.size())
         throw CheckpointError("the World's bytes hold more free bodies than bodies");

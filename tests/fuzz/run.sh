@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Fuzzing under AddressSanitizer and UndefinedBehaviorSanitizer: builds the project with clang into
+# build-fuzz/ (BPM2D_FUZZ=ON) and runs each target in tests/fuzz for SECONDS_PER_TARGET seconds
+# (default 60) from a seed corpus of the project's own inputs (assets/scenarios, a checkpointed
+# World, ../shared/data). Installs Debian's clang and its sanitizer runtimes if missing (a test
+# tool, not a build dependency). A crash leaves its input in build-fuzz/findings/<target>/ and
+# makes the script exit non-zero. Run from anywhere; nothing else should run beside it.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+seconds=${SECONDS_PER_TARGET:-60}
+if ! command -v clang++ >/dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1; then
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends clang libclang-rt-14-dev
+fi
+flags="-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined"
+cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DBPM2D_FUZZ=ON >/dev/null
+cmake --build build-fuzz --target fuzz_scenario fuzz_checkpoint fuzz_measured_curve fuzz_seed_world
+corpus=build-fuzz/corpus
+mkdir -p "$corpus"/{scenario,checkpoint,measured_curve}
+cp assets/scenarios/*.toml "$corpus/scenario/"
+find assets/studies -name '*.toml' -exec cp {} "$corpus/scenario/" \; 2>/dev/null || true
+find ../shared/data -name '*.csv' -size -200k -exec cp {} "$corpus/measured_curve/" \; 2>/dev/null || true
+build-fuzz/tests/fuzz/fuzz_seed_world "$corpus/checkpoint/small_world.bin"
+status=0
+printf '%-22s %12s %10s %s\n' target executions seconds result
+for t in scenario checkpoint measured_curve; do
+  mkdir -p "build-fuzz/findings/$t"
+  log="build-fuzz/fuzz_$t.log"
+  set +e
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    "build-fuzz/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
+    -artifact_prefix="build-fuzz/findings/$t/" "$corpus/$t" >"$log" 2>&1
+  rc=$?
+  set -e
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)
+  [ -z "$execs" ] && execs=$(grep -oE '#[0-9]+' "$log" | tail -1 | tr -d '#')
+  if [ "$rc" -eq 0 ]; then result="no crash"; else result="FAILED (rc $rc, see $log)"; status=1; fi
+  printf '%-22s %12s %10s %s\n' "fuzz_$t" "$execs" "$seconds" "$result"
+done
+exit $status
