@@ -192,8 +192,15 @@ struct WorldArchive {
       if (k.offset[c] < 0 || k.offset[c] > k.offset[c + 1] || static_cast<std::size_t>(k.offset[c + 1]) > k.members.size())
         throw CheckpointError("the World's bytes hold clump offsets out of order");
     for (std::int32_t c : p.clump)
-      if (c >= static_cast<std::int32_t>(k.x.size()) && !w.bodies_dirty_)
+      if (c >= static_cast<std::int32_t>(k.x.size()))
         throw CheckpointError("the World's bytes hold a particle in a clump that does not exist");
+    // Every clump has members, each of them its own (the body list is built from the first).
+    for (std::size_t c = 0; c < k.x.size(); ++c) {
+      if (k.offset[c] == k.offset[c + 1]) throw CheckpointError("the World's bytes hold a clump with no member");
+      for (std::int32_t m = k.offset[c]; m < k.offset[c + 1]; ++m)
+        if (p.clump[static_cast<std::size_t>(k.members[static_cast<std::size_t>(m)])] != static_cast<std::int32_t>(c))
+          throw CheckpointError("the World's bytes hold a clump member that belongs to another clump");
+    }
     check_size(w.wall_build_.size(), w.walls.size(), "wall build positions");
     for (const auto& cand : w.wall_candidates_) check_indices(cand, n, "a wall candidate");
     if (!w.need_rebuild_) {

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Fuzzing under AddressSanitizer and UndefinedBehaviorSanitizer: builds the project with clang into
 # build-fuzz/ (BPM2D_FUZZ=ON) and runs each target in tests/fuzz for SECONDS_PER_TARGET seconds
-# (default 60) from a seed corpus of the project's own inputs (assets/scenarios, a checkpointed
-# World, ../shared/data). Installs Debian's clang and its sanitizer runtimes if missing (a test
+# (default 60) from a seed corpus of the project's own inputs (assets/scenarios, the study,
+# calibration and target files in assets/, live commands, a small World's bytes, ../shared/data). Installs Debian's clang and its sanitizer runtimes if missing (a test
 # tool, not a build dependency). A crash leaves its input in build-fuzz/findings/<target>/ and
 # makes the script exit non-zero. Run from anywhere; nothing else should run beside it.
 set -euo pipefail
@@ -14,16 +14,21 @@ fi
 flags="-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined"
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DBPM2D_FUZZ=ON >/dev/null
-cmake --build build-fuzz --target fuzz_scenario fuzz_checkpoint fuzz_measured_curve fuzz_seed_world
+cmake --build build-fuzz --target fuzz_scenario fuzz_study_files fuzz_live_command fuzz_checkpoint \
+  fuzz_measured_curve fuzz_seed_world
 corpus=build-fuzz/corpus
-mkdir -p "$corpus"/{scenario,checkpoint,measured_curve}
+mkdir -p "$corpus"/{scenario,study_files,live_command,checkpoint,measured_curve}
 cp assets/scenarios/*.toml "$corpus/scenario/"
-find assets/studies -name '*.toml' -exec cp {} "$corpus/scenario/" \; 2>/dev/null || true
+find assets/studies -name '*.toml' -exec cp {} "$corpus/study_files/" \; 2>/dev/null || true
+find assets -path '*calibrat*' -name '*.toml' -exec cp {} "$corpus/study_files/" \; 2>/dev/null || true
+find assets -path '*target*' -name '*.toml' -exec cp {} "$corpus/study_files/" \; 2>/dev/null || true
+printf '%s\n' "capture a.png" "set_velocity -0.01" "layer forces off" "step 100" "resume" "quit" |
+  while read -r line; do printf '%s' "$line" >"$corpus/live_command/$(printf '%s' "$line" | md5sum | cut -c1-12)"; done
 find ../shared/data -name '*.csv' -size -200k -exec cp {} "$corpus/measured_curve/" \; 2>/dev/null || true
 build-fuzz/tests/fuzz/fuzz_seed_world "$corpus/checkpoint/small_world.bin"
 status=0
 printf '%-22s %12s %10s %s\n' target executions seconds result
-for t in scenario checkpoint measured_curve; do
+for t in scenario study_files live_command checkpoint measured_curve; do
   mkdir -p "build-fuzz/findings/$t"
   log="build-fuzz/fuzz_$t.log"
   set +e
