@@ -4,7 +4,9 @@
 # (default 60) from a seed corpus of the project's own inputs (assets/scenarios, the study,
 # calibration and target files in assets/, live commands, a small World's bytes, ../shared/data). Installs Debian's clang and its sanitizer runtimes if missing (a test
 # tool, not a build dependency). A crash leaves its input in build-fuzz/findings/<target>/ and
-# makes the script exit non-zero. Run from anywhere; nothing else should run beside it.
+# makes the script exit non-zero. With TESTS=1 it then also builds and runs the unit tests
+# (test_physics, test_checkpoint, test_verification) under the same sanitizers.
+# Run from anywhere; nothing else should run beside it.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 seconds=${SECONDS_PER_TARGET:-60}
@@ -42,4 +44,17 @@ for t in scenario study_files live_command checkpoint measured_curve; do
   if [ "$rc" -eq 0 ]; then result="no crash"; else result="FAILED (rc $rc, see $log)"; status=1; fi
   printf '%-22s %12s %10s %s\n' "fuzz_$t" "$execs" "$seconds" "$result"
 done
+if [ "${TESTS:-0}" = 1 ]; then
+  cmake --build build-fuzz --target test_physics test_checkpoint test_verification
+  for t in test_physics test_checkpoint test_verification; do
+    set +e
+    ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      "build-fuzz/tests/$t" --gtest_brief=1 >"build-fuzz/$t.log" 2>&1
+    rc=$?
+    set -e
+    reports=$(grep -cE 'runtime error|ERROR: (Address|Leak)Sanitizer' "build-fuzz/$t.log" || true)
+    printf '%-22s %s, %s sanitizer reports\n' "$t" "$(grep -E '^\[  (PASSED|FAILED)  \]' "build-fuzz/$t.log" | tr '\n' ' ')" "$reports"
+    [ "$rc" -eq 0 ] && [ "$reports" = 0 ] || status=1
+  done
+fi
 exit $status
