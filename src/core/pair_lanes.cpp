@@ -13,6 +13,15 @@ static_assert(sizeof(LinearContact) == 4 * sizeof(double), "a contact is loaded 
 static_assert(sizeof(ParallelBond) == 8 * sizeof(double), "a bond is loaded as 8 doubles");
 static_assert(sizeof(ParallelBondState) == 4 * sizeof(double), "a bond state is loaded as 4 doubles");
 static_assert(sizeof(Vec2) == 2 * sizeof(double), "a vector is loaded as 2 doubles");
+// The lanes name the fields by their place in the record (load4x4): keep these orders.
+static_assert(offsetof(LinearContact, ks) == 8 && offsetof(LinearContact, mu) == 16 &&
+              offsetof(LinearContact, gap) == 24);
+static_assert(offsetof(ParallelBond, ks) == 8 && offsetof(ParallelBond, radius) == 16 &&
+              offsetof(ParallelBond, area) == 24 && offsetof(ParallelBond, inertia) == 32 &&
+              offsetof(ParallelBond, sigma_c) == 40 && offsetof(ParallelBond, tau_c) == 48 &&
+              offsetof(ParallelBond, softening) == 56);
+static_assert(offsetof(ParallelBondState, fs) == 8 && offsetof(ParallelBondState, m) == 16 &&
+              offsetof(ParallelBondState, damage) == 24);
 
 namespace {
 
