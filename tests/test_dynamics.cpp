@@ -242,5 +242,27 @@ TEST(NeighborGrid, ABlownUpAssemblyIsAnErrorNotAnAllocation) {
   EXPECT_THROW(g.find_pairs(x, r, 1e-3, 2e-4, a, b), std::runtime_error);
 }
 
+TEST(NeighborGrid, TheSamePairsInTheSameOrderOnAnyThreadCount) {
+  // A jittered 40 x 40 lattice: the ranges searched at once join into the serial list exactly.
+  std::vector<Vec2> x;
+  std::vector<double> r;
+  for (int j = 0; j < 40; ++j)
+    for (int i = 0; i < 40; ++i) {
+      const double jitter = 1e-4 * std::sin(12.9898 * i + 78.233 * j);
+      x.emplace_back(1.8e-3 * i + jitter, 1.8e-3 * j - jitter);
+      r.push_back(1e-3 * (0.8 + 0.2 * std::cos(3.1 * i + 1.7 * j)));
+    }
+  NeighborGrid g;
+  std::vector<std::int32_t> a1, b1;
+  g.find_pairs(x, r, 1e-3, 2e-4, a1, b1, 1);
+  ASSERT_GT(a1.size(), 1500u);
+  for (int threads : {2, 3, 7}) {
+    std::vector<std::int32_t> a, b;
+    g.find_pairs(x, r, 1e-3, 2e-4, a, b, threads);
+    EXPECT_EQ(a, a1) << threads << " threads";
+    EXPECT_EQ(b, b1) << threads << " threads";
+  }
+}
+
 }  // namespace
 }  // namespace bpm2d

@@ -12,7 +12,7 @@ namespace bpm2d {
 
 void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<double>& r,
                               double rmax, double skin, std::vector<std::int32_t>& a,
-                              std::vector<std::int32_t>& b) {
+                              std::vector<std::int32_t>& b, int threads) {
   a.clear();
   b.clear();
   const std::int32_t n = static_cast<std::int32_t>(x.size());
@@ -56,30 +56,52 @@ void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<doub
   scratch_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::int32_t i = 0; i < n; ++i) cell_items_[scratch_[cell_of_[i]]++] = i;  // ascending ids
 
-  std::vector<std::int32_t> found;
-  for (std::int32_t i = 0; i < n; ++i) {
-    found.clear();
-    const std::int32_t cx = cell_of_[i] % nx, cy = cell_of_[i] / nx;
-    for (std::int32_t dy = -1; dy <= 1; ++dy) {
-      const std::int32_t yy = cy + dy;
-      if (yy < 0 || yy >= ny) continue;
-      for (std::int32_t dx = -1; dx <= 1; ++dx) {
-        const std::int32_t xx = cx + dx;
-        if (xx < 0 || xx >= nx) continue;
-        const std::int32_t c = yy * nx + xx;
-        for (std::int32_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
-          const std::int32_t j = cell_items_[s];
-          if (j <= i) continue;
-          const double reach = r[i] + r[j] + skin;
-          if ((x[j] - x[i]).squaredNorm() < reach * reach) found.push_back(j);
+  // Particle i's partners j > i, ascending, appended to (pa, pb): particles in order give the
+  // list sorted by (i, j).
+  auto search = [&](std::int32_t i0, std::int32_t i1, std::vector<std::int32_t>& pa, std::vector<std::int32_t>& pb) {
+    std::vector<std::int32_t> found;
+    for (std::int32_t i = i0; i < i1; ++i) {
+      found.clear();
+      const std::int32_t cx = cell_of_[i] % nx, cy = cell_of_[i] / nx;
+      for (std::int32_t dy = -1; dy <= 1; ++dy) {
+        const std::int32_t yy = cy + dy;
+        if (yy < 0 || yy >= ny) continue;
+        for (std::int32_t dx = -1; dx <= 1; ++dx) {
+          const std::int32_t xx = cx + dx;
+          if (xx < 0 || xx >= nx) continue;
+          const std::int32_t c = yy * nx + xx;
+          for (std::int32_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
+            const std::int32_t j = cell_items_[s];
+            if (j <= i) continue;
+            const double reach = r[i] + r[j] + skin;
+            if ((x[j] - x[i]).squaredNorm() < reach * reach) found.push_back(j);
+          }
         }
       }
+      std::sort(found.begin(), found.end());
+      for (std::int32_t j : found) {
+        pa.push_back(i);
+        pb.push_back(j);
+      }
     }
-    std::sort(found.begin(), found.end());
-    for (std::int32_t j : found) {
-      a.push_back(i);
-      b.push_back(j);
-    }
+  };
+  if (threads <= 1) {
+    search(0, n, a, b);
+    return;
+  }
+  part_a_.resize(static_cast<std::size_t>(threads));
+  part_b_.resize(static_cast<std::size_t>(threads));
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
+  for (int t = 0; t < threads; ++t) {
+    part_a_[t].clear();
+    part_b_[t].clear();
+    const auto i0 = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * t / threads);
+    const auto i1 = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * (t + 1) / threads);
+    search(i0, i1, part_a_[t], part_b_[t]);
+  }
+  for (int t = 0; t < threads; ++t) {
+    a.insert(a.end(), part_a_[t].begin(), part_a_[t].end());
+    b.insert(b.end(), part_b_[t].begin(), part_b_[t].end());
   }
 }
 

@@ -560,7 +560,9 @@ void World::rebuild_neighbours() {
   // Candidates that are bonded pairs are swept with their bond; the rest are merged with the old
   // list (all sorted by (a, b)) so that existing contacts keep their shear force.
   Contacts next;
-  grid_.find_pairs(p.x, p.r, rmax_, skin_, pair_a_, pair_b_);
+  const int search_threads =
+      parallel_worthwhile() ? (step_.threads > 0 ? step_.threads : omp_get_max_threads()) : 1;
+  grid_.find_pairs(p.x, p.r, rmax_, skin_, pair_a_, pair_b_, search_threads);
   {
     std::size_t q = 0;
     const std::size_t nbond = bond_order_.size();
