@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Fuzzing under AddressSanitizer and UndefinedBehaviorSanitizer: builds the project with clang into
-# build-fuzz/ (BPM2D_FUZZ=ON) and runs each target in tests/fuzz for SECONDS_PER_TARGET seconds
+# build/fuzz/ (BPM2D_FUZZ=ON) and runs each target in tests/fuzz for SECONDS_PER_TARGET seconds
 # (default 60) from a seed corpus of the project's own inputs (assets/scenarios, the study,
 # calibration and target files in assets/, live commands, a small World's bytes, ../shared/data). Installs Debian's clang and its sanitizer runtimes if missing (a test
-# tool, not a build dependency). A crash leaves its input in build-fuzz/findings/<target>/ and
+# tool, not a build dependency). A crash leaves its input in build/fuzz/findings/<target>/ and
 # makes the script exit non-zero. With TESTS=1 it then also builds and runs the unit tests
 # (test_physics, test_checkpoint, test_verification) under the same sanitizers.
 # Run from anywhere; nothing else should run beside it.
@@ -14,11 +14,11 @@ if ! command -v clang++ >/dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux
   apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends clang libclang-rt-14-dev
 fi
 flags="-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined"
-cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DBPM2D_FUZZ=ON >/dev/null
-cmake --build build-fuzz --target fuzz_scenario fuzz_study_files fuzz_live_command fuzz_checkpoint \
+cmake --build build/fuzz --target fuzz_scenario fuzz_study_files fuzz_live_command fuzz_checkpoint \
   fuzz_measured_curve fuzz_seed_world
-corpus=build-fuzz/corpus
+corpus=build/fuzz/corpus
 mkdir -p "$corpus"/{scenario,study_files,live_command,checkpoint,measured_curve}
 cp assets/scenarios/*.toml "$corpus/scenario/"
 find assets/studies -name '*.toml' -exec cp {} "$corpus/study_files/" \; 2>/dev/null || true
@@ -27,16 +27,16 @@ find assets -path '*target*' -name '*.toml' -exec cp {} "$corpus/study_files/" \
 printf '%s\n' "capture a.png" "set_velocity -0.01" "layer forces off" "step 100" "resume" "quit" |
   while read -r line; do printf '%s' "$line" >"$corpus/live_command/$(printf '%s' "$line" | md5sum | cut -c1-12)"; done
 find ../shared/data -name '*.csv' -size -200k -exec cp {} "$corpus/measured_curve/" \; 2>/dev/null || true
-build-fuzz/tests/fuzz/fuzz_seed_world "$corpus/checkpoint/small_world.bin"
+build/fuzz/tests/fuzz/fuzz_seed_world "$corpus/checkpoint/small_world.bin"
 status=0
 printf '%-22s %12s %10s %s\n' target executions seconds result
 for t in scenario study_files live_command checkpoint measured_curve; do
-  mkdir -p "build-fuzz/findings/$t"
-  log="build-fuzz/fuzz_$t.log"
+  mkdir -p "build/fuzz/findings/$t"
+  log="build/fuzz/fuzz_$t.log"
   set +e
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    "build-fuzz/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
-    -artifact_prefix="build-fuzz/findings/$t/" "$corpus/$t" >"$log" 2>&1
+    "build/fuzz/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
+    -artifact_prefix="build/fuzz/findings/$t/" "$corpus/$t" >"$log" 2>&1
   rc=$?
   set -e
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)
@@ -45,15 +45,15 @@ for t in scenario study_files live_command checkpoint measured_curve; do
   printf '%-22s %12s %10s %s\n' "fuzz_$t" "$execs" "$seconds" "$result"
 done
 if [ "${TESTS:-0}" = 1 ]; then
-  cmake --build build-fuzz --target test_physics test_checkpoint test_verification
+  cmake --build build/fuzz --target test_physics test_checkpoint test_verification
   for t in test_physics test_checkpoint test_verification; do
     set +e
     ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-      "build-fuzz/tests/$t" --gtest_brief=1 >"build-fuzz/$t.log" 2>&1
+      "build/fuzz/tests/$t" --gtest_brief=1 >"build/fuzz/$t.log" 2>&1
     rc=$?
     set -e
-    reports=$(grep -cE 'runtime error|ERROR: (Address|Leak)Sanitizer' "build-fuzz/$t.log" || true)
-    printf '%-22s %s, %s sanitizer reports\n' "$t" "$(grep -E '^\[  (PASSED|FAILED)  \]' "build-fuzz/$t.log" | tr '\n' ' ')" "$reports"
+    reports=$(grep -cE 'runtime error|ERROR: (Address|Leak)Sanitizer' "build/fuzz/$t.log" || true)
+    printf '%-22s %s, %s sanitizer reports\n' "$t" "$(grep -E '^\[  (PASSED|FAILED)  \]' "build/fuzz/$t.log" | tr '\n' ' ')" "$reports"
     [ "$rc" -eq 0 ] && [ "$reports" = 0 ] || status=1
   done
 fi
