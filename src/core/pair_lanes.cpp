@@ -32,8 +32,9 @@ struct Kinematics4 {
   __m256d near, nx, ny, tx, ty, overlap, la, lb, dun, dus, dtheta;
 };
 
-BPM2D_AVX2 inline Kinematics4 kinematics4(const Vec2* x, const Vec2* v, const double* w, const double* r,
-                                          double step, const std::int32_t* ia, const std::int32_t* ib) {
+BPM2D_AVX2 inline Kinematics4 kinematics4(const PairParticles& p, const std::int32_t* ia, const std::int32_t* ib) {
+  const Vec2 *x = p.x, *v = p.v;
+  const double *w = p.w, *r = p.r;
   const __m256d zero = _mm256_setzero_pd();
   Kinematics4 k;
   __m256d xa, ya, xb, yb, vxa, vya, vxb, vyb;
@@ -43,7 +44,7 @@ BPM2D_AVX2 inline Kinematics4 kinematics4(const Vec2* x, const Vec2* v, const do
   gather_vec2(v, ib, vxb, vyb);
   const __m256d wa = gather(w, ia), wb = gather(w, ib);
   const __m256d ra = gather(r, ia), rb = gather(r, ib);
-  const __m256d dt = _mm256_set1_pd(step);
+  const __m256d dt = _mm256_set1_pd(p.dt);
   const __m256d dx = _mm256_sub_pd(xb, xa), dy = _mm256_sub_pd(yb, ya);
   const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
   const __m256d d = _mm256_sqrt_pd(d2);
@@ -119,11 +120,11 @@ BPM2D_AVX2 inline void scatter4(const std::int32_t* so, ForceSlot* slot_base, __
 
 /// The contact sweep's four pairs: zero where the disks are apart, else the linear contact.
 BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t k) {
-  const Kinematics4 kin = kinematics4(s.x, s.v, s.w, s.r, s.dt, s.a + k, s.b + k);
+  const Kinematics4 kin = kinematics4(s.p, s.a + k, s.b + k);
   const Contact4 c = contact4(s.law + k, s.fs + k, kin, kin.near);
   _mm256_storeu_pd(s.fs + k, c.fs);
   _mm256_storeu_pd(s.fn + k, c.fn);
-  scatter4(s.slot_of + 2 * k, s.slots, c.fx, c.fy, c.ma, c.mb);
+  scatter4(s.slot_of + 2 * k, s.p.slots, c.fx, c.fy, c.ma, c.mb);
 }
 
 /// The bonded pairs: the linear contact and, where intact, the brittle parallel bond.
@@ -139,7 +140,7 @@ BPM2D_AVX2 bool parallel_bonds_avx2(const ParallelBondArrays& s, std::int64_t k)
   load4x4(law + 4, 8, inertia, sigma_c, tau_c, softening);
   if (_mm256_movemask_pd(_mm256_and_pd(intact, _mm256_cmp_pd(softening, zero, _CMP_GT_OQ))) != 0)
     return false;
-  const Kinematics4 kin = kinematics4(s.x, s.v, s.w, s.r, s.dt, s.a + k, s.b + k);
+  const Kinematics4 kin = kinematics4(s.p, s.a + k, s.b + k);
   load4x4(law, 8, kn, ks, radius, area);  // once the particles' values are in registers
 
   // parallel_bond (brittle): the increments, then the break test; a break goes to the scalar law.
@@ -179,7 +180,7 @@ BPM2D_AVX2 bool parallel_bonds_avx2(const ParallelBondArrays& s, std::int64_t k)
   const __m256d fy = _mm256_blendv_pd(c.fy, _mm256_add_pd(c.fy, bfy), intact);
   const __m256d mb = _mm256_blendv_pd(c.mb, _mm256_add_pd(c.mb, bmb), intact);
   const __m256d ma = _mm256_blendv_pd(c.ma, _mm256_add_pd(c.ma, bma), intact);
-  scatter4(s.slot_of + 2 * k, s.slots, fx, fy, ma, mb);
+  scatter4(s.slot_of + 2 * k, s.p.slots, fx, fy, ma, mb);
   return true;
 }
 

@@ -26,8 +26,19 @@ struct ForceSlot {
   double m = 0.0;
 };
 
-/// What the bonded-pair sweep reads and writes (World::bonds and the particles' hot state).
+/// What every pair sweep reads of the particles, and the slots it writes.
+struct PairParticles {
+  const Vec2* x = nullptr;
+  const Vec2* v = nullptr;
+  const double* w = nullptr;
+  const double* r = nullptr;
+  double dt = 0.0;
+  ForceSlot* slots = nullptr;
+};
+
+/// What the bonded-pair sweep reads and writes (World::bonds).
 struct ParallelBondArrays {
+  PairParticles p;
   const std::int32_t* a = nullptr;
   const std::int32_t* b = nullptr;
   const ParallelBond* law = nullptr;
@@ -36,30 +47,19 @@ struct ParallelBondArrays {
   double* contact_fs = nullptr;
   double* contact_fn = nullptr;
   const std::uint8_t* intact = nullptr;
-  const Vec2* x = nullptr;
-  const Vec2* v = nullptr;
-  const double* w = nullptr;
-  const double* r = nullptr;
-  double dt = 0.0;
-  /// Bond k writes its A side to slots[slot_of[2k]], its B side to slots[slot_of[2k + 1]].
+  /// Bond k writes its A side to p.slots[slot_of[2k]], its B side to p.slots[slot_of[2k + 1]].
   const std::int32_t* slot_of = nullptr;
-  ForceSlot* slots = nullptr;
 };
 
-/// What the contact sweep reads and writes (World::contacts and the particles' hot state).
+/// What the contact sweep reads and writes (World::contacts).
 struct ContactArrays {
+  PairParticles p;
   const std::int32_t* a = nullptr;
   const std::int32_t* b = nullptr;
   const LinearContact* law = nullptr;
   double* fs = nullptr;
   double* fn = nullptr;
-  const Vec2* x = nullptr;
-  const Vec2* v = nullptr;
-  const double* w = nullptr;
-  const double* r = nullptr;
-  double dt = 0.0;
-  const std::int32_t* slot_of = nullptr;
-  ForceSlot* slots = nullptr;
+  const std::int32_t* slot_of = nullptr;  ///< as ParallelBondArrays::slot_of
 };
 
 /// Contacts k .. k+3, always done in the lanes.

@@ -904,8 +904,9 @@ void World::sweep_interactions(std::int64_t& breaks) {
   if (smooth_joints.size() > 0 && joint_planes.empty())
     throw std::logic_error("smooth joints without a joint plane: their normal is undefined");
   const Vec2 nj0 = joint_planes.empty() ? Vec2(0.0, 1.0) : joint_planes.front().normal;
-  const ContactArrays contact_lanes{contacts.a.data(), contacts.b.data(), contacts.law.data(), contacts.fs.data(),
-                                    contacts.fn.data(), x, v, w, r, dt, contact_slot_.data(), slots_.data()};
+  const PairParticles particles{x, v, w, r, dt, slots_.data()};
+  const ContactArrays contact_lanes{particles,        contacts.a.data(),  contacts.b.data(), contacts.law.data(),
+                                    contacts.fs.data(), contacts.fn.data(), contact_slot_.data()};
   const LinearContactsX4 contacts_x4 = contacts_x4_;
   const std::int64_t contact_groups = contacts_x4 != nullptr ? nc / 4 : 0;
 #pragma omp for schedule(static) nowait
@@ -959,9 +960,10 @@ void World::sweep_interactions(std::int64_t& breaks) {
   // Bonded pairs four at a time: the lanes when they can (pair_lanes.h), else one by one.
   // A bond's broke flag is None between steps (collect_breaks clears it), so the lanes, which
   // never break one, leave it as it is.
-  const ParallelBondArrays lanes{bonds.a.data(), bonds.b.data(), bonds.law.data(), bonds.state.data(),
-                                 bonds.contact.data(), bonds.contact_fs.data(), bonds.contact_fn.data(),
-                                 bonds.intact.data(), x, v, w, r, dt, bond_slot_.data(), slots_.data()};
+  const ParallelBondArrays lanes{particles,          bonds.a.data(),          bonds.b.data(),
+                                 bonds.law.data(),   bonds.state.data(),      bonds.contact.data(),
+                                 bonds.contact_fs.data(), bonds.contact_fn.data(), bonds.intact.data(),
+                                 bond_slot_.data()};
   const ParallelBondsX4 x4 = bonds_x4_;
   const std::int64_t groups = (nb + 3) / 4;
 #pragma omp for schedule(static)
