@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/interrupt.h"
+#include "core/bytes.h"
 #include "app/output.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
@@ -44,6 +45,45 @@ fs::path small_scenario(const fs::path& dir, const std::string& name, const std:
   const fs::path f = dir / (name + ".toml");
   std::ofstream(f) << scenario_to_toml(s) << "\n" << timeline;
   return f;
+}
+
+struct Child {
+  int status = 0;          ///< as waitpid gives it
+  bool signalled = false;  ///< the marker was seen and the signal sent
+  std::string output;      ///< stdout and stderr
+};
+
+/// Runs bpm2d with `args`; once `marker` appears in its output, sends it `sig` (0: none).
+Child run_child(const std::vector<std::string>& args, const std::string& marker = {}, int sig = 0) {
+  int out[2];
+  Child c;
+  if (::pipe(out) != 0) return c;
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, out[1], 1);
+  posix_spawn_file_actions_adddup2(&fa, out[1], 2);
+  posix_spawn_file_actions_addclose(&fa, out[0]);
+  std::vector<std::string> all = {BPM2D_TEST_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, all[0].c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  ::close(out[1]);
+  FILE* child = ::fdopen(out[0], "r");
+  char buf[512];
+  while (spawned == 0 && std::fgets(buf, sizeof buf, child)) {
+    c.output += buf;
+    if (!c.signalled && sig != 0 && !marker.empty() && c.output.find(marker) != std::string::npos) {
+      c.signalled = true;
+      ::kill(pid, sig);
+    }
+  }
+  std::fclose(child);
+  if (spawned == 0) ::waitpid(pid, &c.status, 0);
+  return c;
 }
 
 long last_step(const fs::path& series_csv) {
@@ -123,40 +163,15 @@ TEST(Interrupt, SigintDuringLoadingKeepsTheTestSoFarMarksItPartialAndExits130) {
 
   // Then the same test in a child process, which prints READY at step 3000 and gets SIGINT then.
   const fs::path scenario = small_scenario(d, "second", "[[timeline]]\nstep = 3000\naction = \"print\"\ntext = \"READY\"\n", true);
-  int out[2];
-  ASSERT_EQ(::pipe(out), 0);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_adddup2(&fa, out[1], 1);
-  posix_spawn_file_actions_adddup2(&fa, out[1], 2);
-  posix_spawn_file_actions_addclose(&fa, out[0]);
-  const std::string bin = BPM2D_TEST_BINARY, scen = scenario.string(), dir = (d / "out").string();
-  std::vector<std::string> args = {bin, "run", scen, "--out", dir, "--quiet", "--no-figures", "--threads", "1"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, bin.c_str(), &fa, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
-  ::close(out[1]);
-  FILE* child = ::fdopen(out[0], "r");
-  std::string output;
-  char buf[512];
-  bool ready = false;
-  while (std::fgets(buf, sizeof buf, child)) {
-    output += buf;
-    if (!ready && output.find("READY") != std::string::npos) {
-      ready = true;
-      ::kill(pid, SIGINT);
-    }
-  }
-  std::fclose(child);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(ready) << output;
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  EXPECT_EQ(WEXITSTATUS(status), 130) << output;
+  const Child c = run_child({"run", scenario.string(), "--out", (d / "out").string(), "--quiet", "--no-figures",
+                             "--threads", "1"},
+                            "READY", SIGINT);
+  const std::string& output = c.output;
+  ASSERT_TRUE(c.signalled) << output;
+  ASSERT_TRUE(WIFEXITED(c.status)) << output;
+  EXPECT_EQ(WEXITSTATUS(c.status), 130) << output;
   EXPECT_NE(output.find("interrupted by SIGINT"), std::string::npos) << output;
+  EXPECT_NE(output.find("bpm2d resume " + (d / "out").string()), std::string::npos) << output;
 
   const nlohmann::json j = nlohmann::json::parse(slurp(d / "out" / "summary.json"));
   EXPECT_FALSE(j.at("complete").get<bool>());
@@ -231,6 +246,116 @@ TEST(Interrupt, AStoppedStudyGoesOnWithResumeAndEndsWithTheSameTables) {
   write_file_atomic(s1, j1.dump(2) + "\n");
   run_study(spec, out, false);
   EXPECT_EQ(slurp(out / "runs.csv"), runs);
+}
+
+
+/// small_ucs at a fifth of its speed (105,600 steps to its post-peak stop), with a video from the start, a capture once cracks appear and two markers
+/// (early in the loading, and past the peak) for a signal to be sent at.
+fs::path resume_scenario(const fs::path& dir) {
+  Scenario s = builtin_scenario("small_ucs");
+  s.loading.platen_velocity = 0.004;
+  s.render.width = 160;
+  s.render.height = 120;
+  s.render.fps = 10;
+  const fs::path f = dir / "resume.toml";
+  std::ofstream(f) << scenario_to_toml(s) << "\n"
+                   << "[[timeline]]\nstep = 0\naction = \"video_start\"\nfile = \"v.mp4\"\nevery_strain = 2e-4\n"
+                        "[[timeline]]\ncracks = 3\naction = \"capture\"\nfile = \"cracks3.png\"\n"
+                        "[[timeline]]\nstep = 20000\naction = \"print\"\ntext = \"EARLY\"\n"
+                        "[[timeline]]\npost_peak = 0.97\naction = \"print\"\ntext = \"PAST_PEAK\"\n";
+  return f;
+}
+
+TEST(Resume, KilledAndInterruptedRunsResumedEndBitForBitAsARunNeverStopped) {
+  const fs::path d = fresh_dir("resume");
+  const fs::path scenario = resume_scenario(d);
+  const Child ref = run_child({"run", scenario.string(), "--out", (d / "ref").string(), "--quiet", "--no-figures",
+                               "--threads", "2"});
+  ASSERT_TRUE(WIFEXITED(ref.status) && WEXITSTATUS(ref.status) == 0) << ref.output;
+  EXPECT_FALSE(fs::exists(d / "ref" / "checkpoint.bpm2d"));  // a finished run leaves none
+  struct Trial {
+    const char* marker;
+    int signal;
+    const char* threads;         ///< of the first part
+    const char* resume_threads;  ///< of the resumed part
+  };
+  int trial = 0;
+  for (const Trial t : {Trial{"EARLY", SIGKILL, "1", "2"}, Trial{"PAST_PEAK", SIGKILL, "2", "1"},
+                        Trial{"EARLY", SIGINT, "2", "2"}}) {
+    SCOPED_TRACE(std::string(t.marker) + " signal " + std::to_string(t.signal));
+    const fs::path out = d / ("t" + std::to_string(++trial));
+    // A checkpoint every 50 ms: the kill lands wherever it lands, after one.
+    const Child first = run_child({"run", scenario.string(), "--out", out.string(), "--quiet", "--no-figures",
+                                   "--threads", t.threads, "--checkpoint-every", "0.05"},
+                                  t.marker, t.signal);
+    ASSERT_TRUE(first.signalled) << first.output;
+    if (t.signal == SIGKILL)
+      ASSERT_TRUE(WIFSIGNALED(first.status)) << first.output;
+    else
+      ASSERT_TRUE(WIFEXITED(first.status) && WEXITSTATUS(first.status) == 130) << first.output;
+    ASSERT_TRUE(fs::exists(out / "checkpoint.bpm2d"));
+    ASSERT_TRUE(fs::exists(out / "PARTIAL"));
+    const Child resumed = run_child({"resume", out.string(), "--quiet", "--threads", t.resume_threads});
+    ASSERT_TRUE(WIFEXITED(resumed.status) && WEXITSTATUS(resumed.status) == 0) << resumed.output;
+    const auto at = resumed.output.find("resumed at test step ");
+    ASSERT_NE(at, std::string::npos) << resumed.output;
+    const long from = std::stol(resumed.output.substr(at + 21));
+    EXPECT_GT(from, 0);
+    for (const char* f : {"series.csv", "cracks.csv", "summary.json"})
+      EXPECT_EQ(slurp(out / f), slurp(d / "ref" / f)) << f;
+    EXPECT_FALSE(fs::exists(out / "PARTIAL"));
+    EXPECT_FALSE(fs::exists(out / "checkpoint.bpm2d"));
+    for (const auto& e : fs::directory_iterator(out))
+      EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+    // The video open at the checkpoint goes on in a second file, listed with the capture.
+    const std::string list = slurp(out / "outputs.txt");
+    const std::string second = "v.from-step-" + std::to_string(from) + ".mp4";
+    EXPECT_TRUE(fs::exists(out / second)) << list;
+    EXPECT_NE(list.find(second + "\n"), std::string::npos) << list;
+    EXPECT_TRUE(fs::exists(out / "cracks3.png"));
+    EXPECT_NE(list.find("cracks3.png\n"), std::string::npos) << list;
+    // SIGINT closed the first part's video; SIGKILL left it unfinished, and resume removed that.
+    EXPECT_EQ(fs::exists(out / "v.mp4"), t.signal == SIGINT) << list;
+  }
+}
+
+TEST(Resume, RefusesAFolderWithNothingToResumeADamagedCheckpointAndAnotherBuilds) {
+  const fs::path d = fresh_dir("resume_refused");
+  const fs::path scenario = resume_scenario(d);
+  const auto refusal = [](const fs::path& dir) {
+    const Child c = run_child({"resume", dir.string(), "--quiet"});
+    EXPECT_TRUE(WIFEXITED(c.status) && WEXITSTATUS(c.status) != 0) << c.output;
+    return c.output;
+  };
+  EXPECT_NE(refusal(d / "nowhere").find("is not a run's output folder"), std::string::npos);
+  const Child killed = run_child({"run", scenario.string(), "--out", (d / "k").string(), "--quiet", "--no-figures",
+                                  "--checkpoint-every", "0"},
+                                 "EARLY", SIGKILL);
+  ASSERT_TRUE(killed.signalled && fs::exists(d / "k" / "checkpoint.bpm2d")) << killed.output;
+  // This test binary is another build than the bpm2d that wrote the checkpoint.
+  std::string what;
+  try {
+    resume_run(d / "k", RunOptions{});
+  } catch (const CheckpointError& e) {
+    what = e.what();
+  }
+  EXPECT_NE(what.find("was written by build"), std::string::npos) << what;
+  EXPECT_NE(what.find("resume it with the build that wrote it"), std::string::npos) << what;
+  // A flipped byte.
+  std::string bytes = slurp(d / "k" / "checkpoint.bpm2d");
+  bytes[bytes.size() / 2] ^= 0x10;
+  std::ofstream(d / "k" / "checkpoint.bpm2d", std::ios::binary) << bytes;
+  EXPECT_NE(refusal(d / "k").find("checksum"), std::string::npos);
+  // A finished run, and one without checkpoints.
+  const Child done = run_child({"run", "small_ucs", "--out", (d / "done").string(), "--quiet", "--no-figures"});
+  ASSERT_TRUE(WIFEXITED(done.status) && WEXITSTATUS(done.status) == 0) << done.output;
+  EXPECT_NE(refusal(d / "done").find("is complete (no PARTIAL marker): nothing to resume"), std::string::npos);
+  const Child none = run_child({"run", scenario.string(), "--out", (d / "none").string(), "--quiet",
+                                "--no-figures", "--no-checkpoints"},
+                               "EARLY", SIGKILL);
+  ASSERT_TRUE(none.signalled) << none.output;
+  EXPECT_FALSE(fs::exists(d / "none" / "checkpoint.bpm2d"));
+  EXPECT_NE(refusal(d / "none").find("has no checkpoint.bpm2d"), std::string::npos);
 }
 
 }  // namespace

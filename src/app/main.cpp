@@ -1,5 +1,5 @@
 // bpm2d: a 2D bonded-particle model of rock. Subcommands: run, live, bench, render-bench, study,
-// calibrate, compare, loop, analyze, keys, scenarios.
+// calibrate, compare, loop, analyze, keys, scenarios, resume.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -11,6 +11,7 @@
 #include "app/calibrate.h"
 #include "app/compare.h"
 #include "app/interrupt.h"
+#include "core/bytes.h"
 #include "app/loop.h"
 #include "app/output.h"
 #include "app/plot.h"
@@ -103,6 +104,27 @@ int main(int argc, char** argv) {
   run->add_flag("--no-figures", no_figures, "Skip the PNG figure");
   run->add_flag("--no-captures", no_captures,
                 "Skip the timeline's captures, videos and VTK files (its loading control still applies)");
+  double checkpoint_every = RunOptions{}.checkpoint_every_s;
+  bool no_checkpoints = false;
+  run->add_option("--checkpoint-every", checkpoint_every,
+                  "Seconds of wall time between checkpoints (OUT/checkpoint.bpm2d; 0: at every sample; "
+                  "one is also written when the test begins, past the peak and on Ctrl-C)")
+      ->check(kNotNegative);
+  run->add_flag("--no-checkpoints", no_checkpoints, "Write no checkpoint (`bpm2d resume` cannot go on)");
+
+  auto* resume = app.add_subcommand(
+      "resume", "Go on with an interrupted or killed run from the checkpoint in its output folder");
+  std::string resume_dir;
+  resume->add_option("dir", resume_dir, "The run's output folder (holding checkpoint.bpm2d)")->required();
+  resume->add_option("--threads", threads, "OpenMP threads (default: the scenario's; results do not depend on it)")
+      ->check(kNotNegative);
+  resume->add_option("--checkpoint-every", checkpoint_every, "Seconds of wall time between checkpoints")
+      ->check(kNotNegative);
+  resume->add_flag("--quiet", quiet, "No progress line");
+  resume->add_flag("--no-figures", no_figures, "Skip the PNG figure");
+  resume->add_flag("--no-captures", no_captures, "Skip the timeline's captures and videos from here on");
+  resume->footer("series.csv, cracks.csv and summary.json come out bit for bit as from a run never stopped; "
+                 "a video open at the checkpoint goes on in FILE.from-step-N.mp4.");
 
   auto* live = app.add_subcommand(
       "live", "Run a scenario while commands on stdin steer it; DIR/live.png shows the latest frame");
@@ -188,21 +210,32 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
-    if (*run || *live) {
-      Scenario s = with_assignments(resolve_scenario(scenario_arg), assignments);
-      if (threads >= 0) s.step.threads = threads;
-      if (seed >= 0) s.seed = static_cast<std::uint64_t>(seed);
+    if (*run || *live || *resume) {
       RunOptions opt;
       opt.out_dir = out_dir;
       opt.progress = !quiet;
       opt.figures = !no_figures;
       opt.captures = !no_captures;
       opt.live = static_cast<bool>(*live);
-      check_timeline_for_mode(s, opt.live);  // refused before anything runs or is written
-      install_interrupt_handlers();          // Ctrl-C keeps the test so far (interrupt.h)
-      std::printf("bpm2d %s %s (%s)\n", opt.live ? "live" : "run", s.name.c_str(), s.source.c_str());
-      std::fflush(stdout);
-      const RunReport r = run_scenario(s, opt);
+      opt.checkpoints = !no_checkpoints;
+      opt.checkpoint_every_s = checkpoint_every;
+      RunReport r;
+      if (*resume) {
+        install_interrupt_handlers();
+        std::printf("bpm2d resume %s\n", resume_dir.c_str());
+        std::fflush(stdout);
+        r = resume_run(resume_dir, opt, threads);
+        std::printf("resumed at test step %lld\n", static_cast<long long>(r.resumed_from_step));
+      } else {
+        Scenario s = with_assignments(resolve_scenario(scenario_arg), assignments);
+        if (threads >= 0) s.step.threads = threads;
+        if (seed >= 0) s.seed = static_cast<std::uint64_t>(seed);
+        check_timeline_for_mode(s, opt.live);  // refused before anything runs or is written
+        install_interrupt_handlers();          // Ctrl-C keeps the test so far (interrupt.h)
+        std::printf("bpm2d %s %s (%s)\n", opt.live ? "live" : "run", s.name.c_str(), s.source.c_str());
+        std::fflush(stdout);
+        r = run_scenario(s, opt);
+      }
       print_report(r);
       if (!r.failure.empty()) {
         std::fprintf(stderr, "bpm2d: error: %s\nthe test up to its last good sample is in %s (summary.json "
@@ -211,8 +244,8 @@ int main(int argc, char** argv) {
       }
       if (r.interrupt_signal != 0) {
         std::fprintf(stderr, "bpm2d: interrupted by %s: the test so far is in %s (summary.json \"complete\": "
-                     "false, PARTIAL says where it stopped); run the same command again to start over\n",
-                     signal_name(r.interrupt_signal).c_str(), r.out_dir.string().c_str());
+                     "false, PARTIAL says where it stopped).\n%s",
+                     signal_name(r.interrupt_signal).c_str(), r.out_dir.string().c_str(), r.resume_hint.c_str());
         return interrupted_exit_status(r.interrupt_signal);
       }
       if (!r.figure_note.empty()) {
@@ -306,6 +339,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bpm2d: error: %s\n", e.what());
     return kFigureFailed;
   } catch (const ScenarioError& e) {
+    std::fprintf(stderr, "bpm2d: error: %s\n", e.what());
+    return 2;
+  } catch (const CheckpointError& e) {
     std::fprintf(stderr, "bpm2d: error: %s\n", e.what());
     return 2;
   } catch (const InputError& e) {

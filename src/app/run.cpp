@@ -1,11 +1,13 @@
 #include "app/run.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <memory>
 
 #include "app/capture.h"
+#include "app/checkpoint_file.h"
 #include "app/interrupt.h"
 #include "app/live.h"
 #include "app/model.h"
@@ -14,6 +16,7 @@
 #include "app/progress.h"
 #include "app/scenario_schema.h"
 #include "app/timeline_runner.h"
+#include "core/checkpoint.h"
 
 namespace bpm2d {
 
@@ -160,9 +163,9 @@ void write_run_files(const std::filesystem::path& dir, const World& world, const
 
 namespace {
 // The result files of a run under fixed names (the timeline's captures are listed in outputs.txt).
-constexpr const char* kRunFiles[] = {"series.csv",    "cracks.csv",      "scenario.toml",   "summary.json",
-                                     "timing.json",   "curves.png",      "crack_kinds.csv", "crack_kinds.png",
-                                     "live.png",      "outputs.txt"};
+constexpr const char* kRunFiles[] = {"series.csv",  "cracks.csv",      "scenario.toml",   "summary.json",
+                                     "timing.json", "curves.png",      "crack_kinds.csv", "crack_kinds.png",
+                                     "live.png",    "checkpoint.bpm2d", "outputs.txt"};
 
 /// A name a run's writers leave behind when they are killed mid-write: "x.tmp" or "x.tmp.<pid>".
 bool is_temporary_name(const std::string& name) {
@@ -232,6 +235,70 @@ RunReport run_scenario(const Scenario& s, const RunOptions& opt) {
 }
 
 namespace {
+
+/// What a run carries beyond the World and its test, in a checkpoint's `run` record (JSON).
+struct RunRecord {
+  GenesisReport genesis;
+  double genesis_seconds = 0.0;
+  bool resolved_known = false;          ///< the retrospective triggers' first pass has run
+  std::vector<std::int64_t> resolved;   ///< its steps per timeline event
+  double first_pass_seconds = 0.0;
+  bool figures = true, captures = true;  ///< the first command's choice; resume keeps it
+};
+
+nlohmann::json record_json(const RunRecord& r) {
+  const GenesisReport& g = r.genesis;
+  return {{"genesis",
+           {{"particles", g.particles}, {"bonds", g.bonds}, {"floaters", g.floaters},
+            {"loose_removed", g.loose_removed}, {"isotropic_stress", g.isotropic_stress}, {"porosity", g.porosity},
+            {"steps_expansion", g.steps_expansion}, {"steps_isotropic", g.steps_isotropic},
+            {"steps_relaxation", g.steps_relaxation}, {"relaxation_breaks", g.relaxation_breaks},
+            {"clumped_fraction", g.clumped_fraction}, {"clumps", g.clumps}, {"joint_planes", g.joint_planes},
+            {"open_flaws", g.open_flaws}, {"damaged_flaws", g.damaged_flaws}, {"mean_aperture", g.mean_aperture},
+            {"flat_joints", g.flat_joints}}},
+          {"genesis_seconds", r.genesis_seconds},
+          {"resolved_known", r.resolved_known},
+          {"resolved", r.resolved},
+          {"first_pass_seconds", r.first_pass_seconds},
+          {"figures", r.figures},
+          {"captures", r.captures}};
+}
+
+RunRecord parse_record(const std::string& text, const std::string& where) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(text);
+    RunRecord r;
+    const nlohmann::json& g = j.at("genesis");
+    GenesisReport& o = r.genesis;
+    g.at("particles").get_to(o.particles), g.at("bonds").get_to(o.bonds), g.at("floaters").get_to(o.floaters);
+    g.at("loose_removed").get_to(o.loose_removed), g.at("isotropic_stress").get_to(o.isotropic_stress);
+    g.at("porosity").get_to(o.porosity), g.at("steps_expansion").get_to(o.steps_expansion);
+    g.at("steps_isotropic").get_to(o.steps_isotropic), g.at("steps_relaxation").get_to(o.steps_relaxation);
+    g.at("relaxation_breaks").get_to(o.relaxation_breaks), g.at("clumped_fraction").get_to(o.clumped_fraction);
+    g.at("clumps").get_to(o.clumps), g.at("joint_planes").get_to(o.joint_planes);
+    g.at("open_flaws").get_to(o.open_flaws), g.at("damaged_flaws").get_to(o.damaged_flaws);
+    g.at("mean_aperture").get_to(o.mean_aperture), g.at("flat_joints").get_to(o.flat_joints);
+    j.at("genesis_seconds").get_to(r.genesis_seconds);
+    j.at("resolved_known").get_to(r.resolved_known);
+    j.at("resolved").get_to(r.resolved);
+    j.at("first_pass_seconds").get_to(r.first_pass_seconds);
+    j.at("figures").get_to(r.figures);
+    j.at("captures").get_to(r.captures);
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    throw CheckpointError(where + ": its run record is not one this build reads (" + e.what() + ")");
+  }
+}
+
+/// Where a run keeps its checkpoint (one file, replaced each time).
+std::filesystem::path checkpoint_path(const std::filesystem::path& dir) { return dir / "checkpoint.bpm2d"; }
+
+/// The rest of a run once its test has begun: the first pass of retrospective triggers (unless
+/// done), the loading with captures, checkpoints, and every output. `resumed_files`: the
+/// timeline's files from before the checkpoint (resume), or empty for a fresh run.
+RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, PlatenTestState st,
+                       RunRecord record, bool resumed, RunReport rep);
+
 RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   check_timeline_for_mode(s, opt.live);
   RunReport rep;
@@ -239,14 +306,8 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   check_output_folder(rep.out_dir);  // refused now, not after genesis and the whole test
   ProgressLine line(opt.progress && !opt.live && stderr_is_terminal());
   char buf[256];
-  const auto say = [&line](const std::string& text) {
-    line.finish();  // the progress line is redrawn below the printed one
-    std::printf("%s\n", text.c_str());
-    std::fflush(stdout);
-  };
-
   World world;
-  auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = std::chrono::steady_clock::now();
   rep.genesis = build_specimen(world, s, [&](std::string_view stage, double f) {
     throw_if_interrupted("during genesis: nothing was written, the output folder is as it was");
     std::snprintf(buf, sizeof buf, "%s: genesis %3.0f%% (%.*s)", s.name.c_str(), 100 * f,
@@ -254,18 +315,45 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
     line.update(buf);
   });
   rep.genesis_seconds = seconds_since(t0);
-  // The previous run's results go before the first new file (at the test's first sample, once its
-  // time step is accepted: a refused one leaves the folder as it was), so an interrupted run
-  // cannot pass for a finished one and old and new never mix.
-  bool prepared = false;
-  const auto prepare = [&] {
-    if (prepared) return;
-    prepare_run_folder(rep.out_dir, "bpm2d run " + s.name +
-                                        ": started and not finished (still running, or stopped without "
-                                        "writing its results)\n");
-    prepared = true;
-  };
+  line.finish();
+  // Throws UnstableTimeStep before any file is touched: a refused step leaves the folder as it was.
+  PlatenTestState st = begin_platen_test(world, s.test, s.loading);
+  RunRecord record;
+  record.genesis = rep.genesis;
+  record.genesis_seconds = rep.genesis_seconds;
+  record.figures = opt.figures;
+  record.captures = opt.captures;
+  // The previous run's results go before the first new file, so an interrupted run cannot pass for
+  // a finished one and old and new never mix.
+  prepare_run_folder(rep.out_dir, "bpm2d run " + s.name +
+                                      ": started and not finished (still running, or stopped without "
+                                      "writing its results)\n");
+  return continue_run(s, opt, world, std::move(st), std::move(record), false, std::move(rep));
+}
 
+RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, PlatenTestState st,
+                       RunRecord record, bool resumed, RunReport rep) {
+  ProgressLine line(opt.progress && !opt.live && stderr_is_terminal());
+  char buf[256];
+  const auto say = [&line](const std::string& text) {
+    line.finish();  // the progress line is redrawn below the printed one
+    std::printf("%s\n", text.c_str());
+    std::fflush(stdout);
+  };
+  const bool checkpoints = opt.checkpoints && !opt.live;
+  const std::string resume_hint = "bpm2d resume " + rep.out_dir.string();
+  std::string saved_note;  // empty until a checkpoint exists
+  const auto save = [&](const PlatenTestState& state) {
+    if (!checkpoints) return;
+    write_checkpoint_file(checkpoint_path(rep.out_dir),
+                          {build_id(), scenario_to_toml(s), serialize_world(world), serialize_platen_test(state),
+                           record_json(record).dump()});
+    saved_note = state.res.series.empty() ? std::string("its start")
+                                          : "step " + std::to_string(state.res.series.back().step);
+  };
+  if (!resumed) save(st);  // the specimen made and the test begun: genesis is not repeated
+
+  auto t0 = std::chrono::steady_clock::now();
   double peak = 0.0;
   const auto progress = [&](const char* pass, const Sample& smp) {
     peak = std::max(peak, smp.axial_stress);
@@ -278,37 +366,40 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
 
   // Pass 1 (only for retrospective triggers): the same test on a copy of the specimen, with the
   // timeline's loading control but no captures, to find the samples those triggers name.
-  std::vector<std::int64_t> resolved;
   std::vector<Sample> first_series;
-  if (has_retrospective(s)) {
-    t0 = std::chrono::steady_clock::now();
+  if (has_retrospective(s) && !record.resolved_known) {
     World first = world;
+    PlatenTestState st1 = st;
     TimelineDriver d1(s, {}, TimelineHooks{});
-    const PlatenTestResult r1 = run_platen_test(first, s.test, s.loading,
-                                                [&](const World& w, const Sample& smp, PlatenControl& c) {
-                                                  prepare();
-                                                  if (const int sig = interrupt_signal()) {
-                                                    write_file_atomic(
-                                                        rep.out_dir / "PARTIAL",
-                                                        "bpm2d run " + s.name + ": interrupted by " +
-                                                            signal_name(sig) +
-                                                            " in the timeline's first pass, before any "
-                                                            "result\nRun the same command again to "
-                                                            "start over.\n");
-                                                    throw Interrupted(sig, "in the timeline's first pass: "
-                                                                           "no result was written");
-                                                  }
-                                                  d1.on_sample(w, smp, c);
-                                                  progress("pass 1/2  ", smp);
-                                                });
-    first_series = r1.series;
-    resolved = resolve_retrospective(s.timeline, r1.series);
-    rep.passes = 2;
-    rep.first_pass_seconds = seconds_since(t0);
+    const auto wall0 = std::chrono::steady_clock::now();
+    const ControlObserver observe1 = [&](const World& w, const Sample& smp, PlatenControl& c) {
+      d1.on_sample(w, smp, c);
+      progress("pass 1/2  ", smp);
+    };
+    while (advance_platen_test(first, st1, s.loading, observe1)) {
+      check_platen_test_wall_time(first, st1, s.loading, seconds_since(wall0));
+      if (const int sig = interrupt_signal()) {
+        write_file_atomic(rep.out_dir / "PARTIAL",
+                          "bpm2d run " + s.name + ": interrupted by " + signal_name(sig) +
+                              " in the timeline's first pass, before any result\n" +
+                              (saved_note.empty() ? "Run the same command again to start over.\n"
+                                                  : "`" + resume_hint + "` goes on from the test's start.\n"));
+        throw Interrupted(sig, "in the timeline's first pass: no result was written" +
+                                   (saved_note.empty() ? std::string() : "; `" + resume_hint + "` goes on"));
+      }
+    }
+    first_series = finish_platen_test(first, st1).series;
+    record.resolved = resolve_retrospective(s.timeline, first_series);
+    record.resolved_known = true;
+    record.first_pass_seconds = seconds_since(t0);
+    save(st);  // a resumed run need not repeat the first pass
   }
+  if (has_retrospective(s)) rep.passes = 2;
+  rep.first_pass_seconds = record.first_pass_seconds;
 
   std::unique_ptr<CaptureThread> capture;
-  if ((opt.captures && timeline_writes_files(s)) || opt.live) {
+  const bool captures = opt.captures && record.captures;
+  if ((captures && timeline_writes_files(s)) || opt.live) {
     CaptureOptions co;
     co.out_dir = rep.out_dir;
     co.render = s.render;
@@ -318,29 +409,49 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
     capture = std::make_unique<CaptureThread>(co);
   }
   TimelineHooks hooks;
-  hooks.capture = opt.captures || opt.live ? capture.get() : nullptr;
+  hooks.capture = captures || opt.live ? capture.get() : nullptr;
   hooks.print = say;
   hooks.live = opt.live;
-  TimelineDriver driver(s, resolved, hooks);
+  TimelineDriver driver(s, record.resolved, hooks);
+  std::vector<std::string> earlier_files;
+  if (resumed) {
+    for (const std::string& f : driver.resume(world, st.res.series))
+      if (std::filesystem::exists(rep.out_dir / f)) earlier_files.push_back(f);
+    if (!st.res.series.empty()) peak = st.peak;
+  }
   std::unique_ptr<LiveSession> live;
   if (opt.live) live = std::make_unique<LiveSession>(s, driver, *capture, say);
 
   t0 = std::chrono::steady_clock::now();
-  try {
-  rep.test = run_platen_test(world, s.test, s.loading, [&](const World& w, const Sample& smp, PlatenControl& c) {
-    prepare();
+  const ControlObserver observe = [&](const World& w, const Sample& smp, PlatenControl& c) {
     driver.on_sample(w, smp, c);
     if (live) live->on_sample(w, smp, c);
     progress(rep.passes == 2 ? "pass 2/2  " : "", smp);
-    // A signal ends the test at this sample; what it has so far is written below.
-    if (const int sig = interrupt_signal(); sig != 0 && !c.stop) {
-      c.stop = true;
-      c.stop_reason = signal_name(sig);
-      rep.interrupt_signal = sig;
+  };
+  try {
+    auto last_save = std::chrono::steady_clock::now();
+    bool post_peak_saved = false;
+    while (advance_platen_test(world, st, s.loading, observe)) {
+      check_platen_test_wall_time(world, st, s.loading, seconds_since(t0));
+      // A signal ends the test at this sample: a checkpoint first, then the test so far below.
+      if (const int sig = interrupt_signal()) {
+        save(st);
+        st.res.stop_reason = signal_name(sig);
+        rep.interrupt_signal = sig;
+        break;
+      }
+      const Sample& smp = st.res.series.back();
+      const bool past_peak = !post_peak_saved && smp.axial_stress < 0.9 * st.peak;  // the peak is passed
+      if (past_peak || seconds_since(last_save) >= opt.checkpoint_every_s) {
+        save(st);
+        last_save = std::chrono::steady_clock::now();
+        post_peak_saved = post_peak_saved || past_peak;
+      }
     }
-  });
+    rep.test = finish_platen_test(world, st);
   } catch (const TestFailed& e) {
     // The test so far is kept, like an interrupted one; the exit status says it failed (main.cpp).
+    // The last checkpoint stays: it is the last good state.
     rep.test = e.partial;
     rep.failure = e.what();
   }
@@ -354,12 +465,11 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   }
   rep.test_seconds = seconds_since(t0);
   line.finish();
-  if (rep.passes == 2 && rep.interrupt_signal == 0 && rep.failure.empty() &&
+  if (rep.passes == 2 && !resumed && rep.interrupt_signal == 0 && rep.failure.empty() &&
       !same_series(first_series, rep.test.series))
     throw std::runtime_error("the two passes of the timeline gave different tests (they must be identical: "
                              "the simulation is deterministic); the retrospective captures would be wrong");
 
-  prepare();
   nlohmann::json summary =
       run_summary(world, s, rep.genesis, rep.test, rep.interrupt_signal == 0 && rep.failure.empty());
   if (!rep.failure.empty()) summary["failure"] = rep.failure;
@@ -379,8 +489,14 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
                                                      (static_cast<double>(rep.test.steps) *
                                                       static_cast<double>(world.p.size()))
                                                : 0.0}};
+  if (resumed) {
+    // The times are this process's only: the run before the checkpoint is not counted.
+    timing["resumed_from_step"] = rep.resumed_from_step;
+    timing["test_seconds_note"] = "since the resume";
+  }
   write_file_atomic(rep.out_dir / "timing.json", timing.dump(2) + "\n");
-  if (opt.figures) {
+  const bool figures = opt.figures && record.figures;
+  if (figures) {
     std::string why;
     if (!plot_test_curves(rep.out_dir / "curves.png", rep.test, s.name, why)) rep.figure_note = why;
     const Metrics& m = rep.test.metrics;
@@ -389,18 +505,28 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
                           rep.out_dir / "crack_kinds.csv", rep.out_dir / "crack_kinds.png", s.name, why))
       rep.figure_note = why;
   }
+  const bool complete = rep.interrupt_signal == 0 && rep.failure.empty();
+  if (complete) std::filesystem::remove(checkpoint_path(rep.out_dir));  // nothing is left to resume
   std::vector<std::string> written;
   for (const char* f : kRunFiles)
     if (std::filesystem::exists(rep.out_dir / f) || std::string(f) == "outputs.txt") written.emplace_back(f);
-  written.insert(written.end(), rep.captures.begin(), rep.captures.end());
+  written.insert(written.end(), earlier_files.begin(), earlier_files.end());
+  for (const std::string& f : rep.captures)
+    if (std::find(written.begin(), written.end(), f) == written.end()) written.push_back(f);
   std::string note;
+  const std::string resume_line =
+      checkpoints && !saved_note.empty() && std::filesystem::exists(checkpoint_path(rep.out_dir))
+          ? "`" + resume_hint + "` goes on from the checkpoint (" + saved_note +
+                "), or run the same command again to start over.\n"
+          : "Run the same command again to start over.\n";
   if (!rep.failure.empty()) {
     const Sample last = rep.test.series.empty() ? Sample{} : rep.test.series.back();
     std::snprintf(buf, sizeof buf, "failed after step %lld (axial strain %.4f %%)",
                   static_cast<long long>(last.step), 100 * last.axial_strain);
     note = "bpm2d run " + s.name + ": " + buf + ": " + rep.failure +
            ".\nseries.csv, cracks.csv and summary.json hold the test up to its last good sample "
-           "(summary.json: \"complete\": false, \"failure\").\n";
+           "(summary.json: \"complete\": false, \"failure\"); checkpoint.bpm2d is the last good state "
+           "before it.\n";
   } else if (rep.interrupt_signal != 0) {
     const Sample last = rep.test.series.empty() ? Sample{} : rep.test.series.back();
     std::snprintf(buf, sizeof buf, "interrupted by %s at step %lld (axial strain %.4f %%)",
@@ -408,12 +534,55 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
                   100 * last.axial_strain);
     note = "bpm2d run " + s.name + ": " + buf +
            ".\nseries.csv, cracks.csv and summary.json hold the test up to that step (summary.json: "
-           "\"complete\": false); the figures and captures show it so far.\nRun the same command "
-           "again to start over.\n";
+           "\"complete\": false); the figures and captures show it so far.\n" + resume_line;
   }
+  rep.resume_hint = rep.interrupt_signal != 0 ? resume_line : std::string();
   finish_run_folder(rep.out_dir, written, note);
   return rep;
 }
 }  // namespace
+
+RunReport resume_run(const std::filesystem::path& dir, const RunOptions& opt, int threads) {
+  namespace fs = std::filesystem;
+  const fs::path file = checkpoint_path(dir);
+  if (!fs::is_directory(dir)) throw std::runtime_error("'" + dir.string() + "' is not a run's output folder");
+  if (!fs::exists(file)) {
+    const bool finished = fs::exists(dir / "summary.json") && !fs::exists(dir / "PARTIAL");
+    throw std::runtime_error(
+        finished ? "the run in '" + dir.string() + "' is complete (no PARTIAL marker): nothing to resume"
+                 : "'" + dir.string() + "' has no checkpoint.bpm2d: the run stopped before its test began (an "
+                   "interrupt during genesis writes nothing), or it ran without checkpoints; run its "
+                   "scenario again");
+  }
+  const CheckpointContents c = read_checkpoint_file(file);
+  const std::string here = build_id();
+  if (c.build_id != here)
+    throw CheckpointError("checkpoint '" + file.string() + "' was written by build " + c.build_id +
+                          " and this is build " + here +
+                          ": a resumed run would not be the same bits as one never stopped; resume it with "
+                          "the build that wrote it, or run the scenario again");
+  Scenario s = load_scenario_string(c.scenario, file.string() + " (its scenario)");
+  const RunRecord record = parse_record(c.run, "checkpoint '" + file.string() + "'");
+  World world;
+  world.rules = pair_rules(s);
+  deserialize_world(c.world, world);
+  PlatenTestState st = deserialize_platen_test(c.test);
+  if (threads >= 0) {
+    s.step.threads = threads;  // results do not depend on it (world.h)
+    world.set_threads(threads, s.step.adapt_threads);
+  }
+  // What a writer killed mid-write left behind; the finished files of the first part stay.
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.is_regular_file() && is_temporary_name(entry.path().filename().string())) fs::remove(entry.path());
+  RunReport rep;
+  rep.out_dir = dir;
+  rep.genesis = record.genesis;
+  rep.genesis_seconds = record.genesis_seconds;
+  rep.resumed_from_step = st.res.series.empty() ? 0 : st.res.series.back().step;
+  write_file_atomic(dir / "PARTIAL", "bpm2d resume " + dir.string() + ": resumed at test step " +
+                                         std::to_string(rep.resumed_from_step) + " and not finished\n");
+  return continue_run(s, opt, world, std::move(st), record, true, std::move(rep));
+}
+
 
 }  // namespace bpm2d

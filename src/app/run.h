@@ -1,6 +1,7 @@
 // `bpm2d run`: genesis, the laboratory test, the measurements and every output of one scenario.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -31,6 +32,11 @@ struct RunOptions {
   bool captures = true;
   /// `bpm2d live`: commands from stdin (live.h), live.png in the output folder.
   bool live = false;
+  /// checkpoint.bpm2d in the output folder (a batch run only): when the test begins, after the
+  /// timeline's first pass, every checkpoint_every_s of wall time at a sample, once the stress has
+  /// fallen below 90 % of the peak, and on SIGINT/SIGTERM. `bpm2d resume DIR` goes on from it.
+  bool checkpoints = true;
+  double checkpoint_every_s = 120.0;  ///< 0: at every sample
 };
 
 /// Exit status of `bpm2d run` when its test failed (RunReport::failure).
@@ -53,6 +59,10 @@ struct RunReport {
   /// Why the test could not go on (lab/platen_test.h TestFailed: a blow-up, the platens past each
   /// other), empty when it ran to its stop. The test so far is written, marked incomplete.
   std::string failure;
+  /// A resumed run: the test step of the checkpoint it went on from (0 for a fresh run).
+  std::int64_t resumed_from_step = 0;
+  /// After an interrupt: how to go on (the resume command, or to run again).
+  std::string resume_hint;
 };
 
 /// Refuses (ScenarioError, file:line:col) timeline events the mode cannot run: pause and click
@@ -96,5 +106,14 @@ void write_run_files(const std::filesystem::path& dir, const World& world, const
 /// runs on its own thread and only reads copies (Snapshots), so the results are the same with or
 /// without captures. Throws ScenarioError (refused timeline), CaptureError (render thread).
 RunReport run_scenario(const Scenario& s, const RunOptions& opt);
+
+/// `bpm2d resume DIR`: goes on from the checkpoint a run left in its output folder (interrupted
+/// or killed) with the scenario it holds, and writes the same files as run_scenario. series.csv,
+/// cracks.csv and summary.json equal those of a run never stopped, bit for bit, at any thread
+/// count (`threads` >= 0 replaces the scenario's). The timeline's captures after the checkpoint
+/// are made again; a video open at the checkpoint goes on in a second file (TimelineDriver::resume).
+/// Refuses (CheckpointError, std::runtime_error) a folder with no checkpoint, a damaged one, and
+/// one written by another build.
+RunReport resume_run(const std::filesystem::path& dir, const RunOptions& opt, int threads = -1);
 
 }  // namespace bpm2d

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 namespace bpm2d {
 
@@ -116,10 +117,10 @@ std::shared_ptr<const Snapshot> TimelineDriver::snapshot(const World& w) {
 }
 
 void TimelineDriver::frame(Video& v, const World& w) {
-  if (!hooks_.capture) return;
-  hooks_.capture->video_frame(v.file, snapshot(w));
+  // Tracked without captures too, so that a replay (resume) knows where the last frame was.
   v.last_strain = series_.empty() ? 0.0 : series_.back().axial_strain;
   v.last_step = series_.empty() ? -1 : series_.back().step;
+  if (hooks_.capture) hooks_.capture->video_frame(v.file, snapshot(w));
 }
 
 void TimelineDriver::on_sample(const World& w, const Sample& s, PlatenControl& c) {
@@ -144,12 +145,15 @@ void TimelineDriver::perform(const TimelineEvent& ev, int occurrence, const Worl
   switch (ev.action) {
     case ActionKind::Capture:
       if (hooks_.capture) hooks_.capture->png(snapshot(w), file, image_spec(s_.render, &ev));
+      if (replay_files_) replay_files_->push_back(file);
       break;
     case ActionKind::VideoStart: {
       for (const Video& v : videos_)
         if (v.file == file) return;  // already recording: a second start is a no-op
-      if (hooks_.capture) hooks_.capture->video_start(file, image_spec(s_.render, &ev), s_.render.fps);
-      videos_.push_back({file, ev.every_strain.value_or(s_.render.video_every_strain), s.axial_strain, -1});
+      const ImageSpec spec = image_spec(s_.render, &ev);
+      if (hooks_.capture) hooks_.capture->video_start(file, spec, s_.render.fps);
+      if (replay_files_) replay_files_->push_back(file);
+      videos_.push_back({file, spec, ev.every_strain.value_or(s_.render.video_every_strain), s.axial_strain, -1});
       frame(videos_.back(), w);
       break;
     }
@@ -178,6 +182,7 @@ void TimelineDriver::perform(const TimelineEvent& ev, int occurrence, const Worl
       break;
     case ActionKind::Vtk:
       if (hooks_.capture) hooks_.capture->vtk(std::make_shared<const VtkFrame>(make_vtk_frame(w, s)), file);
+      if (replay_files_) replay_files_->push_back(file);
       break;
     case ActionKind::Pause:
       pause_request_ = true;
@@ -201,6 +206,29 @@ void TimelineDriver::finish(const World& w) {
     if (hooks_.capture) hooks_.capture->video_stop(v.file);
   }
   videos_.clear();
+}
+
+std::vector<std::string> TimelineDriver::resume(const World& w, const std::vector<Sample>& series) {
+  const TimelineHooks hooks = hooks_;
+  hooks_.capture = nullptr;
+  hooks_.print = nullptr;
+  std::vector<std::string> files;
+  replay_files_ = &files;
+  PlatenControl ignored;  // the loading control was saved with the test (PlatenTestState)
+  for (const Sample& smp : series) on_sample(w, smp, ignored);
+  replay_files_ = nullptr;
+  hooks_ = hooks;
+  pause_request_ = false;
+  if (series.empty()) return files;
+  for (Video& v : videos_) {
+    const std::filesystem::path f(v.file);
+    std::filesystem::path next = f.parent_path() / (f.stem().string() + ".from-step-" +
+                                                    std::to_string(series.back().step) + f.extension().string());
+    v.file = next.string();
+    if (hooks_.capture) hooks_.capture->video_start(v.file, v.spec, s_.render.fps);
+    frame(v, w);
+  }
+  return files;
 }
 
 bool TimelineDriver::take_pause_request() {

@@ -67,6 +67,12 @@ class TimelineDriver {
   void perform(const TimelineEvent& ev, int occurrence, const World& w, const Sample& s, PlatenControl& c);
   /// End of the test: a last frame for every open video, then closes them.
   void finish(const World& w);
+  /// A resumed run (`bpm2d resume`): replays the samples before the checkpoint through the
+  /// triggers without performing their files or prints, so every event fires as it would have;
+  /// then each video open at the checkpoint goes on in a new file, "<stem>.from-step-<N>.<ext>"
+  /// (the first part cannot be appended to), starting with the checkpoint's frame. Returns the
+  /// files the timeline had written before the checkpoint (for outputs.txt).
+  std::vector<std::string> resume(const World& w, const std::vector<Sample>& series);
   /// A pause action ran since the last call (live mode consumes it).
   bool take_pause_request();
   /// The snapshot of the current sample (made once per sample, shared by every action).
@@ -77,6 +83,7 @@ class TimelineDriver {
  private:
   struct Video {
     std::string file;
+    ImageSpec spec;
     double spacing;
     double last_strain;
     std::int64_t last_step;
@@ -89,6 +96,7 @@ class TimelineDriver {
   std::shared_ptr<const Snapshot> snap_;
   std::int64_t snap_step_ = -1;
   bool pause_request_ = false;
+  std::vector<std::string>* replay_files_ = nullptr;  ///< resume(): the files the replay names
   void frame(Video& v, const World& w);
 };
 

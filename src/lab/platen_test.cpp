@@ -194,6 +194,16 @@ bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSetting
   return true;
 }
 
+void check_platen_test_wall_time(const World& world, PlatenTestState& st, const LoadingSettings& loading,
+                                 double seconds) {
+  if (seconds <= loading.max_wall_seconds) return;
+  const Sample& s = st.res.series.back();
+  fail_test(world, st.res,
+            "the test ran longer than test.max_wall_s = " + significant(loading.max_wall_seconds) +
+                " s at test step " + std::to_string(s.step) + " (axial strain " + significant(100.0 * s.axial_strain) +
+                " %): raise test.max_wall_s, or check test.platen_velocity_m_s and the stop keys");
+}
+
 PlatenTestResult finish_platen_test(const World& world, PlatenTestState& st) {
   PlatenTestResult& res = st.res;
   res.steps = world.step_count() - res.start_step;
@@ -250,16 +260,9 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
                                  const ControlObserver& observer) {
   PlatenTestState st = begin_platen_test(world, kind, loading);
   const auto wall0 = std::chrono::steady_clock::now();
-  while (advance_platen_test(world, st, loading, observer)) {
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > loading.max_wall_seconds) {
-      const Sample& s = st.res.series.back();
-      fail_test(world, st.res,
-                "the test ran longer than test.max_wall_s = " + significant(loading.max_wall_seconds) +
-                    " s at test step " + std::to_string(s.step) + " (axial strain " +
-                    significant(100.0 * s.axial_strain) +
-                    " %): raise test.max_wall_s, or check test.platen_velocity_m_s and the stop keys");
-    }
-  }
+  while (advance_platen_test(world, st, loading, observer))
+    check_platen_test_wall_time(world, st, loading,
+                                std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
   return finish_platen_test(world, st);
 }
 

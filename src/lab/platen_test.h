@@ -80,6 +80,10 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
 /// once the test has ended (st.res.stop_reason says why); throws TestFailed as run_platen_test.
 bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSettings& loading,
                          const ControlObserver& observer);
+/// Throws TestFailed once the test has run `seconds` of wall time, more than test.max_wall_s
+/// (run_platen_test calls it after every sample; a resumed run counts from its restart).
+void check_platen_test_wall_time(const World& world, PlatenTestState& st, const LoadingSettings& loading,
+                                 double seconds);
 /// The test's end: steps, the last critical-step check, the metrics.
 PlatenTestResult finish_platen_test(const World& world, PlatenTestState& st);
 
