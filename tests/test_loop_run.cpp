@@ -10,9 +10,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include "app/kept_runs.h"
 #include "app/loop.h"
 #include "app/run.h"
 #include "app/scenario.h"
+#include "test_files.h"
 
 namespace bpm2d {
 namespace {
@@ -139,6 +142,63 @@ TEST(Loop, RefusesBadInputNamingFileAndLine) {
   std::ofstream(csv) << "axial_strain,axial_stress_MPa\n0.001,1\n0.002,x\n";
   opt.data = csv;
   expect_refused_at([&] { run_loop(opt); }, "bad.csv:3", "a malformed CSV");
+}
+
+}  // namespace
+}  // namespace bpm2d
+
+namespace bpm2d {
+namespace {
+
+TEST(LoopResume, AStoppedLoopGoesOnFromItsKeptRunsToTheSameReport) {
+  const Synthetic syn("resume", "open_fraction = 0.15\naperture_max_um = 1.0\n");
+  LoopOptions opt;
+  opt.data = syn.data;
+  opt.scenario = syn.base.string();
+  opt.out_dir = temp_dir() / "out_resume";
+  opt.seeds = 2;
+  opt.max_runs = 12;
+  opt.fit_iterations = 1;
+  opt.before_iterations = 1;
+  opt.width_mm = 8;
+  opt.height_mm = 16;
+  opt.progress = false;
+  nlohmann::json first = run_loop(opt);
+  // The loop's runs and its calibration's.
+  const auto kept_files = [&] {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::recursive_directory_iterator(opt.out_dir))
+      if (e.path().extension() == ".run") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    return files;
+  };
+  const std::vector<fs::path> files = kept_files();
+  const fs::path kept = opt.out_dir / "kept_runs";
+  ASSERT_TRUE(fs::exists(opt.out_dir / "calibration" / "kept_runs"));
+  ASSERT_GE(files.size(), 6u);
+  // As a stop leaves it: some runs never finished (gone), one file damaged (a flipped byte).
+  for (std::size_t i = 0; i < files.size(); i += 2) fs::remove(files[i]);
+  {
+    std::string bytes = test::slurp(files[1]);
+    bytes[bytes.size() - 3] ^= 0x01;
+    std::ofstream(files[1], std::ios::binary) << bytes;
+  }
+  std::vector<fs::file_time_type> stamps;
+  for (std::size_t i = 3; i < files.size(); i += 2) stamps.push_back(fs::last_write_time(files[i]));
+  ASSERT_FALSE(stamps.empty());
+  opt.resume = true;
+  nlohmann::json resumed = run_loop(opt);
+  // The intact kept runs were taken, not run again (a run is kept, rewritten, when it has run).
+  for (std::size_t i = 3, k = 0; i < files.size(); i += 2, ++k)
+    EXPECT_EQ(fs::last_write_time(files[i]), stamps[k]) << files[i];
+  first.erase("wall_time_s");
+  resumed.erase("wall_time_s");
+  EXPECT_EQ(resumed.dump(), first.dump());
+  EXPECT_EQ(kept_files(), files);  // the missing and the damaged ones were run again and kept
+  // Without --resume nothing is taken: the folder starts empty.
+  opt.resume = false;
+  const KeptRuns fresh(kept, false);
+  EXPECT_TRUE(fs::is_empty(kept));
 }
 
 }  // namespace

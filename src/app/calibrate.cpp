@@ -1,4 +1,6 @@
 #include "app/calibrate.h"
+#include "app/kept_runs.h"
+#include "core/bytes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -27,16 +29,29 @@ const std::vector<std::string> kTargets = {"youngs_modulus_GPa", "poisson_ratio"
 using Overrides = std::vector<std::pair<std::string, double>>;
 
 /// Mean over seeds of the summaries' numbers, runs side by side on `jobs` threads.
-std::map<std::string, double> evaluate(const CalibrationSpec& spec, const Overrides& set, int& runs) {
+std::map<std::string, double> evaluate(const CalibrationSpec& spec, const Overrides& set, int& runs,
+                                       const KeptRuns& kept) {
   std::vector<nlohmann::json> out(static_cast<std::size_t>(spec.seeds));
   try {
     run_parallel(out.size(), spec.jobs, [&](std::size_t i) {
       Scenario s = with_overrides(spec.base_toml, set, spec.source + " (calibration)");
       s.seed = static_cast<std::uint64_t>(1 + i);
       s.step.threads = 1;
+      // What is kept: the targets' numbers as their bytes (a NaN stays a NaN).
+      std::vector<double> numbers;
+      if (const auto taken = kept.find(s)) {
+        ByteReader r{*taken};
+        io(r, numbers);
+        for (std::size_t k = 0; k < kTargets.size() && k < numbers.size(); ++k) out[i][kTargets[k]] = numbers[k];
+        return;
+      }
       World w;
       build_specimen(w, s);
       out[i] = summary_json(w, run_platen_test(w, s.test, s.loading));
+      for (const auto& k : kTargets) numbers.push_back(out[i].value(k, 0.0));
+      ByteWriter bytes;
+      io(bytes, numbers);
+      kept.keep(s, bytes.out);
     });
   } catch (const std::exception& e) {
     throw std::runtime_error(std::string("calibration run failed: ") + e.what());
@@ -151,6 +166,7 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
 
 CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesystem::path& out_dir) {
   check_output_folder(out_dir);  // refused before the first evaluation, not after the last
+  const KeptRuns kept(out_dir / "kept_runs", spec.resume);
   CalibrationResult res;
   nlohmann::json log = nlohmann::json::array();
   // Parameters: moduli and stiffness ratios scale their base values; strengths too; each std is a
@@ -199,7 +215,7 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
     }
     const auto it = cache.find(key);
     if (it != cache.end()) return it->second;
-    return cache[key] = evaluate(spec, set, runs);
+    return cache[key] = evaluate(spec, set, runs, kept);
   };
   auto budget_left = [&]() { return res.runs + spec.seeds <= spec.max_runs; };
   std::map<std::string, double> got;
@@ -274,6 +290,7 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
                       {"achieved", res.achieved}, {"parameters", res.parameters},
                       {"unreached", res.unreached}, {"log", log}};
   write_file_atomic(out_dir / "calibration.json", j.dump(2) + "\n");
+  res.taken = kept.taken();
   Scenario best = with_overrides(spec.base_toml, overrides(false, true), spec.source + " (calibrated)");
   best.name = spec.name;
   write_file_atomic(out_dir / "calibrated.toml", scenario_to_toml(best));

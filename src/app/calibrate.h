@@ -22,6 +22,9 @@ struct CalibrationSpec {
   double elastic_strain = 1e-3;  ///< axial strain the elastic step loads to (no peak with high strengths)
   std::vector<std::string> modulus_keys, ratio_keys, strength_keys, std_keys;
   std::map<std::string, double> targets, tolerance;  ///< by summary key
+  /// Each finished run is kept in OUT/kept_runs (kept_runs.h); true: runs kept there by an
+  /// earlier, stopped calibration of the same scenarios are taken instead of run again.
+  bool resume = false;
 };
 
 CalibrationSpec load_calibration(const std::filesystem::path& file);
@@ -32,6 +35,7 @@ struct CalibrationResult {
   std::map<std::string, double> parameters;  ///< final values of every key varied
   std::map<std::string, double> achieved;    ///< final mean of every target
   int runs = 0;
+  int taken = 0;  ///< of them, taken from the runs an earlier, stopped calibration kept (resume)
 };
 
 /// Runs the sequence; writes calibration.json and calibrated.toml into out_dir.

@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <sstream>
 
 #include <toml++/toml.h>
 
 #include "app/calibrate.h"
+#include "app/kept_runs.h"
 #include "app/output.h"
 #include "app/plot.h"
 #include "app/run.h"
@@ -94,6 +96,7 @@ struct Context {
   Features meas;
   std::string base_toml;
   int runs = 0;
+  std::unique_ptr<KeptRuns> kept;  ///< every finished run (OUT/kept_runs)
   nlohmann::json log = nlohmann::json::array();
   bool unfailed = false;  ///< the measured record unloads without failing (curve mode)
 };
@@ -130,9 +133,14 @@ Eval evaluate(Context& cx, const Overrides& set, const std::string& label) {
     Scenario s = with_overrides(cx.base_toml, set, "loop (" + label + ")");
     s.seed = static_cast<std::uint64_t>(1 + i);
     s.step.threads = cx.opt.jobs > 1 ? 1 : 0;
+    if (const auto taken = cx.kept->find(s)) {
+      ev.series[i] = deserialize_series(*taken);
+      return;
+    }
     World w;
     build_specimen(w, s);
     ev.series[i] = run_platen_test(w, s.test, s.loading).series;
+    cx.kept->keep(s, serialize_series(ev.series[i]));
   });
   cx.runs += static_cast<int>(n);
   std::vector<double> err, perr, E, eps0, peak, clo, nl, nu, nu_low;
@@ -495,6 +503,7 @@ nlohmann::json run_loop(const LoopOptions& opt) {
       opt.out_dir.empty() ? std::filesystem::path("captures") / ("loop_" + input.stem().string()) : opt.out_dir;
   check_output_folder(out);
   std::filesystem::create_directories(out);
+  cx.kept = std::make_unique<KeptRuns>(out / "kept_runs", opt.resume);
   const std::filesystem::path ref = (cx.curve_mode || targets_scenario.empty() || !opt.scenario.empty())
                                         ? std::filesystem::current_path() / "x"
                                         : std::filesystem::absolute(opt.targets);
@@ -577,9 +586,12 @@ nlohmann::json run_loop(const LoopOptions& opt) {
       target("crack_initiation_over_peak", cx.targets.crack_initiation_stress / cx.targets.peak_stress, 0.04);
   }
   nlohmann::json cal = {{"targets", spec.targets}};
+  int cal_taken = 0;
   if (opt.calibrate && !spec.targets.empty()) {
     if (opt.progress) std::printf("loop: calibrating %s to %s\n", base.name.c_str(), input.filename().string().c_str());
+    spec.resume = opt.resume;
     const CalibrationResult cr = run_calibration(spec, out / "calibration");
+    cal_taken = cr.taken;
     cx.runs += cr.runs;
     Overrides set(cr.parameters.begin(), cr.parameters.end());
     Scenario calibrated = with_overrides(cx.base_toml, set, base.source + " (loop calibration)");
@@ -867,9 +879,10 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   write_curve_csv(out / "after_seed1.csv", shown->series.front());
   write_figure(cx, before, *shown, added || !have_rejected, out, title);
   if (opt.progress)
-    std::printf("loop: error %.2f %% -> %.2f %% (%s); peak error %+.2f %% -> %+.2f %%; %d runs, %.0f s; %s\n",
+    std::printf("loop: error %.2f %% -> %.2f %% (%s); peak error %+.2f %% -> %+.2f %%; %d runs (%d of them "
+                "taken from the kept runs), %.0f s; %s\n",
                 before.error, best_after.error, effect_added.c_str(), before.peak_error, best_after.peak_error,
-                cx.runs, wall, (out / "loop-report.json").string().c_str());
+                cx.runs, cx.kept->taken() + cal_taken, wall, (out / "loop-report.json").string().c_str());
   return rep;
 }
 

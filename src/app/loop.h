@@ -38,6 +38,10 @@ struct LoopOptions {
   double width_mm = 0.0, height_mm = 0.0;
   bool calibrate = true;          ///< step 1 (off: start from the scenario as it is)
   bool progress = true;           ///< lines on stdout for each evaluation
+  /// Every finished run is kept in OUT/kept_runs (and OUT/calibration/kept_runs; kept_runs.h);
+  /// true: the runs an earlier, stopped loop of the same input kept are taken instead of run
+  /// again, so it goes on where it stopped and ends with the same report.
+  bool resume = false;
 };
 
 /// Reads a key-value targets file (TOML: numbers named as key_targets() takes them, plus the

@@ -172,6 +172,9 @@ int main(int argc, char** argv) {
   std::string calib_file, calib_out;
   calibrate->add_option("file", calib_file, "Calibration file ([calibrate], [targets], [tolerance])")->required();
   calibrate->add_option("--out", calib_out, "Output folder (default: captures/<name>)");
+  bool calib_resume = false;
+  calibrate->add_flag("--resume", calib_resume,
+                      "Take the runs a stopped calibration kept in OUT/kept_runs instead of running them again");
 
   auto* compare = app.add_subcommand("compare", "Residual of a scenario against a measured curve: the loop's error metric, Martin regions, candidate effects");
   CompareOptions copt;
@@ -193,6 +196,9 @@ int main(int argc, char** argv) {
   loop->add_option("--height-mm", lopt.height_mm, "Loop specimen height, mm (0: the scenario's)")->check(kNotNegative);
   bool no_calibrate = false;
   loop->add_flag("--no-calibrate", no_calibrate, "Skip step 1 (start from the scenario as it is)");
+  loop->add_flag("--resume", lopt.resume,
+                 "Take the runs a stopped loop kept in OUT/kept_runs instead of running them again: it goes on "
+                 "where it stopped and ends with the same report");
 
   auto* analyze_cmd = app.add_subcommand(
       "analyze", "Measure kept runs again with the current definitions: one CSV row per run folder or series.csv");
@@ -273,12 +279,14 @@ int main(int argc, char** argv) {
                       static_cast<std::size_t>(spec.seeds),
                   study_replot ? " replotted" : "", dir.string().c_str());
     } else if (*calibrate) {
-      const CalibrationSpec spec = load_calibration(calib_file);
+      CalibrationSpec spec = load_calibration(calib_file);
+      spec.resume = calib_resume;
       const std::filesystem::path dir =
           calib_out.empty() ? std::filesystem::path("captures") / spec.name : std::filesystem::path(calib_out);
       const CalibrationResult r = run_calibration(spec, dir);
-      std::printf("calibration %s: %s after %d runs; results in %s\n", spec.name.c_str(),
-                  r.reached ? "every target reached" : "NOT every target reached", r.runs, dir.string().c_str());
+      std::printf("calibration %s: %s after %d runs (%d taken from the kept runs); results in %s\n",
+                  spec.name.c_str(), r.reached ? "every target reached" : "NOT every target reached", r.runs, r.taken,
+                  dir.string().c_str());
       for (const auto& k : r.unreached)
         std::printf("  not reached: %s (got %.4g, target %.4g)\n", k.c_str(), r.achieved.at(k), spec.targets.at(k));
       return r.reached ? 0 : 3;

@@ -241,6 +241,21 @@ void io_state(A& a, PlatenTestState& st) {
 }
 }  // namespace
 
+std::string serialize_series(const std::vector<Sample>& series) {
+  ByteWriter out;
+  io(out, const_cast<std::vector<Sample>&>(series));  // the writer only reads
+  return std::move(out.out);
+}
+
+std::vector<Sample> deserialize_series(std::string_view bytes) {
+  std::vector<Sample> series;
+  ByteReader in{bytes};
+  io(in, series);
+  if (in.pos != bytes.size())
+    throw CheckpointError("a series' bytes have " + std::to_string(bytes.size() - in.pos) + " bytes left over");
+  return series;
+}
+
 std::string serialize_platen_test(const PlatenTestState& st) {
   ByteWriter out;
   io_state(out, const_cast<PlatenTestState&>(st));  // the writer only reads

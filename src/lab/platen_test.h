@@ -87,6 +87,11 @@ void check_platen_test_wall_time(const World& world, PlatenTestState& st, const 
 /// The test's end: steps, the last critical-step check, the metrics.
 PlatenTestResult finish_platen_test(const World& world, PlatenTestState& st);
 
+/// A series of samples as bytes and back, exactly (a loop's kept evaluations); throws
+/// CheckpointError on bytes that are not one.
+std::string serialize_series(const std::vector<Sample>& series);
+std::vector<Sample> deserialize_series(std::string_view bytes);
+
 /// A platen test's state as bytes and back (core/bytes.h), for checkpoints; throws
 /// CheckpointError on bytes that are not one.
 std::string serialize_platen_test(const PlatenTestState& st);
