@@ -5,10 +5,23 @@
 # calibration and target files in assets/, live commands, a small World's bytes, ../shared/data). Installs Debian's clang and its sanitizer runtimes if missing (a test
 # tool, not a build dependency). A crash leaves its input in build/fuzz/findings/<target>/ and
 # makes the script exit non-zero. With TESTS=1 it then also builds and runs the unit tests
-# (test_physics, test_checkpoint, test_verification) under the same sanitizers.
+# (test_physics, test_checkpoint, test_verification) and the fast end-to-end ones (the scenario
+# reader's and the bad-input table's, which run the sanitized bpm2d on 63 bad inputs) under the
+# same sanitizers. FUZZ_SEED=N fixes libFuzzer's random seed (CI uses 1, so a run can be repeated).
 # Run from anywhere; nothing else should run beside it.
+#
+# --ci (README's test command): TESTS=1, FUZZ_SEED=1, 20 s per target, and test_physics without
+# its nine slowest tests and test_checkpoint without its two long runs (each over 0.5 s
+# unsanitized, about 27 times that under the sanitizers; the unsanitized suite runs them all), so
+# that the whole takes about ten minutes on two cores, the sanitized build included.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+physics_filter='*' checkpoint_filter='*'
+if [ "${1:-}" = --ci ]; then
+  TESTS=1 FUZZ_SEED=${FUZZ_SEED:-1} SECONDS_PER_TARGET=${SECONDS_PER_TARGET:-20}
+  physics_filter='-Metrics.CrackDamageIgnoresBendsWithinCountingScatter:Flaws.BridgedCracksWidenTheSpecimenLessAndKeepItsStrength:Genesis.BondsBrokenInTheFinalRelaxationAreCountedNotLogged:Flaws.OpenCracksGiveTheClosureCurvatureUnderLoad:Equilibrium.AClumpedSpecimenRelaxesToRestBeforeTheStepCap:Determinism.SameSeedSameResultForOneAndTwoThreads:Genesis.SmallSpecimenIsPackedBondedAndFloaterFree:Flaws.OpenFractionAndDamageTakeTheirShareOfBondsDeterministically:Genesis.ReportsProgressAtLeastEvery200StepsSoAStopRequestIsAnsweredSoon'
+  checkpoint_filter='-Checkpoint.ARestoredWorldGoesOnBitForBitOnOneAndTwoThreads:Checkpoint.APlatenTestResumedFromItsBytesEndsAsTheUninterruptedOne'
+fi
 seconds=${SECONDS_PER_TARGET:-60}
 if ! command -v clang++ >/dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1; then
   apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends clang libclang-rt-14-dev
@@ -34,8 +47,8 @@ for t in scenario study_files live_command checkpoint measured_curve; do
   mkdir -p "build/fuzz/findings/$t"
   log="build/fuzz/fuzz_$t.log"
   set +e
-  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    "build/fuzz/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
+  ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=tests/fuzz/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 \
+    "build/fuzz/tests/fuzz/fuzz_$t" -seed="${FUZZ_SEED:-0}" -max_total_time="$seconds" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
     -artifact_prefix="build/fuzz/findings/$t/" "$corpus/$t" >"$log" 2>&1
   rc=$?
   set -e
@@ -45,11 +58,17 @@ for t in scenario study_files live_command checkpoint measured_curve; do
   printf '%-22s %12s %10s %s\n' "fuzz_$t" "$execs" "$seconds" "$result"
 done
 if [ "${TESTS:-0}" = 1 ]; then
-  cmake --build build/fuzz --target test_physics test_checkpoint test_verification
-  for t in test_physics test_checkpoint test_verification; do
+  cmake --build build/fuzz --target bpm2d test_physics test_checkpoint test_verification test_app
+  for t in test_physics test_checkpoint test_verification test_app; do
+    filter='*'
+    [ "$t" = test_physics ] && filter=$physics_filter
+    [ "$t" = test_checkpoint ] && filter=$checkpoint_filter
+    [ "$t" = test_app ] && filter='Scenario*:BadInputTable*'
     set +e
-    ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-      "build/fuzz/tests/$t" --gtest_brief=1 >"build/fuzz/$t.log" 2>&1
+    # LLVM's OpenMP runtime keeps a few kB of thread state to the end (not ours): suppressed.
+    ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=tests/fuzz/lsan.supp \
+      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      "build/fuzz/tests/$t" --gtest_brief=1 --gtest_filter="$filter" >"build/fuzz/$t.log" 2>&1
     rc=$?
     set -e
     reports=$(grep -cE 'runtime error|ERROR: (Address|Leak)Sanitizer' "build/fuzz/$t.log" || true)
