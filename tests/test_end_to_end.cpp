@@ -240,3 +240,29 @@ TEST(Cli, UnknownBuiltinAndMissingFileAreClearErrors) {
 
 }  // namespace
 }  // namespace bpm2d
+
+namespace bpm2d {
+namespace {
+
+/// Kinetic over strain energy before the peak, at a loading velocity (small_ucs).
+double kinetic_ratio_at(double velocity) {
+  Scenario s = builtin_scenario("small_ucs");
+  s.loading.platen_velocity = velocity;
+  World w;
+  build_specimen(w, s);
+  const PlatenTestResult r = run_platen_test(w, s.test, s.loading);
+  std::printf("platen velocity %.3g m/s: kinetic / strain energy before the peak at most %.3g\n", velocity,
+              r.kinetic_energy_ratio_max);
+  return r.kinetic_energy_ratio_max;
+}
+
+TEST(QuasiStatic, TheDefaultLoadingIsQuasiStaticAndFiftyTimesFasterIsNot) {
+  // small_ucs loads at 0.02 m/s; 1 m/s is the loading the platen-force mismatch failed to flag.
+  const double slow = kinetic_ratio_at(0.02), fast = kinetic_ratio_at(1.0);
+  EXPECT_LE(slow, kQuasiStaticRatio);
+  EXPECT_GT(fast, kQuasiStaticRatio);
+  EXPECT_GT(fast, slow);
+}
+
+}  // namespace
+}  // namespace bpm2d

@@ -141,6 +141,10 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   j["stop_reason"] = r.stop_reason;
   j["dt_over_critical_max"] = r.dt_over_critical_max;
   j["dt_over_critical_max_axial_strain"] = r.dt_over_critical_max_strain;
+  if (std::isfinite(r.kinetic_energy_ratio_max)) {  // absent when no checked sample lies before the peak
+    j["kinetic_over_strain_energy_max"] = r.kinetic_energy_ratio_max;
+    j["quasi_static"] = r.kinetic_energy_ratio_max <= kQuasiStaticRatio;
+  }
   j["youngs_modulus_GPa"] = m.youngs_modulus / 1e9;
   j["poisson_ratio"] = m.poisson_ratio;
   j["peak_strength_MPa"] = m.peak_stress / 1e6;
@@ -179,7 +183,11 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
       {"crack_damage_two_segment_MPa", "hinge of a continuous two-segment fit of crack count vs axial strain, crack initiation to peak (the earlier crack_damage_MPa)"},
       {"crack_damage_volumetric_MPa", "axial stress at the largest 2D volumetric strain (axial + lateral) before peak"},
       {"crack_damage_volumetric_eq5_MPa", "the same with the paper's eq. 5, axial + 2 lateral"},
-      {"tensile_strength_MPa", "Brazilian: 2 F / (pi D t)"}};
+      {"tensile_strength_MPa", "Brazilian: 2 F / (pi D t)"},
+      {"kinetic_over_strain_energy_max",
+       "largest kinetic / strain energy at every tenth sample from 10 % of the peak stress to the peak (kinetic "
+       "energy with the mass and body scaling of the equations of motion)"},
+      {"quasi_static", "kinetic_over_strain_energy_max at most 0.01 (a chosen bound)"}};
   // A value no elastic solid can have is named here rather than left to pass for a result (the
   // key is absent when there is none). A number that is not finite is written as null by JSON.
   std::vector<std::string> implausible;

@@ -473,6 +473,12 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
   nlohmann::json summary =
       run_summary(world, s, rep.genesis, rep.test, rep.interrupt_signal == 0 && rep.failure.empty());
   if (!rep.failure.empty()) summary["failure"] = rep.failure;
+  if (!summary.value("quasi_static", true))
+    std::fprintf(stderr,
+                 "bpm2d: warning: not quasi-static: before the peak the kinetic energy reached %.3g of the "
+                 "strain energy (bound %.2g); the inertia of the particles is part of the result: lower "
+                 "test.platen_velocity_m_s\n",
+                 summary["kinetic_over_strain_energy_max"].get<double>(), kQuasiStaticRatio);
   if (summary.contains("implausible"))
     for (const auto& why : summary["implausible"])
       std::fprintf(stderr, "bpm2d: warning: implausible result: %s\n", why.get<std::string>().c_str());

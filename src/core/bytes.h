@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "core/vec2.h"
@@ -92,6 +93,11 @@ void io(A& a, std::string& v) {
   const std::size_t n = a.count(v.size(), 1);
   if (A::reading) v.assign(n, '\0');
   if (n > 0) a.bytes(v.data(), n);
+}
+template <class A, class T, class U>
+void io(A& a, std::pair<T, U>& v) {
+  io(a, v.first);
+  io(a, v.second);
 }
 template <class A, class T>
 void io(A& a, std::vector<T>& v) {

@@ -62,6 +62,16 @@ PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSetti
 }
 
 namespace {
+/// The kinetic energy of the equations of motion: each body's mass and inertia with the mass and
+/// body scaling the step uses (a clump's members move with it, so their sum is the grain's).
+double scaled_kinetic_energy(const World& w) {
+  const Particles& p = w.p;
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    e += 0.5 * p.mass[i] * p.scale_t[i] * p.v[i].squaredNorm() + 0.5 * p.inertia[i] * p.scale_r[i] * p.w[i] * p.w[i];
+  return e;
+}
+
 /// dt over the critical step of the present neighbour list, its largest value and where it was met.
 void track_critical_step(const World& world, PlatenTestResult& res) {
   const double ratio = res.dt / world.critical_dt_now();
@@ -162,7 +172,13 @@ bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSetting
          " %): each sample's platen travel outran the specimen (check solver.mass_scale, solver.dt_s and "
          "test.platen_velocity_m_s)");
   res.series.push_back(s);
-  if (res.series.size() % 10 == 1) track_critical_step(world, res);
+  if (res.series.size() % 10 == 1) {
+    track_critical_step(world, res);
+    const double strain = world.strain_energy();
+    if (strain > 0.0)
+      res.kinetic_energy_ratio.emplace_back(static_cast<std::int64_t>(res.series.size() - 1),
+                                            scaled_kinetic_energy(world) / strain);
+  }
   if (s.axial_stress > st.peak) {
     st.peak = s.axial_stress;
     st.peak_strain = s.axial_strain;
@@ -209,6 +225,12 @@ PlatenTestResult finish_platen_test(const World& world, PlatenTestState& st) {
   res.steps = world.step_count() - res.start_step;
   track_critical_step(world, res);
   res.metrics = analyze(res.series);
+  res.kinetic_energy_ratio_max = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& [k, ratio] : res.kinetic_energy_ratio) {
+    const auto i = static_cast<std::size_t>(k);
+    if (i > res.metrics.peak_index || res.series[i].axial_stress < 0.1 * res.metrics.peak_stress) continue;
+    if (!(ratio <= res.kinetic_energy_ratio_max)) res.kinetic_energy_ratio_max = ratio;  // NaN: the first
+  }
   res.tensile_strength = res.kind == TestKind::Brazilian ? res.metrics.peak_stress : 0.0;
   return res;
 }
@@ -224,7 +246,7 @@ namespace {
 /// The one list of a platen test's state in its bytes (the metrics are computed at its end).
 template <class A>
 void io_state(A& a, PlatenTestState& st) {
-  constexpr std::uint32_t kVersion = 1;
+  constexpr std::uint32_t kVersion = 2;  // 2: kinetic_energy_ratio
   std::uint32_t version = kVersion;
   io(a, version);
   if (version != kVersion)
@@ -233,11 +255,15 @@ void io_state(A& a, PlatenTestState& st) {
   PlatenTestResult& r = st.res;
   io(a, r.kind), io(a, r.series), io(a, r.width), io(a, r.height), io(a, r.tensile_strength), io(a, r.dt);
   io(a, r.dt_over_critical_max), io(a, r.dt_over_critical_max_strain), io(a, r.steps), io(a, r.start_step);
-  io(a, r.start_time), io(a, r.stop_reason);
+  io(a, r.start_time), io(a, r.stop_reason), io(a, r.kinetic_energy_ratio);
   io(a, st.bottom), io(a, st.top), io(a, st.gauge_left), io(a, st.gauge_right), io(a, st.gauge_width0);
   io(a, st.h0), io(a, st.ramp_time), io(a, st.force_to_stress);
   io(a, st.control.platen_velocity), io(a, st.control.stop), io(a, st.control.stop_reason);
   io(a, st.peak), io(a, st.peak_strain), io(a, st.counted), io(a, st.tension), io(a, st.shear);
+  for (const auto& [k, ratio] : r.kinetic_energy_ratio)
+    if (k < 0 || static_cast<std::size_t>(k) >= r.series.size())
+      throw CheckpointError("a platen test's bytes name sample " + std::to_string(k) + " of " +
+                            std::to_string(r.series.size()));
 }
 }  // namespace
 

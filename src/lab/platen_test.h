@@ -28,11 +28,22 @@ struct PlatenTestResult {
   /// that join the neighbour list later can lower the critical step, and this says by how much.
   double dt_over_critical_max = 0.0;
   double dt_over_critical_max_strain = 0.0;  ///< axial strain of the sample where it was met
+  /// Quasi-static check: kinetic over strain energy at every tenth sample (kinetic_energy_ratio,
+  /// index into series with its value), and its largest value from 10 % of the peak stress up to
+  /// the peak (NaN when no checked sample lies there). The kinetic energy is the equations of
+  /// motion's, with the mass and body scaling they use. Bound kQuasiStaticRatio (a stated choice).
+  std::vector<std::pair<std::int64_t, double>> kinetic_energy_ratio;
+  double kinetic_energy_ratio_max = 0.0;
   std::int64_t steps = 0;
   std::int64_t start_step = 0;   ///< the world's step count when the test began (Sample::step counts from it)
   double start_time = 0.0;       ///< s, the world's time when the test began (Sample::time counts from it)
   std::string stop_reason;
 };
+
+/// The largest kinetic over strain energy a test may show before its peak and still be called
+/// quasi-static (summary.json "quasi_static"): one percent, a chosen bound, fixed before it was
+/// compared with any run.
+constexpr double kQuasiStaticRatio = 0.01;
 
 /// The test could not go on: the assembly blew up (core/blowup.h), the platens passed each other,
 /// or a measured stress or strain stopped being a number. `partial` holds the test up to the last
