@@ -20,11 +20,6 @@ void io_payload(A& a, CheckpointContents& c) {
   io(a, c.build_id), io(a, c.scenario), io(a, c.world), io(a, c.test), io(a, c.run);
 }
 
-std::uint64_t checksum(std::string_view bytes) {
-  Fnv1a h;
-  h.bytes(bytes.data(), bytes.size());
-  return h.h;
-}
 
 }  // namespace
 
@@ -36,7 +31,7 @@ void write_checkpoint_file(const std::filesystem::path& path, const CheckpointCo
   std::copy(std::begin(kMagic), std::end(kMagic), magic);
   file.bytes(magic, sizeof magic);
   std::uint32_t version = kCheckpointFileVersion, world_version = kWorldBytesVersion;
-  std::uint64_t size = payload.out.size(), sum = checksum(payload.out);
+  std::uint64_t size = payload.out.size(), sum = fnv1a(payload.out);
   io(file, version), io(file, world_version), io(file, size), io(file, sum);
   file.out += payload.out;
   write_file_atomic(path, file.out);
@@ -66,7 +61,7 @@ CheckpointContents read_checkpoint_file(const std::filesystem::path& path) {
       throw CheckpointError("it holds " + std::to_string(bytes.size() - r.pos) + " bytes after its header, not the " +
                             std::to_string(size) + " its header names: cut short or grown");
     const std::string_view payload = std::string_view(bytes).substr(r.pos);
-    if (checksum(payload) != sum) throw CheckpointError("its checksum does not match: the file is damaged");
+    if (fnv1a(payload) != sum) throw CheckpointError("its checksum does not match: the file is damaged");
     CheckpointContents c;
     ByteReader p{payload};
     io_payload(p, c);

@@ -15,11 +15,6 @@ namespace bpm2d {
 namespace {
 constexpr char kMagic[] = "bpm2d kept run 1\n";  // then checksum, build id, scenario, payload
 
-std::uint64_t checksum(std::string_view bytes) {
-  Fnv1a h;
-  h.bytes(bytes.data(), bytes.size());
-  return h.h;
-}
 
 template <class A>
 void io_record(A& a, std::string& build, std::string& scenario, std::string& payload) {
@@ -54,7 +49,7 @@ std::optional<std::string> KeptRuns::find(const Scenario& s) const {
     std::uint64_t sum = 0;
     io(r, sum);
     const std::string_view record = r.in.substr(r.pos);
-    if (checksum(record) != sum) return std::nullopt;  // a damaged file: the run is run again
+    if (fnv1a(record) != sum) return std::nullopt;  // a damaged file: the run is run again
     io_record(r, build, scenario, payload);
     if (r.pos != r.in.size()) return std::nullopt;
   } catch (const CheckpointError&) {
@@ -70,7 +65,7 @@ void KeptRuns::keep(const Scenario& s, const std::string& payload) const {
   ByteWriter record;
   io_record(record, build, scenario, p);
   ByteWriter head;
-  std::uint64_t sum = checksum(record.out);
+  std::uint64_t sum = fnv1a(record.out);
   io(head, sum);
   write_file_atomic(file_of(scenario), std::string(kMagic) + head.out + record.out);
 }

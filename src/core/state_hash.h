@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string_view>
 #include <vector>
 
 #include "core/world.h"
@@ -21,6 +22,13 @@ struct Fnv1a {
     bytes(v.data(), v.size() * sizeof(T));
   }
 };
+
+/// FNV-1a of a byte string (the checksums of checkpoint and kept-run files).
+inline std::uint64_t fnv1a(std::string_view bytes) {
+  Fnv1a h;
+  h.bytes(bytes.data(), bytes.size());
+  return h.h;
+}
 
 /// Positions, velocities, rotations, clump poses, bond, contact and flat-joint state and the crack
 /// log (step, pair and mode of each crack).
