@@ -3,6 +3,7 @@
 // --resume and ends with the same tables as one that was never stopped.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -317,6 +318,47 @@ TEST(Resume, KilledAndInterruptedRunsResumedEndBitForBitAsARunNeverStopped) {
     // SIGINT closed the first part's video; SIGKILL left it unfinished, and resume removed that.
     EXPECT_EQ(fs::exists(out / "v.mp4"), t.signal == SIGINT) << list;
   }
+}
+
+TEST(Resume, ARunKilledDuringGenesisGoesOnFromItsGenesisCheckpoint) {
+  const fs::path d = fresh_dir("resume_genesis");
+  // biotite_ucs: 3.6 s of genesis here, with a checkpoint at each of its stage ends (every 0 s).
+  const std::vector<std::string> common = {"--quiet", "--no-figures", "--set", "test.max_axial_strain=0.0005"};
+  std::vector<std::string> ref = {"run", "biotite_ucs", "--out", (d / "ref").string()};
+  ref.insert(ref.end(), common.begin(), common.end());
+  const Child r = run_child(ref);
+  ASSERT_TRUE(WIFEXITED(r.status) && WEXITSTATUS(r.status) == 0) << r.output;
+  // A finished run in the folder first: a genesis checkpoint goes beside it and clears nothing.
+  const fs::path out = d / "k";
+  std::vector<std::string> args = {"run", "small_ucs", "--out", out.string(), "--quiet", "--no-figures"};
+  ASSERT_EQ(WEXITSTATUS(run_child(args).status), 0);
+  const std::string old_summary = slurp(out / "summary.json");
+  args = {"run", "biotite_ucs", "--out", out.string(), "--checkpoint-every", "0"};
+  args.insert(args.end(), common.begin(), common.end());
+  std::vector<std::string> all = {BPM2D_TEST_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, all[0].c_str(), &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  while (!fs::exists(out / "checkpoint.bpm2d")) ::usleep(1000);  // the first stage end
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_FALSE(fs::exists(out / "PARTIAL"));  // killed in genesis: the test had not begun
+  EXPECT_EQ(slurp(out / "summary.json"), old_summary);
+  const Child resumed = run_child({"resume", out.string(), "--quiet", "--threads", "1"});
+  ASSERT_TRUE(WIFEXITED(resumed.status) && WEXITSTATUS(resumed.status) == 0) << resumed.output;
+  for (const char* f : {"series.csv", "cracks.csv", "summary.json"})
+    EXPECT_EQ(slurp(out / f), slurp(d / "ref" / f)) << f;
+  EXPECT_FALSE(fs::exists(out / "checkpoint.bpm2d"));
+  EXPECT_FALSE(fs::exists(out / "PARTIAL"));
 }
 
 TEST(Resume, RefusesAFolderWithNothingToResumeADamagedCheckpointAndAnotherBuilds) {

@@ -38,8 +38,11 @@ Scenario resolve_scenario(const std::string& arg) {
   throw ScenarioError("cannot open scenario file '" + arg + "'");
 }
 
-GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& progress) {
-  GenesisReport rep = generate_specimen(world, s.genesis, pair_rules(s), s.step, s.wall, s.seed, progress);
+GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& progress,
+                             const GenesisCheckpoint& checkpoint, const GenesisCursor* from) {
+  GenesisReport rep = from ? resume_specimen(world, s.genesis, pair_rules(s), s.step, s.seed, *from, progress, checkpoint)
+                           : generate_specimen(world, s.genesis, pair_rules(s), s.step, s.wall, s.seed, progress,
+                                               checkpoint);
   if (s.flaws.any()) {
     const FlawReport f = apply_flaws(world, s.flaws, s.seed);
     rep.open_flaws = f.open;
@@ -244,6 +247,9 @@ struct RunRecord {
   std::vector<std::int64_t> resolved;   ///< its steps per timeline event
   double first_pass_seconds = 0.0;
   bool figures = true, captures = true;  ///< the first command's choice; resume keeps it
+  /// A checkpoint inside genesis: where it stands (`genesis` then holds its steps so far).
+  bool in_genesis = false;
+  GenesisCursor cursor;
 };
 
 nlohmann::json record_json(const RunRecord& r) {
@@ -261,7 +267,9 @@ nlohmann::json record_json(const RunRecord& r) {
           {"resolved", r.resolved},
           {"first_pass_seconds", r.first_pass_seconds},
           {"figures", r.figures},
-          {"captures", r.captures}};
+          {"captures", r.captures},
+          {"in_genesis", r.in_genesis},
+          {"cursor", {r.cursor.stage, r.cursor.index, r.cursor.modulus, r.cursor.sigma}}};
 }
 
 RunRecord parse_record(const std::string& text, const std::string& where) {
@@ -284,6 +292,11 @@ RunRecord parse_record(const std::string& text, const std::string& where) {
     j.at("first_pass_seconds").get_to(r.first_pass_seconds);
     j.at("figures").get_to(r.figures);
     j.at("captures").get_to(r.captures);
+    j.at("in_genesis").get_to(r.in_genesis);
+    const nlohmann::json& c = j.at("cursor");
+    c.at(0).get_to(r.cursor.stage), c.at(1).get_to(r.cursor.index), c.at(2).get_to(r.cursor.modulus);
+    c.at(3).get_to(r.cursor.sigma);
+    r.cursor.rep = r.genesis;
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw CheckpointError(where + ": its run record is not one this build reads (" + e.what() + ")");
@@ -299,23 +312,61 @@ std::filesystem::path checkpoint_path(const std::filesystem::path& dir) { return
 RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, PlatenTestState st,
                        RunRecord record, bool resumed, RunReport rep);
 
+/// Genesis from the start, or from a checkpoint inside it (`from`), writing checkpoints at its
+/// stage ends when the settings ask for them. A checkpoint in genesis goes beside whatever the
+/// folder holds: the previous run's results stay until the test begins.
+GenesisReport run_genesis(const Scenario& s, const RunOptions& opt, World& world, RunReport& rep,
+                          const GenesisCursor* from, double seconds_before) {
+  ProgressLine line(opt.progress && !opt.live && stderr_is_terminal());
+  char buf[256];
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_save = t0;
+  bool saved = false;
+  const std::string hint = "bpm2d resume " + rep.out_dir.string();
+  const GenesisCheckpoint save = [&](const World& w, const GenesisCursor& c) {
+    if (!opt.checkpoints || opt.live || seconds_since(last_save) < opt.checkpoint_every_s) return;
+    RunRecord record;
+    record.genesis = c.rep;
+    record.genesis_seconds = seconds_before + seconds_since(t0);
+    record.figures = opt.figures;
+    record.captures = opt.captures;
+    record.in_genesis = true;
+    record.cursor = c;
+    std::filesystem::create_directories(rep.out_dir);
+    write_checkpoint_file(checkpoint_path(rep.out_dir),
+                          {build_id(), scenario_to_toml(s), serialize_world(w), std::string(), record_json(record).dump()});
+    last_save = std::chrono::steady_clock::now();
+    saved = true;
+  };
+  GenesisReport g = build_specimen(
+      world, s,
+      [&](std::string_view stage, double f) {
+        throw_if_interrupted(saved ? "during genesis: the results in the folder are the previous run's; `" + hint +
+                                         "` goes on from the genesis checkpoint"
+                                   : std::string("during genesis: nothing was written, the output folder is as it was"));
+        std::snprintf(buf, sizeof buf, "%s: genesis %3.0f%% (%.*s)", s.name.c_str(), 100 * f,
+                      static_cast<int>(stage.size()), stage.data());
+        line.update(buf);
+      },
+      save, from);
+  rep.genesis_seconds = seconds_before + seconds_since(t0);
+  return g;
+}
+
+/// From the specimen made to the end of the run.
+RunReport test_after_genesis(const Scenario& s, const RunOptions& opt, World& world, RunReport rep);
+
 RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
   check_timeline_for_mode(s, opt.live);
   RunReport rep;
   rep.out_dir = run_folder(s, opt);
   check_output_folder(rep.out_dir);  // refused now, not after genesis and the whole test
-  ProgressLine line(opt.progress && !opt.live && stderr_is_terminal());
-  char buf[256];
   World world;
-  const auto t0 = std::chrono::steady_clock::now();
-  rep.genesis = build_specimen(world, s, [&](std::string_view stage, double f) {
-    throw_if_interrupted("during genesis: nothing was written, the output folder is as it was");
-    std::snprintf(buf, sizeof buf, "%s: genesis %3.0f%% (%.*s)", s.name.c_str(), 100 * f,
-                  static_cast<int>(stage.size()), stage.data());
-    line.update(buf);
-  });
-  rep.genesis_seconds = seconds_since(t0);
-  line.finish();
+  rep.genesis = run_genesis(s, opt, world, rep, nullptr, 0.0);
+  return test_after_genesis(s, opt, world, std::move(rep));
+}
+
+RunReport test_after_genesis(const Scenario& s, const RunOptions& opt, World& world, RunReport rep) {
   // Throws UnstableTimeStep before any file is touched: a refused step leaves the folder as it was.
   PlatenTestState st = begin_platen_test(world, s.test, s.loading);
   RunRecord record;
@@ -560,7 +611,7 @@ RunReport resume_run(const std::filesystem::path& dir, const RunOptions& opt, in
                    "interrupt during genesis writes nothing), or it ran without checkpoints; run its "
                    "scenario again");
   }
-  const CheckpointContents c = read_checkpoint_file(file);
+  CheckpointContents c = read_checkpoint_file(file);
   const std::string here = build_id();
   if (c.build_id != here)
     throw CheckpointError("checkpoint '" + file.string() + "' was written by build " + c.build_id +
@@ -572,11 +623,22 @@ RunReport resume_run(const std::filesystem::path& dir, const RunOptions& opt, in
   World world;
   world.rules = pair_rules(s);
   deserialize_world(c.world, world);
-  PlatenTestState st = deserialize_platen_test(c.test);
   if (threads >= 0) {
     s.step.threads = threads;  // results do not depend on it (world.h)
     world.set_threads(threads, s.step.adapt_threads);
   }
+  if (record.in_genesis) {
+    RunReport rep;
+    rep.out_dir = dir;
+    RunOptions o = opt;
+    o.out_dir = dir;
+    o.figures = opt.figures && record.figures;
+    o.captures = opt.captures && record.captures;
+    rep.genesis = run_genesis(s, o, world, rep, &record.cursor, record.genesis_seconds);
+    rep.resumed_from_step = 0;
+    return test_after_genesis(s, o, world, std::move(rep));
+  }
+  PlatenTestState st = deserialize_platen_test(c.test);
   // What a writer killed mid-write left behind; the finished files of the first part stay.
   for (const auto& entry : fs::directory_iterator(dir))
     if (entry.is_regular_file() && is_temporary_name(entry.path().filename().string())) fs::remove(entry.path());

@@ -258,9 +258,29 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
   return generate_specimen(world, g, rules, step, wall, seed, progress);
 }
 
+namespace {
+GenesisReport genesis_from(World& world, const GenesisSettings& g, const PairRules& rules, const StepSettings& step,
+                           const WallSettings& wall, std::uint64_t seed, const GenesisCursor* from,
+                           const ProgressFn& progress, const GenesisCheckpoint& checkpoint);
+}  // namespace
+
 GenesisReport generate_specimen(World& world, const GenesisSettings& g, const PairRules& rules,
                                 const StepSettings& step, const WallSettings& wall,
-                                std::uint64_t seed, const ProgressFn& progress) {
+                                std::uint64_t seed, const ProgressFn& progress, const GenesisCheckpoint& checkpoint) {
+  return genesis_from(world, g, rules, step, wall, seed, nullptr, progress, checkpoint);
+}
+
+GenesisReport resume_specimen(World& world, const GenesisSettings& g, const PairRules& rules,
+                              const StepSettings& step, std::uint64_t seed, const GenesisCursor& from,
+                              const ProgressFn& progress, const GenesisCheckpoint& checkpoint) {
+  if (from.stage < 1 || from.stage > 2) throw std::invalid_argument("genesis: no such stage to go on from");
+  return genesis_from(world, g, rules, step, WallSettings{}, seed, &from, progress, checkpoint);
+}
+
+namespace {
+GenesisReport genesis_from(World& world, const GenesisSettings& g, const PairRules& rules, const StepSettings& step,
+                           const WallSettings& wall, std::uint64_t seed, const GenesisCursor* from,
+                           const ProgressFn& progress, const GenesisCheckpoint& checkpoint) {
   if (rules.materials.empty() || (rules.clumps.content > 0.0 && rules.materials.size() < 2))
     throw std::invalid_argument("genesis: the pair rules need a matrix (and a clump) material");
   const MaterialSettings& material = rules.materials[0];
@@ -276,8 +296,12 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   const std::function<void()> tick = [&] {
     if (progress) progress(last_stage, last_fraction);
   };
-  GenesisReport rep;
+  GenesisReport rep = from ? from->rep : GenesisReport{};
   const Box box = box_of(g);
+  const int stages = 5;
+  // Resumed: the World's bytes hold everything up to the cursor (walls, settings, packing).
+  const int first_stage = !from ? 1 : from->stage == 1 ? from->index + 1 : stages + 1;
+  if (!from) {
   world.rules = rules;
   world.set_step_settings(step);
   // Genesis packs and relaxes with the bodies' true inertia: the specimen is the same with and
@@ -304,24 +328,27 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   report_progress("placing particles", 0.0);
   place_particles(world, radii, box, 0.5, rng);
   world.sort_spatially();
-
-  // 2. Expansion in stages, frictionless so the packing gets dense and isotropic.
+  // 2. (below) frictionless, so the packing gets dense and isotropic.
   world.set_friction_override(0.0);
-  const int stages = 5;
+  }
+
+  // 2. Expansion in stages.
   const std::int64_t stage_steps = 20000;
-  for (int s = 1; s <= stages; ++s) {
+  for (int s = first_stage; s <= stages; ++s) {
     const double target = 0.5 + 0.5 * s / stages;
     const double prev = 0.5 + 0.5 * (s - 1) / stages;
     scale_radii(world, target / prev);
     world.update_dt();
     rep.steps_expansion += cycle_to_equilibrium(world, g.equilibrium, 1e-2, stage_steps, 200, tick);
     report_progress("radius expansion", 0.5 * s / stages);
+    if (checkpoint) checkpoint(world, GenesisCursor{1, s, 0.0, 0.0, rep});
   }
 
   // 3. Isotropic stress: scale radii with a secant estimate of the packing stiffness.
-  double modulus = material.Ec;  // first guess of d(stress)/d(strain)
-  double sigma = wall_stress(world, box);
-  for (int it = 0; it < 30; ++it) {
+  const bool in_isotropic = from && from->stage == 2;
+  double modulus = in_isotropic ? from->modulus : material.Ec;  // first guess of d(stress)/d(strain)
+  double sigma = in_isotropic ? from->sigma : wall_stress(world, box);
+  for (int it = in_isotropic ? from->index + 1 : 0; it < 30; ++it) {
     if (std::fabs(sigma - g.isotropic_stress) <= g.isotropic_tolerance * g.isotropic_stress) break;
     double strain = (g.isotropic_stress - sigma) / modulus;
     strain = std::clamp(strain, -2e-3, 2e-3);
@@ -335,6 +362,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
     }
     sigma = next;
     report_progress("isotropic stress", 0.5 + 0.02 * it);
+    if (checkpoint) checkpoint(world, GenesisCursor{2, it, modulus, sigma, rep});
   }
 
   // 4. Floater elimination. No cycling afterwards: at the installed stress the packing is so lightly
@@ -420,5 +448,6 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g, const Pa
   report_progress("genesis done", 1.0);
   return rep;
 }
+}  // namespace
 
 }  // namespace bpm2d

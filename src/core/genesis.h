@@ -52,13 +52,31 @@ std::size_t remove_protruding_loose_grains(World& world);
 /// Estimated particle count for a box of the given area.
 std::size_t estimate_particle_count(const GenesisSettings& g);
 
+/// Where a genesis stands between two of its long stages (a radius-expansion stage or an
+/// isotropic-stress iteration done), with what it has counted: with the World's bytes
+/// (core/checkpoint.h), what a genesis needs to go on bit for bit.
+struct GenesisCursor {
+  int stage = 0;  ///< 1: expansion stage `index` (1-5) done; 2: isotropic iteration `index` done
+  int index = 0;
+  double modulus = 0.0, sigma = 0.0;  ///< the isotropic stage's secant estimate and wall stress
+  GenesisReport rep;                  ///< the steps counted so far
+};
+/// Called at each such point (a caller writes a checkpoint there, or not).
+using GenesisCheckpoint = std::function<void(const World&, const GenesisCursor&)>;
+
 /// Builds the specimen into an empty World. rules.materials[0] is the matrix; with clumps
 /// (rules.clumps.content > 0) rules.materials[1] is the clump material; with rules.joints.enabled
 /// the joint planes cut the specimen (genesis steps 5a-5b: clumps grown and planes placed after
 /// floater elimination, before bonding, so every bond gets the properties of what it joins).
 GenesisReport generate_specimen(World& world, const GenesisSettings& g, const PairRules& rules,
                                 const StepSettings& step, const WallSettings& wall,
-                                std::uint64_t seed, const ProgressFn& progress = {});
+                                std::uint64_t seed, const ProgressFn& progress = {},
+                                const GenesisCheckpoint& checkpoint = {});
+/// Goes on with a genesis from a cursor it gave its checkpoint callback, in the World restored
+/// from that point's bytes (rules set as for generate_specimen): the same specimen bit for bit.
+GenesisReport resume_specimen(World& world, const GenesisSettings& g, const PairRules& rules,
+                              const StepSettings& step, std::uint64_t seed, const GenesisCursor& from,
+                              const ProgressFn& progress = {}, const GenesisCheckpoint& checkpoint = {});
 /// A plain bonded assembly of one material.
 GenesisReport generate_specimen(World& world, const GenesisSettings& g,
                                 const MaterialSettings& material, const StepSettings& step,
