@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -33,9 +34,11 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   return d;
 }
 
-/// Runs `binary` with `args` (no shell: each argument reaches it as written) and returns its exit
-/// status (-1 when it did not exit normally); its stdout and stderr together go to `output`.
-inline int run_binary(const std::string& binary, const std::vector<std::string>& args, std::string& output) {
+/// Runs `binary` with `args` (no shell: each argument reaches it as written), its stdout and
+/// stderr together appended to `output`; `on_output(pid, output)` is called after each read (a
+/// test may signal the child there). Returns the wait status, or -1 when it could not start.
+inline int spawn_binary(const std::string& binary, const std::vector<std::string>& args, std::string& output,
+                        const std::function<void(pid_t, const std::string&)>& on_output = {}) {
   int out[2];
   if (::pipe(out) != 0) return -1;
   posix_spawn_file_actions_t fa;
@@ -57,11 +60,20 @@ inline int run_binary(const std::string& binary, const std::vector<std::string>&
     return -1;
   }
   char buf[512];
-  for (ssize_t got; (got = ::read(out[0], buf, sizeof buf)) > 0;) output.append(buf, static_cast<std::size_t>(got));
+  for (ssize_t got; (got = ::read(out[0], buf, sizeof buf)) > 0;) {
+    output.append(buf, static_cast<std::size_t>(got));
+    if (on_output) on_output(pid, output);
+  }
   ::close(out[0]);
   int status = 0;
   ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return status;
+}
+
+/// spawn_binary's exit status (-1 when it did not exit normally).
+inline int run_binary(const std::string& binary, const std::vector<std::string>& args, std::string& output) {
+  const int status = spawn_binary(binary, args, output);
+  return status >= 0 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 }  // namespace bpm2d::test

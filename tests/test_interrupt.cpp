@@ -56,34 +56,13 @@ struct Child {
 
 /// Runs bpm2d with `args`; once `marker` appears in its output, sends it `sig` (0: none).
 Child run_child(const std::vector<std::string>& args, const std::string& marker = {}, int sig = 0) {
-  int out[2];
   Child c;
-  if (::pipe(out) != 0) return c;
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_adddup2(&fa, out[1], 1);
-  posix_spawn_file_actions_adddup2(&fa, out[1], 2);
-  posix_spawn_file_actions_addclose(&fa, out[0]);
-  std::vector<std::string> all = {BPM2D_TEST_BINARY};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, all[0].c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  ::close(out[1]);
-  FILE* child = ::fdopen(out[0], "r");
-  char buf[512];
-  while (spawned == 0 && std::fgets(buf, sizeof buf, child)) {
-    c.output += buf;
-    if (!c.signalled && sig != 0 && !marker.empty() && c.output.find(marker) != std::string::npos) {
+  c.status = test::spawn_binary(BPM2D_TEST_BINARY, args, c.output, [&](pid_t pid, const std::string& output) {
+    if (!c.signalled && sig != 0 && !marker.empty() && output.find(marker) != std::string::npos) {
       c.signalled = true;
       ::kill(pid, sig);
     }
-  }
-  std::fclose(child);
-  if (spawned == 0) ::waitpid(pid, &c.status, 0);
+  });
   return c;
 }
 
