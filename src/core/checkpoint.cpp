@@ -145,6 +145,7 @@ struct WorldArchive {
       check_size(slot_m.size(), slot_f.size(), "slot moments");
       w.slots_.resize(slot_f.size());
       for (std::size_t i = 0; i < slot_f.size(); ++i) w.slots_[i] = World::Slot{slot_f[i], slot_m[i]};
+      w.contact_skip_ = World::ContactSkip::Unknown;
     }
     io(a, w.slot_offset_), io(a, w.contact_slot_), io(a, w.bond_slot_), io(a, w.smooth_slot_), io(a, w.flat_slot_);
     io(a, w.bodies_), io(a, w.free_bodies_), io(a, w.bodies_dirty_), io(a, w.bond_adj_dirty_), io(a, w.wall_candidates_);

@@ -120,6 +120,21 @@ BPM2D_AVX2 inline void scatter4(const std::int32_t* so, ForceSlot* slot_base, __
 
 /// The contact sweep's four pairs: zero where the disks are apart, else the linear contact.
 BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t k) {
+  if (s.skip_apart) {
+    // Apart now (kinematics4's `near` false in every lane) and apart at the last sweep: a zero
+    // result, already stored. fn > 0 wherever a pair touched (kn > 0), so fn = fs = +0 means apart.
+    const std::int32_t *ia = s.a + k, *ib = s.b + k;
+    __m256d xa, ya, xb, yb;
+    gather_vec2(s.p.x, ia, xa, ya);
+    gather_vec2(s.p.x, ib, xb, yb);
+    const __m256d reach = _mm256_add_pd(gather(s.p.r, ia), gather(s.p.r, ib));
+    const __m256d dx = _mm256_sub_pd(xb, xa), dy = _mm256_sub_pd(yb, ya);
+    const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+    const __m256d near = _mm256_cmp_pd(d2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ);
+    const __m256i stored =
+        _mm256_or_si256(_mm256_castpd_si256(_mm256_loadu_pd(s.fn + k)), _mm256_castpd_si256(_mm256_loadu_pd(s.fs + k)));
+    if (_mm256_movemask_pd(near) == 0 && _mm256_testz_si256(stored, stored) != 0) return;
+  }
   const Kinematics4 kin = kinematics4(s.p, s.a + k, s.b + k);
   const Contact4 c = contact4(s.law + k, s.fs + k, kin, kin.near);
   _mm256_storeu_pd(s.fs + k, c.fs);
@@ -127,8 +142,30 @@ BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t k) {
   scatter4(s.slot_of + 2 * k, s.p.slots, c.fx, c.fy, c.ma, c.mb);
 }
 
-/// The bonded pairs: the linear contact and, where intact, the brittle parallel bond.
-BPM2D_AVX2 bool parallel_bonds_avx2(const ParallelBondArrays& s, std::int64_t k) {
+/// The bonded pairs' kinematics as pass 1 stores it (tx = -ny and ty = nx are rebuilt exactly).
+struct StoredKinematics4 {
+  __m256d nx, ny, overlap, la, lb, dun, dus, dtheta;
+};
+
+BPM2D_AVX2 inline Kinematics4 unpack(const StoredKinematics4& st) {
+  Kinematics4 k;
+  k.nx = st.nx;
+  k.ny = st.ny;
+  k.tx = neg(st.ny);
+  k.ty = st.nx;
+  k.overlap = st.overlap;
+  k.la = st.la;
+  k.lb = st.lb;
+  k.dun = st.dun;
+  k.dus = st.dus;
+  k.dtheta = st.dtheta;
+  k.near = _mm256_setzero_pd();  // unused for bonded pairs
+  return k;
+}
+
+/// The bonded pairs k .. k+3 from their kinematics: the linear contact and, where intact, the
+/// brittle parallel bond; false (nothing written) when a bond breaks or softens.
+BPM2D_AVX2 inline bool parallel_bonds_law4(const ParallelBondArrays& s, std::int64_t k, const Kinematics4& kin) {
   const __m256d zero = _mm256_setzero_pd();
   // Which lanes hold an intact bond (all bits set), and whether an intact one softens.
   std::uint32_t intact4;
@@ -140,8 +177,7 @@ BPM2D_AVX2 bool parallel_bonds_avx2(const ParallelBondArrays& s, std::int64_t k)
   load4x4(law + 4, 8, inertia, sigma_c, tau_c, softening);
   if (_mm256_movemask_pd(_mm256_and_pd(intact, _mm256_cmp_pd(softening, zero, _CMP_GT_OQ))) != 0)
     return false;
-  const Kinematics4 kin = kinematics4(s.p, s.a + k, s.b + k);
-  load4x4(law, 8, kn, ks, radius, area);  // once the particles' values are in registers
+  load4x4(law, 8, kn, ks, radius, area);
 
   // parallel_bond (brittle): the increments, then the break test; a break goes to the scalar law.
   // The break is decided before the contact is computed, so fewer values are live at once.
@@ -182,6 +218,22 @@ BPM2D_AVX2 bool parallel_bonds_avx2(const ParallelBondArrays& s, std::int64_t k)
   const __m256d ma = _mm256_blendv_pd(c.ma, _mm256_add_pd(c.ma, bma), intact);
   scatter4(s.slot_of + 2 * k, s.p.slots, fx, fy, ma, mb);
   return true;
+}
+
+/// A block of groups in two passes: every group's kinematics (gathers, square root, divisions:
+/// a long chain of latencies, now independent from group to group), then every group's laws. The
+/// operations are those of one pass, so the results are the same bits.
+BPM2D_AVX2 std::uint32_t parallel_bonds_avx2(const ParallelBondArrays& s, std::int64_t k0, int groups) {
+  StoredKinematics4 kin[kParallelBondBlock];
+  for (int g = 0; g < groups; ++g) {
+    const std::int64_t k = k0 + 4 * g;
+    const Kinematics4 full = kinematics4(s.p, s.a + k, s.b + k);
+    kin[g] = StoredKinematics4{full.nx, full.ny, full.overlap, full.la, full.lb, full.dun, full.dus, full.dtheta};
+  }
+  std::uint32_t handed = 0;
+  for (int g = 0; g < groups; ++g)
+    if (!parallel_bonds_law4(s, k0 + 4 * g, unpack(kin[g]))) handed |= 1u << g;
+  return handed;
 }
 
 }  // namespace

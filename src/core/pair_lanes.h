@@ -60,14 +60,22 @@ struct ContactArrays {
   double* fs = nullptr;
   double* fn = nullptr;
   const std::int32_t* slot_of = nullptr;  ///< as ParallelBondArrays::slot_of
+  /// True when every contact's slots, fs and fn hold what its last sweep wrote (no rebuild since)
+  /// and every contact's kn is positive: then four pairs that are apart now and were apart then
+  /// (fn and fs stored as +0) would write exactly what is there, and the lanes skip them.
+  bool skip_apart = false;
 };
 
 /// Contacts k .. k+3, always done in the lanes.
 using LinearContactsX4 = void (*)(const ContactArrays& s, std::int64_t k);
 
-/// Pairs k .. k+3: true when done in the lanes (every intact bond of the four held, none softens);
-/// false when nothing was written and the caller must run the four through the scalar laws.
-using ParallelBondsX4 = bool (*)(const ParallelBondArrays& s, std::int64_t k);
+/// The most groups of four bonded pairs one call of ParallelBondsX4 takes.
+inline constexpr int kParallelBondBlock = 16;
+
+/// Pairs k0 .. k0 + 4 groups - 1 (groups <= kParallelBondBlock), four at a time: bit g of the
+/// result is set when group g was not done in the lanes (an intact bond of the four breaks or
+/// softens); nothing of that group was written and the caller runs its four through the scalar laws.
+using ParallelBondsX4 = std::uint32_t (*)(const ParallelBondArrays& s, std::int64_t k0, int groups);
 
 /// The lanes' kernels when this CPU has AVX2 and BPM2D_SIMD is not "0", else nullptr.
 ParallelBondsX4 parallel_bonds_x4();

@@ -705,6 +705,7 @@ void clump_stiffness(const World& w, std::size_t c, const std::vector<double>& k
 void World::build_slots() {
   // A bonded pair keeps the force of the last step across a rebuild (its slots only move), so a
   // report between a rebuild and the next step reads it; a contact of the new list starts at zero.
+  contact_skip_ = ContactSkip::Unknown;
   std::vector<Slot> old_slots = std::move(slots_);
   std::vector<std::int32_t> old_of[3] = {std::move(bond_slot_), std::move(smooth_slot_), std::move(flat_slot_)};
   const std::size_t n = p.size();
@@ -826,6 +827,11 @@ void World::step() {
     sweep_bodies(maxd2, nonfinite);
   }
   if (adapt) governor_.took(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  if (contact_skip_ == ContactSkip::Unknown) {  // every contact has now written its slots
+    bool stiff = true;
+    for (const LinearContact& law : contacts.law) stiff = stiff && law.kn >= 1.0;
+    contact_skip_ = stiff ? ContactSkip::Yes : ContactSkip::No;
+  }
   breaks_pending_ = breaks > 0;
   max_disp2_ = maxd2;
   for (std::size_t wi = 0; wi < walls.size(); ++wi) {
@@ -906,7 +912,8 @@ void World::sweep_interactions(std::int64_t& breaks) {
   const Vec2 nj0 = joint_planes.empty() ? Vec2(0.0, 1.0) : joint_planes.front().normal;
   const PairParticles particles{x, v, w, r, dt, slots_.data()};
   const ContactArrays contact_lanes{particles,        contacts.a.data(),  contacts.b.data(), contacts.law.data(),
-                                    contacts.fs.data(), contacts.fn.data(), contact_slot_.data()};
+                                    contacts.fs.data(), contacts.fn.data(), contact_slot_.data(),
+                                    contact_skip_ == ContactSkip::Yes};
   const LinearContactsX4 contacts_x4 = contacts_x4_;
   const std::int64_t contact_groups = contacts_x4 != nullptr ? nc / 4 : 0;
 #pragma omp for schedule(static) nowait
@@ -965,12 +972,20 @@ void World::sweep_interactions(std::int64_t& breaks) {
                                  bonds.contact_fs.data(), bonds.contact_fn.data(), bonds.intact.data(),
                                  bond_slot_.data()};
   const ParallelBondsX4 x4 = bonds_x4_;
-  const std::int64_t groups = (nb + 3) / 4;
+  // Blocks of kParallelBondBlock groups of four; a group the lanes hand back, and the last
+  // pairs that do not fill a group, go through the scalar laws. Every pair writes only its own
+  // state and slots, so the order within a block changes no bit.
+  constexpr std::int64_t block = 4 * kParallelBondBlock;
+  const std::int64_t blocks = (nb + block - 1) / block;
 #pragma omp for schedule(static)
-  for (std::int64_t g = 0; g < groups; ++g) {
-    const std::int64_t k0 = 4 * g, k1 = std::min(k0 + 4, nb);
-    if (x4 != nullptr && k1 - k0 == 4 && x4(lanes, k0)) continue;
-    for (std::int64_t k = k0; k < k1; ++k) parallel_bond_pair(k, breaks);
+  for (std::int64_t bk = 0; bk < blocks; ++bk) {
+    const std::int64_t k0 = bk * block, k1 = std::min(k0 + block, nb);
+    const int full = x4 != nullptr ? static_cast<int>((k1 - k0) / 4) : 0;
+    const std::uint32_t handed = full > 0 ? x4(lanes, k0, full) : 0;
+    for (int g = 0; g < full; ++g)
+      if ((handed >> g) & 1u)
+        for (std::int64_t k = k0 + 4 * g; k < k0 + 4 * g + 4; ++k) parallel_bond_pair(k, breaks);
+    for (std::int64_t k = k0 + 4 * full; k < k1; ++k) parallel_bond_pair(k, breaks);
   }
 }
 

@@ -425,6 +425,11 @@ class World {
   std::vector<Slot> slots_;
   std::vector<std::int32_t> slot_offset_, contact_slot_, bond_slot_, smooth_slot_, flat_slot_;
   void build_slots();
+  /// Whether the contact lanes may skip four pairs that are apart and were apart at the last
+  /// sweep (ContactArrays::skip_apart): Unknown after a build of the slots or a restore (that step
+  /// writes every contact), then Yes or No by whether every contact's kn is at least 1 N/m.
+  enum class ContactSkip : std::uint8_t { Unknown, No, Yes };
+  ContactSkip contact_skip_ = ContactSkip::Unknown;
   /// Bonded pair k through the scalar laws (the contact, and the parallel bond while intact).
   void parallel_bond_pair(std::int64_t k, std::int64_t& breaks);
   /// The AVX2 lanes for four bonded pairs at once (pair_lanes.h), nullptr: scalar only.
