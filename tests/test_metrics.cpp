@@ -132,6 +132,105 @@ TEST(Metrics, CrackDamageOnAConvexCurveComesBeforeTheTwoSegmentHinge) {
   EXPECT_GT(m.crack_damage, m.crack_initiation);
 }
 
+/// Crack counts in bursts of `burst` cracks (variance / mean = burst: overdispersed as bonded
+/// specimens' counts are), at `rate(sig)` cracks per MPa on average, on the curve of with_counts.
+std::vector<Sample> bursts(double (*rate)(double sig_mpa), double burst, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<Sample> s;
+  double n = 0.0;
+  for (int i = 0; i <= 600; ++i) {
+    Sample a;
+    a.axial_strain = i * 5e-6;
+    a.axial_stress = 20e9 * a.axial_strain;
+    a.lateral_strain = -0.25 * a.axial_strain;
+    const double sig = a.axial_stress / 1e6;
+    std::poisson_distribution<int> d(rate(sig) * 0.1 / burst + 1e-12);  // 0.1 MPa per sample
+    n += burst * d(rng);
+    a.cracks_tension = static_cast<std::int64_t>(n);
+    s.push_back(a);
+  }
+  return s;
+}
+
+double convex_rate(double sig) { return sig > 20.0 ? 0.25 * std::exp(sig / 10.0) : 0.0; }
+double one_knee_rate(double sig) { return sig > 45.0 ? 30.0 : sig > 20.0 ? 3.0 : 0.0; }
+double two_knee_rate(double sig) { return sig > 55.0 ? 84.0 : sig > 40.0 ? 20.0 : sig > 20.0 ? 4.0 : 0.0; }
+
+TEST(CrackDamageSpread, TheDispersionOfTheCountsIsMeasured) {
+  // Poisson counting reads about 1; bursts of five, about 5 (each over 10 curves, the mean).
+  double poisson = 0.0, five = 0.0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const std::vector<Sample> p = bursts(two_knee_rate, 1.0, seed), f = bursts(two_knee_rate, 5.0, seed);
+    poisson += crack_damage_spread(p, analyze(p)).dispersion / 10.0;
+    five += crack_damage_spread(f, analyze(f)).dispersion / 10.0;
+  }
+  EXPECT_GT(poisson, 0.99);
+  EXPECT_LT(poisson, 1.5);
+  EXPECT_GT(five, 3.5);
+  EXPECT_LT(five, 7.0);
+}
+
+/// Of 20 curves (seeds 1..20), how many read a single onset, and how many of those within 2 MPa
+/// of `knee` (0: not checked); every curve's range holds its crack_damage.
+struct Verdicts {
+  int single = 0, near_knee = 0;
+};
+Verdicts verdicts(double (*rate)(double), double burst, double knee) {
+  Verdicts v;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const std::vector<Sample> s = bursts(rate, burst, seed);
+    const Metrics m = analyze(s);
+    const CrackDamageSpread c = crack_damage_spread(s, m);
+    EXPECT_LE(c.low, m.crack_damage);
+    EXPECT_GE(c.high, m.crack_damage);
+    if (!c.single_onset) {
+      EXPECT_TRUE(std::isnan(c.onset_stress));
+      continue;
+    }
+    ++v.single;
+    if (std::fabs(c.onset_stress / 1e6 - knee) <= 2.0) ++v.near_knee;
+  }
+  return v;
+}
+
+TEST(CrackDamageSpread, PoissonCountsTellAConvexCurveFromKnees) {
+  // A count convex from crack initiation to the peak (no knee) reads "no single onset", not a
+  // number; one knee (45 MPa) and two (40 and 55 MPa) read their first knee.
+  EXPECT_LE(verdicts(convex_rate, 1.0, 0.0).single, 1);
+  const Verdicts one = verdicts(one_knee_rate, 1.0, 45.0), two = verdicts(two_knee_rate, 1.0, 40.0);
+  EXPECT_GE(one.near_knee, 19);
+  EXPECT_GE(two.near_knee, 19);
+}
+
+TEST(CrackDamageSpread, OverdispersedCountsAsMeasured) {
+  // Bursts of five cracks (dispersion 5, about 200 independent bursts before the peak): the data
+  // tell less. Measured when the verdict was fixed: the convex curve read a single onset in 7 of
+  // 20; one knee in 18, each within 2 MPa of the knee; two knees in 13, 11 of them within 2 MPa of
+  // the first knee (the other two 2.2 and 3 MPa off). These bounds hold that behaviour; the
+  // weakness is reported with the verdict (docs/crack_damage.md).
+  EXPECT_LE(verdicts(convex_rate, 5.0, 0.0).single, 8);
+  const Verdicts one = verdicts(one_knee_rate, 5.0, 45.0), two = verdicts(two_knee_rate, 5.0, 40.0);
+  EXPECT_GE(one.near_knee, 17);
+  EXPECT_EQ(one.near_knee, one.single);
+  EXPECT_GE(two.near_knee, 10);
+  EXPECT_LE(two.single - two.near_knee, 3);
+}
+
+TEST(CrackDamageSpread, TheRangeHoldsEveryEstimatorAndSampling) {
+  const std::vector<Sample> s = with_counts(three_stage, 0);
+  const Metrics m = analyze(s);
+  const CrackDamageSpread c = crack_damage_spread(s, m);
+  for (const auto& row : c.stress)
+    for (double v : row) {
+      ASSERT_TRUE(std::isfinite(v));
+      EXPECT_LE(c.low, v);
+      EXPECT_GE(c.high, v);
+    }
+  EXPECT_EQ(c.stress[0][0], m.crack_damage_two_segment);
+  EXPECT_NEAR(c.stress[2][0] / 1e6, 40.0, 1.0);  // the four-segment fit's first bend, on a clean curve
+  EXPECT_TRUE(c.single_onset);
+}
+
 TEST(Metrics, VolumetricReversal) {
   std::vector<Sample> s;
   for (int i = 0; i <= 100; ++i) {

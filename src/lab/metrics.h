@@ -1,6 +1,7 @@
 // What is measured from a test's time series (paper sections 2.2, 2.3.2, 4.2, 4.4; PHYSICS.md).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -83,6 +84,66 @@ ThreeSegmentFit crack_three_segment_fit(const std::vector<Sample>& series, std::
 /// one-bend Poisson curve with ~40 cracks before the bend, 3 sigma passes a false first bend in
 /// 7 of 400 curves and 4 sigma in 2 (test Metrics.CrackDamageIgnoresBendsWithinCountingScatter).
 inline constexpr double kCrackRateRiseZ = 4.0;
+
+/// The first bend of the continuous four-segment least-squares fit of crack count vs axial strain
+/// from first to last (three bends, the rate rising at each), on at most kFourSegmentGridPoints
+/// evenly spaced samples (the fit tries every triple of them). found = false: too few samples or
+/// no fit with every rate rising.
+struct FourSegmentFit {
+  bool found = false;
+  std::array<std::size_t, 3> hinges{};  ///< sample indices of the three bends, in order
+};
+inline constexpr std::size_t kFourSegmentGridPoints = 60;
+FourSegmentFit crack_four_segment_fit(const std::vector<Sample>& series, std::size_t first, std::size_t last);
+
+/// How much the crack-damage reading owes to the estimator (docs/crack_damage.md). The
+/// definitions were fixed on synthetic curves (tests/test_metrics.cpp) before they were applied to
+/// any run.
+///  - First bends: the two-segment hinge, the first bend of the three-segment fit and that of the
+///    four-segment fit (each whether or not its rise is significant), on the series as recorded
+///    and on every 2nd and every 4th sample of it (as a record_every two and four times larger
+///    would give; each subsampled series analysed whole: its own peak and crack initiation).
+///  - Range: the lowest and highest of those found, and crack_damage itself.
+///  - Dispersion: the crack counts' variance over their mean, from the increments between the
+///    four-segment fit's points against that fit (pooled: the residuals' mean square over the mean
+///    fitted increment), at least 1. Poisson counting gives 1; bursts of breaks give more.
+///  - Onset with K segments (K = 2, 3, 4, at each sampling): the earliest bend of the K-segment
+///    fit at which the crack rate rises significantly, counting overdispersed cracks: the rate
+///    from it to the next bend (or the peak) against the rate from crack initiation to it (no
+///    earlier bend having passed, that stretch counts as steady), z / sqrt(dispersion) >=
+///    kCrackRateRiseZ. NaN where no bend passes.
+///  - A single onset: the three- and four-segment onsets found at every sampling and within
+///    kSingleOnsetTolerance of the peak stress of each other, and the crack rate constant before
+///    the three-segment onset of the series as recorded: from crack initiation to the onset, the
+///    second half (in strain) against the first, z / sqrt(dispersion) < kConstantRateZ. A crack
+///    count with one knee, or two (steady cracking, acceleration, the burst before the peak), has
+///    its onset at the first knee whatever the fit and sampling, with a constant rate before it; one
+///    that is convex from crack initiation to the peak has no such point: where a fit finds its
+///    significant bend depends on the fit and the sampling, and the rate rises before it.
+struct CrackDamageSpread {
+  /// Pa, first bends by estimator (two, three, four segments) and sampling (every 1st, 2nd, 4th
+  /// sample); NaN where that fit found nothing.
+  std::array<std::array<double, 3>, 3> stress{};
+  double low = 0.0, high = 0.0;  ///< Pa
+  double dispersion = 1.0;
+  /// Pa, the onsets by K = 2, 3, 4 and sampling as `stress`; NaN: no significant bend.
+  std::array<std::array<double, 3>, 3> onset{};
+  /// The rate rise within [crack initiation, three-segment onset]: its second half (in strain)
+  /// against its first, z / sqrt(dispersion); 0 when there is no onset.
+  double before_onset_rise_z = 0.0;
+  bool single_onset = false;
+  /// Pa, the three-segment onset when single_onset, else NaN.
+  double onset_stress = 0.0;
+};
+/// Below this z the crack rate before the onset counts as constant. Two, not four: this is a test
+/// for the absence of a rise, and a rise that is there but weaker than 4 sigma must still count
+/// against a single onset; on a constant rate it is passed 2.3 % of the time (one-sided).
+inline constexpr double kConstantRateZ = 2.0;
+inline constexpr double kSingleOnsetTolerance = 0.05;
+inline constexpr int kSpreadSamplings[3] = {1, 2, 4};
+
+/// The spread of crack damage for a series and its analyze() result.
+CrackDamageSpread crack_damage_spread(const std::vector<Sample>& series, const Metrics& m);
 
 
 }  // namespace bpm2d

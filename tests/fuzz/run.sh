@@ -11,7 +11,7 @@
 # Run from anywhere; nothing else should run beside it.
 #
 # --ci (README's test command): TESTS=1, FUZZ_SEED=1, 20 s per target, and test_physics without
-# its nine slowest tests and test_checkpoint without its two long runs (each over 0.5 s
+# its twelve slowest tests and test_checkpoint without its two long runs (each over 0.5 s
 # unsanitized, about 27 times that under the sanitizers; the unsanitized suite runs them all), so
 # that the whole takes about ten minutes on two cores, the sanitized build included.
 set -euo pipefail
@@ -19,7 +19,7 @@ cd "$(dirname "$0")/../.."
 physics_filter='*' checkpoint_filter='*'
 if [ "${1:-}" = --ci ]; then
   TESTS=1 FUZZ_SEED=${FUZZ_SEED:-1} SECONDS_PER_TARGET=${SECONDS_PER_TARGET:-20}
-  physics_filter='-Metrics.CrackDamageIgnoresBendsWithinCountingScatter:Flaws.BridgedCracksWidenTheSpecimenLessAndKeepItsStrength:Genesis.BondsBrokenInTheFinalRelaxationAreCountedNotLogged:Flaws.OpenCracksGiveTheClosureCurvatureUnderLoad:Equilibrium.AClumpedSpecimenRelaxesToRestBeforeTheStepCap:Determinism.SameSeedSameResultForOneAndTwoThreads:Genesis.SmallSpecimenIsPackedBondedAndFloaterFree:Flaws.OpenFractionAndDamageTakeTheirShareOfBondsDeterministically:Genesis.ReportsProgressAtLeastEvery200StepsSoAStopRequestIsAnsweredSoon'
+  physics_filter='-Metrics.CrackDamageIgnoresBendsWithinCountingScatter:CrackDamageSpread.TheDispersionOfTheCountsIsMeasured:CrackDamageSpread.PoissonCountsTellAConvexCurveFromKnees:CrackDamageSpread.OverdispersedCountsAsMeasured:Flaws.BridgedCracksWidenTheSpecimenLessAndKeepItsStrength:Genesis.BondsBrokenInTheFinalRelaxationAreCountedNotLogged:Flaws.OpenCracksGiveTheClosureCurvatureUnderLoad:Equilibrium.AClumpedSpecimenRelaxesToRestBeforeTheStepCap:Determinism.SameSeedSameResultForOneAndTwoThreads:Genesis.SmallSpecimenIsPackedBondedAndFloaterFree:Flaws.OpenFractionAndDamageTakeTheirShareOfBondsDeterministically:Genesis.ReportsProgressAtLeastEvery200StepsSoAStopRequestIsAnsweredSoon'
   checkpoint_filter='-Checkpoint.ARestoredWorldGoesOnBitForBitOnOneAndTwoThreads:Checkpoint.APlatenTestResumedFromItsBytesEndsAsTheUninterruptedOne'
 fi
 seconds=${SECONDS_PER_TARGET:-60}
