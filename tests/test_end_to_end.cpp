@@ -26,6 +26,8 @@ fs::path fresh_dir(const std::string& name) { return test::fresh_dir("e2e_" + na
 RunReport run_small(const fs::path& dir, int threads = 2) {
   Scenario s = builtin_scenario("small_ucs");
   s.step.threads = threads;
+  s.reference.paper_crack_damage_over_peak = 0.5;  // compared in summary.json; the rest not given
+  s.reference.lab_crack_damage_over_peak = 0.6;
   RunOptions opt;
   opt.out_dir = dir;
   opt.progress = false;
@@ -59,6 +61,27 @@ TEST_F(SmallUcs, WritesEveryOutputWithTheDefinedKeys) {
     EXPECT_TRUE(j.contains(k)) << k;
   for (const auto& e : fs::directory_iterator(*dir_))
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left a temporary file";
+}
+
+TEST_F(SmallUcs, SummaryComparesTheCrackCountWithThePaperAndTheReversalWithTheLaboratory) {
+  const auto j = nlohmann::json::parse(slurp(*dir_ / "summary.json"));
+  ASSERT_TRUE(j.contains("compared_with_reference")) << j.dump(1);
+  const auto& c = j["compared_with_reference"];
+  EXPECT_EQ(c.size(), 2u) << c.dump(1);  // only the references given
+  const auto& paper = c["paper_crack_damage_over_peak"];
+  EXPECT_EQ(paper["reference"].get<double>(), 0.5);
+  EXPECT_EQ(paper["crack_damage_over_peak"].get<double>(), j["crack_damage_over_peak"].get<double>());
+  EXPECT_NEAR(paper["difference"].get<double>(), j["crack_damage_over_peak"].get<double>() - 0.5, 1e-12);
+  const auto& lab = c["laboratory_crack_damage_over_peak"];
+  const double reversal = j["crack_damage_volumetric_MPa"].get<double>() / j["peak_strength_MPa"].get<double>();
+  EXPECT_NEAR(lab["volumetric_reversal_over_peak"].get<double>(), reversal, 1e-12);
+  EXPECT_NEAR(lab["difference"].get<double>(), reversal - 0.6, 1e-12);
+  // The estimator range holds crack damage; the verdict is there, and its stress only with it.
+  const auto range = j["crack_damage_estimator_range_MPa"];
+  EXPECT_LE(range[0].get<double>(), j["crack_damage_MPa"].get<double>());
+  EXPECT_GE(range[1].get<double>(), j["crack_damage_MPa"].get<double>());
+  EXPECT_EQ(j["crack_damage_spread"]["onset_MPa"].is_null(), !j["crack_damage_single_onset"].get<bool>());
+  EXPECT_FALSE(j.contains("implausible")) << j["implausible"].dump();
 }
 
 TEST_F(SmallUcs, TheCriticalStepIsTrackedDuringLoadingAndStaysAboveTheStep) {
@@ -203,7 +226,7 @@ TEST_F(SmallUcs, AnalyzeMeasuresAKeptRunAgainAsItsSummary) {
   std::vector<double> v;
   std::istringstream cells(row.substr(row.find(',') + 1));
   for (std::string c; std::getline(cells, c, ',');) v.push_back(std::stod(c));
-  ASSERT_EQ(v.size(), 10u) << row;
+  ASSERT_EQ(v.size(), 16u) << row;
   // series.csv holds 9 digits and analyze prints 6: the same measurements as summary.json.
   const auto j = nlohmann::json::parse(slurp(*dir_ / "summary.json"));
   EXPECT_NEAR(v[0], j["peak_strength_MPa"].get<double>(), 1e-5 * v[0]);
@@ -215,6 +238,12 @@ TEST_F(SmallUcs, AnalyzeMeasuresAKeptRunAgainAsItsSummary) {
   if (v[9] >= 4.0) {
     EXPECT_NEAR(v[7], v[4], 1e-5) << row;
   }
+  // Crack damage's spread over estimators, as summary.json gives it.
+  EXPECT_NEAR(v[10], j["crack_damage_estimator_range_over_peak"][0].get<double>(), 1e-5) << row;
+  EXPECT_NEAR(v[11], j["crack_damage_estimator_range_over_peak"][1].get<double>(), 1e-5) << row;
+  EXPECT_LE(v[10], v[4]);
+  EXPECT_GE(v[11], v[4]);
+  EXPECT_EQ(v[14] != 0.0, j["crack_damage_single_onset"].get<bool>()) << row;
 
   // A malformed series.csv: named with its line, and no table printed.
   const fs::path bad = fresh_dir("analyze_bad");

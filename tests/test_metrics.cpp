@@ -164,6 +164,7 @@ TEST(CrackDamageSpread, TheDispersionOfTheCountsIsMeasured) {
     poisson += crack_damage_spread(p, analyze(p)).dispersion / 10.0;
     five += crack_damage_spread(f, analyze(f)).dispersion / 10.0;
   }
+  std::printf("dispersion read: Poisson %.2f, bursts of five %.2f\n", poisson, five);
   EXPECT_GT(poisson, 0.99);
   EXPECT_LT(poisson, 1.5);
   EXPECT_GT(five, 3.5);

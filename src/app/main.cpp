@@ -311,12 +311,14 @@ int main(int argc, char** argv) {
       struct Row {
         Metrics m;
         double first_bend = 0.0, second_bend = 0.0, rise_z = 0.0;  // of the three-segment fit, if found
+        CrackDamageSpread spread;
       };
       std::vector<Row> rows;
       for (const std::string& a : analyze_paths) {
         const std::filesystem::path p = std::filesystem::is_directory(a) ? std::filesystem::path(a) / "series.csv" : std::filesystem::path(a);
         const std::vector<Sample> s = read_series_csv(p);
         Row r{analyze(s)};
+        r.spread = crack_damage_spread(s, r.m);
         const ThreeSegmentFit& f = r.m.crack_fit;
         if (f.found) {
           r.first_bend = r.m.over_peak(s[f.first_hinge].axial_stress);
@@ -327,13 +329,20 @@ int main(int argc, char** argv) {
       }
       std::printf("run,peak_strength_MPa,youngs_modulus_GPa,poisson_ratio,crack_initiation_over_peak,"
                   "crack_damage_over_peak,crack_damage_two_segment_over_peak,crack_damage_volumetric_over_peak,"
-                  "first_bend_over_peak,second_bend_over_peak,first_bend_rise_z\n");
+                  "first_bend_over_peak,second_bend_over_peak,first_bend_rise_z,"
+                  "crack_damage_estimator_low_over_peak,crack_damage_estimator_high_over_peak,"
+                  "four_segment_first_bend_over_peak,crack_count_dispersion,crack_damage_single_onset,"
+                  "crack_damage_onset_over_peak\n");
       for (std::size_t i = 0; i < rows.size(); ++i) {
         const Metrics& m = rows[i].m;
-        std::printf("%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3g\n", analyze_paths[i].c_str(),
-                    m.peak_stress / 1e6, m.youngs_modulus / 1e9, m.poisson_ratio, m.over_peak(m.crack_initiation),
-                    m.over_peak(m.crack_damage), m.over_peak(m.crack_damage_two_segment),
-                    m.over_peak(m.crack_damage_volumetric_2d), rows[i].first_bend, rows[i].second_bend, rows[i].rise_z);
+        const CrackDamageSpread& c = rows[i].spread;
+        std::printf("%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3g,%.6g,%.6g,%.6g,%.3g,%d,%.6g\n",
+                    analyze_paths[i].c_str(), m.peak_stress / 1e6, m.youngs_modulus / 1e9, m.poisson_ratio,
+                    m.over_peak(m.crack_initiation), m.over_peak(m.crack_damage),
+                    m.over_peak(m.crack_damage_two_segment), m.over_peak(m.crack_damage_volumetric_2d),
+                    rows[i].first_bend, rows[i].second_bend, rows[i].rise_z, m.over_peak(c.low), m.over_peak(c.high),
+                    m.over_peak(c.stress[2][0]), c.dispersion, c.single_onset ? 1 : 0,
+                    c.single_onset ? m.over_peak(c.onset_stress) : std::nan(""));
       }
     } else if (*keys) {
       std::cout << scenario_keys_markdown() << render_and_timeline_keys_markdown();

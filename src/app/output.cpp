@@ -157,6 +157,31 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   j["crack_initiation_over_peak"] = m.over_peak(m.crack_initiation);
   j["crack_damage_over_peak"] = m.over_peak(m.crack_damage);
   j["crack_damage_two_segment_over_peak"] = m.over_peak(m.crack_damage_two_segment);
+  // How much the crack-damage reading owes to its estimator (lab/metrics.h, docs/crack_damage.md).
+  const CrackDamageSpread spread = crack_damage_spread(r.series, m);
+  j["crack_damage_estimator_range_MPa"] = {spread.low / 1e6, spread.high / 1e6};
+  j["crack_damage_estimator_range_over_peak"] = {m.over_peak(spread.low), m.over_peak(spread.high)};
+  j["crack_damage_single_onset"] = spread.single_onset;
+  {
+    auto mpa = [](const std::array<double, 3>& v) {
+      nlohmann::json a = nlohmann::json::array();
+      for (double x : v) a.push_back(std::isfinite(x) ? nlohmann::json(x / 1e6) : nlohmann::json(nullptr));
+      return a;
+    };
+    const char* names[3] = {"two_segment", "three_segment", "four_segment"};
+    nlohmann::json bends, onsets;
+    for (int e = 0; e < 3; ++e) {
+      bends[names[e]] = mpa(spread.stress[e]);
+      onsets[names[e]] = mpa(spread.onset[e]);
+    }
+    j["crack_damage_spread"] = {
+        {"samplings", {kSpreadSamplings[0], kSpreadSamplings[1], kSpreadSamplings[2]}},
+        {"first_bends_MPa", bends},
+        {"onsets_MPa", onsets},
+        {"dispersion", spread.dispersion},
+        {"before_onset_rise_z", spread.before_onset_rise_z},
+        {"onset_MPa", spread.single_onset ? nlohmann::json(spread.onset_stress / 1e6) : nlohmann::json(nullptr)}};
+  }
   j["cracks_at_peak"] = m.cracks_at_peak;
   j["cracks_tension"] = m.cracks_tension;
   j["cracks_shear"] = m.cracks_shear;
@@ -187,7 +212,17 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
       {"kinetic_over_strain_energy_max",
        "largest kinetic / strain energy at every tenth sample from 10 % of the peak stress to the peak (kinetic "
        "energy with the mass and body scaling of the equations of motion)"},
-      {"quasi_static", "kinetic_over_strain_energy_max at most 0.01 (a chosen bound)"}};
+      {"quasi_static", "kinetic_over_strain_energy_max at most 0.01 (a chosen bound)"},
+      {"crack_damage_estimator_range_MPa",
+       "lowest and highest crack damage over the estimators (first bends of the two-, three- and four-segment "
+       "fits) on every 1st, 2nd and 4th sample, crack_damage_MPa included"},
+      {"crack_damage_single_onset",
+       "true when the crack count has one onset of acceleration: the three- and four-segment fits' earliest "
+       "significant bends (4 sigma of counting with the measured dispersion) within 5 % of the peak of each "
+       "other, and the rate before it constant (its halves within 2 sigma); false: the count is convex or "
+       "ambiguous and crack_damage_MPa is a property of its estimator"},
+      {"crack_damage_spread", "each estimator at each sampling (null: no fit), the counts' dispersion (variance / "
+                              "mean), and the single onset's stress (null: none)"}};
   // A value no elastic solid can have is named here rather than left to pass for a result (the
   // key is absent when there is none). A number that is not finite is written as null by JSON.
   std::vector<std::string> implausible;

@@ -128,6 +128,24 @@ nlohmann::json run_summary(const World& world, const Scenario& s, const GenesisR
   // false: the run was interrupted and the test ends where it stopped (interrupt.h).
   summary["complete"] = complete;
   summary["scenario"] = s.name;
+  // Against the values the scenario gives as references ([reference]): laboratory and paper.
+  const ReferenceValues& ref = s.reference;
+  const Metrics& m = test.metrics;
+  nlohmann::json compared = nlohmann::json::object();
+  auto compare = [&](const char* key, double reference, double model, const char* model_key) {
+    if (reference > 0.0)
+      compared[key] = {{"reference", reference}, {model_key, model}, {"difference", model - reference}};
+  };
+  compare("laboratory_peak_MPa", ref.lab_peak / 1e6, m.peak_stress / 1e6, "peak_strength_MPa");
+  compare("laboratory_crack_initiation_over_peak", ref.lab_crack_initiation_over_peak,
+          m.over_peak(m.crack_initiation), "crack_initiation_over_peak");
+  compare("laboratory_crack_damage_over_peak", ref.lab_crack_damage_over_peak,
+          m.over_peak(m.crack_damage_volumetric_2d), "volumetric_reversal_over_peak");
+  compare("paper_crack_initiation_over_peak", ref.paper_crack_initiation_over_peak, m.over_peak(m.crack_initiation),
+          "crack_initiation_over_peak");
+  compare("paper_crack_damage_over_peak", ref.paper_crack_damage_over_peak, m.over_peak(m.crack_damage),
+          "crack_damage_over_peak");
+  if (!compared.empty()) summary["compared_with_reference"] = compared;
   summary["seed"] = s.seed;
   summary["genesis"] = {{"particles", genesis.particles},
                         {"bonds", genesis.bonds},

@@ -19,6 +19,15 @@ struct OutputSettings {
   std::string dir;  ///< empty = captures/<name>
 };
 
+/// [reference]: values measured elsewhere that summary.json compares the run with (0: not given).
+struct ReferenceValues {
+  double lab_peak = 0.0;                          ///< Pa, the laboratory's peak strength
+  double lab_crack_initiation_over_peak = 0.0;    ///< the laboratory's crack initiation / peak
+  double lab_crack_damage_over_peak = 0.0;        ///< the laboratory's crack damage / peak (volumetric strain reversal)
+  double paper_crack_initiation_over_peak = 0.0;  ///< the paper's PFC2D crack initiation / peak
+  double paper_crack_damage_over_peak = 0.0;      ///< the paper's PFC2D crack damage / peak (crack count)
+};
+
 struct Scenario {
   std::string name = "scenario";
   std::string description;
@@ -36,6 +45,7 @@ struct Scenario {
   TestKind test = TestKind::Uniaxial;
   LoadingSettings loading;
   OutputSettings output;
+  ReferenceValues reference;        ///< [reference]
   RenderScenario render;                ///< [render] (timeline_schema.cpp)
   std::vector<TimelineEvent> timeline;  ///< [[timeline]], in file order
   std::string source;  ///< file the scenario came from ("<embedded:...>" for built-ins)

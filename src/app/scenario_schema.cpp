@@ -544,6 +544,23 @@ std::vector<KeySpec> build_schema() {
                        BPM2D_FIELD(loading.max_wall_seconds)));
 
   // [output]
+  t.push_back(real_key("reference.lab_peak_MPa", "MPa", 6, at_least(0),
+                       "the laboratory's peak strength, compared with the run's in summary.json (0: not given)",
+                       BPM2D_FIELD(reference.lab_peak)));
+  t.push_back(real_key("reference.lab_crack_initiation_over_peak", "-", 0, between('[', 0, 1, ']'),
+                       "the laboratory's crack initiation / peak (0: not given)",
+                       BPM2D_FIELD(reference.lab_crack_initiation_over_peak)));
+  t.push_back(real_key("reference.lab_crack_damage_over_peak", "-", 0, between('[', 0, 1, ']'),
+                       "the laboratory's crack damage / peak, read at the volumetric strain reversal; "
+                       "compared with the run's volumetric reversal (0: not given)",
+                       BPM2D_FIELD(reference.lab_crack_damage_over_peak)));
+  t.push_back(real_key("reference.paper_crack_initiation_over_peak", "-", 0, between('[', 0, 1, ']'),
+                       "a published model's crack initiation / peak (0: not given)",
+                       BPM2D_FIELD(reference.paper_crack_initiation_over_peak)));
+  t.push_back(real_key("reference.paper_crack_damage_over_peak", "-", 0, between('[', 0, 1, ']'),
+                       "a published model's crack damage / peak, read from its crack count; compared with "
+                       "the run's crack_damage_over_peak (0: not given)",
+                       BPM2D_FIELD(reference.paper_crack_damage_over_peak)));
   t.push_back(text_key("output.dir", "output folder; empty = captures/<name>", BPM2D_FIELD(output.dir)));
   return t;
 }

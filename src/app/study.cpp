@@ -195,7 +195,8 @@ StudySpec load_study(const std::filesystem::path& file) {
       "crack_damage_volumetric_MPa", "crack_damage_volumetric_eq5_MPa", "crack_initiation_over_peak",
       "crack_damage_over_peak", "crack_damage_two_segment_over_peak",
       "cracks_at_peak", "cracks_tension", "cracks_shear", "tensile_strength_MPa",
-      "clumped_fraction", "tension_crack_fraction"};
+      "clumped_fraction", "tension_crack_fraction", "crack_damage_estimator_low_over_peak",
+      "crack_damage_estimator_high_over_peak", "crack_damage_single_onset", "crack_damage_volumetric_over_peak"};
   for (const auto& m : spec.metrics)
     if (std::find(numeric.begin(), numeric.end(), m) == numeric.end())
       fail(where(spec.source, st->get("metrics")->source()) + "unknown metric '" + m + "'");
@@ -401,6 +402,16 @@ double metric_of(const nlohmann::json& j, const std::string& m) {
     const double t = j.value("cracks_tension", 0.0), s = j.value("cracks_shear", 0.0);
     return t + s > 0 ? t / (t + s) : 0.0;
   }
+  // Crack damage's spread (summary.json's range and verdict) as numbers a study can average.
+  const auto range = j.find("crack_damage_estimator_range_over_peak");
+  if (m == "crack_damage_estimator_low_over_peak" || m == "crack_damage_estimator_high_over_peak")
+    return range != j.end() ? (*range)[m == "crack_damage_estimator_low_over_peak" ? 0 : 1].get<double>() : std::nan("");
+  if (m == "crack_damage_single_onset")
+    return j.contains(m) ? (j[m].get<bool>() ? 1.0 : 0.0) : std::nan("");
+  if (m == "crack_damage_volumetric_over_peak")
+    return j.contains("crack_damage_volumetric_MPa") && j.value("peak_strength_MPa", 0.0) > 0.0
+               ? j["crack_damage_volumetric_MPa"].get<double>() / j["peak_strength_MPa"].get<double>()
+               : std::nan("");
   return j.contains(m) ? j[m].get<double>() : std::nan("");
 }
 
