@@ -151,5 +151,58 @@ TEST(SmoothJoint, UnbondedPairSlidApartCarriesNoForce) {
   EXPECT_EQ(w.bond_force({BondLaw::Smooth, 0}).force_b.norm(), 0.0);
 }
 
+TEST(SmoothJoint, ABlockSlidesDownAnInclinedJointAtGTimesSinMinusMuCos) {
+  // The block: B, its rotation held; the incline: the joint plane, at 30 degrees to the centre
+  // line, carried by A. A World has no body force, so gravity is the frame's: A (fixed) is
+  // accelerated by -g, and B, which only the joint pushes, falls relative to it by g (the joint
+  // sees relative motion only; undamped, so the frame adds nothing). g presses B onto the plane
+  // along -n_j with g cos(theta) and drives it along +t_j with g sin(theta), theta = 30 degrees:
+  // sliding with Coulomb friction, B's acceleration along the plane relative to A is
+  // g (sin theta - mu cos theta).
+  JointWorld j(false);
+  World& w = j.w;
+  ASSERT_EQ(w.smooth_joints.size(), 1u);
+  const double mu = 0.2, theta = 0.5235987755982988, g = 1e6;  // m/s^2: a slide of R/2 in ~3,000 steps
+  w.smooth_joints.contact[0].mu = mu;
+  const Vec2 nj = w.joint_planes[0].normal, tj = perp(nj);
+  ASSERT_LT(tj.x(), 0.0);  // the slide first brings the centres closer: they stay touching throughout
+  const Vec2 gravity = -g * std::cos(theta) * nj + g * std::sin(theta) * tj;
+  // Start at rest on the plane, its overlap already the one that carries the block's weight.
+  const double m = w.p.mass[1];
+  const ParallelBond& b = w.smooth_joints.law[0];
+  w.smooth_joints.state[0].m = m * g * std::cos(theta) / (b.kn * b.area);
+  w.p.fixed[0] = 7;
+  w.p.fixed[1] = 4;
+  w.invalidate_neighbours();
+  const Vec2 d0 = w.p.x[1] - w.p.x[0];
+  double t = 0.0;
+  Vec2 va(0.0, 0.0);  // A's velocity at the half step, as the leapfrog keeps a body's
+  // The acceleration from the relative velocity along the plane between a slide of R/8 and one of
+  // R/2: the shear spring first takes up its elastic slip (the block accelerates at g sin(theta)
+  // until friction is mobilized), and that start is left out.
+  double t1 = -1.0, v1 = 0.0;
+  while ((w.p.x[1] - w.p.x[0] - d0).dot(tj) < 0.5 * JointWorld::R) {
+    if (t1 < 0.0 && (w.p.x[1] - w.p.x[0] - d0).dot(tj) >= 0.125 * JointWorld::R) {
+      t1 = t;
+      v1 = (w.p.v[1] - va).dot(tj);
+    }
+    w.p.v[0] = va;  // what this step's kinematics read
+    w.step();       // a fixed A moved by va dt; the leapfrog moves it by the next half step's velocity
+    va -= gravity * w.dt();
+    w.p.x[0] += (va - w.p.v[0]) * w.dt();
+    t += w.dt();
+    ASSERT_LT(t, 1e-3) << "the block does not slide";
+  }
+  const Vec2 d = w.p.x[1] - w.p.x[0] - d0;
+  const double a = ((w.p.v[1] - va).dot(tj) - v1) / (t - t1);
+  const double expected = g * (std::sin(theta) - mu * std::cos(theta));
+  std::printf("acceleration along the plane %.6g m/s^2, closed form %.6g (%.3g %% off), %lld steps\n", a, expected,
+              100.0 * (a / expected - 1.0), static_cast<long long>(w.step_count()));
+  EXPECT_NEAR(a / expected, 1.0, 1e-6);  // steady sliding: exact but for rounding
+  // No dilation: it neither sinks into the plane nor leaves it.
+  EXPECT_LT(std::fabs(d.dot(nj)), 1e-3 * d.dot(tj));
+  EXPECT_GT(w.smooth_joints.contact_fn[0], 0.0);
+}
+
 }  // namespace
 }  // namespace bpm2d
