@@ -15,8 +15,8 @@ gtest_discover_tests(test_checkpoint DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "uni
 
 # Closed-form checks in a World: stability limit, local damping, the lattice, the cantilever, and
 # the smooth joint (along the plane's normal, its strengths, friction and sliding, energy).
-add_executable(test_verification test_verification.cpp test_smooth_joint.cpp)
-target_link_libraries(test_verification PRIVATE bpm2d_lab GTest::gtest_main)
+add_executable(test_verification test_verification.cpp test_smooth_joint.cpp test_brazilian.cpp)
+target_link_libraries(test_verification PRIVATE bpm2d_app GTest::gtest_main)
 gtest_discover_tests(test_verification DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "verification")
 
 # Scenario files, the command line and the whole chain end to end.

@@ -11,16 +11,18 @@
 # Run from anywhere; nothing else should run beside it.
 #
 # --ci (README's test command): TESTS=1, FUZZ_SEED=1, 20 s per target, and test_physics without
-# its twelve slowest tests and test_checkpoint without its two long runs (each over 0.5 s
+# its twelve slowest tests, test_checkpoint without its two long runs and test_verification
+# without its Brazilian disks (each over 0.5 s
 # unsanitized, about 27 times that under the sanitizers; the unsanitized suite runs them all), so
 # that the whole takes about ten minutes on two cores, the sanitized build included.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-physics_filter='*' checkpoint_filter='*'
+physics_filter='*' checkpoint_filter='*' verification_filter='*'
 if [ "${1:-}" = --ci ]; then
   TESTS=1 FUZZ_SEED=${FUZZ_SEED:-1} SECONDS_PER_TARGET=${SECONDS_PER_TARGET:-20}
   physics_filter='-Metrics.CrackDamageIgnoresBendsWithinCountingScatter:CrackDamageSpread.TheDispersionOfTheCountsIsMeasured:CrackDamageSpread.PoissonCountsTellAConvexCurveFromKnees:CrackDamageSpread.OverdispersedCountsAsMeasured:Flaws.BridgedCracksWidenTheSpecimenLessAndKeepItsStrength:Genesis.BondsBrokenInTheFinalRelaxationAreCountedNotLogged:Flaws.OpenCracksGiveTheClosureCurvatureUnderLoad:Equilibrium.AClumpedSpecimenRelaxesToRestBeforeTheStepCap:Determinism.SameSeedSameResultForOneAndTwoThreads:Genesis.SmallSpecimenIsPackedBondedAndFloaterFree:Flaws.OpenFractionAndDamageTakeTheirShareOfBondsDeterministically:Genesis.ReportsProgressAtLeastEvery200StepsSoAStopRequestIsAnsweredSoon'
   checkpoint_filter='-Checkpoint.ARestoredWorldGoesOnBitForBitOnOneAndTwoThreads:Checkpoint.APlatenTestResumedFromItsBytesEndsAsTheUninterruptedOne'
+  verification_filter='-Brazilian.*'
 fi
 seconds=${SECONDS_PER_TARGET:-60}
 if ! command -v clang++ >/dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1; then
@@ -63,6 +65,7 @@ if [ "${TESTS:-0}" = 1 ]; then
     filter='*'
     [ "$t" = test_physics ] && filter=$physics_filter
     [ "$t" = test_checkpoint ] && filter=$checkpoint_filter
+    [ "$t" = test_verification ] && filter=$verification_filter
     [ "$t" = test_app ] && filter='Scenario*:BadInputTable*'
     set +e
     # LLVM's OpenMP runtime keeps a few kB of thread state to the end (not ours): suppressed.
