@@ -5,6 +5,8 @@
 // truncated or foreign file.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <unistd.h>
 
 #include <cstdint>
@@ -88,6 +90,40 @@ TEST(Checkpoint, ARestoredWorldGoesOnBitForBitOnOneAndTwoThreads) {
   EXPECT_EQ(state_hash(two), state_hash(original));
   EXPECT_EQ(serialize_world(one), serialize_world(original));
   EXPECT_EQ(one.walls[1].force, original.walls[1].force);
+}
+
+TEST(Checkpoint, AJawKeepsItsRadiusAndBytesWithoutTheTrailerHaveFlatWalls) {
+  World w;
+  w.add_material(MaterialSettings{});
+  w.add_particle(Vec2(0, 0), 0.5e-3, 0);
+  Wall jaw{Vec2(0, -0.5e-3), Vec2(0, 1), Vec2(0, 0), 1e9};
+  jaw.radius = 0.03;
+  w.add_wall(jaw);
+  w.add_wall({Vec2(0, 0.5e-3), Vec2(0, -1), Vec2(0, 0), 1e9});
+  w.set_dt(1e-9);
+  w.step();  // the step's own arrays sized, as in any checkpoint
+  const std::string bytes = serialize_world(w);
+  World back;
+  back.add_material(MaterialSettings{});
+  deserialize_world(bytes, back);
+  ASSERT_EQ(back.walls.size(), 2u);
+  EXPECT_EQ(back.walls[0].radius, 0.03);
+  EXPECT_EQ(back.walls[1].radius, 0.0);
+  EXPECT_EQ(serialize_world(back), bytes);
+  // The trailer is the walls' radii (a count and two doubles): without it, flat walls.
+  const std::string older = bytes.substr(0, bytes.size() - 8 - 2 * 8);
+  World flat;
+  flat.add_material(MaterialSettings{});
+  deserialize_world(older, flat);
+  EXPECT_EQ(flat.walls[0].radius, 0.0);
+  // A negative radius, or a count that is not the walls', is refused.
+  std::string bad = bytes;
+  const double minus = -1.0;
+  std::memcpy(bad.data() + bad.size() - 16, &minus, sizeof minus);
+  World refused;
+  refused.add_material(MaterialSettings{});
+  EXPECT_THROW(deserialize_world(bad, refused), CheckpointError);
+  EXPECT_THROW(deserialize_world(bytes.substr(0, bytes.size() - 8), refused), CheckpointError);
 }
 
 TEST(Checkpoint, BytesThatCannotBeAWorldsAreRefusedAndChangeNothing) {

@@ -84,6 +84,10 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.loading.max_axial_strain, b.loading.max_axial_strain);
   EXPECT_EQ(a.loading.record_every, b.loading.record_every);
   EXPECT_EQ(a.loading.platen_friction, b.loading.platen_friction);
+  EXPECT_EQ(a.loading.jaw_radius_ratio, b.loading.jaw_radius_ratio);
+  EXPECT_EQ(a.reference.lab_peak, b.reference.lab_peak);
+  EXPECT_EQ(a.reference.lab_crack_damage_over_peak, b.reference.lab_crack_damage_over_peak);
+  EXPECT_EQ(a.reference.paper_crack_damage_over_peak, b.reference.paper_crack_damage_over_peak);
   EXPECT_EQ(a.output.dir, b.output.dir);
 }
 
@@ -248,6 +252,15 @@ TEST(Scenario, UnknownEnumValueIsRefused) {
             std::string::npos);
   EXPECT_NE(error_of("[test]\n\nplaten_friction = -0.2\n").find("x.toml:3:19: key 'test.platen_friction' must be in [0, 10], got -0.2"),
             std::string::npos);
+}
+
+TEST(Scenario, CurvedJawsAreForABrazilianDiskAndWiderThanIt) {
+  const std::string disk = "[specimen]\nshape = \"disk\"\n[test]\nkind = \"brazilian\"\n";
+  EXPECT_NE(error_of(disk + "jaw_radius_ratio = 1.0\n").find("x.toml:5:1: key 'test.jaw_radius_ratio' = 1: a jaw must be wider"),
+            std::string::npos)
+      << error_of(disk + "jaw_radius_ratio = 1.0\n");
+  EXPECT_NE(error_of("[test]\njaw_radius_ratio = 1.5\n").find("curved jaws load a Brazilian disk"), std::string::npos);
+  EXPECT_NO_THROW(load_scenario_string(disk + "jaw_radius_ratio = 1.5\n", "x.toml"));
 }
 
 TEST(Scenario, SyntaxErrorHasLine) {

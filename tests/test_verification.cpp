@@ -272,6 +272,34 @@ TEST(Verification, SpinningClumpBouncesOffAFrictionlessWallWithItsEnergy) {
   EXPECT_DOUBLE_EQ(w.clumps.v[0].x(), 0.03);  // a frictionless floor pushes only upward
 }
 
+TEST(Verification, ACurvedJawPushesAlongTheLineToItsCentreAndLoadsAlongItsAxis) {
+  // A jaw of radius Rj (deepest point at the origin, opening upward: centre at (0, Rj)) and one
+  // disk held inside it, off the axis by the angle phi, reaching past the circle by u: the jaw
+  // pushes the disk with kw u toward its centre, and its load along the axis is kw u cos(phi).
+  World w = undamped_world(test::test_material(1e12, 1e12));
+  const double Rj = 0.03, r = 0.5e-3, u = 1e-7, phi = 0.3, kw = 1e10;
+  const Vec2 c(0, Rj), out(std::sin(phi), -std::cos(phi));  // from the centre toward the disk
+  w.add_particle(c + (Rj - r + u) * out, r, 0);
+  w.p.fixed[0] = 7;
+  Wall jaw{Vec2(0, 0), Vec2(0, 1), Vec2(0, 0), kw};
+  jaw.radius = Rj;
+  w.add_wall(jaw);
+  w.set_dt(1e-9);
+  w.step();
+  const Vec2 f = w.p.f[0];
+  EXPECT_NEAR(f.norm(), kw * u, 1e-6 * kw * u);
+  EXPECT_NEAR(f.normalized().dot(-out), 1.0, 1e-12);  // toward the centre
+  EXPECT_NEAR(w.walls[0].force, kw * u * std::cos(phi), 1e-6 * kw * u);
+  EXPECT_NEAR(w.strain_energy(), 0.5 * kw * u * u, 1e-6 * 0.5 * kw * u * u);
+  // Inside the circle by the same u: no contact (a flat wall through the deepest point would
+  // touch a disk there only if it reached below y = 0).
+  w.p.x[0] = c + (Rj - r - u) * out;
+  w.invalidate_neighbours();
+  w.step();
+  EXPECT_EQ(w.p.f[0].norm(), 0.0);
+  EXPECT_EQ(w.walls[0].force, 0.0);
+}
+
 // The paper's pair stiffness: two touching bonded disks pressed together carry their linear
 // contact (series of the two 2 t Ec springs: t Ec) and their parallel bond (kn_bar A = pb_Ec
 // lambda t for equal disks) side by side, so the pair's normal stiffness is t (Ec + pb_Ec) at

@@ -145,6 +145,13 @@ void check_whole(ScenarioKeysRead& r) {
                                            : "\"uniaxial\" needs specimen.shape = \"rectangle\"") +
                                 ", got \"" + (disk ? "disk" : "rectangle") + "\""});
   }
+  const double jaw = s.loading.jaw_radius_ratio;
+  if (jaw > 0.0 && (!brazilian || jaw <= 1.0)) {
+    const SourcePlace at = first_given(r, {"test.jaw_radius_ratio"});
+    r.issues.push_back({at, "key 'test.jaw_radius_ratio' = " + significant(jaw) +
+                                (brazilian ? ": a jaw must be wider than the disk it holds (0: flat platens, or above 1; ISRM: 1.5)"
+                                           : ": curved jaws load a Brazilian disk; a uniaxial test has flat platens (0)")});
+  }
 }
 
 }  // namespace

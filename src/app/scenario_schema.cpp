@@ -533,6 +533,10 @@ std::vector<KeySpec> build_schema() {
   t.push_back(real_key("test.platen_friction", "-", 0, between('[', 0, 10, ']'),
                        "Coulomb friction between platens and particles (0: frictionless platens)",
                        BPM2D_FIELD(loading.platen_friction)));
+  t.push_back(real_key("test.jaw_radius_ratio", "-", 0, between('[', 0, 100, ']'),
+                       "Brazilian test: 0, flat platens; > 1, curved jaws of this radius over the disk's (ISRM: 1.5)",
+                       BPM2D_FIELD(loading.jaw_radius_ratio)));
+  t.back().hint = "a jaw must be wider than the disk it holds: 0 (flat) or above 1; ISRM suggests 1.5";
   t.push_back(integer_key("test.record_every", at_least(1), "steps between samples of the time series",
                           BPM2D_FIELD(loading.record_every)));
   t.push_back(integer_key("test.max_steps", at_least(1),

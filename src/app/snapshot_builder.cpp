@@ -72,11 +72,16 @@ std::vector<double> particle_mean_stress(const World& w) {
   for (const Wall& wall : w.walls) {
     if (!wall.active) continue;
     for (std::size_t i = 0; i < n; ++i) {
-      const double dist = (w.p.x[i] - wall.point).dot(wall.normal);
-      const double pen = w.p.r[i] - dist;
+      Vec2 dir = wall.normal;
+      double dist = (w.p.x[i] - wall.point).dot(wall.normal);
+      double pen = w.p.r[i] - dist;
+      if (wall.radius > 0.0) {  // a jaw: along the line to its centre
+        pen = wall.penetration(w.p.x[i], w.p.r[i], dir);
+        dist = w.p.r[i] - pen;
+      }
       if (pen <= 0.0) continue;
-      const Vec2 f = wall.kn * pen * wall.normal;
-      trace[i] += (-dist * wall.normal).dot(f);
+      const Vec2 f = wall.kn * pen * dir;
+      trace[i] += (-dist * dir).dot(f);
     }
   }
   std::vector<double> mean(n, 0.0);
@@ -176,6 +181,23 @@ Snapshot make_snapshot(const World& w, const std::vector<Sample>& series, const 
       hi = std::max(hi, u + w.p.r[i]);
     }
     const double pad = 0.04 * (hi - lo);  // a little beyond the specimen, as a platen is
+    if (wall.radius > 0.0) {
+      // A jaw: its arc over a third of the specimen's width each side of its deepest point, as
+      // segments.
+      const Vec2 c = wall.point + wall.radius * wall.normal;
+      const double half = std::asin(std::min(1.0, (hi - lo) / (3.0 * wall.radius)));
+      const int pieces = 16;
+      auto at = [&](int k) {
+        const double a = -half + 2.0 * half * k / pieces;
+        return Vec2(c - wall.radius * (std::cos(a) * wall.normal - std::sin(a) * t));
+      };
+      for (int k = 0; k < pieces; ++k) {
+        const Vec2 p0 = at(k), p1 = at(k + 1);
+        s.walls.push_back({static_cast<float>(p0.x()), static_cast<float>(p0.y()), static_cast<float>(p1.x()),
+                           static_cast<float>(p1.y())});
+      }
+      continue;
+    }
     const Vec2 p0 = wall.point + (lo - pad) * t, p1 = wall.point + (hi + pad) * t;
     s.walls.push_back({static_cast<float>(p0.x()), static_cast<float>(p0.y()), static_cast<float>(p1.x()),
                        static_cast<float>(p1.y())});

@@ -1,5 +1,8 @@
 #include "core/checkpoint.h"
 
+#include <cmath>
+#include <cstddef>
+#include <string>
 #include <vector>
 
 namespace bpm2d {
@@ -47,7 +50,10 @@ void io(A& a, CrackEvent& c) {
 }
 template <class A>
 void io(A& a, Wall& w) {
-  static_assert(sizeof(Wall) == 12 * sizeof(double), "a field was added: serialise it here");
+  // radius (the thirteenth) is the bytes' trailer (deserialize_world), so that bytes without it
+  // read as flat walls.
+  static_assert(sizeof(Wall) == 12 * sizeof(double) && offsetof(Wall, radius) == 11 * sizeof(double),
+                "a field was added: serialise it here");
   io(a, w.point), io(a, w.normal), io(a, w.velocity), io(a, w.kn), io(a, w.active), io(a, w.force), io(a, w.ks);
   io(a, w.mu);
 }
@@ -246,6 +252,10 @@ struct WorldArchive {
 std::string serialize_world(const World& w) {
   ByteWriter out;
   WorldArchive::io_all(out, const_cast<World&>(w));  // the writer only reads
+  // The trailer: the walls' radii (version 3; bytes of version 2 end before it, all walls flat).
+  std::vector<double> radii;
+  for (const Wall& wall : w.walls) radii.push_back(wall.radius);
+  io(out, radii);
   return std::move(out.out);
 }
 
@@ -254,6 +264,16 @@ void deserialize_world(std::string_view bytes, World& w) {
   next.rules = w.rules;
   ByteReader in{bytes};
   WorldArchive::io_all(in, next);
+  if (in.pos != bytes.size()) {
+    std::vector<double> radii;
+    io(in, radii);
+    check_size(radii.size(), next.walls.size(), "wall radii");
+    for (std::size_t k = 0; k < radii.size(); ++k) {
+      if (!(radii[k] >= 0.0) || !std::isfinite(radii[k]))
+        throw CheckpointError("the World's bytes hold a wall of radius " + std::to_string(radii[k]));
+      next.walls[k].radius = radii[k];
+    }
+  }
   if (in.pos != bytes.size())
     throw CheckpointError("the World's bytes have " + std::to_string(bytes.size() - in.pos) +
                           " bytes left over: another format or another version");

@@ -14,7 +14,7 @@
 namespace bpm2d {
 
 /// Bumped whenever a field is added to, removed from or reordered in the bytes.
-constexpr std::uint32_t kWorldBytesVersion = 2;
+constexpr std::uint32_t kWorldBytesVersion = 3;  ///< 3: the walls' radii as a trailer
 
 /// Every piece of state the step reads or advances: particles, clumps, contacts and the three
 /// bond arrays with their forces and histories, walls, the crack log, joint planes, the time,

@@ -619,8 +619,10 @@ void World::rebuild_neighbours() {
   for (std::size_t w = 0; w < nw; ++w) {
     if (!walls[w].active) continue;
     for (std::size_t i = 0; i < n; ++i) {
-      const double dist = (p.x[i] - walls[w].point).dot(walls[w].normal);
-      if (dist < p.r[i] + skin_) {
+      Vec2 dir;
+      const bool near = walls[w].radius > 0.0 ? walls[w].penetration(p.x[i], p.r[i], dir) > -skin_
+                                              : (p.x[i] - walls[w].point).dot(walls[w].normal) < p.r[i] + skin_;
+      if (near) {
         wall_candidates_[w].push_back(static_cast<std::int32_t>(i));
         wall_mask_[i] |= static_cast<std::uint8_t>(1u << w);
         if (keep_fs) fs[w * n + i] = wall_fs_[w * n + i];
@@ -1028,16 +1030,18 @@ void World::wall_forces(std::int64_t i, Vec2& f, double& m) {
   for (std::size_t wi = 0; wi < nw; ++wi) {
     if (!(wall_mask_[i] & (1u << wi))) continue;
     const Wall& wall = walls[wi];
-    const double pen = p.r[i] - (p.x[i] - wall.point).dot(wall.normal);
+    Vec2 n;
+    const double pen = wall.penetration(p.x[i], p.r[i], n);
     const double fn = pen > 0.0 ? wall.kn * pen : 0.0;
-    wall_fn_[wi * p.size() + i] = fn;
-    f += fn * wall.normal;
+    // The wall's load along its own normal (a jaw's contacts push off its axis).
+    wall_fn_[wi * p.size() + i] = wall.radius > 0.0 ? fn * n.dot(wall.normal) : fn;
+    f += fn * n;
     if (wall.mu > 0.0) {
-      // Incremental shear along t = perp(normal); the contact point is r behind the centre,
+      // Incremental shear along t = perp(n); the contact point is r behind the centre,
       // so its slip velocity is (v - v_wall).t - w r and the force's moment is -r fs.
       double& fs = wall_fs_[wi * p.size() + i];
       if (pen > 0.0) {
-        const Vec2 t = perp(wall.normal);
+        const Vec2 t = perp(n);
         const double slip = (p.v[i] - wall.velocity).dot(t) - p.w[i] * p.r[i];
         const double limit = wall.mu * fn;
         fs = std::clamp(fs - wall.ks * slip * dt, -limit, limit);
@@ -1296,7 +1300,8 @@ double World::strain_energy() const {
   for (std::size_t w = 0; w < walls.size(); ++w)
     if (walls[w].active && walls[w].kn > 0.0)
       for (std::size_t i = 0; i < p.size(); ++i) {
-        const double pen = p.r[i] - (p.x[i] - walls[w].point).dot(walls[w].normal);
+        Vec2 n;
+        const double pen = walls[w].penetration(p.x[i], p.r[i], n);
         if (pen > 0.0) e += 0.5 * walls[w].kn * pen * pen;
       }
   return e;
@@ -1356,8 +1361,11 @@ std::vector<int> World::contact_counts() const {
   }
   for (const Wall& wall : walls)
     if (wall.active)
-      for (std::size_t i = 0; i < p.size(); ++i)
-        if ((p.x[i] - wall.point).dot(wall.normal) < p.r[i]) ++n[i];
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        Vec2 dir;
+        if (wall.radius > 0.0 ? wall.penetration(p.x[i], p.r[i], dir) > 0.0 : (p.x[i] - wall.point).dot(wall.normal) < p.r[i])
+          ++n[i];
+      }
   return n;
 }
 

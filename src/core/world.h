@@ -64,6 +64,23 @@ struct Wall {
   double force = 0.0;     ///< N, normal reaction summed over its contacts in the last step (>= 0)
   double ks = 0.0;        ///< N/m, shear stiffness (used only when mu > 0)
   double mu = 0.0;        ///< Coulomb friction coefficient against particles
+  /// m; 0: a flat wall through `point`. > 0: a concave circular jaw (ISRM's Brazilian jaws) of this
+  /// radius, its deepest point at `point` and its centre at point + radius normal: a particle
+  /// inside the circle is pushed toward the centre where it reaches past the circle. The whole
+  /// circle acts, so it suits a specimen the circle contains (a disk of a smaller radius).
+  double radius = 0.0;
+  /// Particle at x of radius r against this wall: its penetration (> 0: touching) and the unit
+  /// direction the wall pushes it along.
+  double penetration(const Vec2& x, double r, Vec2& n) const {
+    if (radius <= 0.0) {
+      n = normal;
+      return r - (x - point).dot(normal);
+    }
+    const Vec2 d = point + radius * normal - x;
+    const double dist = d.norm();
+    n = dist > 0.0 ? Vec2(d / dist) : normal;
+    return dist + r - radius;
+  }
 };
 
 /// A joint plane (schistosity): the points p with normal.p = offset.

@@ -98,11 +98,37 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
   res.height = ymax - ymin;
   const double kw = world.wall_settings().kn_factor * 2.0 * world.rules.materials.at(0).Ec;
   for (auto& w : world.walls) w.active = false;
-  st.bottom = world.add_wall({Vec2(0, ymin), Vec2(0, 1), Vec2(0, 0), kw});
-  st.top = world.add_wall({Vec2(0, ymax), Vec2(0, -1), Vec2(0, 0), kw});
+  // Flat platens touching the specimen's extremes, or for a Brazilian disk curved jaws of radius
+  // ratio R (R: the disk's radius, the farthest reach of a particle from its box's centre), their
+  // centres on the loaded diameter, each moved up to the first particle it touches.
+  const bool jaws = kind == TestKind::Brazilian && loading.jaw_radius_ratio > 0.0;
+  Vec2 bottom_point(0, ymin), top_point(0, ymax);
+  if (jaws) {
+    const Vec2 centre(0.5 * (xmin + xmax), 0.5 * (ymin + ymax));
+    double disk_r = 0.0;
+    for (std::size_t i = 0; i < n; ++i) disk_r = std::max(disk_r, (world.p.x[i] - centre).norm() + world.p.r[i]);
+    const double jaw_r = loading.jaw_radius_ratio * disk_r;
+    // Particle i touches a jaw whose centre is h along the axis from it when h = sqrt((jaw_r -
+    // r_i)^2 - dx_i^2): the top jaw's centre can come down to the highest of y_i - h, the bottom's
+    // up to the lowest of y_i + h.
+    double top_c = -std::numeric_limits<double>::max(), bottom_c = -top_c;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dx = world.p.x[i].x() - centre.x(), reach = jaw_r - world.p.r[i];
+      const double h = std::sqrt(std::max(0.0, reach * reach - dx * dx));
+      top_c = std::max(top_c, world.p.x[i].y() - h);
+      bottom_c = std::min(bottom_c, world.p.x[i].y() + h);
+    }
+    top_point = Vec2(centre.x(), top_c + jaw_r);
+    bottom_point = Vec2(centre.x(), bottom_c - jaw_r);
+    res.width = 2.0 * disk_r;  // the disk's diameter
+    res.height = top_point.y() - bottom_point.y();  // the jaws' gap
+  }
+  st.bottom = world.add_wall({bottom_point, Vec2(0, 1), Vec2(0, 0), kw});
+  st.top = world.add_wall({top_point, Vec2(0, -1), Vec2(0, 0), kw});
   for (const auto w : {st.bottom, st.top}) {
     world.walls[w].mu = loading.platen_friction;
     world.walls[w].ks = kw / world.rules.materials.at(0).kn_ks;
+    if (jaws) world.walls[w].radius = loading.jaw_radius_ratio * 0.5 * res.width;
   }
   world.invalidate_neighbours();
   world.update_dt();

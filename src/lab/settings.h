@@ -17,6 +17,9 @@ struct LoadingSettings {
   /// Coulomb friction between the platens and the particles (0: frictionless, as in Potyondy and
   /// Cundall 2004). The platens' shear stiffness is their normal stiffness over the matrix kn/ks.
   double platen_friction = 0.0;
+  /// Brazilian test only: 0, flat platens; > 0, curved jaws of this many times the disk's radius
+  /// (ISRM's suggested method: 1.5), so the load spreads over an arc instead of a rim particle.
+  double jaw_radius_ratio = 0.0;
   /// Limits that end a test which would otherwise run on (a loading far too slow, a stop that is
   /// never met): the test stops as failed (TestFailed) with what it has. Generous defaults: 100
   /// times the steps of the slowest committed test (420,550), a day of wall-clock time.
