@@ -6,7 +6,12 @@ add_executable(test_physics test_laws.cpp test_dynamics.cpp test_genesis.cpp tes
                test_clumps.cpp test_loop.cpp test_flaws.cpp
                test_flat_joint.cpp test_thread_governor.cpp)
 target_link_libraries(test_physics PRIVATE bpm2d_lab GTest::gtest_main)
-gtest_discover_tests(test_physics DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+# The measurement definitions on synthetic curves whose answers are known (crack initiation,
+# crack damage and its spread over estimators) are verification checks too.
+gtest_discover_tests(test_physics DISCOVERY_TIMEOUT 60 TEST_FILTER "-Metrics.*:CrackDamageSpread.*"
+                     PROPERTIES LABELS "unit")
+gtest_discover_tests(test_physics DISCOVERY_TIMEOUT 60 TEST_FILTER "Metrics.*:CrackDamageSpread.*"
+                     PROPERTIES LABELS "verification")
 
 # A World's bytes for checkpoints: restored, it goes on bit for bit; bad bytes are refused.
 add_executable(test_checkpoint test_checkpoint.cpp)
