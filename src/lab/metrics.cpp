@@ -11,13 +11,85 @@ namespace bpm2d {
 
 namespace {
 
-/// The samples a crack-count fit uses: first..last, at most ~400 evenly spaced, last included.
-std::vector<std::size_t> fit_grid(std::size_t first, std::size_t last) {
-  const std::size_t stride = std::max<std::size_t>(1, (last - first) / 400);
+/// The samples a crack-count fit uses: first..last, at most ~`points` evenly spaced, last included.
+std::vector<std::size_t> fit_grid(std::size_t first, std::size_t last, std::size_t points = 400) {
+  const std::size_t stride = std::max<std::size_t>(1, (last - first) / points);
   std::vector<std::size_t> idx;
   for (std::size_t i = first; i <= last; i += stride) idx.push_back(i);
   if (idx.back() != last) idx.push_back(last);
   return idx;
+}
+
+/// Suffix sums of a fit's points (x, y in order of x) from point j on: count, sum x, sum x^2,
+/// sum y, sum x y. A ramp max(0, x - x_h) with its hinge at point h is zero up to point h, so every
+/// normal-equation entry of a hinged fit is one of these, O(1) per entry.
+struct SuffixSums {
+  std::vector<double> c0, c1, c2, t0, t1;
+  explicit SuffixSums(const std::vector<double>& x, const std::vector<double>& y) {
+    const std::size_t n = x.size();
+    c0.assign(n + 1, 0.0), c1.assign(n + 1, 0.0), c2.assign(n + 1, 0.0), t0.assign(n + 1, 0.0), t1.assign(n + 1, 0.0);
+    for (std::size_t j = n; j-- > 0;) {
+      c0[j] = c0[j + 1] + 1.0;
+      c1[j] = c1[j + 1] + x[j];
+      c2[j] = c2[j + 1] + x[j] * x[j];
+      t0[j] = t0[j + 1] + y[j];
+      t1[j] = t1[j + 1] + x[j] * y[j];
+    }
+  }
+};
+
+/// The fit with basis 1, x and a ramp at each of the points `hinges` (increasing): its
+/// coefficients (NaN when singular) and the sum of squared residuals less sum y^2 (the same order of
+/// fits as the residuals themselves).
+template <int H>
+Eigen::Matrix<double, H + 2, 1> hinged_fit(const SuffixSums& u, const std::vector<double>& x,
+                                           const std::array<std::size_t, H>& hinges, double& sse_less_yy) {
+  constexpr int n = H + 2;
+  Eigen::Matrix<double, n, n> m;
+  Eigen::Matrix<double, n, 1> rhs;
+  m(0, 0) = u.c0[0];
+  m(0, 1) = u.c1[0];
+  m(1, 1) = u.c2[0];
+  rhs(0) = u.t0[0];
+  rhs(1) = u.t1[0];
+  for (int h = 0; h < H; ++h) {
+    const std::size_t k = hinges[h] + 1;
+    const double xh = x[hinges[h]];
+    m(0, h + 2) = u.c1[k] - xh * u.c0[k];
+    m(1, h + 2) = u.c2[k] - xh * u.c1[k];
+    rhs(h + 2) = u.t1[k] - xh * u.t0[k];
+    for (int g = 0; g <= h; ++g) {  // x_g <= x_h: both ramps are nonzero from point k on
+      const double xg = x[hinges[g]];
+      m(g + 2, h + 2) = u.c2[k] - (xg + xh) * u.c1[k] + xg * xh * u.c0[k];
+    }
+  }
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < r; ++c) m(r, c) = m(c, r);
+  const Eigen::Matrix<double, n, 1> c = m.ldlt().solve(rhs);
+  sse_less_yy = -c.dot(rhs);
+  return c;
+}
+
+/// The points of a crack-count fit from first to last on at most `points` samples, in order of
+/// strain, mapped onto [0, 1] (strain) and [0, 1] (count) for conditioning. False: no strain range.
+bool fit_points(const std::vector<Sample>& s, std::size_t first, std::size_t last, std::size_t points,
+                std::vector<std::size_t>& idx, std::vector<double>& x, std::vector<double>& y) {
+  idx = fit_grid(first, last, points);
+  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
+    return s[a].axial_strain < s[b].axial_strain;
+  });
+  const double e0 = s[idx.front()].axial_strain;
+  const double de = s[idx.back()].axial_strain - e0;
+  const double n0 = static_cast<double>(s[idx.front()].cracks());
+  const double dn = std::max(1.0, static_cast<double>(s[idx.back()].cracks()) - n0);
+  if (!(de > 0.0)) return false;
+  x.resize(idx.size());
+  y.resize(idx.size());
+  for (std::size_t j = 0; j < idx.size(); ++j) {
+    x[j] = (s[idx[j]].axial_strain - e0) / de;
+    y[j] = (static_cast<double>(s[idx[j]].cracks()) - n0) / dn;
+  }
+  return true;
 }
 
 /// z score of "the crack rate from i1 to i2 exceeds the rate from i0 to i1", counting cracks as
@@ -76,59 +148,22 @@ ThreeSegmentFit crack_three_segment_fit(const std::vector<Sample>& s, std::size_
   // The fit's points in order of strain (a platen test's strain only grows, so this is the grid's
   // order), strain mapped onto [0, 1] and counts onto [0, 1] for conditioning: neither changes
   // which hinges fit best, nor the signs of the slope changes.
-  std::vector<std::size_t> idx = fit_grid(first, last);
-  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
-    return s[a].axial_strain < s[b].axial_strain;
-  });
+  std::vector<std::size_t> idx;
+  std::vector<double> x, y;
+  if (!fit_points(s, first, last, 400, idx, x, y)) return f;
   const std::size_t n = idx.size();
-  const double e0 = s[idx.front()].axial_strain;
-  const double de = s[idx.back()].axial_strain - e0;
-  const double n0 = static_cast<double>(s[idx.front()].cracks());
-  const double dn = std::max(1.0, static_cast<double>(s[idx.back()].cracks()) - n0);
-  if (!(de > 0.0)) return f;
-  std::vector<double> x(n), y(n);
-  for (std::size_t j = 0; j < n; ++j) {
-    x[j] = (s[idx[j]].axial_strain - e0) / de;
-    y[j] = (static_cast<double>(s[idx[j]].cracks()) - n0) / dn;
-  }
-  // Suffix sums from point j on: count, sum x, sum x^2, sum y, sum x y. A ramp max(0, x - x_a)
-  // is zero up to point a, so every normal-equation entry is one of these, O(1) per hinge pair.
-  std::vector<double> c0(n + 1, 0.0), c1(n + 1, 0.0), c2(n + 1, 0.0), t0(n + 1, 0.0), t1(n + 1, 0.0);
+  const SuffixSums u(x, y);
   double yy = 0.0;
-  for (std::size_t j = n; j-- > 0;) {
-    c0[j] = c0[j + 1] + 1.0;
-    c1[j] = c1[j + 1] + x[j];
-    c2[j] = c2[j + 1] + x[j] * x[j];
-    t0[j] = t0[j + 1] + y[j];
-    t1[j] = t1[j + 1] + x[j] * y[j];
-    yy += y[j] * y[j];
-  }
+  for (std::size_t j = n; j-- > 0;) yy += y[j] * y[j];
   double best = std::numeric_limits<double>::max();
-  for (std::size_t a = 1; a + 2 < n; ++a) {
-    const double xa = x[a];
-    const std::size_t ka = a + 1;
+  for (std::size_t a = 1; a + 2 < n; ++a)
     for (std::size_t b = a + 1; b + 1 < n; ++b) {
-      const double xb = x[b];
-      const std::size_t kb = b + 1;
       // Basis 1, x, max(0, x - xa), max(0, x - xb): the same fit as the hinge form
       // c0 + c1 (x - xa) + c2 max(0, x - xa) + c3 max(0, x - xb), with the same c2 and c3.
-      Eigen::Matrix4d m;
-      m(0, 0) = c0[0];
-      m(0, 1) = c1[0];
-      m(1, 1) = c2[0];
-      m(0, 2) = c1[ka] - xa * c0[ka];
-      m(1, 2) = c2[ka] - xa * c1[ka];
-      m(2, 2) = c2[ka] - 2.0 * xa * c1[ka] + xa * xa * c0[ka];
-      m(0, 3) = c1[kb] - xb * c0[kb];
-      m(1, 3) = c2[kb] - xb * c1[kb];
-      m(3, 3) = c2[kb] - 2.0 * xb * c1[kb] + xb * xb * c0[kb];
-      m(2, 3) = c2[kb] - (xa + xb) * c1[kb] + xa * xb * c0[kb];
-      for (int r = 0; r < 4; ++r)
-        for (int c = 0; c < r; ++c) m(r, c) = m(c, r);
-      const Eigen::Vector4d rhs(t0[0], t1[0], t1[ka] - xa * t0[ka], t1[kb] - xb * t0[kb]);
-      const Eigen::Vector4d c = m.ldlt().solve(rhs);
+      double sse_less_yy = 0.0;
+      const Eigen::Vector4d c = hinged_fit<2>(u, x, {a, b}, sse_less_yy);
       if (!c.allFinite() || c[2] <= 0.0 || c[3] <= 0.0) continue;  // both bends must accelerate
-      const double sse = yy - c.dot(rhs);
+      const double sse = yy + sse_less_yy;
       if (sse < best) {
         best = sse;
         f.found = true;
@@ -136,87 +171,11 @@ ThreeSegmentFit crack_three_segment_fit(const std::vector<Sample>& s, std::size_
         f.second_hinge = idx[b];
       }
     }
-  }
   if (f.found) f.first_rise_z = rate_rise_z(s, idx.front(), f.first_hinge, f.second_hinge);
   return f;
 }
 
 namespace {
-
-/// Suffix sums of a fit's points (x, y in order of x) from point j on: count, sum x, sum x^2,
-/// sum y, sum x y. A ramp max(0, x - x_h) with its hinge at point h is zero up to point h, so every
-/// normal-equation entry of a hinged fit is one of these, O(1) per entry.
-struct SuffixSums {
-  std::vector<double> c0, c1, c2, t0, t1;
-  explicit SuffixSums(const std::vector<double>& x, const std::vector<double>& y) {
-    const std::size_t n = x.size();
-    c0.assign(n + 1, 0.0), c1.assign(n + 1, 0.0), c2.assign(n + 1, 0.0), t0.assign(n + 1, 0.0), t1.assign(n + 1, 0.0);
-    for (std::size_t j = n; j-- > 0;) {
-      c0[j] = c0[j + 1] + 1.0;
-      c1[j] = c1[j + 1] + x[j];
-      c2[j] = c2[j + 1] + x[j] * x[j];
-      t0[j] = t0[j + 1] + y[j];
-      t1[j] = t1[j + 1] + x[j] * y[j];
-    }
-  }
-};
-
-/// The fit with basis 1, x and a ramp at each of the points `hinges` (increasing): its
-/// coefficients (NaN when singular) and the sum of squared residuals less sum y^2 (the same order of
-/// fits as the residuals themselves).
-template <int H>
-Eigen::Matrix<double, H + 2, 1> hinged_fit(const SuffixSums& u, const std::vector<double>& x,
-                                           const std::array<std::size_t, H>& hinges, double& sse_less_yy) {
-  constexpr int n = H + 2;
-  Eigen::Matrix<double, n, n> m;
-  Eigen::Matrix<double, n, 1> rhs;
-  m(0, 0) = u.c0[0];
-  m(0, 1) = u.c1[0];
-  m(1, 1) = u.c2[0];
-  rhs(0) = u.t0[0];
-  rhs(1) = u.t1[0];
-  for (int h = 0; h < H; ++h) {
-    const std::size_t k = hinges[h] + 1;
-    const double xh = x[hinges[h]];
-    m(0, h + 2) = u.c1[k] - xh * u.c0[k];
-    m(1, h + 2) = u.c2[k] - xh * u.c1[k];
-    rhs(h + 2) = u.t1[k] - xh * u.t0[k];
-    for (int g = 0; g <= h; ++g) {  // x_g <= x_h: both ramps are nonzero from point k on
-      const double xg = x[hinges[g]];
-      m(g + 2, h + 2) = u.c2[k] - (xg + xh) * u.c1[k] + xg * xh * u.c0[k];
-    }
-  }
-  for (int r = 0; r < n; ++r)
-    for (int c = 0; c < r; ++c) m(r, c) = m(c, r);
-  const Eigen::Matrix<double, n, 1> c = m.ldlt().solve(rhs);
-  sse_less_yy = -c.dot(rhs);
-  return c;
-}
-
-/// The points of a crack-count fit from first to last on at most `points` samples, in order of
-/// strain, mapped onto [0, 1] (strain) and [0, 1] (count) for conditioning. False: no strain range.
-bool fit_points(const std::vector<Sample>& s, std::size_t first, std::size_t last, std::size_t points,
-                std::vector<std::size_t>& idx, std::vector<double>& x, std::vector<double>& y) {
-  const std::size_t stride = std::max<std::size_t>(1, (last - first) / points);
-  idx.clear();
-  for (std::size_t i = first; i <= last; i += stride) idx.push_back(i);
-  if (idx.back() != last) idx.push_back(last);
-  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
-    return s[a].axial_strain < s[b].axial_strain;
-  });
-  const double e0 = s[idx.front()].axial_strain;
-  const double de = s[idx.back()].axial_strain - e0;
-  const double n0 = static_cast<double>(s[idx.front()].cracks());
-  const double dn = std::max(1.0, static_cast<double>(s[idx.back()].cracks()) - n0);
-  if (!(de > 0.0)) return false;
-  x.resize(idx.size());
-  y.resize(idx.size());
-  for (std::size_t j = 0; j < idx.size(); ++j) {
-    x[j] = (s[idx[j]].axial_strain - e0) / de;
-    y[j] = (static_cast<double>(s[idx[j]].cracks()) - n0) / dn;
-  }
-  return true;
-}
 
 /// The crack counts' variance over their mean against the hinged fit with its bends at the
 /// samples `bends` (increasing; dispersion of CrackDamageSpread), on the fit's own points.
