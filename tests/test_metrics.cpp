@@ -208,7 +208,7 @@ TEST(CrackDamageSpread, OverdispersedCountsAsMeasured) {
   // tell less. Measured when the verdict was fixed: the convex curve read a single onset in 7 of
   // 20; one knee in 18, each within 2 MPa of the knee; two knees in 13, 11 of them within 2 MPa of
   // the first knee (the other two 2.2 and 3 MPa off). These bounds hold that behaviour; the
-  // weakness is reported with the verdict (docs/crack_damage.md).
+  // weakness is reported with the verdict (src/lab/README.md).
   EXPECT_LE(verdicts(convex_rate, 5.0, 0.0).single, 8);
   const Verdicts one = verdicts(one_knee_rate, 5.0, 45.0), two = verdicts(two_knee_rate, 5.0, 40.0);
   EXPECT_GE(one.near_knee, 17);

@@ -157,7 +157,7 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   j["crack_initiation_over_peak"] = m.over_peak(m.crack_initiation);
   j["crack_damage_over_peak"] = m.over_peak(m.crack_damage);
   j["crack_damage_two_segment_over_peak"] = m.over_peak(m.crack_damage_two_segment);
-  // How much the crack-damage reading owes to its estimator (lab/metrics.h, docs/crack_damage.md).
+  // How much the crack-damage reading owes to its estimator (lab/metrics.h, src/lab/README.md, "Crack damage").
   const CrackDamageSpread spread = crack_damage_spread(r.series, m);
   j["crack_damage_estimator_range_MPa"] = {spread.low / 1e6, spread.high / 1e6};
   j["crack_damage_estimator_range_over_peak"] = {m.over_peak(spread.low), m.over_peak(spread.high)};

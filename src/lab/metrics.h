@@ -96,7 +96,7 @@ struct FourSegmentFit {
 inline constexpr std::size_t kFourSegmentGridPoints = 60;
 FourSegmentFit crack_four_segment_fit(const std::vector<Sample>& series, std::size_t first, std::size_t last);
 
-/// How much the crack-damage reading owes to the estimator (docs/crack_damage.md). The
+/// How much the crack-damage reading owes to the estimator (README.md here, "Crack damage"). The
 /// definitions were fixed on synthetic curves (tests/test_metrics.cpp) before they were applied to
 /// any run.
 ///  - First bends: the two-segment hinge, the first bend of the three-segment fit and that of the
