@@ -45,9 +45,10 @@ struct ElasticDisk {
   World w;
   Vec2 centre;
   double R = 0.0, nominal = 0.0;
-  explicit ElasticDisk(std::uint64_t seed) {
+  explicit ElasticDisk(std::uint64_t seed, double arc_deg = 0.0) {
     Scenario s = builtin_scenario("biotite_brazilian");
     s.seed = seed;
+    s.loading.loading_arc_deg = arc_deg;
     s.material.pb_tensile = {1e12, 0.0};
     s.material.pb_shear = {1e12, 0.0};
     s.step.threads = 2;
@@ -83,6 +84,70 @@ TEST(Brazilian, TheWholeDiskCarriesTheMeanStressOfItsLoads) {
               m.yy * scale / 1e6, -2.0 * d.nominal / 1e6);
   EXPECT_NEAR(m.yy * scale / (-2.0 * d.nominal), 1.0, 0.03);
   EXPECT_LT(std::fabs(m.xx * scale), 0.03 * 2.0 * d.nominal);
+}
+
+TEST(Brazilian, LoadingArcsMeasureTheLoadTheDiskCarries) {
+  // The same equilibrium with the load entering through held rim particles over 20 deg arcs: the
+  // forces the disk exerts on the held particles, times their positions, are the disk's pairs' sum
+  // of f (x) l (its mean stress times its area). The held particles keep their prescribed motion:
+  // nothing across the axis, no spin, so the disk cannot drift. Their centres lie a particle
+  // inside the rim, so the mean stress is below the nominal's -2P / (pi R) by about r / R.
+  const ElasticDisk d(1, 20.0);
+  ASSERT_GE(d.nominal, 1e6);
+  ASSERT_EQ(d.w.cracks.size(), 0u);
+  const double big = 1.5 * d.R;
+  const PlaneStress m = measurement_circle_stress(d.w, d.centre, big);
+  const double area = std::numbers::pi * big * big;
+  double exx = 0.0, eyy = 0.0;
+  int held = 0;
+  for (std::size_t i = 0; i < d.w.p.size(); ++i)
+    if (d.w.p.fixed[i] == 7) {
+      ++held;
+      exx -= d.w.p.f[i].x() * (d.w.p.x[i] - d.centre).x() / area;
+      eyy -= d.w.p.f[i].y() * (d.w.p.x[i] - d.centre).y() / area;
+      EXPECT_EQ(d.w.p.v[i].x(), 0.0);
+      EXPECT_EQ(d.w.p.w[i], 0.0);
+    }
+  std::printf("arcs of 20 deg, %d held particles: sigma_xx %.4g MPa, sigma_yy %.4g MPa; from the arcs' forces %.4g "
+              "and %.4g; nominal -2P / (pi R) %.4g\n",
+              held, m.xx / 1e6, m.yy / 1e6, exx / 1e6, eyy / 1e6, -2.0 * d.nominal / 1e6 * d.R * d.R / (big * big));
+  EXPECT_GE(held, 4);
+  EXPECT_NEAR(m.yy / eyy, 1.0, 0.01);
+  EXPECT_LT(std::fabs(m.xx - exx), 0.01 * std::fabs(eyy));
+  EXPECT_NEAR(m.yy / (-2.0 * d.nominal * d.R * d.R / (big * big)), 1.0, 0.06);
+}
+
+TEST(Brazilian, SplitVerdictNeedsACrackAlongTheWholeLoadedDiameter) {
+  // A disk of diameter 60 at the origin; the band is |x| <= 10, the thirds split y at -10 and 10.
+  auto crack = [](std::int64_t step, double x, double y) {
+    CrackEvent c;
+    c.step = step;
+    c.position = Vec2(x, y);
+    return c;
+  };
+  std::vector<CrackEvent> log;
+  for (int k = -5; k <= 5; ++k) log.push_back(crack(10 + k + 5, 2.0, 5.0 * k));  // a split, y from -25 to 25
+  log.push_back(crack(5, 25.0, 0.0));                                               // before the peak: not counted
+  BrazilianSplit s = brazilian_split(log, 9, Vec2(0, 0), 60.0);
+  EXPECT_EQ(s.cracks, 11);
+  EXPECT_DOUBLE_EQ(s.band_fraction, 1.0);
+  EXPECT_EQ(s.band_bottom, 3);  // y = -25, -20, -15
+  EXPECT_EQ(s.band_centre, 5);  // y = -10 ... 10
+  EXPECT_EQ(s.band_top, 3);
+  EXPECT_TRUE(s.through_centre);
+  // Crushed at the top support: the band holds them, but the lower thirds hold none.
+  std::vector<CrackEvent> crushed;
+  for (int k = 0; k < 8; ++k) crushed.push_back(crack(20 + k, 1.0 * k - 4.0, 24.0 + 0.5 * k));
+  s = brazilian_split(crushed, 0, Vec2(0, 0), 60.0);
+  EXPECT_EQ(s.band_top, 8);
+  EXPECT_FALSE(s.through_centre);
+  // Cracks along the diameter but most of them off the band: no split either.
+  std::vector<CrackEvent> wide = log;
+  for (int k = 0; k < 12; ++k) wide.push_back(crack(30 + k, 15.0 + k, 0.0));
+  s = brazilian_split(wide, 9, Vec2(0, 0), 60.0);
+  EXPECT_LT(s.band_fraction, 0.5);
+  EXPECT_FALSE(s.through_centre);
+  EXPECT_FALSE(brazilian_split({}, 0, Vec2(0, 0), 60.0).through_centre);
 }
 
 TEST(Brazilian, ElasticDisksHaveTheCentreStressOfTwoPointLoads) {

@@ -85,6 +85,7 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.loading.record_every, b.loading.record_every);
   EXPECT_EQ(a.loading.platen_friction, b.loading.platen_friction);
   EXPECT_EQ(a.loading.jaw_radius_ratio, b.loading.jaw_radius_ratio);
+  EXPECT_EQ(a.loading.loading_arc_deg, b.loading.loading_arc_deg);
   EXPECT_EQ(a.reference.lab_peak, b.reference.lab_peak);
   EXPECT_EQ(a.reference.lab_crack_damage_over_peak, b.reference.lab_crack_damage_over_peak);
   EXPECT_EQ(a.reference.paper_crack_damage_over_peak, b.reference.paper_crack_damage_over_peak);
@@ -261,6 +262,18 @@ TEST(Scenario, CurvedJawsAreForABrazilianDiskAndWiderThanIt) {
       << error_of(disk + "jaw_radius_ratio = 1.0\n");
   EXPECT_NE(error_of("[test]\njaw_radius_ratio = 1.5\n").find("curved jaws load a Brazilian disk"), std::string::npos);
   EXPECT_NO_THROW(load_scenario_string(disk + "jaw_radius_ratio = 1.5\n", "x.toml"));
+}
+
+TEST(Scenario, LoadingArcsAreForABrazilianDiskWithoutJaws) {
+  const std::string disk = "[specimen]\nshape = \"disk\"\n[test]\nkind = \"brazilian\"\n";
+  EXPECT_NE(error_of(disk + "jaw_radius_ratio = 1.5\nloading_arc_deg = 10\n")
+                .find("x.toml:6:1: key 'test.loading_arc_deg' = 10: a Brazilian disk is loaded by jaws or by arcs"),
+            std::string::npos)
+      << error_of(disk + "jaw_radius_ratio = 1.5\nloading_arc_deg = 10\n");
+  EXPECT_NE(error_of("[test]\nloading_arc_deg = 10\n").find("loading arcs load a Brazilian disk"), std::string::npos);
+  EXPECT_NE(error_of(disk + "loading_arc_deg = 120\n").find("key 'test.loading_arc_deg' must be in [0, 90], got 120"),
+            std::string::npos);
+  EXPECT_NO_THROW(load_scenario_string(disk + "loading_arc_deg = 10\n", "x.toml"));
 }
 
 TEST(Scenario, SyntaxErrorHasLine) {

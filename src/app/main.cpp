@@ -33,11 +33,17 @@ void print_report(const RunReport& r) {
   std::printf("test: %lld steps of %.3g s, stopped at %s (%.1f s)\n",
               static_cast<long long>(r.test.steps), r.test.dt, r.test.stop_reason.c_str(),
               r.test_seconds);
-  if (r.test.kind == TestKind::Brazilian)
+  if (r.test.kind == TestKind::Brazilian) {
     std::printf("tensile strength %.2f MPa\n", r.test.tensile_strength / 1e6);
-  else
+    const BrazilianSplit& sp = r.test.split;
+    std::printf("failure: %s (%lld cracks after the peak, %.0f %% within D/6 of the loaded diameter; by third %lld / %lld / %lld)\n",
+                sp.through_centre ? "split through the centre" : "no split through the centre",
+                static_cast<long long>(sp.cracks), 100.0 * sp.band_fraction, static_cast<long long>(sp.band_bottom),
+                static_cast<long long>(sp.band_centre), static_cast<long long>(sp.band_top));
+  } else {
     std::printf("E %.2f GPa, Poisson's ratio %.3f, peak %.2f MPa at axial strain %.4f %%\n",
                 m.youngs_modulus / 1e9, m.poisson_ratio, m.peak_stress / 1e6, 100 * m.peak_strain);
+  }
   std::printf("crack initiation %.2f MPa (%.1f %% of peak), crack damage %.2f MPa (%.1f %%; two-segment "
               "hinge %.1f %%), volumetric reversal %.2f MPa\n",
               m.crack_initiation / 1e6, 100 * m.over_peak(m.crack_initiation), m.crack_damage / 1e6,

@@ -186,7 +186,13 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   j["cracks_tension"] = m.cracks_tension;
   j["cracks_shear"] = m.cracks_shear;
   j["post_peak_drop_seen"] = m.has_peak;
-  if (r.kind == TestKind::Brazilian) j["tensile_strength_MPa"] = r.tensile_strength / 1e6;
+  if (r.kind == TestKind::Brazilian) {
+    j["tensile_strength_MPa"] = r.tensile_strength / 1e6;
+    j["brazilian_split"] = {{"cracks_after_peak", r.split.cracks},
+                            {"band_fraction", r.split.band_fraction},
+                            {"band_cracks_by_third", {r.split.band_bottom, r.split.band_centre, r.split.band_top}},
+                            {"through_centre", r.split.through_centre}};
+  }
   j["clumped_fraction"] = w.clumped_fraction();
   j["clumps"] = w.clumps.size();
   j["joint_planes"] = w.joint_planes.size();
@@ -223,6 +229,11 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
        "ambiguous and crack_damage_MPa is a property of its estimator"},
       {"crack_damage_spread", "each estimator at each sampling (null: no fit), the counts' dispersion (variance / "
                               "mean), and the single onset's stress (null: none)"}};
+  if (r.kind == TestKind::Brazilian)
+    j["definitions"]["brazilian_split"] =
+        "the cracks after the peak sample; the fraction of them within D/6 of the loaded diameter (the band); the "
+        "band's cracks in the bottom, middle and top thirds of that diameter; through_centre: at least half in the "
+        "band and each third holding one";
   // A value no elastic solid can have is named here rather than left to pass for a result (the
   // key is absent when there is none). A number that is not finite is written as null by JSON.
   std::vector<std::string> implausible;

@@ -152,6 +152,13 @@ void check_whole(ScenarioKeysRead& r) {
                                 (brazilian ? ": a jaw must be wider than the disk it holds (0: flat platens, or above 1; ISRM: 1.5)"
                                            : ": curved jaws load a Brazilian disk; a uniaxial test has flat platens (0)")});
   }
+  const double arc = s.loading.loading_arc_deg;
+  if (arc > 0.0 && (!brazilian || jaw > 0.0)) {
+    const SourcePlace at = first_given(r, {"test.loading_arc_deg"});
+    r.issues.push_back({at, "key 'test.loading_arc_deg' = " + significant(arc) +
+                                (brazilian ? ": a Brazilian disk is loaded by jaws or by arcs, not both (test.jaw_radius_ratio = 0)"
+                                           : ": loading arcs load a Brazilian disk; a uniaxial test has flat platens (0)")});
+  }
 }
 
 }  // namespace

@@ -537,6 +537,11 @@ std::vector<KeySpec> build_schema() {
                        "Brazilian test: 0, flat platens; > 1, curved jaws of this radius over the disk's (ISRM: 1.5)",
                        BPM2D_FIELD(loading.jaw_radius_ratio)));
   t.back().hint = "a jaw must be wider than the disk it holds: 0 (flat) or above 1; ISRM suggests 1.5";
+  t.push_back(real_key("test.loading_arc_deg", "deg", 0, between('[', 0, 90, ']'),
+                       "Brazilian test: 0, platens or jaws; > 0, the disk's rim particles within half this angle of "
+                       "the loaded diameter are held and moved as loading arcs",
+                       BPM2D_FIELD(loading.loading_arc_deg)));
+  t.back().hint = "ISRM's jaws touch a disk over about 10 deg at failure; 0 loads it with platens or jaws";
   t.push_back(integer_key("test.record_every", at_least(1), "steps between samples of the time series",
                           BPM2D_FIELD(loading.record_every)));
   t.push_back(integer_key("test.max_steps", at_least(1),

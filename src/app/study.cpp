@@ -196,7 +196,8 @@ StudySpec load_study(const std::filesystem::path& file) {
       "crack_damage_over_peak", "crack_damage_two_segment_over_peak",
       "cracks_at_peak", "cracks_tension", "cracks_shear", "tensile_strength_MPa",
       "clumped_fraction", "tension_crack_fraction", "crack_damage_estimator_low_over_peak",
-      "crack_damage_estimator_high_over_peak", "crack_damage_single_onset", "crack_damage_volumetric_over_peak"};
+      "crack_damage_estimator_high_over_peak", "crack_damage_single_onset", "crack_damage_volumetric_over_peak",
+      "brazilian_split_through_centre", "brazilian_split_band_fraction"};
   for (const auto& m : spec.metrics)
     if (std::find(numeric.begin(), numeric.end(), m) == numeric.end())
       fail(where(spec.source, st->get("metrics")->source()) + "unknown metric '" + m + "'");
@@ -408,6 +409,13 @@ double metric_of(const nlohmann::json& j, const std::string& m) {
     return range != j.end() ? (*range)[m == "crack_damage_estimator_low_over_peak" ? 0 : 1].get<double>() : std::nan("");
   if (m == "crack_damage_single_onset")
     return j.contains(m) ? (j[m].get<bool>() ? 1.0 : 0.0) : std::nan("");
+  // The Brazilian disk's failure (summary.json's brazilian_split): the verdict as 0 or 1, the band's share.
+  if (const auto split = j.find("brazilian_split");
+      m == "brazilian_split_through_centre" || m == "brazilian_split_band_fraction") {
+    if (split == j.end()) return std::nan("");
+    return m == "brazilian_split_band_fraction" ? (*split)["band_fraction"].get<double>()
+                                                : ((*split)["through_centre"].get<bool>() ? 1.0 : 0.0);
+  }
   if (m == "crack_damage_volumetric_over_peak")
     return j.contains("crack_damage_volumetric_MPa") && j.value("peak_strength_MPa", 0.0) > 0.0
                ? j["crack_damage_volumetric_MPa"].get<double>() / j["peak_strength_MPa"].get<double>()

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 #include "core/bytes.h"
 #include "lab/format.h"
@@ -96,17 +97,24 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
   }
   res.width = xmax - xmin;
   res.height = ymax - ymin;
+  res.centre = Vec2(0.5 * (xmin + xmax), 0.5 * (ymin + ymax));
   const double kw = world.wall_settings().kn_factor * 2.0 * world.rules.materials.at(0).Ec;
   for (auto& w : world.walls) w.active = false;
-  // Flat platens touching the specimen's extremes, or for a Brazilian disk curved jaws of radius
+  // Flat platens touching the specimen's extremes; for a Brazilian disk, curved jaws of radius
   // ratio R (R: the disk's radius, the farthest reach of a particle from its box's centre), their
-  // centres on the loaded diameter, each moved up to the first particle it touches.
+  // centres on the loaded diameter, each moved up to the first particle it touches; or loading
+  // arcs of the disk's own rim particles, the walls marking their travel.
   const bool jaws = kind == TestKind::Brazilian && loading.jaw_radius_ratio > 0.0;
+  const bool arcs = kind == TestKind::Brazilian && loading.loading_arc_deg > 0.0;
+  if (jaws && arcs)
+    throw std::invalid_argument("test.jaw_radius_ratio and test.loading_arc_deg both set: a Brazilian disk is "
+                                "loaded by jaws or by arcs, not both");
   Vec2 bottom_point(0, ymin), top_point(0, ymax);
-  if (jaws) {
-    const Vec2 centre(0.5 * (xmin + xmax), 0.5 * (ymin + ymax));
-    double disk_r = 0.0;
+  const Vec2 centre = res.centre;
+  double disk_r = 0.0;
+  if (jaws)
     for (std::size_t i = 0; i < n; ++i) disk_r = std::max(disk_r, (world.p.x[i] - centre).norm() + world.p.r[i]);
+  if (jaws) {
     const double jaw_r = loading.jaw_radius_ratio * disk_r;
     // Particle i touches a jaw whose centre is h along the axis from it when h = sqrt((jaw_r -
     // r_i)^2 - dx_i^2): the top jaw's centre can come down to the highest of y_i - h, the bottom's
@@ -123,12 +131,52 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
     res.width = 2.0 * disk_r;  // the disk's diameter
     res.height = top_point.y() - bottom_point.y();  // the jaws' gap
   }
+  if (arcs) {
+    // Each arc: the particles at most half its angle from the loaded (vertical) diameter on its
+    // side whose reach from the centre is within the largest radius of the farthest one there (the
+    // rim layer of that sector; a cut disk is round only to about a particle).
+    const double half = 0.5 * loading.loading_arc_deg * std::numbers::pi / 180.0;
+    auto in_sector = [&](std::size_t i, bool top) {
+      const Vec2 d = world.p.x[i] - centre;
+      return (d.y() > 0.0) == top && std::atan2(std::fabs(d.x()), std::fabs(d.y())) <= half;
+    };
+    for (const bool top : {false, true}) {
+      double far = 0.0;
+      for (std::size_t i = 0; i < n; ++i)
+        if (in_sector(i, top)) far = std::max(far, (world.p.x[i] - centre).norm() + world.p.r[i]);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!in_sector(i, top) || (world.p.x[i] - centre).norm() + world.p.r[i] < far - world.rmax()) continue;
+        if (world.p.clump[i] >= 0)
+          throw std::invalid_argument("test.loading_arc_deg = " + significant(loading.loading_arc_deg) +
+                                      ": a loading arc would hold a member of a clump (a rigid grain moves as "
+                                      "one body): load this disk with platens or jaws");
+        (top ? st.arc_top : st.arc_bottom).push_back(static_cast<std::int32_t>(i));
+      }
+    }
+    if (st.arc_top.empty() || st.arc_bottom.empty())
+      throw std::invalid_argument("test.loading_arc_deg = " + significant(loading.loading_arc_deg) +
+                                  ": no rim particle within half that angle of the loaded diameter: widen the arc");
+    for (const auto* arc : {&st.arc_bottom, &st.arc_top})
+      for (const auto i : *arc) {
+        world.p.fixed[i] = 7;  // x, y and rotation prescribed
+        world.p.v[i] = Vec2(0, 0);
+        world.p.w[i] = 0.0;
+      }
+    // The walls mark the arcs' outer reach along the axis; the width stays the disk's extent.
+    double top_y = -std::numeric_limits<double>::max(), bottom_y = -top_y;
+    for (const auto i : st.arc_top) top_y = std::max(top_y, world.p.x[i].y() + world.p.r[i]);
+    for (const auto i : st.arc_bottom) bottom_y = std::min(bottom_y, world.p.x[i].y() - world.p.r[i]);
+    top_point = Vec2(centre.x(), top_y);
+    bottom_point = Vec2(centre.x(), bottom_y);
+    res.height = top_y - bottom_y;
+  }
   st.bottom = world.add_wall({bottom_point, Vec2(0, 1), Vec2(0, 0), kw});
   st.top = world.add_wall({top_point, Vec2(0, -1), Vec2(0, 0), kw});
   for (const auto w : {st.bottom, st.top}) {
     world.walls[w].mu = loading.platen_friction;
     world.walls[w].ks = kw / world.rules.materials.at(0).kn_ks;
     if (jaws) world.walls[w].radius = loading.jaw_radius_ratio * 0.5 * res.width;
+    if (arcs) world.walls[w].active = false;
   }
   world.invalidate_neighbours();
   world.update_dt();
@@ -170,6 +218,8 @@ bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSetting
   const double v = st.control.platen_velocity * (st.ramp_time > 0.0 ? std::min(1.0, t / st.ramp_time) : 1.0);
   world.walls[bottom].velocity = Vec2(0, v);
   world.walls[top].velocity = Vec2(0, -v);
+  for (const auto i : st.arc_bottom) world.p.v[i] = Vec2(0, v);
+  for (const auto i : st.arc_top) world.p.v[i] = Vec2(0, -v);
   try {
     world.run(loading.record_every);
   } catch (const AssemblyBlewUp& e) {
@@ -182,7 +232,14 @@ bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSetting
   const double gap = world.walls[top].point.y() - world.walls[bottom].point.y();
   s.axial_strain = (st.h0 - gap) / st.h0;
   s.lateral_strain = LateralGauge::strain(world, st.gauge_left, st.gauge_right, st.gauge_width0);
-  s.platen_force = 0.5 * (world.walls[top].force + world.walls[bottom].force);
+  if (st.arc_top.empty()) {
+    s.platen_force = 0.5 * (world.walls[top].force + world.walls[bottom].force);
+  } else {  // the disk pushes the top arc up and the bottom arc down
+    double up = 0.0, down = 0.0;
+    for (const auto i : st.arc_top) up += world.p.f[i].y();
+    for (const auto i : st.arc_bottom) down -= world.p.f[i].y();
+    s.platen_force = 0.5 * (up + down);
+  }
   s.axial_stress = s.platen_force * st.force_to_stress;
   // The crack log only grows during the test: count the new entries since the last sample.
   for (; st.counted < world.cracks.size(); ++st.counted)
@@ -258,7 +315,28 @@ PlatenTestResult finish_platen_test(const World& world, PlatenTestState& st) {
     if (!(ratio <= res.kinetic_energy_ratio_max)) res.kinetic_energy_ratio_max = ratio;  // NaN: the first
   }
   res.tensile_strength = res.kind == TestKind::Brazilian ? res.metrics.peak_stress : 0.0;
+  if (res.kind == TestKind::Brazilian && !res.series.empty())
+    res.split = brazilian_split(world.cracks, res.start_step + res.series[res.metrics.peak_index].step, res.centre,
+                                res.width);
   return res;
+}
+
+BrazilianSplit brazilian_split(const std::vector<CrackEvent>& cracks, std::int64_t after_step, Vec2 centre,
+                               double diameter) {
+  BrazilianSplit s;
+  std::int64_t band = 0;
+  const double sixth = diameter / 6.0;
+  for (const CrackEvent& c : cracks) {
+    if (c.step <= after_step) continue;
+    ++s.cracks;
+    const Vec2 d = c.position - centre;
+    if (std::fabs(d.x()) > sixth) continue;
+    ++band;
+    (d.y() < -sixth ? s.band_bottom : d.y() > sixth ? s.band_top : s.band_centre)++;
+  }
+  s.band_fraction = s.cracks > 0 ? static_cast<double>(band) / static_cast<double>(s.cracks) : 0.0;
+  s.through_centre = s.cracks > 0 && 2 * band >= s.cracks && s.band_bottom > 0 && s.band_centre > 0 && s.band_top > 0;
+  return s;
 }
 
 template <class A>
@@ -272,10 +350,10 @@ namespace {
 /// The one list of a platen test's state in its bytes (the metrics are computed at its end).
 template <class A>
 void io_state(A& a, PlatenTestState& st) {
-  constexpr std::uint32_t kVersion = 2;  // 2: kinetic_energy_ratio
+  constexpr std::uint32_t kVersion = 3;  // 2: kinetic_energy_ratio; 3: loading arcs
   std::uint32_t version = kVersion;
   io(a, version);
-  if (version != kVersion)
+  if (version != kVersion && version != 2)
     throw CheckpointError("a platen test's bytes of version " + std::to_string(version) + ", not " +
                           std::to_string(kVersion));
   PlatenTestResult& r = st.res;
@@ -286,6 +364,7 @@ void io_state(A& a, PlatenTestState& st) {
   io(a, st.h0), io(a, st.ramp_time), io(a, st.force_to_stress);
   io(a, st.control.platen_velocity), io(a, st.control.stop), io(a, st.control.stop_reason);
   io(a, st.peak), io(a, st.peak_strain), io(a, st.counted), io(a, st.tension), io(a, st.shear);
+  if (version >= 3) io(a, st.arc_bottom), io(a, st.arc_top), io(a, r.centre);
   for (const auto& [k, ratio] : r.kinetic_energy_ratio)
     if (k < 0 || static_cast<std::size_t>(k) >= r.series.size())
       throw CheckpointError("a platen test's bytes name sample " + std::to_string(k) + " of " +

@@ -15,12 +15,32 @@
 
 namespace bpm2d {
 
+/// Where a Brazilian disk failed (a definition fixed before it judged any run): the cracks logged
+/// after the peak sample (the failure that brings the load down), the fraction of them within a
+/// band of a sixth of the diameter either side of the loaded diameter (its middle third), and how
+/// many of those lie in each third of that diameter. The disk split through its centre when at
+/// least half of them lie in the band and each third holds at least one: a crack that runs the
+/// loaded diameter, not a disk crushed at one support.
+struct BrazilianSplit {
+  std::int64_t cracks = 0;                 ///< cracks after the peak sample
+  double band_fraction = 0.0;              ///< of those, within D / 6 of the loaded diameter
+  std::int64_t band_bottom = 0, band_centre = 0, band_top = 0;  ///< band cracks by third (of D)
+  bool through_centre = false;
+};
+
+/// The BrazilianSplit of `cracks` (the world's log) after world step `after_step`, for a disk of
+/// diameter `diameter` centred at `centre`, loaded along the vertical.
+BrazilianSplit brazilian_split(const std::vector<CrackEvent>& cracks, std::int64_t after_step, Vec2 centre,
+                               double diameter);
+
 struct PlatenTestResult {
   TestKind kind = TestKind::Uniaxial;
   std::vector<Sample> series;
   Metrics metrics;
   double width = 0.0;            ///< m, specimen extent across the loading direction at the start
   double height = 0.0;           ///< m, initial platen gap
+  Vec2 centre{0.0, 0.0};         ///< m, the middle of the specimen's extent at the start
+  BrazilianSplit split;          ///< Brazilian: where the disk failed (computed at the end)
   double tensile_strength = 0.0; ///< Pa, Brazilian: 2 F_peak / (pi D t)
   double dt = 0.0;               ///< s, time step used
   /// The largest dt / critical_dt_now() met during loading (every tenth sample and the last):
@@ -75,6 +95,10 @@ struct PlatenTestState {
   PlatenTestResult res;                   ///< the samples so far and what the test set up
   std::int32_t bottom = 0, top = 0;       ///< the platens' indices in World::walls
   std::vector<std::int32_t> gauge_left, gauge_right;  ///< lateral gauge particles
+  /// Brazilian loading arcs (LoadingSettings::loading_arc_deg): the held rim particles, empty when
+  /// platens load the specimen. With arcs the two walls are inactive and move with the arcs, so
+  /// their gap is still the axial measure.
+  std::vector<std::int32_t> arc_bottom, arc_top;
   double gauge_width0 = 0.0;              ///< m, the gauges' initial distance
   double h0 = 0.0;                        ///< m, initial platen gap
   double ramp_time = 0.0;                 ///< s, of the platens' start-up ramp

@@ -20,6 +20,12 @@ struct LoadingSettings {
   /// Brazilian test only: 0, flat platens; > 0, curved jaws of this many times the disk's radius
   /// (ISRM's suggested method: 1.5), so the load spreads over an arc instead of a rim particle.
   double jaw_radius_ratio = 0.0;
+  /// Brazilian test only: 0, the platens (flat or jaws) load the disk; > 0, deg, loading arcs: the
+  /// disk's rim particles within half this angle of the loaded diameter, top and bottom, are held
+  /// (PFC's fix on x, y and rotation) and moved at the platen velocity, keeping their bonds to the
+  /// disk, so the load enters over an arc of this angle and the disk has no rigid-body mode to
+  /// drift in. The load is the force the disk exerts on each arc.
+  double loading_arc_deg = 0.0;
   /// Limits that end a test which would otherwise run on (a loading far too slow, a stop that is
   /// never met): the test stops as failed (TestFailed) with what it has. Generous defaults: 100
   /// times the steps of the slowest committed test (420,550), a day of wall-clock time.
