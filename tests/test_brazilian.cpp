@@ -49,6 +49,7 @@ struct ElasticDisk {
     Scenario s = builtin_scenario("biotite_brazilian");
     s.seed = seed;
     s.loading.loading_arc_deg = arc_deg;
+    s.loading.platen_velocity = 0.02;  // elastic: the closed forms hold at the faster loading
     s.material.pb_tensile = {1e12, 0.0};
     s.material.pb_shear = {1e12, 0.0};
     s.step.threads = 2;
@@ -115,6 +116,25 @@ TEST(Brazilian, LoadingArcsMeasureTheLoadTheDiskCarries) {
   EXPECT_NEAR(m.yy / eyy, 1.0, 0.01);
   EXPECT_LT(std::fabs(m.xx - exx), 0.01 * std::fabs(eyy));
   EXPECT_NEAR(m.yy / (-2.0 * d.nominal * d.R * d.R / (big * big)), 1.0, 0.06);
+}
+
+TEST(Brazilian, TheScenariosDiskSplitsThroughItsCentre) {
+  // biotite_brazilian as shipped (25 deg arcs, seed 1) fails by a crack along the loaded diameter,
+  // where flat platens (arc 0) fail it at a support.
+  for (const double arc : {25.0, 0.0}) {
+    Scenario s = builtin_scenario("biotite_brazilian");
+    s.step.threads = 2;
+    s.loading.loading_arc_deg = arc;
+    World w;
+    build_specimen(w, s);
+    const PlatenTestResult r = run_platen_test(w, TestKind::Brazilian, s.loading, SampleObserver{});
+    std::printf("arc %g deg: %.2f MPa, %lld cracks after the peak, %.0f %% in the band, by third %lld / %lld / %lld\n",
+                arc, r.tensile_strength / 1e6, static_cast<long long>(r.split.cracks), 100.0 * r.split.band_fraction,
+                static_cast<long long>(r.split.band_bottom), static_cast<long long>(r.split.band_centre),
+                static_cast<long long>(r.split.band_top));
+    EXPECT_EQ(r.stop_reason, "post-peak");
+    EXPECT_EQ(r.split.through_centre, arc > 0.0) << arc;
+  }
 }
 
 TEST(Brazilian, SplitVerdictNeedsACrackAlongTheWholeLoadedDiameter) {
