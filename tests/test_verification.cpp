@@ -249,6 +249,19 @@ TEST(Verification, SpinningClumpBouncesOffAFrictionlessWallWithItsEnergy) {
   w.add_particle(Vec2(0.8e-3, 0.3e-3), 0.4e-3, 0);  // overlapping: one rigid grain
   w.p.clump[0] = w.p.clump[1] = 0;
   w.build_clumps();
+  // The grain's mass and inertia are its members' sums: each disk's own m r^2 / 2 plus m d^2 about
+  // the grain's centre of mass (parallel axes). The members' overlap is counted twice, as a PFC
+  // clump whose mass properties come from its pebbles: the grain is as heavy as its disks.
+  const double m0 = w.p.mass[0], m1 = w.p.mass[1];
+  EXPECT_NEAR(w.p.inertia[0], 0.5 * m0 * 0.5e-3 * 0.5e-3, 1e-12 * w.p.inertia[0]);
+  EXPECT_NEAR(w.p.inertia[1], 0.5 * m1 * 0.4e-3 * 0.4e-3, 1e-12 * w.p.inertia[1]);
+  const Vec2 cm = (m0 * w.p.x[0] + m1 * w.p.x[1]) / (m0 + m1);
+  const double parallel_axes = w.p.inertia[0] + m0 * (w.p.x[0] - cm).squaredNorm() + w.p.inertia[1] +
+                               m1 * (w.p.x[1] - cm).squaredNorm();
+  EXPECT_DOUBLE_EQ(w.clumps.mass[0], m0 + m1);
+  EXPECT_NEAR(w.clumps.x[0].x(), cm.x(), 1e-15);
+  EXPECT_NEAR(w.clumps.x[0].y(), cm.y(), 1e-15);
+  EXPECT_NEAR(w.clumps.inertia[0], parallel_axes, 1e-12 * parallel_axes);
   const double kw = 1e10;
   w.add_wall({Vec2(0, -0.5e-3 - 1e-5), Vec2(0, 1), Vec2(0, 0), kw});  // the floor, 10 um below
   w.set_dt(std::numbers::pi * std::sqrt(w.clumps.mass[0] / kw) / 4000.0);
