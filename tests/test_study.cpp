@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -16,6 +17,9 @@
 #include "app/plot.h"
 #include "app/scenario.h"
 #include "app/study.h"
+#include "app/summary_metrics.h"
+#include "core/world.h"
+#include "lab/platen_test.h"
 
 namespace bpm2d {
 namespace {
@@ -51,6 +55,42 @@ TEST(Study, BadKeysAreRefusedWithFileAndLine) {
   EXPECT_NE(error_of([&] { load_study(g); }).find("unknown metric 'peak'"), std::string::npos);
   const fs::path h = write_file("bad3.toml", "[study]\nname = \"s\"\nbase = \"small_ucs\"\nseeds = 0\n");
   EXPECT_NE(error_of([&] { load_study(h); }).find("bad3.toml:4"), std::string::npos);
+}
+
+TEST(Study, EveryMetricIsReadFromTheSummaryARunWrites) {
+  // A small uniaxial run's summary.json gives every metric but the Brazilian ones a number; a
+  // Brazilian disk's gives those too. The derived ones are what their definitions say.
+  Scenario s = builtin_scenario("small_ucs");
+  World w;
+  build_specimen(w, s);
+  const nlohmann::json j = summary_json(w, run_platen_test(w, s.test, s.loading));
+  for (const SummaryMetric& m : summary_metrics()) {
+    SCOPED_TRACE(std::string(m.name));
+    EXPECT_FALSE(m.what.empty());
+    EXPECT_FALSE(m.unit.empty());
+    const bool brazilian = m.name.find("brazilian") != std::string_view::npos || m.name == "tensile_strength_MPa";
+    EXPECT_EQ(std::isfinite(m.read(j)), !brazilian);
+    if (j.contains(std::string(m.name)) && j[std::string(m.name)].is_number())
+      EXPECT_EQ(m.read(j), j[std::string(m.name)].get<double>());
+  }
+  const double t = j["cracks_tension"].get<double>(), sh = j["cracks_shear"].get<double>();
+  ASSERT_GT(t + sh, 0.0);
+  EXPECT_EQ(find_summary_metric("tension_crack_fraction")->read(j), t / (t + sh));
+  EXPECT_EQ(find_summary_metric("crack_damage_volumetric_over_peak")->read(j),
+            j["crack_damage_volumetric_MPa"].get<double>() / j["peak_strength_MPa"].get<double>());
+  EXPECT_EQ(find_summary_metric("crack_damage_estimator_high_over_peak")->read(j),
+            j["crack_damage_estimator_range_over_peak"][1].get<double>());
+  EXPECT_EQ(find_summary_metric("crack_damage_single_onset")->read(j),
+            j["crack_damage_single_onset"].get<bool>() ? 1.0 : 0.0);
+  // The summary's definitions of these metrics are the table's.
+  EXPECT_EQ(j["definitions"]["youngs_modulus_GPa"].get<std::string>(), summary_metric_what("youngs_modulus_GPa"));
+  nlohmann::json disk = j;
+  disk["brazilian_split"] = {{"band_fraction", 0.75}, {"through_centre", true}};
+  EXPECT_EQ(find_summary_metric("brazilian_split_band_fraction")->read(disk), 0.75);
+  EXPECT_EQ(find_summary_metric("brazilian_split_through_centre")->read(disk), 1.0);
+  EXPECT_EQ(find_summary_metric("no_such_metric"), nullptr);
+  EXPECT_NE(unknown_summary_metric("peak_strength_mpa").find("did you mean 'peak_strength_MPa'?"), std::string::npos);
+  EXPECT_NE(unknown_summary_metric("zzz").find("the metrics are youngs_modulus_GPa, "), std::string::npos);
 }
 
 TEST(Study, OverridesKeepTheKeyTypeAndAreValidated) {

@@ -19,6 +19,7 @@
 #include "app/render_bench.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
+#include "app/summary_metrics.h"
 #include "app/timeline_schema.h"
 #include "lab/input_file.h"
 
@@ -213,6 +214,7 @@ int main(int argc, char** argv) {
 
   auto* keys = app.add_subcommand("keys", "Print every scenario key (Markdown)");
   auto* list = app.add_subcommand("scenarios", "List the built-in scenarios");
+  auto* metrics_cmd = app.add_subcommand("metrics", "Print every metric a study can average (Markdown)");
 
   try {
     app.parse(argc, argv);
@@ -352,6 +354,11 @@ int main(int argc, char** argv) {
       }
     } else if (*keys) {
       std::cout << scenario_keys_markdown() << render_and_timeline_keys_markdown();
+    } else if (*metrics_cmd) {
+      std::printf("| metric | unit | definition |\n|---|---|---|\n");
+      for (const SummaryMetric& m : summary_metrics())
+        std::printf("| `%.*s` | %.*s | %.*s |\n", static_cast<int>(m.name.size()), m.name.data(),
+                    static_cast<int>(m.unit.size()), m.unit.data(), static_cast<int>(m.what.size()), m.what.data());
     } else if (*list) {
       for (const auto& [name, text] : embedded_scenarios()) std::printf("%.*s\n", static_cast<int>(name.size()), name.data());
     }

@@ -11,6 +11,7 @@
 
 #include <unistd.h>
 
+#include "app/summary_metrics.h"
 #include "lab/format.h"
 #include "lab/input_file.h"
 #include "lab/measured_curve.h"
@@ -207,14 +208,14 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   }
   j["cracks_by_kind"] = by_kind;
   j["definitions"] = {
-      {"youngs_modulus_GPa", "secant, first sample to first sample at 50 % of peak"},
-      {"poisson_ratio", "-d(lateral)/d(axial) over the same range (2D, lateral gauges at mid-height)"},
-      {"crack_initiation_MPa", "axial stress when the crack count reaches 2 % of the count at peak"},
-      {"crack_damage_MPa", "start of the crack acceleration: first bend of a continuous three-segment fit of crack count vs axial strain, crack initiation to peak, where the crack rate rises beyond 4 sigma of Poisson counting; else the two-segment hinge"},
-      {"crack_damage_two_segment_MPa", "hinge of a continuous two-segment fit of crack count vs axial strain, crack initiation to peak (the earlier crack_damage_MPa)"},
-      {"crack_damage_volumetric_MPa", "axial stress at the largest 2D volumetric strain (axial + lateral) before peak"},
-      {"crack_damage_volumetric_eq5_MPa", "the same with the paper's eq. 5, axial + 2 lateral"},
-      {"tensile_strength_MPa", "Brazilian: 2 F / (pi D t)"},
+      {"youngs_modulus_GPa", summary_metric_what("youngs_modulus_GPa")},
+      {"poisson_ratio", summary_metric_what("poisson_ratio")},
+      {"crack_initiation_MPa", summary_metric_what("crack_initiation_MPa")},
+      {"crack_damage_MPa", summary_metric_what("crack_damage_MPa")},
+      {"crack_damage_two_segment_MPa", summary_metric_what("crack_damage_two_segment_MPa")},
+      {"crack_damage_volumetric_MPa", summary_metric_what("crack_damage_volumetric_MPa")},
+      {"crack_damage_volumetric_eq5_MPa", summary_metric_what("crack_damage_volumetric_eq5_MPa")},
+      {"tensile_strength_MPa", summary_metric_what("tensile_strength_MPa")},
       {"kinetic_over_strain_energy_max",
        "largest kinetic / strain energy at every tenth sample from 10 % of the peak stress to the peak (kinetic "
        "energy with the mass and body scaling of the equations of motion)"},
@@ -222,11 +223,7 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
       {"crack_damage_estimator_range_MPa",
        "lowest and highest crack damage over the estimators (first bends of the two-, three- and four-segment "
        "fits) on every 1st, 2nd and 4th sample, crack_damage_MPa included"},
-      {"crack_damage_single_onset",
-       "true when the crack count has one onset of acceleration: the three- and four-segment fits' earliest "
-       "significant bends (4 sigma of counting with the measured dispersion) within 5 % of the peak of each "
-       "other, and the rate before it constant (its halves within 2 sigma); false: the count is convex or "
-       "ambiguous and crack_damage_MPa is a property of its estimator"},
+      {"crack_damage_single_onset", summary_metric_what("crack_damage_single_onset")},
       {"crack_damage_spread", "each estimator at each sampling (null: no fit), the counts' dispersion (variance / "
                               "mean), and the single onset's stress (null: none)"}};
   if (r.kind == TestKind::Brazilian)

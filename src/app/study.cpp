@@ -22,6 +22,7 @@
 #include "app/progress.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
+#include "app/summary_metrics.h"
 #include "app/toml_file.h"
 #include "lab/format.h"
 
@@ -188,19 +189,10 @@ StudySpec load_study(const std::filesystem::path& file) {
   text << t;
   spec.base_toml = text.str();
   spec.base = load_scenario_string(spec.base_toml, spec.source + " (base with [set])");
-  // Every metric must be a number in a summary: check on the keys summary_json writes.
-  static const std::vector<std::string> numeric = {
-      "youngs_modulus_GPa", "poisson_ratio", "peak_strength_MPa", "peak_axial_strain",
-      "crack_initiation_MPa", "crack_damage_MPa", "crack_damage_two_segment_MPa",
-      "crack_damage_volumetric_MPa", "crack_damage_volumetric_eq5_MPa", "crack_initiation_over_peak",
-      "crack_damage_over_peak", "crack_damage_two_segment_over_peak",
-      "cracks_at_peak", "cracks_tension", "cracks_shear", "tensile_strength_MPa",
-      "clumped_fraction", "tension_crack_fraction", "crack_damage_estimator_low_over_peak",
-      "crack_damage_estimator_high_over_peak", "crack_damage_single_onset", "crack_damage_volumetric_over_peak",
-      "brazilian_split_through_centre", "brazilian_split_band_fraction"};
+  // Every metric must be one a summary gives (app/summary_metrics.h).
   for (const auto& m : spec.metrics)
-    if (std::find(numeric.begin(), numeric.end(), m) == numeric.end())
-      fail(where(spec.source, st->get("metrics")->source()) + "unknown metric '" + m + "'");
+    if (find_summary_metric(m) == nullptr)
+      fail(where(spec.source, st->get("metrics")->source()) + unknown_summary_metric(m));
   return spec;
 }
 
@@ -399,28 +391,8 @@ int plot_crack_kinds(const StudySpec& spec, const std::vector<RunRow>& rows, con
 }
 
 double metric_of(const nlohmann::json& j, const std::string& m) {
-  if (m == "tension_crack_fraction") {
-    const double t = j.value("cracks_tension", 0.0), s = j.value("cracks_shear", 0.0);
-    return t + s > 0 ? t / (t + s) : 0.0;
-  }
-  // Crack damage's spread (summary.json's range and verdict) as numbers a study can average.
-  const auto range = j.find("crack_damage_estimator_range_over_peak");
-  if (m == "crack_damage_estimator_low_over_peak" || m == "crack_damage_estimator_high_over_peak")
-    return range != j.end() ? (*range)[m == "crack_damage_estimator_low_over_peak" ? 0 : 1].get<double>() : std::nan("");
-  if (m == "crack_damage_single_onset")
-    return j.contains(m) ? (j[m].get<bool>() ? 1.0 : 0.0) : std::nan("");
-  // The Brazilian disk's failure (summary.json's brazilian_split): the verdict as 0 or 1, the band's share.
-  if (const auto split = j.find("brazilian_split");
-      m == "brazilian_split_through_centre" || m == "brazilian_split_band_fraction") {
-    if (split == j.end()) return std::nan("");
-    return m == "brazilian_split_band_fraction" ? (*split)["band_fraction"].get<double>()
-                                                : ((*split)["through_centre"].get<bool>() ? 1.0 : 0.0);
-  }
-  if (m == "crack_damage_volumetric_over_peak")
-    return j.contains("crack_damage_volumetric_MPa") && j.value("peak_strength_MPa", 0.0) > 0.0
-               ? j["crack_damage_volumetric_MPa"].get<double>() / j["peak_strength_MPa"].get<double>()
-               : std::nan("");
-  return j.contains(m) ? j[m].get<double>() : std::nan("");
+  const SummaryMetric* metric = find_summary_metric(m);
+  return metric != nullptr ? metric->read(j) : std::nan("");
 }
 
 }  // namespace

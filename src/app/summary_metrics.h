@@ -1,0 +1,37 @@
+// The numbers a run's summary.json gives that studies average, in one table: each metric's name
+// (a summary key, or a quantity derived from its keys), unit, meaning, and how it is read from a
+// summary. Study files are checked against it (an unknown name gets the nearest one), the study's
+// runs.csv, summary.csv and figures read their columns through it, and summary.json takes its
+// definitions of these metrics from it.
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+namespace bpm2d {
+
+struct SummaryMetric {
+  std::string_view name;
+  std::string_view unit;  ///< "-" when it has none
+  std::string_view what;  ///< its definition, as summary.json's "definitions" give it
+  /// Its value in a run's summary.json; NaN when the summary has none (a uniaxial run asked for a
+  /// Brazilian split, a series too short for a fit).
+  double (*read)(const nlohmann::json& summary);
+};
+
+/// Every metric, in a fixed order.
+std::span<const SummaryMetric> summary_metrics();
+
+/// The metric of this name, or nullptr.
+const SummaryMetric* find_summary_metric(std::string_view name);
+
+/// The metric of this name's definition; throws std::logic_error for a name not in the table.
+std::string summary_metric_what(std::string_view name);
+
+/// "unknown metric 'x'" with the nearest name, or the list of them when none is near.
+std::string unknown_summary_metric(std::string_view name);
+
+}  // namespace bpm2d
