@@ -18,6 +18,7 @@
 #include <toml++/toml.h>
 
 #include "app/timeline_schema.h"
+#include "lab/format.h"
 
 #include <algorithm>
 #include <charconv>
@@ -34,13 +35,6 @@
 #include <variant>
 
 namespace bpm2d {
-static std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) {
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  }
-  return out;
-}
 
 /// Case-insensitive edit distance (optimal string alignment: a swap of neighbours counts once).
 std::size_t edit_distance(std::string_view a_in, std::string_view b_in) {
@@ -115,21 +109,6 @@ double shift10(double v, int k) {
   return out;
 }
 
-/// Shortest text that reads back as the same double ("16.9", "0.001", "2e-04").
-std::string number_text(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
-
-/// A TOML float literal (always with '.' or an exponent, so that it reads back as a float).
-std::string toml_float_text(double v) {
-  std::string s = number_text(v);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // 'n': nan, inf
-  return s;
-}
 
 // ---------------------------------------------------------------------------------------------
 // The table

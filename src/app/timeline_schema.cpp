@@ -18,6 +18,7 @@
 #include <variant>
 
 #include "app/scenario_schema.h"
+#include "lab/format.h"
 #include "render/renderer.h"
 
 namespace bpm2d {
@@ -89,23 +90,11 @@ const std::vector<AtPoint>& all_at_points() {
 // ---------------------------------------------------------------------------------------------
 // Text helpers
 
-std::string real_text(double v) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, res.ptr);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // a TOML float, read back as one
-  return s;
-}
 
 std::string quoted(const std::string& s) { return "\"" + s + "\""; }
 
 
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
 
 /// The nearest of `names` to `bad`, or "" when none is near (same limit as scenario_schema.cpp).
 std::string nearest(const std::string& bad, const std::vector<std::string>& names) {
@@ -221,7 +210,7 @@ std::string read_value(Kind kind, const Range& range, const std::vector<std::str
       else return what + " must be a number" + got;
       if (!std::isfinite(v) || !range.contains(v))
         return what + " must be " + (std::isfinite(range.lo) && std::isfinite(range.hi) ? "in " : "") +
-               range.text() + ", got " + real_text(v);
+               range.text() + ", got " + toml_float_text(v);
       out = v;
       return {};
     }
@@ -265,7 +254,7 @@ std::string read_value(Kind kind, const Range& range, const std::vector<std::str
 
 std::string value_text(const Value& v) {
   if (const auto* i = std::get_if<std::int64_t>(&v)) return std::to_string(*i);
-  if (const auto* d = std::get_if<double>(&v)) return real_text(*d);
+  if (const auto* d = std::get_if<double>(&v)) return toml_float_text(*d);
   if (const auto* b = std::get_if<bool>(&v)) return *b ? "true" : "false";
   if (const auto* s = std::get_if<std::string>(&v)) return toml_string(*s);
   std::string s = "[";
@@ -750,7 +739,7 @@ std::string render_and_timeline_to_toml(const Scenario& s) {
       if (const std::optional<Value> v = k.get(ev)) out << k.name << " = " << value_text(*v) << "\n";
     }
     if (ev.action == ActionKind::VideoStart && ev.every_strain)
-      out << "every_strain = " << real_text(*ev.every_strain) << "  # frame spacing\n";
+      out << "every_strain = " << toml_float_text(*ev.every_strain) << "  # frame spacing\n";
   }
   return out.str();
 }

@@ -308,7 +308,7 @@ GenesisReport genesis_from(World& world, const GenesisSettings& g, const PairRul
   // without per-body density scaling, which applies from the test's World::update_dt on.
   world.set_body_scaling(false);
   world.set_wall_settings(wall);
-  const double kw = wall.kn_factor * 2.0 * material.Ec;
+  const double kw = wall_kn(wall, material);
   world.add_wall({Vec2(0, 0), Vec2(0, 1), Vec2(0, 0), kw});        // 0 bottom
   world.add_wall({Vec2(0, box.h), Vec2(0, -1), Vec2(0, 0), kw});   // 1 top
   world.add_wall({Vec2(0, 0), Vec2(1, 0), Vec2(0, 0), kw});        // 2 left

@@ -7,7 +7,7 @@ namespace bpm2d {
 
 enum class CrackMode : std::uint8_t { Tension = 0, Shear = 1 };
 /// What a contact or bond joins: within the soft matrix (mica), at a clump interface, on a joint plane.
-enum class ContactKind : std::uint8_t { Matrix = 0, ClumpInterface = 1, Joint = 2, Wall = 3 };
+enum class ContactKind : std::uint8_t { Matrix = 0, ClumpInterface = 1, Joint = 2 };
 
 inline const char* to_string(CrackMode m) { return m == CrackMode::Tension ? "tension" : "shear"; }
 inline const char* to_string(ContactKind k) {
@@ -15,7 +15,6 @@ inline const char* to_string(ContactKind k) {
     case ContactKind::Matrix: return "matrix";
     case ContactKind::ClumpInterface: return "clump_interface";
     case ContactKind::Joint: return "joint";
-    case ContactKind::Wall: return "wall";
   }
   return "?";
 }

@@ -5,7 +5,6 @@
 namespace bpm2d {
 
 namespace {
-constexpr double kThickness = 1.0;
 
 const MaterialSettings& weaker_tensile(const MaterialSettings& a, const MaterialSettings& b) {
   return a.pb_tensile.mean <= b.pb_tensile.mean ? a : b;

@@ -147,4 +147,16 @@ struct WallSettings {
   double kn_factor = 1.0;  ///< wall stiffness = kn_factor * (particle kn_p = 2 t Ec)
 };
 
+/// t: the disks' thickness (m). 2D disks of unit thickness, so forces are per metre.
+inline constexpr double kThickness = 1.0;
+
+/// A particle's normal stiffness kn_p = 2 t Ec (pairs combine theirs in series: t Ec for equal
+/// disks), and its shear stiffness kn_p / (kn/ks).
+inline double particle_kn(const MaterialSettings& m) { return 2.0 * kThickness * m.Ec; }
+inline double particle_ks(const MaterialSettings& m) { return 2.0 * kThickness * m.Ec / m.kn_ks; }
+
+/// A platen's or genesis wall's normal stiffness: kn_factor times the particle's 2 t Ec (not in
+/// series with it; src/core/README.md says what that does to E).
+inline double wall_kn(const WallSettings& w, const MaterialSettings& m) { return w.kn_factor * 2.0 * m.Ec; }
+
 }  // namespace bpm2d

@@ -14,7 +14,6 @@
 namespace bpm2d {
 
 namespace {
-constexpr double kThickness = 1.0;  // t: disks of unit thickness (m)
 constexpr double kPi = std::numbers::pi;
 
 }  // namespace
@@ -210,8 +209,8 @@ std::int32_t World::add_particle(const Vec2& x, double r, std::int32_t material)
   p.scale_t.push_back(1.0);
   p.scale_r.push_back(1.0);
   const MaterialSettings& m = rules.materials.at(static_cast<std::size_t>(material));
-  p.kn.push_back(2.0 * kThickness * m.Ec);
-  p.ks.push_back(2.0 * kThickness * m.Ec / m.kn_ks);
+  p.kn.push_back(particle_kn(m));
+  p.ks.push_back(particle_ks(m));
   p.mu.push_back(m.mu);
   p.material.push_back(material);
   p.fixed.push_back(0);
@@ -237,8 +236,8 @@ void World::set_radius(std::int32_t i, double r) {
 void World::set_material(std::int32_t i, std::int32_t material) {
   const MaterialSettings& m = rules.materials.at(static_cast<std::size_t>(material));
   p.material[i] = material;
-  p.kn[i] = 2.0 * kThickness * m.Ec;
-  p.ks[i] = 2.0 * kThickness * m.Ec / m.kn_ks;
+  p.kn[i] = particle_kn(m);
+  p.ks[i] = particle_ks(m);
   p.mu[i] = m.mu;
   set_radius(i, p.r[i]);
 }

@@ -1,8 +1,13 @@
-// The one number formatter of bpm2d's messages and files: printf's conversions, for one double.
+// The number formatters of bpm2d's messages and files: printf's conversions for one double, and
+// the shortest text that reads back as the same double (plain, or as a TOML float); and the one
+// case folding of names read from files (ASCII, whatever the locale).
 #pragma once
 
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <string>
+#include <string_view>
 
 namespace bpm2d {
 
@@ -19,6 +24,30 @@ inline std::string significant(double v, int digits = 4) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
+}
+
+/// Shortest text that reads back as the same double ("16.9", "0.001", "2e-04").
+inline std::string number_text(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+/// A TOML float literal (always with '.' or an exponent, so that it reads back as a float).
+inline std::string toml_float_text(double v) {
+  std::string s = number_text(v);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // 'n': nan, inf
+  return s;
+}
+
+/// `s` with A-Z folded to a-z and every other byte kept (names, keys and column headers are ASCII).
+inline std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  return out;
 }
 
 }  // namespace bpm2d

@@ -98,7 +98,7 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
   res.width = xmax - xmin;
   res.height = ymax - ymin;
   res.centre = Vec2(0.5 * (xmin + xmax), 0.5 * (ymin + ymax));
-  const double kw = world.wall_settings().kn_factor * 2.0 * world.rules.materials.at(0).Ec;
+  const double kw = wall_kn(world.wall_settings(), world.rules.materials.at(0));
   for (auto& w : world.walls) w.active = false;
   // Flat platens touching the specimen's extremes; for a Brazilian disk, curved jaws of radius
   // ratio R (R: the disk's radius, the farthest reach of a particle from its box's centre), their

@@ -814,7 +814,6 @@ int Renderer::width() const { return impl_->settings.width; }
 int Renderer::height() const { return impl_->settings.height; }
 const RenderSettings& Renderer::settings() const { return impl_->settings; }
 void Renderer::set_layers(unsigned layers) { impl_->settings.layers = layers; }
-void Renderer::set_palette(const Palette& palette) { impl_->settings.palette = palette; }
 
 void Renderer::set_mouse(float x, float y, bool left_down) {
   impl_->mouse_x = x;

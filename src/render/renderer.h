@@ -130,7 +130,6 @@ class Renderer {
   /// Changes what is drawn from the next frame on. Size and font changes need a new Renderer
   /// (they are ignored here).
   void set_layers(unsigned layers);
-  void set_palette(const Palette& palette);
 
   // --- Scripted ImGui input (headless interface tests, the viewer's mouse) ---
   /// Mouse state fed to ImGui for the next frame and every later one until changed.
