@@ -43,22 +43,7 @@ GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& 
   GenesisReport rep = from ? resume_specimen(world, s.genesis, pair_rules(s), s.step, s.seed, *from, progress, checkpoint)
                            : generate_specimen(world, s.genesis, pair_rules(s), s.step, s.wall, s.seed, progress,
                                                checkpoint);
-  if (s.flaws.any()) {
-    const FlawReport f = apply_flaws(world, s.flaws, s.seed);
-    rep.open_flaws = f.open;
-    rep.damaged_flaws = f.damaged;
-    rep.mean_aperture = f.mean_aperture;
-    // The bonds that went carried the small genesis stresses: let the specimen settle again.
-    rep.steps_relaxation += cycle_to_equilibrium(world, s.genesis.equilibrium, 1e-3, 20000, 200, [&] {
-      if (progress) progress("settling after the flaws", 1.0);
-    });
-    for (auto& v : world.p.v) v.setZero();
-    for (auto& w : world.p.w) w = 0.0;
-    rep.bonds = world.intact_bond_count();
-    world.cracks.clear();
-  }
-  // Flat joints take over the settled bonds and contacts with their forces: no new equilibrium.
-  rep.flat_joints = world.install_flat_joints(s.flat_joint);
+  finish_specimen(world, s.genesis, s.flaws, s.flat_joint, s.seed, progress, rep);
   return rep;
 }
 

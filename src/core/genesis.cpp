@@ -450,4 +450,25 @@ GenesisReport genesis_from(World& world, const GenesisSettings& g, const PairRul
 }
 }  // namespace
 
+void finish_specimen(World& world, const GenesisSettings& g, const FlawSettings& flaws,
+                     const FlatJointSettings& flat_joint, std::uint64_t seed, const ProgressFn& progress,
+                     GenesisReport& rep) {
+  if (flaws.any()) {
+    const FlawReport f = apply_flaws(world, flaws, seed);
+    rep.open_flaws = f.open;
+    rep.damaged_flaws = f.damaged;
+    rep.mean_aperture = f.mean_aperture;
+    // The bonds that went carried the small genesis stresses: let the specimen settle again.
+    rep.steps_relaxation += cycle_to_equilibrium(world, g.equilibrium, 1e-3, 20000, 200, [&] {
+      if (progress) progress("settling after the flaws", 1.0);
+    });
+    for (auto& v : world.p.v) v.setZero();
+    for (auto& w : world.p.w) w = 0.0;
+    rep.bonds = world.intact_bond_count();
+    world.cracks.clear();
+  }
+  // Flat joints take over the settled bonds and contacts with their forces: no new equilibrium.
+  rep.flat_joints = world.install_flat_joints(flat_joint);
+}
+
 }  // namespace bpm2d

@@ -13,6 +13,7 @@
 #include <functional>
 #include <string_view>
 
+#include "core/flaws.h"
 #include "core/settings.h"
 #include "core/world.h"
 
@@ -82,6 +83,14 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
                                 const MaterialSettings& material, const StepSettings& step,
                                 const WallSettings& wall, std::uint64_t seed,
                                 const ProgressFn& progress = {});
+
+/// The specimen's last touches after generate_specimen or resume_specimen: flaws (flaws.h; open
+/// cracks and random damage, then the specimen settles again, its velocities zeroed and its crack
+/// log cleared), and flat joints (flat_joint.h) taking over the settled bonds and contacts with
+/// their forces. Each adds its counts to `rep`; without [flaws] or [flat_joint] nothing changes.
+void finish_specimen(World& world, const GenesisSettings& g, const FlawSettings& flaws,
+                     const FlatJointSettings& flat_joint, std::uint64_t seed, const ProgressFn& progress,
+                     GenesisReport& rep);
 
 /// Cycles until the unbalanced-force ratio (measured as `measure` says) falls below `ratio`
 /// (checked every `every` steps) or max_steps pass. Returns the steps taken. `between`, if
