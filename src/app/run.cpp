@@ -385,6 +385,76 @@ RunReport test_after_genesis(const Scenario& s, const RunOptions& opt, World& wo
   return continue_run(s, opt, world, std::move(st), std::move(record), false, std::move(rep));
 }
 
+/// The run's warnings on stderr: a loading that was not quasi-static, results no elastic solid has.
+void warn_about(const nlohmann::json& summary) {
+  if (!summary.value("quasi_static", true))
+    std::fprintf(stderr,
+                 "bpm2d: warning: not quasi-static: before the peak the kinetic energy reached %.3g of the "
+                 "strain energy (bound %.2g); the inertia of the particles is part of the result: lower "
+                 "test.platen_velocity_m_s\n",
+                 summary["kinetic_over_strain_energy_max"].get<double>(), kQuasiStaticRatio);
+  if (summary.contains("implausible"))
+    for (const auto& why : summary["implausible"])
+      std::fprintf(stderr, "bpm2d: warning: implausible result: %s\n", why.get<std::string>().c_str());
+}
+
+/// timing.json: the wall times of this process (a resumed run's since its resume) and the step cost.
+nlohmann::json timing_json(const RunReport& rep, std::size_t particles, bool resumed) {
+  nlohmann::json timing = {{"build_id", build_id()},
+                           {"genesis_seconds", rep.genesis_seconds},
+                           {"test_seconds", rep.test_seconds},
+                           {"first_pass_seconds", rep.first_pass_seconds},
+                           {"render_thread_busy_seconds", rep.render_seconds},
+                           {"particles", particles},
+                           {"test_steps", rep.test.steps},
+                           {"ns_per_particle_step",
+                            rep.test.steps > 0 ? 1e9 * rep.test_seconds /
+                                                     (static_cast<double>(rep.test.steps) *
+                                                      static_cast<double>(particles))
+                                               : 0.0}};
+  if (resumed) {
+    // The times are this process's only: the run before the checkpoint is not counted.
+    timing["resumed_from_step"] = rep.resumed_from_step;
+    timing["test_seconds_note"] = "since the resume";
+  }
+  return timing;
+}
+
+/// curves.png and, with cracks before the peak, crack_kinds.csv/.png; a figure that cannot be
+/// drawn leaves its reason in rep.figure_note.
+void draw_run_figures(const Scenario& s, RunReport& rep) {
+  std::string why;
+  if (!plot_test_curves(rep.out_dir / "curves.png", rep.test, s.name, why)) rep.figure_note = why;
+  const Metrics& m = rep.test.metrics;
+  if (m.cracks_at_peak > 0 &&
+      !plot_crack_kinds({{rep.out_dir / "cracks.csv", m.peak_stress / 1e6, m.peak_strain}},
+                        rep.out_dir / "crack_kinds.csv", rep.out_dir / "crack_kinds.png", s.name, why))
+    rep.figure_note = why;
+}
+
+/// The PARTIAL marker's text for a failed or interrupted test ("" for a complete one).
+std::string partial_note(const Scenario& s, const RunReport& rep, const std::string& resume_line) {
+  char buf[256];
+  const Sample last = rep.test.series.empty() ? Sample{} : rep.test.series.back();
+  if (!rep.failure.empty()) {
+    std::snprintf(buf, sizeof buf, "failed after step %lld (axial strain %.4f %%)",
+                  static_cast<long long>(last.step), 100 * last.axial_strain);
+    return "bpm2d run " + s.name + ": " + buf + ": " + rep.failure +
+           ".\nseries.csv, cracks.csv and summary.json hold the test up to its last good sample "
+           "(summary.json: \"complete\": false, \"failure\"); checkpoint.bpm2d is the last good state "
+           "before it.\n";
+  }
+  if (rep.interrupt_signal != 0) {
+    std::snprintf(buf, sizeof buf, "interrupted by %s at step %lld (axial strain %.4f %%)",
+                  signal_name(rep.interrupt_signal).c_str(), static_cast<long long>(last.step),
+                  100 * last.axial_strain);
+    return "bpm2d run " + s.name + ": " + buf +
+           ".\nseries.csv, cracks.csv and summary.json hold the test up to that step (summary.json: "
+           "\"complete\": false); the figures and captures show it so far.\n" + resume_line;
+  }
+  return {};
+}
+
 RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, PlatenTestState st,
                        RunRecord record, bool resumed, RunReport rep) {
   ProgressLine line(opt.progress && !opt.live && stderr_is_terminal());
@@ -527,44 +597,10 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
   nlohmann::json summary =
       run_summary(world, s, rep.genesis, rep.test, rep.interrupt_signal == 0 && rep.failure.empty());
   if (!rep.failure.empty()) summary["failure"] = rep.failure;
-  if (!summary.value("quasi_static", true))
-    std::fprintf(stderr,
-                 "bpm2d: warning: not quasi-static: before the peak the kinetic energy reached %.3g of the "
-                 "strain energy (bound %.2g); the inertia of the particles is part of the result: lower "
-                 "test.platen_velocity_m_s\n",
-                 summary["kinetic_over_strain_energy_max"].get<double>(), kQuasiStaticRatio);
-  if (summary.contains("implausible"))
-    for (const auto& why : summary["implausible"])
-      std::fprintf(stderr, "bpm2d: warning: implausible result: %s\n", why.get<std::string>().c_str());
+  warn_about(summary);
   write_run_files(rep.out_dir, world, s, summary, rep.test);
-  nlohmann::json timing = {{"build_id", build_id()},
-                           {"genesis_seconds", rep.genesis_seconds},
-                           {"test_seconds", rep.test_seconds},
-                           {"first_pass_seconds", rep.first_pass_seconds},
-                           {"render_thread_busy_seconds", rep.render_seconds},
-                           {"particles", world.p.size()},
-                           {"test_steps", rep.test.steps},
-                           {"ns_per_particle_step",
-                            rep.test.steps > 0 ? 1e9 * rep.test_seconds /
-                                                     (static_cast<double>(rep.test.steps) *
-                                                      static_cast<double>(world.p.size()))
-                                               : 0.0}};
-  if (resumed) {
-    // The times are this process's only: the run before the checkpoint is not counted.
-    timing["resumed_from_step"] = rep.resumed_from_step;
-    timing["test_seconds_note"] = "since the resume";
-  }
-  write_file_atomic(rep.out_dir / "timing.json", timing.dump(2) + "\n");
-  const bool figures = opt.figures && record.figures;
-  if (figures) {
-    std::string why;
-    if (!plot_test_curves(rep.out_dir / "curves.png", rep.test, s.name, why)) rep.figure_note = why;
-    const Metrics& m = rep.test.metrics;
-    if (m.cracks_at_peak > 0 &&
-        !plot_crack_kinds({{rep.out_dir / "cracks.csv", m.peak_stress / 1e6, m.peak_strain}},
-                          rep.out_dir / "crack_kinds.csv", rep.out_dir / "crack_kinds.png", s.name, why))
-      rep.figure_note = why;
-  }
+  write_file_atomic(rep.out_dir / "timing.json", timing_json(rep, world.p.size(), resumed).dump(2) + "\n");
+  if (opt.figures && record.figures) draw_run_figures(s, rep);
   const bool complete = rep.interrupt_signal == 0 && rep.failure.empty();
   if (complete) std::filesystem::remove(checkpoint_path(rep.out_dir));  // nothing is left to resume
   std::vector<std::string> written;
@@ -573,29 +609,12 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
   written.insert(written.end(), earlier_files.begin(), earlier_files.end());
   for (const std::string& f : rep.captures)
     if (std::find(written.begin(), written.end(), f) == written.end()) written.push_back(f);
-  std::string note;
   const std::string resume_line =
       checkpoints && !saved_note.empty() && std::filesystem::exists(checkpoint_path(rep.out_dir))
           ? "`" + resume_hint + "` goes on from the checkpoint (" + saved_note +
                 "), or run the same command again to start over.\n"
           : "Run the same command again to start over.\n";
-  if (!rep.failure.empty()) {
-    const Sample last = rep.test.series.empty() ? Sample{} : rep.test.series.back();
-    std::snprintf(buf, sizeof buf, "failed after step %lld (axial strain %.4f %%)",
-                  static_cast<long long>(last.step), 100 * last.axial_strain);
-    note = "bpm2d run " + s.name + ": " + buf + ": " + rep.failure +
-           ".\nseries.csv, cracks.csv and summary.json hold the test up to its last good sample "
-           "(summary.json: \"complete\": false, \"failure\"); checkpoint.bpm2d is the last good state "
-           "before it.\n";
-  } else if (rep.interrupt_signal != 0) {
-    const Sample last = rep.test.series.empty() ? Sample{} : rep.test.series.back();
-    std::snprintf(buf, sizeof buf, "interrupted by %s at step %lld (axial strain %.4f %%)",
-                  signal_name(rep.interrupt_signal).c_str(), static_cast<long long>(last.step),
-                  100 * last.axial_strain);
-    note = "bpm2d run " + s.name + ": " + buf +
-           ".\nseries.csv, cracks.csv and summary.json hold the test up to that step (summary.json: "
-           "\"complete\": false); the figures and captures show it so far.\n" + resume_line;
-  }
+  const std::string note = partial_note(s, rep, resume_line);
   rep.resume_hint = rep.interrupt_signal != 0 ? resume_line : std::string();
   finish_run_folder(rep.out_dir, written, note);
   return rep;
