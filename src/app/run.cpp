@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <memory>
 
 #include "app/capture.h"
@@ -385,6 +386,36 @@ RunReport test_after_genesis(const Scenario& s, const RunOptions& opt, World& wo
   return continue_run(s, opt, world, std::move(st), std::move(record), false, std::move(rep));
 }
 
+/// The timeline's first pass (only for retrospective triggers): the same test on a copy of the
+/// specimen, with the timeline's loading control but no captures, to find the samples those
+/// triggers name; its series. A signal ends it with the PARTIAL marker and Interrupted.
+std::vector<Sample> first_pass(const Scenario& s, const World& world, const PlatenTestState& st,
+                               const std::filesystem::path& out_dir,
+                               const std::function<void(const char*, const Sample&)>& progress,
+                               const std::string& saved_note, const std::string& resume_hint) {
+  World first = world;
+  PlatenTestState st1 = st;
+  TimelineDriver d1(s, {}, TimelineHooks{});
+  const auto wall0 = std::chrono::steady_clock::now();
+  const ControlObserver observe1 = [&](const World& w, const Sample& smp, PlatenControl& c) {
+    d1.on_sample(w, smp, c);
+    progress("pass 1/2  ", smp);
+  };
+  while (advance_platen_test(first, st1, s.loading, observe1)) {
+    check_platen_test_wall_time(first, st1, s.loading, seconds_since(wall0));
+    if (const int sig = interrupt_signal()) {
+      write_file_atomic(out_dir / "PARTIAL",
+                        "bpm2d run " + s.name + ": interrupted by " + signal_name(sig) +
+                            " in the timeline's first pass, before any result\n" +
+                            (saved_note.empty() ? "Run the same command again to start over.\n"
+                                                : "`" + resume_hint + "` goes on from the test's start.\n"));
+      throw Interrupted(sig, "in the timeline's first pass: no result was written" +
+                                 (saved_note.empty() ? std::string() : "; `" + resume_hint + "` goes on"));
+    }
+  }
+  return finish_platen_test(first, st1).series;
+}
+
 /// The run's warnings on stderr: a loading that was not quasi-static, results no elastic solid has.
 void warn_about(const nlohmann::json& summary) {
   if (!summary.value("quasi_static", true))
@@ -488,31 +519,9 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
     line.update(buf);
   };
 
-  // Pass 1 (only for retrospective triggers): the same test on a copy of the specimen, with the
-  // timeline's loading control but no captures, to find the samples those triggers name.
   std::vector<Sample> first_series;
   if (has_retrospective(s) && !record.resolved_known) {
-    World first = world;
-    PlatenTestState st1 = st;
-    TimelineDriver d1(s, {}, TimelineHooks{});
-    const auto wall0 = std::chrono::steady_clock::now();
-    const ControlObserver observe1 = [&](const World& w, const Sample& smp, PlatenControl& c) {
-      d1.on_sample(w, smp, c);
-      progress("pass 1/2  ", smp);
-    };
-    while (advance_platen_test(first, st1, s.loading, observe1)) {
-      check_platen_test_wall_time(first, st1, s.loading, seconds_since(wall0));
-      if (const int sig = interrupt_signal()) {
-        write_file_atomic(rep.out_dir / "PARTIAL",
-                          "bpm2d run " + s.name + ": interrupted by " + signal_name(sig) +
-                              " in the timeline's first pass, before any result\n" +
-                              (saved_note.empty() ? "Run the same command again to start over.\n"
-                                                  : "`" + resume_hint + "` goes on from the test's start.\n"));
-        throw Interrupted(sig, "in the timeline's first pass: no result was written" +
-                                   (saved_note.empty() ? std::string() : "; `" + resume_hint + "` goes on"));
-      }
-    }
-    first_series = finish_platen_test(first, st1).series;
+    first_series = first_pass(s, world, st, rep.out_dir, progress, saved_note, resume_hint);
     record.resolved = resolve_retrospective(s.timeline, first_series);
     record.resolved_known = true;
     record.first_pass_seconds = seconds_since(t0);
