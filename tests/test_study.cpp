@@ -69,25 +69,25 @@ TEST(Study, EveryMetricIsReadFromTheSummaryARunWrites) {
     EXPECT_FALSE(m.what.empty());
     EXPECT_FALSE(m.unit.empty());
     const bool brazilian = m.name.find("brazilian") != std::string_view::npos || m.name == "tensile_strength_MPa";
-    EXPECT_EQ(std::isfinite(m.read(j)), !brazilian);
+    EXPECT_EQ(std::isfinite(m.of(j)), !brazilian);
     if (j.contains(std::string(m.name)) && j[std::string(m.name)].is_number())
-      EXPECT_EQ(m.read(j), j[std::string(m.name)].get<double>());
+      EXPECT_EQ(m.of(j), j[std::string(m.name)].get<double>());
   }
   const double t = j["cracks_tension"].get<double>(), sh = j["cracks_shear"].get<double>();
   ASSERT_GT(t + sh, 0.0);
-  EXPECT_EQ(find_summary_metric("tension_crack_fraction")->read(j), t / (t + sh));
-  EXPECT_EQ(find_summary_metric("crack_damage_volumetric_over_peak")->read(j),
+  EXPECT_EQ(find_summary_metric("tension_crack_fraction")->of(j), t / (t + sh));
+  EXPECT_EQ(find_summary_metric("crack_damage_volumetric_over_peak")->of(j),
             j["crack_damage_volumetric_MPa"].get<double>() / j["peak_strength_MPa"].get<double>());
-  EXPECT_EQ(find_summary_metric("crack_damage_estimator_high_over_peak")->read(j),
+  EXPECT_EQ(find_summary_metric("crack_damage_estimator_high_over_peak")->of(j),
             j["crack_damage_estimator_range_over_peak"][1].get<double>());
-  EXPECT_EQ(find_summary_metric("crack_damage_single_onset")->read(j),
+  EXPECT_EQ(find_summary_metric("crack_damage_single_onset")->of(j),
             j["crack_damage_single_onset"].get<bool>() ? 1.0 : 0.0);
   // The summary's definitions of these metrics are the table's.
   EXPECT_EQ(j["definitions"]["youngs_modulus_GPa"].get<std::string>(), summary_metric_what("youngs_modulus_GPa"));
   nlohmann::json disk = j;
   disk["brazilian_split"] = {{"band_fraction", 0.75}, {"through_centre", true}};
-  EXPECT_EQ(find_summary_metric("brazilian_split_band_fraction")->read(disk), 0.75);
-  EXPECT_EQ(find_summary_metric("brazilian_split_through_centre")->read(disk), 1.0);
+  EXPECT_EQ(find_summary_metric("brazilian_split_band_fraction")->of(disk), 0.75);
+  EXPECT_EQ(find_summary_metric("brazilian_split_through_centre")->of(disk), 1.0);
   EXPECT_EQ(find_summary_metric("no_such_metric"), nullptr);
   EXPECT_NE(unknown_summary_metric("peak_strength_mpa").find("did you mean 'peak_strength_MPa'?"), std::string::npos);
   EXPECT_NE(unknown_summary_metric("zzz").find("the metrics are youngs_modulus_GPa, "), std::string::npos);

@@ -55,6 +55,19 @@ std::size_t edit_distance(std::string_view a_in, std::string_view b_in) {
   return d[n][m];
 }
 
+std::string nearest_name(std::string_view bad, const std::vector<std::string>& names) {
+  std::size_t best = std::max<std::size_t>(2, bad.size() / 3) + 1;
+  std::string found;
+  for (const std::string& n : names) {
+    const std::size_t d = edit_distance(bad, n);
+    if (d < best && d < std::max(n.size(), bad.size())) {
+      best = d;
+      found = n;
+    }
+  }
+  return found;
+}
+
 std::string toml_string(const std::string& s) {
   std::string out = "\"";
   for (const char ch : s) {
@@ -832,14 +845,7 @@ class Reader {
         const std::string& v = s->get();
         if (std::find(spec.choices.begin(), spec.choices.end(), v) == spec.choices.end()) {
           std::string msg = what + " must be one of " + options + ", got " + in_quotes(v);
-          std::size_t best = std::max<std::size_t>(2, v.size() / 3) + 1;
-          std::string near;
-          for (const std::string& c : spec.choices) {
-            if (const std::size_t d = edit_distance(v, c); d < best && d < c.size()) {
-              best = d;
-              near = c;
-            }
-          }
+          const std::string near = nearest_name(v, spec.choices);
           if (!near.empty()) msg += " \xE2\x80\x94 did you mean " + in_quotes(near) + "?";
           return issue(at_key, msg);
         }

@@ -392,7 +392,7 @@ int plot_crack_kinds(const StudySpec& spec, const std::vector<RunRow>& rows, con
 
 double metric_of(const nlohmann::json& j, const std::string& m) {
   const SummaryMetric* metric = find_summary_metric(m);
-  return metric != nullptr ? metric->read(j) : std::nan("");
+  return metric != nullptr ? metric->of(j) : std::nan("");
 }
 
 }  // namespace

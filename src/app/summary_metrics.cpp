@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "app/scenario_schema.h"
 
@@ -14,13 +15,12 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// A summary key that holds the number itself.
-template <const char* Key>
-double key(const nlohmann::json& j) {
-  const auto it = j.find(Key);
+double plain(const nlohmann::json& j, std::string_view name) {
+  const auto it = j.find(name);
   return it != j.end() && it->is_number() ? it->get<double>() : kNaN;
 }
 
-double tension_crack_fraction(const nlohmann::json& j) {
+double tension_crack_fraction(const nlohmann::json& j, std::string_view) {
   const double t = j.value("cracks_tension", 0.0), s = j.value("cracks_shear", 0.0);
   return t + s > 0 ? t / (t + s) : 0.0;
 }
@@ -30,68 +30,59 @@ double estimator_bound(const nlohmann::json& j, int which) {
   return range != j.end() ? (*range)[which].get<double>() : kNaN;
 }
 
-double single_onset(const nlohmann::json& j) {
+double single_onset(const nlohmann::json& j, std::string_view) {
   const auto it = j.find("crack_damage_single_onset");
   return it != j.end() ? (it->get<bool>() ? 1.0 : 0.0) : kNaN;
 }
 
-double volumetric_over_peak(const nlohmann::json& j) {
+double volumetric_over_peak(const nlohmann::json& j, std::string_view) {
   return j.contains("crack_damage_volumetric_MPa") && j.value("peak_strength_MPa", 0.0) > 0.0
              ? j["crack_damage_volumetric_MPa"].get<double>() / j["peak_strength_MPa"].get<double>()
              : kNaN;
 }
 
-double split_through_centre(const nlohmann::json& j) {
+double split_through_centre(const nlohmann::json& j, std::string_view) {
   const auto split = j.find("brazilian_split");
   return split != j.end() ? ((*split)["through_centre"].get<bool>() ? 1.0 : 0.0) : kNaN;
 }
 
-double split_band_fraction(const nlohmann::json& j) {
+double split_band_fraction(const nlohmann::json& j, std::string_view) {
   const auto split = j.find("brazilian_split");
   return split != j.end() ? (*split)["band_fraction"].get<double>() : kNaN;
 }
 
-// The keys as constants with linkage, so `key<...>` can take them.
-constexpr char kE[] = "youngs_modulus_GPa", kNu[] = "poisson_ratio", kPeak[] = "peak_strength_MPa",
-               kPeakStrain[] = "peak_axial_strain", kCi[] = "crack_initiation_MPa", kCd[] = "crack_damage_MPa",
-               kCd2[] = "crack_damage_two_segment_MPa", kCdv[] = "crack_damage_volumetric_MPa",
-               kCdv5[] = "crack_damage_volumetric_eq5_MPa", kCiP[] = "crack_initiation_over_peak",
-               kCdP[] = "crack_damage_over_peak", kCd2P[] = "crack_damage_two_segment_over_peak",
-               kCracksPeak[] = "cracks_at_peak", kTension[] = "cracks_tension", kShear[] = "cracks_shear",
-               kTensile[] = "tensile_strength_MPa", kClumped[] = "clumped_fraction";
-
 const std::array<SummaryMetric, 24> kMetrics{{
-    {kE, "GPa", "secant, first sample to first sample at 50 % of peak", &key<kE>},
-    {kNu, "-", "-d(lateral)/d(axial) over the same range (2D, lateral gauges at mid-height)", &key<kNu>},
-    {kPeak, "MPa", "the largest axial stress of the test", &key<kPeak>},
-    {kPeakStrain, "-", "the axial strain at the peak", &key<kPeakStrain>},
-    {kCi, "MPa", "axial stress when the crack count reaches 2 % of the count at peak", &key<kCi>},
-    {kCd, "MPa",
+    {"youngs_modulus_GPa", "GPa", "secant, first sample to first sample at 50 % of peak", &plain},
+    {"poisson_ratio", "-", "-d(lateral)/d(axial) over the same range (2D, lateral gauges at mid-height)", &plain},
+    {"peak_strength_MPa", "MPa", "the largest axial stress of the test", &plain},
+    {"peak_axial_strain", "-", "the axial strain at the peak", &plain},
+    {"crack_initiation_MPa", "MPa", "axial stress when the crack count reaches 2 % of the count at peak", &plain},
+    {"crack_damage_MPa", "MPa",
      "start of the crack acceleration: first bend of a continuous three-segment fit of crack count vs axial strain, "
      "crack initiation to peak, where the crack rate rises beyond 4 sigma of Poisson counting; else the two-segment "
      "hinge",
-     &key<kCd>},
-    {kCd2, "MPa",
+     &plain},
+    {"crack_damage_two_segment_MPa", "MPa",
      "hinge of a continuous two-segment fit of crack count vs axial strain, crack initiation to peak (the earlier "
      "crack_damage_MPa)",
-     &key<kCd2>},
-    {kCdv, "MPa", "axial stress at the largest 2D volumetric strain (axial + lateral) before peak", &key<kCdv>},
-    {kCdv5, "MPa", "the same with the paper's eq. 5, axial + 2 lateral", &key<kCdv5>},
-    {kCiP, "-", "crack_initiation_MPa over peak_strength_MPa", &key<kCiP>},
-    {kCdP, "-", "crack_damage_MPa over peak_strength_MPa", &key<kCdP>},
-    {kCd2P, "-", "crack_damage_two_segment_MPa over peak_strength_MPa", &key<kCd2P>},
-    {kCracksPeak, "-", "cracks logged up to the peak sample", &key<kCracksPeak>},
-    {kTension, "-", "tension cracks logged in the test", &key<kTension>},
-    {kShear, "-", "shear cracks logged in the test", &key<kShear>},
-    {kTensile, "MPa", "Brazilian: 2 F / (pi D t)", &key<kTensile>},
-    {kClumped, "-", "the share of the solid area in clumps", &key<kClumped>},
+     &plain},
+    {"crack_damage_volumetric_MPa", "MPa", "axial stress at the largest 2D volumetric strain (axial + lateral) before peak", &plain},
+    {"crack_damage_volumetric_eq5_MPa", "MPa", "the same with the paper's eq. 5, axial + 2 lateral", &plain},
+    {"crack_initiation_over_peak", "-", "crack_initiation_MPa over peak_strength_MPa", &plain},
+    {"crack_damage_over_peak", "-", "crack_damage_MPa over peak_strength_MPa", &plain},
+    {"crack_damage_two_segment_over_peak", "-", "crack_damage_two_segment_MPa over peak_strength_MPa", &plain},
+    {"cracks_at_peak", "-", "cracks logged up to the peak sample", &plain},
+    {"cracks_tension", "-", "tension cracks logged in the test", &plain},
+    {"cracks_shear", "-", "shear cracks logged in the test", &plain},
+    {"tensile_strength_MPa", "MPa", "Brazilian: 2 F / (pi D t)", &plain},
+    {"clumped_fraction", "-", "the share of the solid area in clumps", &plain},
     {"tension_crack_fraction", "-", "cracks_tension over all cracks (0 without cracks)", &tension_crack_fraction},
     {"crack_damage_estimator_low_over_peak", "-",
      "the lowest of crack_damage_estimator_range_MPa over peak_strength_MPa",
-     [](const nlohmann::json& j) { return estimator_bound(j, 0); }},
+     [](const nlohmann::json& j, std::string_view) { return estimator_bound(j, 0); }},
     {"crack_damage_estimator_high_over_peak", "-",
      "the highest of crack_damage_estimator_range_MPa over peak_strength_MPa",
-     [](const nlohmann::json& j) { return estimator_bound(j, 1); }},
+     [](const nlohmann::json& j, std::string_view) { return estimator_bound(j, 1); }},
     {"crack_damage_single_onset", "-",
      "true when the crack count has one onset of acceleration: the three- and four-segment fits' earliest "
      "significant bends (4 sigma of counting with the measured dispersion) within 5 % of the peak of each other, and "
@@ -126,14 +117,13 @@ std::string summary_metric_what(std::string_view name) {
 }
 
 std::string unknown_summary_metric(std::string_view name) {
-  std::string_view best;
-  std::size_t dist = std::string_view::npos;
-  for (const SummaryMetric& m : kMetrics)
-    if (const std::size_t d = edit_distance(name, m.name); d < dist) dist = d, best = m.name;
+  std::vector<std::string> names;
+  for (const SummaryMetric& m : kMetrics) names.emplace_back(m.name);
   std::string msg = "unknown metric '" + std::string(name) + "'";
-  if (dist <= 3) return msg + " \xE2\x80\x94 did you mean '" + std::string(best) + "'?";
+  if (const std::string near = nearest_name(name, names); !near.empty())
+    return msg + " \xE2\x80\x94 did you mean '" + near + "'?";
   msg += "; the metrics are";
-  for (std::size_t i = 0; i < kMetrics.size(); ++i) msg += (i ? ", " : " ") + std::string(kMetrics[i].name);
+  for (std::size_t i = 0; i < names.size(); ++i) msg += (i ? ", " : " ") + names[i];
   return msg;
 }
 

@@ -17,9 +17,10 @@ struct SummaryMetric {
   std::string_view name;
   std::string_view unit;  ///< "-" when it has none
   std::string_view what;  ///< its definition, as summary.json's "definitions" give it
-  /// Its value in a run's summary.json; NaN when the summary has none (a uniaxial run asked for a
-  /// Brazilian split, a series too short for a fit).
-  double (*read)(const nlohmann::json& summary);
+  /// Its value in a run's summary.json (given the metric's own name, which a plain key reads);
+  /// NaN when the summary has none (a uniaxial run asked for a Brazilian split).
+  double (*read)(const nlohmann::json& summary, std::string_view name);
+  double of(const nlohmann::json& summary) const { return read(summary, name); }
 };
 
 /// Every metric, in a fixed order.

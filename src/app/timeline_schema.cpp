@@ -96,22 +96,8 @@ std::string quoted(const std::string& s) { return "\"" + s + "\""; }
 
 
 
-/// The nearest of `names` to `bad`, or "" when none is near (same limit as scenario_schema.cpp).
-std::string nearest(const std::string& bad, const std::vector<std::string>& names) {
-  std::size_t best = std::max<std::size_t>(2, bad.size() / 3) + 1;
-  std::string found;
-  for (const std::string& n : names) {
-    const std::size_t d = edit_distance(bad, n);
-    if (d < best && d < std::max(n.size(), bad.size())) {
-      best = d;
-      found = n;
-    }
-  }
-  return found;
-}
-
 std::string did_you_mean(const std::string& bad, const std::vector<std::string>& names, bool quote_double) {
-  const std::string n = nearest(bad, names);
+  const std::string n = nearest_name(bad, names);
   if (n.empty()) return {};
   return std::string(kDash) + "did you mean " + (quote_double ? quoted(n) : "'" + n + "'") + "?";
 }

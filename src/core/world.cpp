@@ -619,9 +619,7 @@ void World::rebuild_neighbours() {
     if (!walls[w].active) continue;
     for (std::size_t i = 0; i < n; ++i) {
       Vec2 dir;
-      const bool near = walls[w].radius > 0.0 ? walls[w].penetration(p.x[i], p.r[i], dir) > -skin_
-                                              : (p.x[i] - walls[w].point).dot(walls[w].normal) < p.r[i] + skin_;
-      if (near) {
+      if (walls[w].penetration(p.x[i], p.r[i], dir) > -skin_) {
         wall_candidates_[w].push_back(static_cast<std::int32_t>(i));
         wall_mask_[i] |= static_cast<std::uint8_t>(1u << w);
         if (keep_fs) fs[w * n + i] = wall_fs_[w * n + i];
@@ -1362,8 +1360,7 @@ std::vector<int> World::contact_counts() const {
     if (wall.active)
       for (std::size_t i = 0; i < p.size(); ++i) {
         Vec2 dir;
-        if (wall.radius > 0.0 ? wall.penetration(p.x[i], p.r[i], dir) > 0.0 : (p.x[i] - wall.point).dot(wall.normal) < p.r[i])
-          ++n[i];
+        if (wall.penetration(p.x[i], p.r[i], dir) > 0.0) ++n[i];
       }
   return n;
 }

@@ -111,10 +111,9 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
                                 "loaded by jaws or by arcs, not both");
   Vec2 bottom_point(0, ymin), top_point(0, ymax);
   const Vec2 centre = res.centre;
-  double disk_r = 0.0;
-  if (jaws)
-    for (std::size_t i = 0; i < n; ++i) disk_r = std::max(disk_r, (world.p.x[i] - centre).norm() + world.p.r[i]);
   if (jaws) {
+    double disk_r = 0.0;
+    for (std::size_t i = 0; i < n; ++i) disk_r = std::max(disk_r, (world.p.x[i] - centre).norm() + world.p.r[i]);
     const double jaw_r = loading.jaw_radius_ratio * disk_r;
     // Particle i touches a jaw whose centre is h along the axis from it when h = sqrt((jaw_r -
     // r_i)^2 - dx_i^2): the top jaw's centre can come down to the highest of y_i - h, the bottom's
@@ -353,7 +352,7 @@ void io_state(A& a, PlatenTestState& st) {
   constexpr std::uint32_t kVersion = 3;  // 2: kinetic_energy_ratio; 3: loading arcs
   std::uint32_t version = kVersion;
   io(a, version);
-  if (version != kVersion && version != 2)
+  if (version != kVersion)
     throw CheckpointError("a platen test's bytes of version " + std::to_string(version) + ", not " +
                           std::to_string(kVersion));
   PlatenTestResult& r = st.res;
@@ -364,7 +363,7 @@ void io_state(A& a, PlatenTestState& st) {
   io(a, st.h0), io(a, st.ramp_time), io(a, st.force_to_stress);
   io(a, st.control.platen_velocity), io(a, st.control.stop), io(a, st.control.stop_reason);
   io(a, st.peak), io(a, st.peak_strain), io(a, st.counted), io(a, st.tension), io(a, st.shear);
-  if (version >= 3) io(a, st.arc_bottom), io(a, st.arc_top), io(a, r.centre);
+  io(a, st.arc_bottom), io(a, st.arc_top), io(a, r.centre);
   for (const auto& [k, ratio] : r.kinetic_energy_ratio)
     if (k < 0 || static_cast<std::size_t>(k) >= r.series.size())
       throw CheckpointError("a platen test's bytes name sample " + std::to_string(k) + " of " +
