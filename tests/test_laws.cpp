@@ -71,7 +71,7 @@ TEST(ParallelBond, SigmaFormulaCombinesTensionAndBending) {
 
 // A bond pulled apart along its axis in small steps (no shear, no rotation); returns fn after each.
 std::vector<double> pull(const ParallelBond& b, ParallelBondState& s, double du, int steps,
-                         BondBreak& broke, int& broke_at) {
+                         CrackMode& broke, int& broke_at) {
   PairKinematics k;
   k.la = k.lb = 0.5e-3;
   k.dun = du;
@@ -80,7 +80,7 @@ std::vector<double> pull(const ParallelBond& b, ParallelBondState& s, double du,
   for (int i = 0; i < steps; ++i) {
     parallel_bond(b, s, k, broke);
     fn.push_back(s.fn);
-    if (broke != BondBreak::None) {
+    if (broke != CrackMode::None) {
       broke_at = i;
       break;
     }
@@ -97,10 +97,10 @@ TEST(ParallelBond, SofteningFollowsTheBilinearLawInTension) {
   const double fmax = b.sigma_c * b.area;
   const int n_per_uc = 1000;
   ParallelBondState s;
-  BondBreak broke = BondBreak::None;
+  CrackMode broke = CrackMode::None;
   int broke_at = -1;
   const std::vector<double> fn = pull(b, s, uc / n_per_uc, 10 * n_per_uc, broke, broke_at);
-  ASSERT_EQ(broke, BondBreak::Tension);
+  ASSERT_EQ(broke, CrackMode::Tension);
   EXPECT_NEAR(broke_at + 1, 4 * n_per_uc, 1);
   for (int i : {n_per_uc / 2, 2 * n_per_uc, 3 * n_per_uc, 3 * n_per_uc + n_per_uc / 2}) {
     const double u = (i + 1) * uc / n_per_uc;
@@ -119,10 +119,10 @@ TEST(ParallelBond, SofteningBondUnloadsElasticallyAndReloadsToItsLoweredStrength
   const double uc = b.sigma_c / b.kn;
   const double fmax = b.sigma_c * b.area;
   ParallelBondState s;
-  BondBreak broke = BondBreak::None;
+  CrackMode broke = CrackMode::None;
   int at = -1;
   pull(b, s, uc / 1000, 3000, broke, at);  // to 3 u_c: damage 2 u_c of 4 u_c, strength halved
-  ASSERT_EQ(broke, BondBreak::None);
+  ASSERT_EQ(broke, CrackMode::None);
   EXPECT_NEAR(s.damage, 2.0 * uc, 1e-12 * uc);
   EXPECT_NEAR(s.fn, 0.5 * fmax, 1e-9 * fmax);
   pull(b, s, -uc / 1000, 1000, broke, at);  // back by u_c at the elastic slope kn A
@@ -141,15 +141,15 @@ TEST(ParallelBond, SofteningBondLosesShearStrengthWithItsDamage) {
   s.damage = 0.5 * bond_softening_opening(b);
   s.fs = 0.6 * b.tau_c * b.area;
   PairKinematics k;
-  BondBreak broke = BondBreak::None;
+  CrackMode broke = CrackMode::None;
   parallel_bond(b, s, k, broke);
-  EXPECT_EQ(broke, BondBreak::Shear);
+  EXPECT_EQ(broke, CrackMode::Shear);
   ParallelBond brittle = b;
   brittle.softening = 0.0;
   ParallelBondState s2;
   s2.fs = 0.6 * b.tau_c * b.area;
   parallel_bond(brittle, s2, k, broke);
-  EXPECT_EQ(broke, BondBreak::None);
+  EXPECT_EQ(broke, CrackMode::None);
 }
 
 TEST(ParallelBond, SofteningBondUnderBendingKeepsItsAxialCompression) {
@@ -160,9 +160,9 @@ TEST(ParallelBond, SofteningBondUnderBendingKeepsItsAxialCompression) {
   s.fn = -0.5 * b.sigma_c * b.area;
   s.m = 1.2 * (b.sigma_c - s.fn / b.area) * b.inertia / b.radius;
   PairKinematics k;
-  BondBreak broke = BondBreak::None;
+  CrackMode broke = CrackMode::None;
   parallel_bond(b, s, k, broke);
-  ASSERT_EQ(broke, BondBreak::None);
+  ASSERT_EQ(broke, CrackMode::None);
   EXPECT_DOUBLE_EQ(s.fn, -0.5 * b.sigma_c * b.area);
   const double strength = b.sigma_c * (1.0 - s.damage / bond_softening_opening(b));
   EXPECT_NEAR(bond_sigma_max(b, s), strength, 1e-9 * b.sigma_c);
@@ -174,10 +174,10 @@ TEST(ParallelBond, ZeroSofteningIsTheBrittleBond) {
   ParallelBond b = make_parallel_bond(0.5e-3, 0.5e-3, 10e9, 2.5, 1.0, 20e6, 1e9);
   const double uc = b.sigma_c / b.kn;
   ParallelBondState s;
-  BondBreak broke = BondBreak::None;
+  CrackMode broke = CrackMode::None;
   int at = -1;
   pull(b, s, uc / 1000, 2000, broke, at);
-  EXPECT_EQ(broke, BondBreak::Tension);
+  EXPECT_EQ(broke, CrackMode::Tension);
   EXPECT_NEAR(at + 1, 1000, 1);
 }
 

@@ -24,12 +24,12 @@ struct Pair {
 TEST(SmoothJoint, ActsAlongThePlaneNormalNotTheCentreLine) {
   Pair p;
   ParallelBondState s;
-  BondBreak broke;
+  CrackMode broke;
   // B pushed 0.1 um into A along the plane's normal: compression kn A U along +n_j on B.
   const double u = 1e-7;
   const PairForce f = smooth_joint(p.b, 0.5, s, true, p.nj, -u * p.nj, p.k, broke);
   const double fn = p.b.kn * p.b.area * u;
-  EXPECT_EQ(broke, BondBreak::None);
+  EXPECT_EQ(broke, CrackMode::None);
   EXPECT_NEAR(f.force_b.x(), fn * p.nj.x(), 1e-9 * fn);
   EXPECT_NEAR(f.force_b.y(), fn * p.nj.y(), 1e-9 * fn);
   EXPECT_NEAR(s.m, u, 1e-18);
@@ -43,14 +43,14 @@ TEST(SmoothJoint, ActsAlongThePlaneNormalNotTheCentreLine) {
 TEST(SmoothJoint, BreaksInTensionAtItsStrength) {
   Pair p;
   ParallelBondState s;
-  BondBreak broke = BondBreak::None;
+  CrackMode broke = CrackMode::None;
   const double step = 1e-9;
   int steps = 0;
-  while (broke == BondBreak::None && steps < 100000) {
+  while (broke == CrackMode::None && steps < 100000) {
     smooth_joint(p.b, 0.5, s, true, p.nj, step * p.nj, p.k, broke);
     ++steps;
   }
-  EXPECT_EQ(broke, BondBreak::Tension);
+  EXPECT_EQ(broke, CrackMode::Tension);
   const double opening = steps * step;  // sigma_c = kn U
   EXPECT_NEAR(p.b.kn * opening, p.b.sigma_c, p.b.kn * step * 1.01);
   // Broken and open: no force.
@@ -60,7 +60,7 @@ TEST(SmoothJoint, BreaksInTensionAtItsStrength) {
 TEST(SmoothJoint, UnbondedSlidesWithCoulombFrictionAndNoDilation) {
   Pair p;
   ParallelBondState s;
-  BondBreak broke;
+  CrackMode broke;
   const double mu = 0.4, u = 2e-7;
   smooth_joint(p.b, mu, s, false, p.nj, -u * p.nj, p.k, broke);  // closed by u
   PairForce f;

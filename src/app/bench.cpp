@@ -186,7 +186,7 @@ World tiled(const World& base, int nx, int ny) {
         b.kind.push_back(base.bonds.kind[k]);
       }
     }
-  w.bonds.broke.assign(w.bonds.size(), BondBreak::None);
+  w.bonds.broke.assign(w.bonds.size(), CrackMode::None);
   w.order_bonds();
   if (base.clumps.size() > 0) w.build_clumps();
   w.invalidate_neighbours();

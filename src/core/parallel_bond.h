@@ -19,11 +19,10 @@
 #include <cmath>
 #include <cstdint>
 
+#include "core/kinds.h"
 #include "core/pair_kinematics.h"
 
 namespace bpm2d {
-
-enum class BondBreak : std::uint8_t { None = 0, Tension = 1, Shear = 2 };
 
 /// Properties of one bond, fixed when the bond is created.
 struct ParallelBond {
@@ -84,13 +83,13 @@ inline PairForce bond_force(const ParallelBondState& s, const PairKinematics& k)
 /// A softening bond's check after the elastic update: damage grows by the stress above the current
 /// strength, the state is scaled back onto the lowered strength, and the bond breaks when the damage
 /// reaches delta_s.
-inline BondBreak soften_bond(const ParallelBond& b, ParallelBondState& s) {
+inline CrackMode soften_bond(const ParallelBond& b, ParallelBondState& s) {
   const double ds = bond_softening_opening(b);
   const double strength = b.sigma_c * (1.0 - s.damage / ds);
   const double sigma = bond_sigma_max(b, s);
   if (sigma > strength) {
     s.damage += (sigma - strength) / b.kn;
-    if (s.damage >= ds) return BondBreak::Tension;
+    if (s.damage >= ds) return CrackMode::Tension;
     const double target = b.sigma_c * (1.0 - s.damage / ds);
     if (s.fn > 0.0) {
       const double f = target / sigma;
@@ -101,25 +100,25 @@ inline BondBreak soften_bond(const ParallelBond& b, ParallelBondState& s) {
       s.m = std::copysign((target - s.fn / b.area) * b.inertia / b.radius, s.m);
     }
   }
-  if (bond_tau_max(b, s) >= b.tau_c * (1.0 - s.damage / ds)) return BondBreak::Shear;
-  return BondBreak::None;
+  if (bond_tau_max(b, s) >= b.tau_c * (1.0 - s.damage / ds)) return CrackMode::Shear;
+  return CrackMode::None;
 }
 
 /// One step of the law. On a break the state is zeroed and no force is returned.
 inline PairForce parallel_bond(const ParallelBond& b, ParallelBondState& s, const PairKinematics& k,
-                               BondBreak& broke) {
+                               CrackMode& broke) {
   s.fn += b.kn * b.area * k.dun;
   s.fs -= b.ks * b.area * k.dus;
   s.m -= b.kn * b.inertia * k.dtheta;
-  broke = BondBreak::None;
+  broke = CrackMode::None;
   if (b.softening > 0.0) {
     broke = soften_bond(b, s);
   } else if (bond_sigma_max(b, s) >= b.sigma_c) {
-    broke = BondBreak::Tension;
+    broke = CrackMode::Tension;
   } else if (bond_tau_max(b, s) >= b.tau_c) {
-    broke = BondBreak::Shear;
+    broke = CrackMode::Shear;
   }
-  if (broke != BondBreak::None) {
+  if (broke != CrackMode::None) {
     s = ParallelBondState{};
     return PairForce{};
   }

@@ -30,17 +30,17 @@
 namespace bpm2d {
 
 inline PairForce smooth_joint(const ParallelBond& b, double mu, ParallelBondState& s, bool bonded,
-                              const Vec2& nj, const Vec2& du, const PairKinematics& k, BondBreak& broke) {
+                              const Vec2& nj, const Vec2& du, const PairKinematics& k, CrackMode& broke) {
   const Vec2 tj = perp(nj);
   s.m -= du.dot(nj);  // U_n
   s.fs -= b.ks * b.area * du.dot(tj);
-  broke = BondBreak::None;
+  broke = CrackMode::None;
   if (bonded) {
     s.fn = -b.kn * b.area * s.m;
-    if (s.fn / b.area >= b.sigma_c) broke = BondBreak::Tension;
-    else if (std::fabs(s.fs) / b.area >= b.tau_c) broke = BondBreak::Shear;
+    if (s.fn / b.area >= b.sigma_c) broke = CrackMode::Tension;
+    else if (std::fabs(s.fs) / b.area >= b.tau_c) broke = CrackMode::Shear;
   }
-  if (!bonded || broke != BondBreak::None) {
+  if (!bonded || broke != CrackMode::None) {
     if (k.overlap <= 0.0) {
       s.fn = 0.0;
       s.fs = 0.0;

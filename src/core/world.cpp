@@ -359,7 +359,7 @@ void World::permute(const std::vector<std::int32_t>& order) {
     // that on the old B along -t, so fs is unchanged; the couple on the new B is minus the old one.
     for (std::size_t u = 0; u < r.from.size(); ++u)
       if (r.flip[u]) d.state[u].m = -d.state[u].m;
-    d.broke.assign(d.size(), BondBreak::None);
+    d.broke.assign(d.size(), CrackMode::None);
   }
   {
     // A flipped smooth joint sees n_j -> -n_j and du -> -du: U_n and fs are unchanged; its side
@@ -371,7 +371,7 @@ void World::permute(const std::vector<std::int32_t>& order) {
     r.pick(d.law, d.contact, d.state, d.contact_fn, d.intact);
     d.side.resize(d.size());
     for (std::size_t u = 0; u < d.size(); ++u) d.side[u] = p.layer[d.b[u]] > p.layer[d.a[u]] ? 1 : -1;
-    d.broke.assign(d.size(), BondBreak::None);
+    d.broke.assign(d.size(), CrackMode::None);
   }
   {
     const PairRenumber r = renumber_pairs(flat_joints.a, flat_joints.b, remap);
@@ -473,8 +473,8 @@ std::size_t World::install_bonds(double gap_ratio, std::uint64_t seed) {
     bonds.intact.push_back(1);
     bonds.kind.push_back(kind);
   }
-  bonds.broke.assign(bonds.size(), BondBreak::None);
-  smooth_joints.broke.assign(smooth_joints.size(), BondBreak::None);
+  bonds.broke.assign(bonds.size(), CrackMode::None);
+  smooth_joints.broke.assign(smooth_joints.size(), CrackMode::None);
   order_bonds();
   need_rebuild_ = true;  // the bonded pairs leave the contact list
   return bond_count();
@@ -946,7 +946,7 @@ void World::sweep_interactions(std::int64_t& breaks) {
     const PairForce f = smooth_joint(sj.law[k], sj.contact[k].mu, sj.state[k], sj.intact[k] != 0, nj, du,
                                      kin, sj.broke[k]);
     sj.contact_fn[k] = std::max(-sj.state[k].fn, 0.0);
-    if (sj.broke[k] != BondBreak::None) ++breaks;
+    if (sj.broke[k] != CrackMode::None) ++breaks;
     scatter(smooth_slot_.data(), k, f);
   }
   const auto nf = static_cast<std::int64_t>(flat_joints.size());
@@ -999,7 +999,7 @@ void World::parallel_bond_pair(std::int64_t k, std::int64_t& breaks) {
   PairForce f = linear_contact(bonds.contact[k], bonds.contact_fs[k], kin, bonds.contact_fn[k]);
   if (bonds.intact[k]) {
     const PairForce fb = parallel_bond(bonds.law[k], bonds.state[k], kin, bonds.broke[k]);
-    if (bonds.broke[k] != BondBreak::None) ++breaks;
+    if (bonds.broke[k] != CrackMode::None) ++breaks;
     f.force_b += fb.force_b;
     f.moment_a += fb.moment_a;
     f.moment_b += fb.moment_b;
@@ -1220,24 +1220,24 @@ void World::collect_breaks() {
     const std::int32_t k = ref.k;
     switch (ref.law) {
       case BondLaw::Parallel: {
-        if (bonds.broke[k] == BondBreak::None) break;
+        if (bonds.broke[k] == CrackMode::None) break;
         CrackEvent ev = crack_at(bonds.a[k], bonds.b[k], bonds.kind[k]);
         ev.length = 2.0 * bonds.law[k].radius;
-        ev.mode = bonds.broke[k] == BondBreak::Tension ? CrackMode::Tension : CrackMode::Shear;
+        ev.mode = bonds.broke[k];
         cracks.push_back(ev);
         bonds.intact[k] = 0;
-        bonds.broke[k] = BondBreak::None;
+        bonds.broke[k] = CrackMode::None;
         break;
       }
       case BondLaw::Smooth: {
         SmoothJoints& sj = smooth_joints;
-        if (sj.broke[k] == BondBreak::None) break;
+        if (sj.broke[k] == CrackMode::None) break;
         CrackEvent ev = crack_at(sj.a[k], sj.b[k], ContactKind::Joint);
         ev.length = 2.0 * sj.law[k].radius;
-        ev.mode = sj.broke[k] == BondBreak::Tension ? CrackMode::Tension : CrackMode::Shear;
+        ev.mode = sj.broke[k];
         cracks.push_back(ev);
         sj.intact[k] = 0;
-        sj.broke[k] = BondBreak::None;
+        sj.broke[k] = CrackMode::None;
         break;
       }
       case BondLaw::Flat: {

@@ -172,7 +172,7 @@ struct Bonds {
   std::vector<double> contact_fn;       ///< its last normal force (output)
   std::vector<std::uint8_t> intact;
   std::vector<ContactKind> kind;
-  std::vector<BondBreak> broke;         ///< set in the step in which the bond broke
+  std::vector<CrackMode> broke;         ///< set in the step in which the bond broke
   std::size_t size() const { return a.size(); }
   std::size_t count_intact() const;
 };
@@ -191,7 +191,7 @@ struct SmoothJoints {
   /// +1 when B's band lies above A's along the planes' normal, -1 below: the joint's normal
   /// points from A's side to B's.
   std::vector<std::int8_t> side;
-  std::vector<BondBreak> broke;
+  std::vector<CrackMode> broke;
   std::size_t size() const { return a.size(); }
 };
 
