@@ -48,13 +48,13 @@ struct ElasticDisk {
   explicit ElasticDisk(std::uint64_t seed, double arc_deg = 0.0) {
     Scenario s = builtin_scenario("biotite_brazilian");
     s.seed = seed;
-    s.loading.loading_arc_deg = arc_deg;
-    s.loading.platen_velocity = 0.02;  // elastic: the closed forms hold at the faster loading
+    s.test.loading_arc_deg = arc_deg;
+    s.test.platen_velocity = 0.02;  // elastic: the closed forms hold at the faster loading
     s.material.pb_tensile = {1e12, 0.0};
     s.material.pb_shear = {1e12, 0.0};
-    s.step.threads = 2;
+    s.solver.threads = 2;
     build_specimen(w, s);
-    run_platen_test(w, TestKind::Brazilian, s.loading, [&](const World&, const Sample& smp) {
+    run_platen_test(w, s.test, [&](const World&, const Sample& smp) {
       nominal = smp.axial_stress;
       return smp.axial_stress < 1e6;
     });
@@ -123,11 +123,11 @@ TEST(Brazilian, TheScenariosDiskSplitsThroughItsCentre) {
   // where flat platens (arc 0) fail it at a support.
   for (const double arc : {25.0, 0.0}) {
     Scenario s = builtin_scenario("biotite_brazilian");
-    s.step.threads = 2;
-    s.loading.loading_arc_deg = arc;
+    s.solver.threads = 2;
+    s.test.loading_arc_deg = arc;
     World w;
     build_specimen(w, s);
-    const PlatenTestResult r = run_platen_test(w, TestKind::Brazilian, s.loading, SampleObserver{});
+    const PlatenTestResult r = run_platen_test(w, s.test, SampleObserver{});
     std::printf("arc %g deg: %.2f MPa, %lld cracks after the peak, %.0f %% in the band, by third %lld / %lld / %lld\n",
                 arc, r.tensile_strength / 1e6, static_cast<long long>(r.split.cracks), 100.0 * r.split.band_fraction,
                 static_cast<long long>(r.split.band_bottom), static_cast<long long>(r.split.band_centre),

@@ -364,7 +364,7 @@ std::string tiny_render_scenario() {
 
 TEST(CaptureRun, TinyScenarioWritesPngMp4AndVtpAndLeavesTheResultsUnchanged) {
   Scenario s = load_scenario_string(tiny_render_scenario(), "tiny.toml");
-  s.step.threads = 1;
+  s.solver.threads = 1;
   RunOptions opt;
   opt.progress = false;
   opt.figures = false;

@@ -30,9 +30,9 @@ namespace {
 /// parallel path.
 Scenario every_law() {
   Scenario s = test::small_danba_every_law();
-  s.step.threads = 1;
-  s.step.adapt_threads = false;
-  s.step.parallel_min_particles = 0;
+  s.solver.threads = 1;
+  s.solver.adapt_threads = false;
+  s.solver.parallel_min_particles = 0;
   return s;
 }
 
@@ -42,7 +42,7 @@ World loaded_part_way(const Scenario& s, int samples) {
   World w;
   build_specimen(w, s);
   int seen = 0;
-  run_platen_test(w, s.test, s.loading, [&](const World&, const Sample&, PlatenControl& c) {
+  run_platen_test(w, s.test, [&](const World&, const Sample&, PlatenControl& c) {
     if (++seen >= samples) c.stop = true;
   });
   return w;
@@ -128,7 +128,7 @@ TEST(Checkpoint, AJawKeepsItsRadiusAndBytesWithoutTheTrailerHaveFlatWalls) {
 
 TEST(Checkpoint, BytesThatCannotBeAWorldsAreRefusedAndChangeNothing) {
   Scenario s = builtin_scenario("small_ucs");
-  s.step.threads = 1;
+  s.solver.threads = 1;
   World w = loaded_part_way(s, 5);
   const std::string bytes = serialize_world(w);
   World target = restored(s, bytes, 1);
@@ -165,8 +165,8 @@ TEST(Checkpoint, APlatenTestResumedFromItsBytesEndsAsTheUninterruptedOne) {
   World specimen;
   build_specimen(specimen, s);
   World whole = specimen;
-  PlatenTestState st = begin_platen_test(whole, s.test, s.loading);
-  while (advance_platen_test(whole, st, s.loading, ControlObserver{})) {
+  PlatenTestState st = begin_platen_test(whole, s.test);
+  while (advance_platen_test(whole, st, s.test, ControlObserver{})) {
   }
   const PlatenTestResult full = finish_platen_test(whole, st);
   ASSERT_EQ(full.stop_reason, "post-peak");
@@ -175,8 +175,8 @@ TEST(Checkpoint, APlatenTestResumedFromItsBytesEndsAsTheUninterruptedOne) {
   // Stopped after the first sample, a third of the way to the peak, and half way down from it.
   for (const std::size_t k : {std::size_t{1}, peak / 3, peak + (n - peak) / 2}) {
     World w = specimen;
-    PlatenTestState part = begin_platen_test(w, s.test, s.loading);
-    for (std::size_t i = 0; i < k; ++i) ASSERT_TRUE(advance_platen_test(w, part, s.loading, ControlObserver{}));
+    PlatenTestState part = begin_platen_test(w, s.test);
+    for (std::size_t i = 0; i < k; ++i) ASSERT_TRUE(advance_platen_test(w, part, s.test, ControlObserver{}));
     const std::string world_bytes = serialize_world(w), test_bytes = serialize_platen_test(part);
 
     World resumed;
@@ -185,7 +185,7 @@ TEST(Checkpoint, APlatenTestResumedFromItsBytesEndsAsTheUninterruptedOne) {
     resumed.set_threads(2, false);  // any thread count: the results do not depend on it
     PlatenTestState st2 = deserialize_platen_test(test_bytes);
     EXPECT_EQ(serialize_platen_test(st2), test_bytes) << "the round trip keeps every byte";
-    while (advance_platen_test(resumed, st2, s.loading, ControlObserver{})) {
+    while (advance_platen_test(resumed, st2, s.test, ControlObserver{})) {
     }
     const PlatenTestResult r = finish_platen_test(resumed, st2);
     EXPECT_EQ(r.stop_reason, full.stop_reason) << "stopped after sample " << k;

@@ -25,7 +25,7 @@ MaterialSettings mat(double E) {
 World clump_pair() {
   World w;
   w.add_material(mat(10e9));
-  StepSettings st;
+  SolverSettings st;
   st.damping = 0.0;
   st.threads = 1;
   w.set_step_settings(st);
@@ -166,7 +166,7 @@ PairRules half_clumped() {
 
 TEST(ClumpGenesis, ContentReachedNoBondInsideAClumpDeterministic) {
   const PairRules r = half_clumped();
-  StepSettings st;
+  SolverSettings st;
   World w;
   const GenesisReport rep = generate_specimen(w, small_box(), r, st, WallSettings{}, 5);
   EXPECT_NEAR(rep.clumped_fraction, 0.5, 0.05);
@@ -195,7 +195,7 @@ TEST(JointPlanes, LayersCountThePlanesBelowAlongTheNormal) {
   r.joints.spacing = 2e-3;
   r.joints.spacing_spread = 0.2e-3;
   World w;
-  const GenesisReport rep = generate_specimen(w, small_box(), r, StepSettings{}, WallSettings{}, 2);
+  const GenesisReport rep = generate_specimen(w, small_box(), r, SolverSettings{}, WallSettings{}, 2);
   // 16 mm tall box, planes 1.8-2.2 mm apart: 7 or 8 planes.
   EXPECT_GE(rep.joint_planes, 7u);
   EXPECT_LE(rep.joint_planes, 9u);
@@ -247,7 +247,7 @@ World clump_with_free_neighbour(bool body_scaling) {
   World w = clump_pair();
   w.add_particle(Vec2(1.6e-3, 0.3e-3), 0.4e-3, 0);  // touches member 1
   w.install_bonds(0.01, 3);
-  StepSettings st = w.step_settings();
+  SolverSettings st = w.step_settings();
   st.body_scaling = body_scaling;
   w.set_step_settings(st);
   return w;
@@ -313,7 +313,7 @@ TEST(Equilibrium, AClumpCountsAsOneBodyInTheUnbalancedForceRatio) {
 
 TEST(Equilibrium, WithoutClumpsBothMeasuresAreTheSameNumber) {
   World w;
-  const GenesisReport rep = generate_specimen(w, small_box(), mat(10e9), StepSettings{}, WallSettings{}, 3);
+  const GenesisReport rep = generate_specimen(w, small_box(), mat(10e9), SolverSettings{}, WallSettings{}, 3);
   ASSERT_GT(rep.particles, 100u);
   w.run(10);
   EXPECT_EQ(w.unbalanced_force_ratio(EquilibriumMeasure::Bodies),
@@ -325,12 +325,12 @@ TEST(Equilibrium, AClumpedSpecimenRelaxesToRestBeforeTheStepCap) {
   // share of the grain's contact forces): the relaxation after bonding ran to its 20,000-step
   // cap. Counted by body, it stops once the specimen is at rest.
   const PairRules r = half_clumped();
-  GenesisSettings g = small_box();
+  SpecimenSettings g = small_box();
   World bodies;
-  const GenesisReport by_body = generate_specimen(bodies, g, r, StepSettings{}, WallSettings{}, 5);
+  const GenesisReport by_body = generate_specimen(bodies, g, r, SolverSettings{}, WallSettings{}, 5);
   g.equilibrium = EquilibriumMeasure::Particles;
   World particles;
-  const GenesisReport by_particle = generate_specimen(particles, g, r, StepSettings{}, WallSettings{}, 5);
+  const GenesisReport by_particle = generate_specimen(particles, g, r, SolverSettings{}, WallSettings{}, 5);
   ASSERT_GT(by_body.clumps, 10u);
   EXPECT_EQ(by_particle.steps_relaxation, 20000);
   EXPECT_LT(by_body.steps_relaxation, 20000);

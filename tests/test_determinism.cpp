@@ -27,13 +27,13 @@ struct Outcome {
 };
 
 Outcome run(Scenario s, int threads, bool adapt = false, bool vector_lanes = true) {
-  s.step.threads = threads;
-  s.step.adapt_threads = adapt;  // off: exactly `threads` on every step
-  s.step.parallel_min_particles = 0;  // the parallel path, whatever the size
+  s.solver.threads = threads;
+  s.solver.adapt_threads = adapt;  // off: exactly `threads` on every step
+  s.solver.parallel_min_particles = 0;  // the parallel path, whatever the size
   World w;
   w.set_vector_kernels(vector_lanes);
   build_specimen(w, s);
-  const PlatenTestResult r = run_platen_test(w, s.test, s.loading, SampleObserver{});
+  const PlatenTestResult r = run_platen_test(w, s.test, SampleObserver{});
   Fnv1a h;
   const std::uint64_t state = state_hash(w);
   h.bytes(&state, sizeof state);
@@ -74,7 +74,7 @@ TEST(Determinism, SofteningBondsOn123Threads) {
 
 TEST(Determinism, ClumpsJointPlanesAndBodyScalingOn123Threads) {
   Scenario s = test::small_danba();
-  s.step.body_scaling = true;
+  s.solver.body_scaling = true;
   expect_same_on_1_2_3_threads(s);
 }
 

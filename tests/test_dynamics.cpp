@@ -147,7 +147,7 @@ TEST(Dynamics, CriticalTimeStepGrowsWhenStiffnessFalls) {
 
 TEST(Dynamics, DampingRemovesKineticEnergy) {
   World w = bonded_pair(test_material(1e12, 1e12), 1e-6);
-  StepSettings st;
+  SolverSettings st;
   st.damping = 0.7;
   st.threads = 1;
   w.set_step_settings(st);
@@ -162,7 +162,7 @@ TEST(Dynamics, DampingRemovesKineticEnergy) {
 /// stays fixed, undamped.
 World disk_on_floor(double mu, bool fix_rotation) {
   World w;
-  StepSettings st;
+  SolverSettings st;
   st.damping = 0.0;
   st.threads = 1;
   w.add_material(test_material(1e9, 1e9));

@@ -25,7 +25,7 @@ fs::path fresh_dir(const std::string& name) { return test::fresh_dir("e2e_" + na
 
 RunReport run_small(const fs::path& dir, int threads = 2) {
   Scenario s = builtin_scenario("small_ucs");
-  s.step.threads = threads;
+  s.solver.threads = threads;
   s.reference.paper_crack_damage_over_peak = 0.5;  // compared in summary.json; the rest not given
   s.reference.lab_crack_damage_over_peak = 0.6;
   RunOptions opt;
@@ -276,10 +276,10 @@ namespace {
 /// Kinetic over strain energy before the peak, at a loading velocity (small_ucs).
 double kinetic_ratio_at(double velocity) {
   Scenario s = builtin_scenario("small_ucs");
-  s.loading.platen_velocity = velocity;
+  s.test.platen_velocity = velocity;
   World w;
   build_specimen(w, s);
-  const PlatenTestResult r = run_platen_test(w, s.test, s.loading);
+  const PlatenTestResult r = run_platen_test(w, s.test);
   std::printf("platen velocity %.3g m/s: kinetic / strain energy before the peak at most %.3g\n", velocity,
               r.kinetic_energy_ratio_max);
   return r.kinetic_energy_ratio_max;

@@ -177,7 +177,7 @@ MaterialSettings pair_material() {
 TEST(FlatJoint, InAWorldEachElementIsOneCrack) {
   for (int n : {1, 2, 3}) {
     World w;
-    StepSettings st;
+    SolverSettings st;
     st.damping = 0.0;
     st.threads = 1;
     w.add_material(pair_material());
@@ -230,7 +230,7 @@ TEST(FlatJoint, ScopeNoneInstallsNothingAndBadElementCountsAreRefused) {
 TEST(FlatJoint, SpecimenHandOverIsSmoothAndDeterministic) {
   auto make = [](int threads) {
     World w;
-    StepSettings st;
+    SolverSettings st;
     st.threads = threads;
     st.parallel_min_particles = 0;
     generate_specimen(w, test::small_box(), MaterialSettings{}, st, WallSettings{}, 5);
@@ -278,7 +278,7 @@ TEST(FlatJoint, SpecimenHandOverIsSmoothAndDeterministic) {
 
 TEST(FlatJoint, FlawsStayPointContacts) {
   World w;
-  StepSettings st;
+  SolverSettings st;
   st.threads = 1;
   generate_specimen(w, test::small_box(), MaterialSettings{}, st, WallSettings{}, 5);
   FlawSettings fl;

@@ -39,7 +39,7 @@ TEST(GapContact, CarriesNothingUntilClosedThenKnTimesOverlapBeyondTheGap) {
 struct Specimen {
   World w;
   Specimen(std::uint64_t seed = 5) {
-    StepSettings st;
+    SolverSettings st;
     st.threads = 1;
     generate_specimen(w, test::small_box(), MaterialSettings{}, st, WallSettings{}, seed);
   }
@@ -164,8 +164,8 @@ TEST(Flaws, OpenCracksGiveTheClosureCurvatureUnderLoad) {
       f.aperture_max = 2e-6;
       apply_flaws(s.w, f, 8);
     }
-    LoadingSettings load;
-    return run_platen_test(s.w, TestKind::Uniaxial, load).series;
+    TestSettings load;
+    return run_platen_test(s.w, load).series;
   };
   const auto plain = run(false), open = run(true);
   const double plain_ratio = tangent(plain, 0.05, 0.15) / tangent(plain, 0.3, 0.5);
@@ -191,8 +191,8 @@ TEST(Flaws, BridgedCracksWidenTheSpecimenLessAndKeepItsStrength) {
     f.concentration = 8;
     f.bridged_normal_ratio = ratio;
     apply_flaws(s.w, f, 8);
-    LoadingSettings load;
-    const auto ser = run_platen_test(s.w, TestKind::Uniaxial, load).series;
+    TestSettings load;
+    const auto ser = run_platen_test(s.w, load).series;
     double peak = 0;
     for (const auto& x : ser) peak = std::max(peak, x.axial_stress);
     const Sample* at = nullptr;

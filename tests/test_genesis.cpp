@@ -13,7 +13,7 @@ namespace {
 using test::small_box;
 
 TEST(Genesis, ParticleCountsOfThePaperSpecimens) {
-  GenesisSettings g;  // 50 x 100 mm, Rmin 0.45 mm, Rmax/Rmin 1.66, porosity 0.16
+  SpecimenSettings g;  // 50 x 100 mm, Rmin 0.45 mm, Rmax/Rmin 1.66, porosity 0.16
   const double n = static_cast<double>(estimate_particle_count(g));
   EXPECT_NEAR(n / 3732.0, 1.0, 0.03);  // the paper's 3,732
   g.rmin = 0.25e-3;
@@ -22,9 +22,9 @@ TEST(Genesis, ParticleCountsOfThePaperSpecimens) {
 
 TEST(Genesis, SmallSpecimenIsPackedBondedAndFloaterFree) {
   World w;
-  StepSettings st;
+  SolverSettings st;
   st.threads = 2;
-  const GenesisSettings g = small_box();
+  const SpecimenSettings g = small_box();
   const GenesisReport rep = generate_specimen(w, g, MaterialSettings{}, st, WallSettings{}, 3);
   EXPECT_EQ(rep.particles + rep.loose_removed, estimate_particle_count(g));
   EXPECT_NEAR(rep.isotropic_stress, g.isotropic_stress, g.isotropic_tolerance * g.isotropic_stress);
@@ -38,7 +38,7 @@ TEST(Genesis, ReportsProgressAtLeastEvery200StepsSoAStopRequestIsAnsweredSoon) {
   // bpm2d run stops genesis by throwing from the progress callback (app/interrupt.h): it must
   // come often, not only at the stage ends (a stage is up to 20,000 steps).
   World w;
-  StepSettings st;
+  SolverSettings st;
   st.threads = 1;
   std::int64_t last = 0, widest = 0, calls = 0;
   const GenesisReport rep = generate_specimen(w, small_box(), MaterialSettings{}, st, WallSettings{}, 3,
@@ -68,7 +68,7 @@ TEST(Genesis, ReportsProgressAtLeastEvery200StepsSoAStopRequestIsAnsweredSoon) {
 TEST(Genesis, BondsBrokenInTheFinalRelaxationAreCountedNotLogged) {
   // Bonds too weak for the locked-in isotropic stress: the relaxation after bonding breaks some.
   World w;
-  StepSettings st;
+  SolverSettings st;
   st.threads = 1;
   MaterialSettings m;
   m.pb_tensile = {2e4, 0.0};
@@ -87,7 +87,7 @@ TEST(Genesis, UnbondedGrainStandingOutOfTheSpecimenIsRemoved) {
   // A surface grain whose bonds are gone, pushed 5 um out: a platen placed on it would close a
   // gap before it loads the specimen. It goes, and nothing else does.
   World w;
-  StepSettings st;
+  SolverSettings st;
   st.threads = 1;
   generate_specimen(w, small_box(), MaterialSettings{}, st, WallSettings{}, 3);
   const std::size_t n = w.p.size();
@@ -123,12 +123,12 @@ std::uint64_t hash_state(const World& w) {
 
 std::uint64_t run_with_threads(int threads) {
   World w;
-  StepSettings st;
+  SolverSettings st;
   st.threads = threads;
   generate_specimen(w, small_box(), MaterialSettings{}, st, WallSettings{}, 11);
-  LoadingSettings load;
+  TestSettings load;
   int samples = 0;
-  run_platen_test(w, TestKind::Uniaxial, load, [&](const World&, const Sample&) { return ++samples < 40; });
+  run_platen_test(w, load, [&](const World&, const Sample&) { return ++samples < 40; });
   return hash_state(w);
 }
 

@@ -42,7 +42,7 @@ fs::path fresh_dir(const std::string& name) {
 /// the speed, so that the test outlasts a signal's round trip (210,950 steps to its post-peak stop).
 fs::path small_scenario(const fs::path& dir, const std::string& name, const std::string& timeline, bool slow) {
   Scenario s = builtin_scenario("small_ucs");
-  if (slow) s.loading.platen_velocity = 0.002;
+  if (slow) s.test.platen_velocity = 0.002;
   const fs::path f = dir / (name + ".toml");
   std::ofstream(f) << scenario_to_toml(s) << "\n" << timeline;
   return f;
@@ -122,7 +122,7 @@ TEST(Interrupt, ASignalDuringGenesisOrARefusedStepWritesNothingAndLeavesTheFolde
   EXPECT_FALSE(fs::exists(d / "out" / "PARTIAL"));
   // A time step refused once the specimen exists leaves the folder as it was too.
   Scenario unstable = s;
-  unstable.step.dt = 1e-3;
+  unstable.solver.dt = 1e-3;
   EXPECT_THROW(run_scenario(unstable, opt), ScenarioError);
   EXPECT_EQ(slurp(d / "out" / "summary.json"), before);
   EXPECT_FALSE(fs::exists(d / "out" / "PARTIAL"));
@@ -233,7 +233,7 @@ TEST(Interrupt, AStoppedStudyGoesOnWithResumeAndEndsWithTheSameTables) {
 /// (early in the loading, and past the peak) for a signal to be sent at.
 fs::path resume_scenario(const fs::path& dir) {
   Scenario s = builtin_scenario("small_ucs");
-  s.loading.platen_velocity = 0.004;
+  s.test.platen_velocity = 0.004;
   s.render.width = 160;
   s.render.height = 120;
   s.render.fps = 10;

@@ -63,7 +63,7 @@ struct Synthetic {
     World w;
     build_specimen(w, s);
     data = d / (tag + ".csv");
-    write_curve_csv(data, run_platen_test(w, s.test, s.loading).series);
+    write_curve_csv(data, run_platen_test(w, s.test).series);
   }
 };
 

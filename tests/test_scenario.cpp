@@ -56,7 +56,7 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(ma.pb_shear.mean, mb.pb_shear.mean);
   EXPECT_EQ(ma.pb_shear.std, mb.pb_shear.std);
   EXPECT_EQ(ma.pb_softening, mb.pb_softening);
-  const GenesisSettings &ga = a.genesis, &gb = b.genesis;
+  const SpecimenSettings &ga = a.specimen, &gb = b.specimen;
   EXPECT_EQ(ga.shape, gb.shape);
   EXPECT_EQ(ga.width, gb.width);
   EXPECT_EQ(ga.height, gb.height);
@@ -69,30 +69,30 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(ga.bond_gap_ratio, gb.bond_gap_ratio);
   EXPECT_EQ(ga.min_contacts, gb.min_contacts);
   EXPECT_EQ(ga.remove_loose_grains, gb.remove_loose_grains);
-  EXPECT_EQ(a.step.damping, b.step.damping);
-  EXPECT_EQ(a.step.dt_safety, b.step.dt_safety);
-  EXPECT_EQ(a.step.dt, b.step.dt);
-  EXPECT_EQ(a.step.mass_scale, b.step.mass_scale);
-  EXPECT_EQ(a.step.fix_rotation, b.step.fix_rotation);
-  EXPECT_EQ(a.step.threads, b.step.threads);
-  EXPECT_EQ(a.step.parallel_min_particles, b.step.parallel_min_particles);
+  EXPECT_EQ(a.solver.damping, b.solver.damping);
+  EXPECT_EQ(a.solver.dt_safety, b.solver.dt_safety);
+  EXPECT_EQ(a.solver.dt, b.solver.dt);
+  EXPECT_EQ(a.solver.mass_scale, b.solver.mass_scale);
+  EXPECT_EQ(a.solver.fix_rotation, b.solver.fix_rotation);
+  EXPECT_EQ(a.solver.threads, b.solver.threads);
+  EXPECT_EQ(a.solver.parallel_min_particles, b.solver.parallel_min_particles);
   EXPECT_EQ(a.wall.kn_factor, b.wall.kn_factor);
-  EXPECT_EQ(a.test, b.test);
-  EXPECT_EQ(a.loading.platen_velocity, b.loading.platen_velocity);
-  EXPECT_EQ(a.loading.ramp_strain, b.loading.ramp_strain);
-  EXPECT_EQ(a.loading.stop_fraction, b.loading.stop_fraction);
-  EXPECT_EQ(a.loading.max_axial_strain, b.loading.max_axial_strain);
-  EXPECT_EQ(a.loading.record_every, b.loading.record_every);
-  EXPECT_EQ(a.loading.platen_friction, b.loading.platen_friction);
-  EXPECT_EQ(a.loading.jaw_radius_ratio, b.loading.jaw_radius_ratio);
-  EXPECT_EQ(a.loading.loading_arc_deg, b.loading.loading_arc_deg);
+  EXPECT_EQ(a.test.kind, b.test.kind);
+  EXPECT_EQ(a.test.platen_velocity, b.test.platen_velocity);
+  EXPECT_EQ(a.test.ramp_strain, b.test.ramp_strain);
+  EXPECT_EQ(a.test.stop_fraction, b.test.stop_fraction);
+  EXPECT_EQ(a.test.max_axial_strain, b.test.max_axial_strain);
+  EXPECT_EQ(a.test.record_every, b.test.record_every);
+  EXPECT_EQ(a.test.platen_friction, b.test.platen_friction);
+  EXPECT_EQ(a.test.jaw_radius_ratio, b.test.jaw_radius_ratio);
+  EXPECT_EQ(a.test.loading_arc_deg, b.test.loading_arc_deg);
   EXPECT_EQ(a.reference.lab_peak, b.reference.lab_peak);
   EXPECT_EQ(a.reference.lab_crack_damage_over_peak, b.reference.lab_crack_damage_over_peak);
   EXPECT_EQ(a.reference.paper_crack_damage_over_peak, b.reference.paper_crack_damage_over_peak);
   EXPECT_EQ(a.output.dir, b.output.dir);
 }
 
-double particle_estimate(const GenesisSettings& g) {
+double particle_estimate(const SpecimenSettings& g) {
   const double rmax = g.rmin * g.rmax_over_rmin;
   const double area =
       g.shape == SpecimenShape::Disk ? std::numbers::pi * g.diameter * g.diameter / 4 : g.width * g.height;
@@ -110,7 +110,7 @@ TEST(Scenario, BuiltinFilesLoad) {
     ASSERT_NO_THROW(s = load_scenario_file(file));
     EXPECT_EQ(s.name, stem);  // the embedded name is the file stem
     EXPECT_EQ(s.source, file.string());
-    EXPECT_EQ(s.genesis.rmax_over_rmin, 1.66);
+    EXPECT_EQ(s.specimen.rmax_over_rmin, 1.66);
     EXPECT_EQ(s.material.density, 3210.0);
   }
 }
@@ -123,11 +123,11 @@ TEST(Scenario, BuiltinValuesFollowThePaperTables) {
   EXPECT_EQ(b.material.pb_tensile.mean, 30e6);
   EXPECT_EQ(b.material.pb_tensile.std, 8e6);
   EXPECT_EQ(b.material.pb_shear.mean, 30e6);
-  EXPECT_EQ(b.genesis.rmin, 0.45e-3);
-  EXPECT_EQ(b.genesis.width, 0.050);
-  EXPECT_EQ(b.genesis.height, 0.100);
-  EXPECT_EQ(b.test, TestKind::Uniaxial);
-  EXPECT_NEAR(particle_estimate(b.genesis), 3732, 200);  // the paper's 3,732 particles
+  EXPECT_EQ(b.specimen.rmin, 0.45e-3);
+  EXPECT_EQ(b.specimen.width, 0.050);
+  EXPECT_EQ(b.specimen.height, 0.100);
+  EXPECT_EQ(b.test.kind, TestKind::Uniaxial);
+  EXPECT_NEAR(particle_estimate(b.specimen), 3732, 200);  // the paper's 3,732 particles
 
   const Scenario q = load_scenario_file(scenario_dir() / "quartz_ucs.toml");
   EXPECT_EQ(q.material.Ec, 47.88e9);
@@ -136,15 +136,15 @@ TEST(Scenario, BuiltinValuesFollowThePaperTables) {
   EXPECT_EQ(q.material.pb_shear.std, 0.0);
 
   const Scenario z = load_scenario_file(scenario_dir() / "biotite_brazilian.toml");
-  EXPECT_EQ(z.test, TestKind::Brazilian);
-  EXPECT_EQ(z.genesis.shape, SpecimenShape::Disk);
-  EXPECT_EQ(z.genesis.diameter, 0.050);
+  EXPECT_EQ(z.test.kind, TestKind::Brazilian);
+  EXPECT_EQ(z.specimen.shape, SpecimenShape::Disk);
+  EXPECT_EQ(z.specimen.diameter, 0.050);
 
   const Scenario small = load_scenario_file(scenario_dir() / "small_ucs.toml");
   EXPECT_EQ(small.seed, 7u);
-  EXPECT_EQ(small.genesis.rmin, 0.25e-3);
-  EXPECT_LE(particle_estimate(small.genesis), 700);
-  EXPECT_GE(particle_estimate(small.genesis), 200);
+  EXPECT_EQ(small.specimen.rmin, 0.25e-3);
+  EXPECT_LE(particle_estimate(small.specimen), 700);
+  EXPECT_GE(particle_estimate(small.specimen), 200);
 }
 
 // --- refusals ---
@@ -341,29 +341,28 @@ TEST(Scenario, RoundTripThroughToml) {
   s.description = "quotes \" and \\ backslash\nand a new line, \t tab, unicode \xC2\xB5m";
   s.seed = 123456789012345ull;
   s.material = {2650.5, 1e10 / 3.0, 1.7, 0.35, 12.3456789e9, 3.3, 0.7, {12.5e6, 1.25e6}, {45e6, 0.1e6}};
-  s.genesis.shape = SpecimenShape::Disk;
-  s.genesis.width = 0.0612;
-  s.genesis.height = 0.1234;
-  s.genesis.diameter = 0.0421;
-  s.genesis.rmin = 0.31e-3;
-  s.genesis.rmax_over_rmin = 1.5;
-  s.genesis.porosity = 0.123;
-  s.genesis.isotropic_stress = 0.25e6;
-  s.genesis.isotropic_tolerance = 0.3;
-  s.genesis.bond_gap_ratio = 2e-3;
-  s.genesis.min_contacts = 2;
-  s.genesis.remove_loose_grains = true;
-  s.step.damping = 0.5;
-  s.step.dt_safety = 0.9;
-  s.step.dt = 1.5e-8;
-  s.step.mass_scale = 10.0;
-  s.step.fix_rotation = true;
+  s.specimen.shape = SpecimenShape::Disk;
+  s.specimen.width = 0.0612;
+  s.specimen.height = 0.1234;
+  s.specimen.diameter = 0.0421;
+  s.specimen.rmin = 0.31e-3;
+  s.specimen.rmax_over_rmin = 1.5;
+  s.specimen.porosity = 0.123;
+  s.specimen.isotropic_stress = 0.25e6;
+  s.specimen.isotropic_tolerance = 0.3;
+  s.specimen.bond_gap_ratio = 2e-3;
+  s.specimen.min_contacts = 2;
+  s.specimen.remove_loose_grains = true;
+  s.solver.damping = 0.5;
+  s.solver.dt_safety = 0.9;
+  s.solver.dt = 1.5e-8;
+  s.solver.mass_scale = 10.0;
+  s.solver.fix_rotation = true;
   s.flat_joint = {FlatJointScope::MatrixInterface, 3};
-  s.step.threads = 2;
-  s.step.parallel_min_particles = 500;
+  s.solver.threads = 2;
+  s.solver.parallel_min_particles = 500;
   s.wall.kn_factor = 2.0 / 3.0;
-  s.test = TestKind::Brazilian;
-  s.loading = {0.05, 1e-4, 0.7, 0.02, 10, 0.3};
+  s.test = {TestKind::Brazilian, 0.05, 1e-4, 0.7, 0.02, 10, 0.3};
   s.output.dir = "out/run 1";
   const std::string text = scenario_to_toml(s);
   Scenario back;
@@ -379,7 +378,7 @@ TEST(Scenario, DefaultsWhenKeysAreAbsent) {
   EXPECT_EQ(empty.source, "<empty>");
   Scenario expected;
   expected.material.Ec = 20e9;
-  expected.genesis.width = 0.040;
+  expected.specimen.width = 0.040;
   expect_same(load_scenario_string("[material]\nEc_GPa = 20\n[specimen]\nwidth_mm = 40\n", "p"), expected);
 }
 

@@ -8,8 +8,8 @@ namespace bpm2d::test {
 /// The calibrated DanBa model cut down to a 10 x 20 mm specimen (about 470 particles).
 inline Scenario small_danba() {
   Scenario s = builtin_scenario("danba_calibrated_sample1_ucs");
-  s.genesis.width = 0.010;
-  s.genesis.height = 0.020;
+  s.specimen.width = 0.010;
+  s.specimen.height = 0.020;
   s.clumps.radius = 0.6e-3;
   s.clumps.radius_spread = 0.2e-3;
   s.timeline.clear();
@@ -20,12 +20,12 @@ inline Scenario small_danba() {
 /// smooth joints, flat joints in the matrix, flaws and platen friction.
 inline Scenario small_danba_every_law() {
   Scenario s = small_danba();
-  s.step.body_scaling = true;
+  s.solver.body_scaling = true;
   s.joints.smooth = true;
   s.flat_joint.scope = FlatJointScope::Matrix;
   s.flaws.open_fraction = 0.05;
   s.flaws.damage_fraction = 0.02;
-  s.loading.platen_friction = 0.3;
+  s.test.platen_friction = 0.3;
   return s;
 }
 

@@ -82,7 +82,7 @@ struct JointWorld {
     w.rules.joint = m;
     w.rules.joints.enabled = true;
     w.rules.joints.smooth = true;
-    StepSettings st;
+    SolverSettings st;
     st.damping = 0.0;
     st.threads = 1;
     st.dt_safety = 0.05;

@@ -63,7 +63,7 @@ TEST(Study, EveryMetricIsReadFromTheSummaryARunWrites) {
   Scenario s = builtin_scenario("small_ucs");
   World w;
   build_specimen(w, s);
-  const nlohmann::json j = summary_json(w, run_platen_test(w, s.test, s.loading));
+  const nlohmann::json j = summary_json(w, run_platen_test(w, s.test));
   for (const SummaryMetric& m : summary_metrics()) {
     SCOPED_TRACE(std::string(m.name));
     EXPECT_FALSE(m.what.empty());
@@ -101,8 +101,8 @@ TEST(Study, OverridesKeepTheKeyTypeAndAreValidated) {
   const StudySpec spec = load_study(f);
   EXPECT_DOUBLE_EQ(spec.base.material.Ec, 12.5e9);
   const Scenario v = study_variant(spec, {{"solver.fix_rotation", 1.0}, {"specimen.min_contacts", 2.0}}, 9);
-  EXPECT_TRUE(v.step.fix_rotation);
-  EXPECT_EQ(v.genesis.min_contacts, 2);
+  EXPECT_TRUE(v.solver.fix_rotation);
+  EXPECT_EQ(v.specimen.min_contacts, 2);
   EXPECT_EQ(v.seed, 9u);
   // An override out of range is refused like a scenario file would be.
   EXPECT_NE(error_of([&] { study_variant(spec, {{"specimen.porosity", 1.5}}, 1); }).find("porosity"),
@@ -113,9 +113,9 @@ TEST(Study, CommandLineAssignmentsSetKeysOrNameWhatIsWrong) {
   const Scenario base = builtin_scenario("small_ucs");
   const Scenario s = with_assignments(base, {"specimen.remove_loose_grains=true", "specimen.width_mm=7.5",
                                              "specimen.min_contacts=2"});
-  EXPECT_TRUE(s.genesis.remove_loose_grains);
-  EXPECT_DOUBLE_EQ(s.genesis.width, 7.5e-3);
-  EXPECT_EQ(s.genesis.min_contacts, 2);
+  EXPECT_TRUE(s.specimen.remove_loose_grains);
+  EXPECT_DOUBLE_EQ(s.specimen.width, 7.5e-3);
+  EXPECT_EQ(s.specimen.min_contacts, 2);
   EXPECT_EQ(s.name, base.name);
   EXPECT_NE(s.source.find("--set"), std::string::npos) << s.source;
   EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.widht_mm=7"}); }).find("did you mean 'specimen.width_mm'"),

@@ -9,8 +9,8 @@
 namespace bpm2d::test {
 
 /// An 8 x 16 mm box of Rmin 0.25 mm particles: about 300 particles, genesis in well under a second.
-inline GenesisSettings small_box() {
-  GenesisSettings g;
+inline SpecimenSettings small_box() {
+  SpecimenSettings g;
   g.width = 8e-3;
   g.height = 16e-3;
   g.rmin = 0.25e-3;
@@ -35,7 +35,7 @@ inline MaterialSettings test_material(double sigma_c, double tau_c) {
 /// Two equal disks of radius kPairR along x, `gap` apart, bonded; undamped, one thread.
 inline World bonded_pair(const MaterialSettings& m, double gap = 0.0) {
   World w;
-  StepSettings st;
+  SolverSettings st;
   st.damping = 0.0;
   st.threads = 1;
   w.add_material(m);

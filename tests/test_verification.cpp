@@ -26,7 +26,7 @@ namespace {
 World undamped_world(const MaterialSettings& m, bool fix_rotation = false) {
   World w;
   w.add_material(m);
-  StepSettings st;
+  SolverSettings st;
   st.damping = 0.0;
   st.threads = 1;
   st.fix_rotation = fix_rotation;
@@ -40,7 +40,7 @@ struct Oscillator {
   World w;
   double omega = 0.0;
   explicit Oscillator(double damping) : w(test::bonded_pair(test::test_material(1e12, 1e12), 2e-6)) {
-    StepSettings st = w.step_settings();
+    SolverSettings st = w.step_settings();
     st.damping = damping;
     st.fix_rotation = true;
     w.set_step_settings(st);
@@ -323,7 +323,7 @@ TEST(Verification, BondedPairInCompressionHasStiffnessEcPlusPbEc) {
     m.Ec = 10e9;
     m.pb_Ec = 25e9;
     World w = test::bonded_pair(m, 0.0);
-    StepSettings st = w.step_settings();
+    SolverSettings st = w.step_settings();
     st.fix_rotation = true;
     w.set_step_settings(st);
     const double delta = 1e-9;  // m closed (or opened) in the one step
@@ -414,7 +414,7 @@ TEST(Verification, CantileverChainBendsAsADiscreteBeamOfItsBonds) {
   MaterialSettings mat = test::test_material(1e15, 1e15);
   World w;
   w.add_material(mat);
-  StepSettings st;
+  SolverSettings st;
   st.threads = 1;  // damping 0.7: the chain comes to rest
   w.set_step_settings(st);
   for (int i = 0; i <= n; ++i) w.add_particle(Vec2(i * 2.0 * l, 0.0), R, 0);

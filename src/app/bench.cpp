@@ -219,14 +219,15 @@ void bench_scaling(const BenchOptions& opt) {
   for (const auto& [nx, ny] : blocks) {
     const double rss0 = resident_bytes();
     World w = tiled(base, nx, ny);
-    StepSettings st = w.step_settings();
+    SolverSettings st = w.step_settings();
     st.threads = threads;
     st.adapt_threads = false;
     w.set_step_settings(st);
-    LoadingSettings loading = s.loading;
+    TestSettings loading = s.test;
+    loading.kind = TestKind::Uniaxial;
     loading.record_every = 20;
     int samples = 0;
-    run_platen_test(w, TestKind::Uniaxial, loading, [&](const World&, const Sample&) { return ++samples < 2; });
+    run_platen_test(w, loading, [&](const World&, const Sample&) { return ++samples < 2; });
     const double np = static_cast<double>(w.p.size());
     const auto steps = static_cast<std::int64_t>(
         std::clamp(2.0e7 / np, 20.0, static_cast<double>(opt.steps)));
@@ -243,7 +244,7 @@ void bench_scaling(const BenchOptions& opt) {
 
 /// One specimen: genesis once, then the same loading steps timed on each thread count.
 void bench_specimen(const std::string& label, Scenario s, const BenchOptions& opt) {
-  s.step.threads = 2;
+  s.solver.threads = 2;
   World base;
   const auto g0 = std::chrono::steady_clock::now();
   build_specimen(base, s);
@@ -252,7 +253,7 @@ void bench_specimen(const std::string& label, Scenario s, const BenchOptions& op
   struct Case {
     int threads;
     bool loaded;
-    bool adapt;  ///< StepSettings::adapt_threads: up to `threads`, one when that is faster
+    bool adapt;  ///< SolverSettings::adapt_threads: up to `threads`, one when that is faster
     bool lanes = true;  ///< World::set_vector_kernels: the pair sweeps' AVX2 lanes where the CPU has them
   };
   std::vector<Case> cases;
@@ -270,7 +271,7 @@ void bench_specimen(const std::string& label, Scenario s, const BenchOptions& op
     const int t = c.threads;
     World w = base;
     w.set_vector_kernels(c.lanes);
-    StepSettings st = w.step_settings();
+    SolverSettings st = w.step_settings();
     st.threads = t;
     st.adapt_threads = c.adapt;
     w.set_step_settings(st);
@@ -278,7 +279,9 @@ void bench_specimen(const std::string& label, Scenario s, const BenchOptions& op
     const pid_t busy = c.loaded ? start_busy_process() : 0;
     // Warm up into the loading regime (platens placed, contacts formed), then time plain steps.
     int samples = 0;
-    run_platen_test(w, TestKind::Uniaxial, s.loading,
+    TestSettings uniaxial = s.test;
+    uniaxial.kind = TestKind::Uniaxial;
+    run_platen_test(w, uniaxial,
                     [&](const World&, const Sample&) { return ++samples < 20; });
     std::size_t interactions = w.contacts.size() + w.intact_bond_count();
     const auto t0 = std::chrono::steady_clock::now();
@@ -322,7 +325,7 @@ int run_bench(const BenchOptions& opt) {
   for (const std::string& name : opt.scenarios) bench_specimen(name, resolve_scenario(name), opt);
   for (double rmin : opt.rmin_mm) {
     Scenario s = builtin_scenario("biotite_ucs");
-    s.genesis.rmin = rmin * 1e-3;
+    s.specimen.rmin = rmin * 1e-3;
     char label[64];
     std::snprintf(label, sizeof label, "biotite_ucs@Rmin=%.2fmm", rmin);
     bench_specimen(label, s, opt);

@@ -36,7 +36,7 @@ std::map<std::string, double> evaluate(const CalibrationSpec& spec, const Overri
     run_parallel(out.size(), spec.jobs, [&](std::size_t i) {
       Scenario s = with_overrides(spec.base_toml, set, spec.source + " (calibration)");
       s.seed = static_cast<std::uint64_t>(1 + i);
-      s.step.threads = 1;
+      s.solver.threads = 1;
       // What is kept: the targets' numbers as their bytes (a NaN stays a NaN).
       std::vector<double> numbers;
       if (const auto taken = kept.find(s)) {
@@ -47,7 +47,7 @@ std::map<std::string, double> evaluate(const CalibrationSpec& spec, const Overri
       }
       World w;
       build_specimen(w, s);
-      out[i] = summary_json(w, run_platen_test(w, s.test, s.loading));
+      out[i] = summary_json(w, run_platen_test(w, s.test));
       for (const auto& k : kTargets) numbers.push_back(out[i].value(k, 0.0));
       ByteWriter bytes;
       io(bytes, numbers);

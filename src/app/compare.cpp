@@ -30,7 +30,7 @@ LoopReport run_compare(const CompareOptions& opt) {
   check_output_folder(out);  // before the run, not after it
   World world;
   build_specimen(world, s);
-  const PlatenTestResult sim = run_platen_test(world, s.test, s.loading);
+  const PlatenTestResult sim = run_platen_test(world, s.test);
   const LoopReport rep = loop_report(measured, sim.series);
 
   nlohmann::json j;

@@ -56,7 +56,7 @@ LiveSession::~LiveSession() = default;
 
 void LiveSession::publish(const World& w, const char* state) {
   capture_.live_frame(std::make_shared<const Snapshot>(
-      make_snapshot(w, driver_.series(), s_.name + "  [" + state + "]", test_label(s_.test))));
+      make_snapshot(w, driver_.series(), s_.name + "  [" + state + "]", test_label(s_.test.kind))));
   last_publish_ = now_s();
 }
 

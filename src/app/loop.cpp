@@ -132,14 +132,14 @@ Eval evaluate(Context& cx, const Overrides& set, const std::string& label) {
   run_parallel(n, cx.opt.jobs, [&](std::size_t i) {
     Scenario s = with_overrides(cx.base_toml, set, "loop (" + label + ")");
     s.seed = static_cast<std::uint64_t>(1 + i);
-    s.step.threads = cx.opt.jobs > 1 ? 1 : 0;
+    s.solver.threads = cx.opt.jobs > 1 ? 1 : 0;
     if (const auto taken = cx.kept->find(s)) {
       ev.series[i] = deserialize_series(*taken);
       return;
     }
     World w;
     build_specimen(w, s);
-    ev.series[i] = run_platen_test(w, s.test, s.loading).series;
+    ev.series[i] = run_platen_test(w, s.test).series;
     cx.kept->keep(s, serialize_series(ev.series[i]));
   });
   cx.runs += static_cast<int>(n);
@@ -517,7 +517,7 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   rep["input"] = input.string();
   rep["mode"] = cx.curve_mode ? "measured curve" : "key-value targets";
   rep["scenario"] = base.name;
-  rep["specimen_mm"] = {base.genesis.width * 1e3, base.genesis.height * 1e3};
+  rep["specimen_mm"] = {base.specimen.width * 1e3, base.specimen.height * 1e3};
   rep["seeds"] = opt.seeds;
   if (cx.curve_mode) {
     rep["columns_read"] = cx.measured.columns;
@@ -671,7 +671,7 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   rep["residual_signature"] = dg.shape;
 
   // 4. Add the best-ranked effect the model has; fit it; 5. keep it if it beats the scatter.
-  const double rbar = 0.5 * base.genesis.rmin * (1.0 + base.genesis.rmax_over_rmin);
+  const double rbar = 0.5 * base.specimen.rmin * (1.0 + base.specimen.rmax_over_rmin);
   const double threshold_score = 0.1;
   Eval best_after = before;
   std::string effect_added = "none";

@@ -242,7 +242,7 @@ int main(int argc, char** argv) {
         std::printf("resumed at test step %lld\n", static_cast<long long>(r.resumed_from_step));
       } else {
         Scenario s = with_assignments(resolve_scenario(scenario_arg), assignments);
-        if (threads >= 0) s.step.threads = threads;
+        if (threads >= 0) s.solver.threads = threads;
         if (seed >= 0) s.seed = static_cast<std::uint64_t>(seed);
         check_timeline_for_mode(s, opt.live);  // refused before anything runs or is written
         install_interrupt_handlers();          // Ctrl-C keeps the test so far (interrupt.h)

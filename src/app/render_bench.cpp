@@ -17,14 +17,14 @@ double since(std::chrono::steady_clock::time_point t0) {
 
 int run_render_bench(const RenderBenchOptions& opt) {
   Scenario s = builtin_scenario("biotite_ucs");
-  s.genesis.rmin = opt.rmin_mm * 1e-3;
-  s.step.threads = 2;
+  s.specimen.rmin = opt.rmin_mm * 1e-3;
+  s.solver.threads = 2;
   World w;
   auto t0 = std::chrono::steady_clock::now();
   build_specimen(w, s);
   const double genesis_s = since(t0);
   std::vector<Sample> series;
-  run_platen_test(w, s.test, s.loading, [&](const World&, const Sample& smp) {
+  run_platen_test(w, s.test, [&](const World&, const Sample& smp) {
     series.push_back(smp);
     return static_cast<int>(series.size()) < opt.load_samples;
   });

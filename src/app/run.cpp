@@ -41,10 +41,10 @@ Scenario resolve_scenario(const std::string& arg) {
 
 GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& progress,
                              const GenesisCheckpoint& checkpoint, const GenesisCursor* from) {
-  GenesisReport rep = from ? resume_specimen(world, s.genesis, pair_rules(s), s.step, s.seed, *from, progress, checkpoint)
-                           : generate_specimen(world, s.genesis, pair_rules(s), s.step, s.wall, s.seed, progress,
+  GenesisReport rep = from ? resume_specimen(world, s.specimen, pair_rules(s), s.solver, s.seed, *from, progress, checkpoint)
+                           : generate_specimen(world, s.specimen, pair_rules(s), s.solver, s.wall, s.seed, progress,
                                                checkpoint);
-  finish_specimen(world, s.genesis, s.flaws, s.flat_joint, s.seed, progress, rep);
+  finish_specimen(world, s.specimen, s.flaws, s.flat_joint, s.seed, progress, rep);
   return rep;
 }
 
@@ -372,7 +372,7 @@ RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt) {
 
 RunReport test_after_genesis(const Scenario& s, const RunOptions& opt, World& world, RunReport rep) {
   // Throws UnstableTimeStep before any file is touched: a refused step leaves the folder as it was.
-  PlatenTestState st = begin_platen_test(world, s.test, s.loading);
+  PlatenTestState st = begin_platen_test(world, s.test);
   RunRecord record;
   record.genesis = rep.genesis;
   record.genesis_seconds = rep.genesis_seconds;
@@ -401,8 +401,8 @@ std::vector<Sample> first_pass(const Scenario& s, const World& world, const Plat
     d1.on_sample(w, smp, c);
     progress("pass 1/2  ", smp);
   };
-  while (advance_platen_test(first, st1, s.loading, observe1)) {
-    check_platen_test_wall_time(first, st1, s.loading, seconds_since(wall0));
+  while (advance_platen_test(first, st1, s.test, observe1)) {
+    check_platen_test_wall_time(first, st1, s.test, seconds_since(wall0));
     if (const int sig = interrupt_signal()) {
       write_file_atomic(out_dir / "PARTIAL",
                         "bpm2d run " + s.name + ": interrupted by " + signal_name(sig) +
@@ -564,8 +564,8 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
   try {
     auto last_save = std::chrono::steady_clock::now();
     bool post_peak_saved = false;
-    while (advance_platen_test(world, st, s.loading, observe)) {
-      check_platen_test_wall_time(world, st, s.loading, seconds_since(t0));
+    while (advance_platen_test(world, st, s.test, observe)) {
+      check_platen_test_wall_time(world, st, s.test, seconds_since(t0));
       // A signal ends the test at this sample: a checkpoint first, then the test so far below.
       if (const int sig = interrupt_signal()) {
         save(st);
@@ -655,8 +655,8 @@ RunReport resume_run(const std::filesystem::path& dir, const RunOptions& opt, in
   world.rules = pair_rules(s);
   deserialize_world(c.world, world);
   if (threads >= 0) {
-    s.step.threads = threads;  // results do not depend on it (world.h)
-    world.set_threads(threads, s.step.adapt_threads);
+    s.solver.threads = threads;  // results do not depend on it (world.h)
+    world.set_threads(threads, s.solver.adapt_threads);
   }
   if (record.in_genesis) {
     RunReport rep;

@@ -40,7 +40,7 @@ constexpr double kMaxJointPlanes = 1000.0;
 
 void check_whole(ScenarioKeysRead& r) {
   const Scenario& s = r.scenario;
-  const GenesisSettings& g = s.genesis;
+  const SpecimenSettings& g = s.specimen;
   const double rmax = g.rmin * g.rmax_over_rmin;
   const bool disk = g.shape == SpecimenShape::Disk;
 
@@ -137,7 +137,7 @@ void check_whole(ScenarioKeysRead& r) {
 
   // The procedure needs its specimen: a Brazilian test loads a disk across a diameter, a uniaxial
   // test a rectangle between its short sides.
-  const bool brazilian = s.test == TestKind::Brazilian;
+  const bool brazilian = s.test.kind == TestKind::Brazilian;
   if (brazilian != disk) {
     const SourcePlace at = first_given(r, {"test.kind", "specimen.shape"});
     r.issues.push_back({at, std::string("key 'test.kind' = ") +
@@ -145,14 +145,14 @@ void check_whole(ScenarioKeysRead& r) {
                                            : "\"uniaxial\" needs specimen.shape = \"rectangle\"") +
                                 ", got \"" + (disk ? "disk" : "rectangle") + "\""});
   }
-  const double jaw = s.loading.jaw_radius_ratio;
+  const double jaw = s.test.jaw_radius_ratio;
   if (jaw > 0.0 && (!brazilian || jaw <= 1.0)) {
     const SourcePlace at = first_given(r, {"test.jaw_radius_ratio"});
     r.issues.push_back({at, "key 'test.jaw_radius_ratio' = " + significant(jaw) +
                                 (brazilian ? ": a jaw must be wider than the disk it holds (0: flat platens, or above 1; ISRM: 1.5)"
                                            : ": curved jaws load a Brazilian disk; a uniaxial test has flat platens (0)")});
   }
-  const double arc = s.loading.loading_arc_deg;
+  const double arc = s.test.loading_arc_deg;
   if (arc > 0.0 && (!brazilian || jaw > 0.0)) {
     const SourcePlace at = first_given(r, {"test.loading_arc_deg"});
     r.issues.push_back({at, "key 'test.loading_arc_deg' = " + significant(arc) +

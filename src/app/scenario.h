@@ -39,11 +39,10 @@ struct Scenario {
   JointSettings joints;             ///< [joint]
   FlawSettings flaws;               ///< [flaws]: pre-existing open cracks and damage (issue #5)
   FlatJointSettings flat_joint;     ///< [flat_joint]: flat-joint interfaces instead of bonds (not in the paper)
-  GenesisSettings genesis;
-  StepSettings step;
-  WallSettings wall;
-  TestKind test = TestKind::Uniaxial;
-  LoadingSettings loading;
+  SpecimenSettings specimen;       ///< [specimen]
+  SolverSettings solver;           ///< [solver]
+  WallSettings wall;               ///< [wall]
+  TestSettings test;               ///< [test]
   OutputSettings output;
   ReferenceValues reference;        ///< [reference]
   RenderScenario render;                ///< [render] (timeline_schema.cpp)

@@ -438,67 +438,67 @@ std::vector<KeySpec> build_schema() {
   // [specimen]: genesis (Potyondy & Cundall 2004, section 3.1).
   t.push_back(choice_key<SpecimenShape>(
       "specimen.shape", "specimen outline",
-      {{"rectangle", SpecimenShape::Rectangle}, {"disk", SpecimenShape::Disk}}, BPM2D_FIELD(genesis.shape)));
+      {{"rectangle", SpecimenShape::Rectangle}, {"disk", SpecimenShape::Disk}}, BPM2D_FIELD(specimen.shape)));
   t.push_back(
-      real_key("specimen.width_mm", "mm", -3, above(0), "rectangle width", BPM2D_FIELD(genesis.width)));
+      real_key("specimen.width_mm", "mm", -3, above(0), "rectangle width", BPM2D_FIELD(specimen.width)));
   t.push_back(real_key("specimen.height_mm", "mm", -3, above(0), "rectangle height (along the loading axis)",
-                       BPM2D_FIELD(genesis.height)));
+                       BPM2D_FIELD(specimen.height)));
   t.push_back(
-      real_key("specimen.diameter_mm", "mm", -3, above(0), "disk diameter", BPM2D_FIELD(genesis.diameter)));
+      real_key("specimen.diameter_mm", "mm", -3, above(0), "disk diameter", BPM2D_FIELD(specimen.diameter)));
   t.push_back(real_key("specimen.Rmin_mm", "mm", -3, above(0), "smallest particle radius",
-                       BPM2D_FIELD(genesis.rmin)));
+                       BPM2D_FIELD(specimen.rmin)));
   t.push_back(real_key("specimen.Rmax_over_Rmin", "-", 0, at_least(1),
                        "largest over smallest radius (radii uniform in [Rmin, Rmax])",
-                       BPM2D_FIELD(genesis.rmax_over_rmin)));
+                       BPM2D_FIELD(specimen.rmax_over_rmin)));
   t.push_back(real_key("specimen.porosity", "-", 0, between('(', 0, 1, ')'),
-                       "2D porosity of the initial packing", BPM2D_FIELD(genesis.porosity)));
+                       "2D porosity of the initial packing", BPM2D_FIELD(specimen.porosity)));
   t.push_back(real_key("specimen.isotropic_stress_MPa", "MPa", 6, at_least(0),
-                       "isotropic stress installed before bonding", BPM2D_FIELD(genesis.isotropic_stress)));
+                       "isotropic stress installed before bonding", BPM2D_FIELD(specimen.isotropic_stress)));
   t.push_back(real_key("specimen.isotropic_tolerance", "-", 0, between('(', 0, 1, ']'),
                        "relative tolerance on the installed isotropic stress",
-                       BPM2D_FIELD(genesis.isotropic_tolerance)));
+                       BPM2D_FIELD(specimen.isotropic_tolerance)));
   t.push_back(real_key("specimen.bond_gap_ratio", "-", 0, at_least(0),
                        "bond the pairs whose gap < ratio * min(RA, RB)",
-                       BPM2D_FIELD(genesis.bond_gap_ratio)));
+                       BPM2D_FIELD(specimen.bond_gap_ratio)));
   t.push_back(integer_key("specimen.min_contacts", between('[', 0, 6, ']'),
                           "floater elimination: fewest contacts a particle must have",
-                          BPM2D_FIELD(genesis.min_contacts)));
+                          BPM2D_FIELD(specimen.min_contacts)));
   t.push_back(bool_key("specimen.remove_loose_grains",
                        "remove the unbonded grains left standing above or below the specimen, where the "
                        "platens go (they would otherwise close a gap before loading it)",
-                       BPM2D_FIELD(genesis.remove_loose_grains)));
+                       BPM2D_FIELD(specimen.remove_loose_grains)));
   t.push_back(choice_key<EquilibriumMeasure>(
       "specimen.equilibrium",
       "what genesis's equilibrium test sums: \"bodies\" (a clump's net force as one rigid grain, "
       "as PFC counts it) or \"particles\" (every clump member alone, the specimens made before; "
       "the same without clumps)",
       {{"bodies", EquilibriumMeasure::Bodies}, {"particles", EquilibriumMeasure::Particles}},
-      BPM2D_FIELD(genesis.equilibrium)));
+      BPM2D_FIELD(specimen.equilibrium)));
 
   // [solver]: time stepping.
   t.push_back(real_key("solver.damping", "-", 0, between('[', 0, 1, ')'), "local non-viscous damping alpha",
-                       BPM2D_FIELD(step.damping)));
+                       BPM2D_FIELD(solver.damping)));
   t.push_back(real_key("solver.dt_safety", "-", 0, between('(', 0, 1, ']'),
-                       "time step = dt_safety * critical step", BPM2D_FIELD(step.dt_safety)));
+                       "time step = dt_safety * critical step", BPM2D_FIELD(solver.dt_safety)));
   t.push_back(
-      real_key("solver.dt_s", "s", 0, at_least(0), "fixed time step; 0 = automatic", BPM2D_FIELD(step.dt)));
+      real_key("solver.dt_s", "s", 0, at_least(0), "fixed time step; 0 = automatic", BPM2D_FIELD(solver.dt)));
   t.push_back(real_key("solver.mass_scale", "-", 0, at_least(1),
-                       "density scaling for quasi-static runs; 1 = off", BPM2D_FIELD(step.mass_scale)));
+                       "density scaling for quasi-static runs; 1 = off", BPM2D_FIELD(solver.mass_scale)));
   t.push_back(bool_key("solver.body_scaling",
                        "per-body density scaling: each body's inertia raised so its critical step "
                        "reaches the unclumped particles' (quasi-static runs)",
-                       BPM2D_FIELD(step.body_scaling)));
+                       BPM2D_FIELD(solver.body_scaling)));
   t.push_back(bool_key("solver.fix_rotation", "freeze all particle rotations (paper Fig. 8)",
-                       BPM2D_FIELD(step.fix_rotation)));
+                       BPM2D_FIELD(solver.fix_rotation)));
   t.push_back(
-      integer_key("solver.threads", at_least(0), "OpenMP threads; 0 = all cores", BPM2D_FIELD(step.threads)));
+      integer_key("solver.threads", at_least(0), "OpenMP threads; 0 = all cores", BPM2D_FIELD(solver.threads)));
   t.push_back(bool_key("solver.adapt_threads",
                        "time one thread against `threads` every 2,000 steps and use the faster (a "
                        "competing process can make more threads slower); same results either way",
-                       BPM2D_FIELD(step.adapt_threads)));
+                       BPM2D_FIELD(solver.adapt_threads)));
   t.push_back(integer_key("solver.parallel_min_particles", at_least(0),
                           "below this particle count the step runs serially (same results)",
-                          BPM2D_FIELD(step.parallel_min_particles)));
+                          BPM2D_FIELD(solver.parallel_min_particles)));
 
   // [wall]: rigid platens and genesis box.
   t.push_back(real_key("wall.kn_factor", "-", 0, above(0),
@@ -507,42 +507,42 @@ std::vector<KeySpec> build_schema() {
   // [test]: the laboratory procedure.
   t.push_back(choice_key<TestKind>("test.kind", "laboratory test",
                                    {{"uniaxial", TestKind::Uniaxial}, {"brazilian", TestKind::Brazilian}},
-                                   BPM2D_FIELD(test)));
+                                   BPM2D_FIELD(test.kind)));
   t.push_back(real_key("test.platen_velocity_m_s", "m/s", 0, between('(', 0, 1, ']'),
                        "speed of each platen (closing speed is twice this)",
-                       BPM2D_FIELD(loading.platen_velocity)));
+                       BPM2D_FIELD(test.platen_velocity)));
   t.back().hint =
       "a platen faster than 1 m/s does not load the specimen quasi-statically (a stress wave crosses it "
       "instead); 0.02 m/s is the default";
   t.push_back(real_key("test.ramp_strain", "-", 0, at_least(0),
                        "axial strain over which the platen velocity ramps up",
-                       BPM2D_FIELD(loading.ramp_strain)));
+                       BPM2D_FIELD(test.ramp_strain)));
   t.push_back(real_key("test.stop_fraction", "-", 0, between('(', 0, 1, ')'),
                        "stop once the stress falls below this fraction of the peak",
-                       BPM2D_FIELD(loading.stop_fraction)));
+                       BPM2D_FIELD(test.stop_fraction)));
   t.push_back(real_key("test.max_axial_strain", "-", 0, between('(', 0, 0.5, ']'),
-                       "hard stop at this axial strain", BPM2D_FIELD(loading.max_axial_strain)));
+                       "hard stop at this axial strain", BPM2D_FIELD(test.max_axial_strain)));
   t.push_back(real_key("test.platen_friction", "-", 0, between('[', 0, 10, ']'),
                        "Coulomb friction between platens and particles (0: frictionless platens)",
-                       BPM2D_FIELD(loading.platen_friction)));
+                       BPM2D_FIELD(test.platen_friction)));
   t.push_back(real_key("test.jaw_radius_ratio", "-", 0, between('[', 0, 100, ']'),
                        "Brazilian test: 0, flat platens; > 1, curved jaws of this radius over the disk's (ISRM: 1.5)",
-                       BPM2D_FIELD(loading.jaw_radius_ratio)));
+                       BPM2D_FIELD(test.jaw_radius_ratio)));
   t.back().hint = "a jaw must be wider than the disk it holds: 0 (flat) or above 1; ISRM suggests 1.5";
   t.push_back(real_key("test.loading_arc_deg", "deg", 0, between('[', 0, 90, ']'),
                        "Brazilian test: 0, platens or jaws; > 0, the disk's rim particles within half this angle of "
                        "the loaded diameter are held and moved as loading arcs",
-                       BPM2D_FIELD(loading.loading_arc_deg)));
+                       BPM2D_FIELD(test.loading_arc_deg)));
   t.back().hint = "ISRM's jaws touch a disk over about 10 deg at failure; 0 loads it with platens or jaws";
   t.push_back(integer_key("test.record_every", at_least(1), "steps between samples of the time series",
-                          BPM2D_FIELD(loading.record_every)));
+                          BPM2D_FIELD(test.record_every)));
   t.push_back(integer_key("test.max_steps", at_least(1),
                           "the test stops as failed after this many steps without reaching its stop",
-                          BPM2D_FIELD(loading.max_steps)));
+                          BPM2D_FIELD(test.max_steps)));
   t.push_back(real_key("test.max_wall_s", "s", 0, above(0),
                        "the test stops as failed after this much wall-clock time (a limit, not a result: "
                        "where it stops depends on the machine)",
-                       BPM2D_FIELD(loading.max_wall_seconds)));
+                       BPM2D_FIELD(test.max_wall_seconds)));
 
   // [output]
   t.push_back(real_key("reference.lab_peak_MPa", "MPa", 6, at_least(0),

@@ -266,7 +266,7 @@ Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::s
                        std::uint64_t seed) {
   Scenario s = with_overrides(spec.base_toml, set, spec.source + " (variant)");
   s.seed = seed;
-  s.step.threads = 1;  // runs go side by side, one thread each (results do not depend on it)
+  s.solver.threads = 1;  // runs go side by side, one thread each (results do not depend on it)
   return s;
 }
 
@@ -561,7 +561,7 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
           World world;
           const GenesisReport genesis =
               build_specimen(world, s, [](std::string_view, double) { throw_if_interrupted("in a study run"); });
-          const PlatenTestResult r = run_platen_test(world, s.test, s.loading, [](const World&, const Sample&) {
+          const PlatenTestResult r = run_platen_test(world, s.test, [](const World&, const Sample&) {
             throw_if_interrupted("in a study run");
             return true;
           });

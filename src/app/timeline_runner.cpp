@@ -110,7 +110,7 @@ TimelineDriver::TimelineDriver(const Scenario& s, std::vector<std::int64_t> reso
 std::shared_ptr<const Snapshot> TimelineDriver::snapshot(const World& w) {
   const std::int64_t step = series_.empty() ? -1 : series_.back().step;
   if (!snap_ || snap_step_ != step) {
-    snap_ = std::make_shared<const Snapshot>(make_snapshot(w, series_, s_.name + title_suffix, test_label(s_.test)));
+    snap_ = std::make_shared<const Snapshot>(make_snapshot(w, series_, s_.name + title_suffix, test_label(s_.test.kind)));
     snap_step_ = step;
   }
   return snap_;

@@ -5,7 +5,7 @@
 // slot order, the same divisions), so every result is the scalar one bit for bit. A group with a
 // particle near a wall, or a free particle with a fixed degree of freedom, is handed back
 // untouched to the scalar sweep; so are all groups when the step fixes rotations
-// (StepSettings::fix_rotation). Chosen as pair_lanes.h: AVX2 and BPM2D_SIMD not "0".
+// (SolverSettings::fix_rotation). Chosen as pair_lanes.h: AVX2 and BPM2D_SIMD not "0".
 #pragma once
 
 #include <cstdint>

@@ -63,8 +63,8 @@ void io(A& a, JointPlane& j) {
   io(a, j.normal), io(a, j.offset);
 }
 template <class A>
-void io(A& a, StepSettings& s) {
-  static_assert(sizeof(StepSettings) == 6 * sizeof(double), "a field was added: serialise it here");
+void io(A& a, SolverSettings& s) {
+  static_assert(sizeof(SolverSettings) == 6 * sizeof(double), "a field was added: serialise it here");
   io(a, s.damping), io(a, s.dt_safety), io(a, s.dt), io(a, s.mass_scale), io(a, s.body_scaling);
   io(a, s.fix_rotation), io(a, s.threads), io(a, s.adapt_threads), io(a, s.parallel_min_particles);
 }

@@ -18,7 +18,7 @@ namespace bpm2d {
 namespace {
 constexpr double kPi = std::numbers::pi;
 
-double mean_r2(const GenesisSettings& g) {
+double mean_r2(const SpecimenSettings& g) {
   const double a = g.rmin, b = g.rmin * g.rmax_over_rmin;
   return (a * a + a * b + b * b) / 3.0;
 }
@@ -27,7 +27,7 @@ struct Box {
   double w = 0.0, h = 0.0;
 };
 
-Box box_of(const GenesisSettings& g) {
+Box box_of(const SpecimenSettings& g) {
   if (g.shape == SpecimenShape::Disk) return {g.diameter, g.diameter};
   return {g.width, g.height};
 }
@@ -201,7 +201,7 @@ std::vector<int> intact_bond_counts(const World& w) {
 }
 }  // namespace
 
-std::size_t estimate_particle_count(const GenesisSettings& g) {
+std::size_t estimate_particle_count(const SpecimenSettings& g) {
   const Box box = box_of(g);
   return static_cast<std::size_t>(
       std::llround((1.0 - g.porosity) * box.w * box.h / (kPi * mean_r2(g))));
@@ -249,8 +249,8 @@ std::size_t remove_protruding_loose_grains(World& world) {
   return removed;
 }
 
-GenesisReport generate_specimen(World& world, const GenesisSettings& g,
-                                const MaterialSettings& material, const StepSettings& step,
+GenesisReport generate_specimen(World& world, const SpecimenSettings& g,
+                                const MaterialSettings& material, const SolverSettings& step,
                                 const WallSettings& wall, std::uint64_t seed,
                                 const ProgressFn& progress) {
   PairRules rules;
@@ -259,26 +259,26 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
 }
 
 namespace {
-GenesisReport genesis_from(World& world, const GenesisSettings& g, const PairRules& rules, const StepSettings& step,
+GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRules& rules, const SolverSettings& step,
                            const WallSettings& wall, std::uint64_t seed, const GenesisCursor* from,
                            const ProgressFn& progress, const GenesisCheckpoint& checkpoint);
 }  // namespace
 
-GenesisReport generate_specimen(World& world, const GenesisSettings& g, const PairRules& rules,
-                                const StepSettings& step, const WallSettings& wall,
+GenesisReport generate_specimen(World& world, const SpecimenSettings& g, const PairRules& rules,
+                                const SolverSettings& step, const WallSettings& wall,
                                 std::uint64_t seed, const ProgressFn& progress, const GenesisCheckpoint& checkpoint) {
   return genesis_from(world, g, rules, step, wall, seed, nullptr, progress, checkpoint);
 }
 
-GenesisReport resume_specimen(World& world, const GenesisSettings& g, const PairRules& rules,
-                              const StepSettings& step, std::uint64_t seed, const GenesisCursor& from,
+GenesisReport resume_specimen(World& world, const SpecimenSettings& g, const PairRules& rules,
+                              const SolverSettings& step, std::uint64_t seed, const GenesisCursor& from,
                               const ProgressFn& progress, const GenesisCheckpoint& checkpoint) {
   if (from.stage < 1 || from.stage > 2) throw std::invalid_argument("genesis: no such stage to go on from");
   return genesis_from(world, g, rules, step, WallSettings{}, seed, &from, progress, checkpoint);
 }
 
 namespace {
-GenesisReport genesis_from(World& world, const GenesisSettings& g, const PairRules& rules, const StepSettings& step,
+GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRules& rules, const SolverSettings& step,
                            const WallSettings& wall, std::uint64_t seed, const GenesisCursor* from,
                            const ProgressFn& progress, const GenesisCheckpoint& checkpoint) {
   if (rules.materials.empty() || (rules.clumps.content > 0.0 && rules.materials.size() < 2))
@@ -450,7 +450,7 @@ GenesisReport genesis_from(World& world, const GenesisSettings& g, const PairRul
 }
 }  // namespace
 
-void finish_specimen(World& world, const GenesisSettings& g, const FlawSettings& flaws,
+void finish_specimen(World& world, const SpecimenSettings& g, const FlawSettings& flaws,
                      const FlatJointSettings& flat_joint, std::uint64_t seed, const ProgressFn& progress,
                      GenesisReport& rep) {
   if (flaws.any()) {

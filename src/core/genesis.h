@@ -51,7 +51,7 @@ using ProgressFn = std::function<void(std::string_view stage, double fraction)>;
 std::size_t remove_protruding_loose_grains(World& world);
 
 /// Estimated particle count for a box of the given area.
-std::size_t estimate_particle_count(const GenesisSettings& g);
+std::size_t estimate_particle_count(const SpecimenSettings& g);
 
 /// Where a genesis stands between two of its long stages (a radius-expansion stage or an
 /// isotropic-stress iteration done), with what it has counted: with the World's bytes
@@ -69,18 +69,18 @@ using GenesisCheckpoint = std::function<void(const World&, const GenesisCursor&)
 /// (rules.clumps.content > 0) rules.materials[1] is the clump material; with rules.joints.enabled
 /// the joint planes cut the specimen (genesis steps 5a-5b: clumps grown and planes placed after
 /// floater elimination, before bonding, so every bond gets the properties of what it joins).
-GenesisReport generate_specimen(World& world, const GenesisSettings& g, const PairRules& rules,
-                                const StepSettings& step, const WallSettings& wall,
+GenesisReport generate_specimen(World& world, const SpecimenSettings& g, const PairRules& rules,
+                                const SolverSettings& step, const WallSettings& wall,
                                 std::uint64_t seed, const ProgressFn& progress = {},
                                 const GenesisCheckpoint& checkpoint = {});
 /// Goes on with a genesis from a cursor it gave its checkpoint callback, in the World restored
 /// from that point's bytes (rules set as for generate_specimen): the same specimen bit for bit.
-GenesisReport resume_specimen(World& world, const GenesisSettings& g, const PairRules& rules,
-                              const StepSettings& step, std::uint64_t seed, const GenesisCursor& from,
+GenesisReport resume_specimen(World& world, const SpecimenSettings& g, const PairRules& rules,
+                              const SolverSettings& step, std::uint64_t seed, const GenesisCursor& from,
                               const ProgressFn& progress = {}, const GenesisCheckpoint& checkpoint = {});
 /// A plain bonded assembly of one material.
-GenesisReport generate_specimen(World& world, const GenesisSettings& g,
-                                const MaterialSettings& material, const StepSettings& step,
+GenesisReport generate_specimen(World& world, const SpecimenSettings& g,
+                                const MaterialSettings& material, const SolverSettings& step,
                                 const WallSettings& wall, std::uint64_t seed,
                                 const ProgressFn& progress = {});
 
@@ -88,7 +88,7 @@ GenesisReport generate_specimen(World& world, const GenesisSettings& g,
 /// cracks and random damage, then the specimen settles again, its velocities zeroed and its crack
 /// log cleared), and flat joints (flat_joint.h) taking over the settled bonds and contacts with
 /// their forces. Each adds its counts to `rep`; without [flaws] or [flat_joint] nothing changes.
-void finish_specimen(World& world, const GenesisSettings& g, const FlawSettings& flaws,
+void finish_specimen(World& world, const SpecimenSettings& g, const FlawSettings& flaws,
                      const FlatJointSettings& flat_joint, std::uint64_t seed, const ProgressFn& progress,
                      GenesisReport& rep);
 

@@ -100,7 +100,7 @@ enum class SpecimenShape : std::uint8_t { Rectangle, Disk };
 enum class EquilibriumMeasure : std::uint8_t { Bodies, Particles };
 
 /// Specimen genesis (Potyondy & Cundall 2004, section 3.1).
-struct GenesisSettings {
+struct SpecimenSettings {
   SpecimenShape shape = SpecimenShape::Rectangle;
   double width = 0.050;            ///< m (rectangle)
   double height = 0.100;           ///< m (rectangle)
@@ -123,7 +123,7 @@ struct GenesisSettings {
 };
 
 /// Time stepping.
-struct StepSettings {
+struct SolverSettings {
   double damping = 0.7;       ///< local non-viscous damping alpha, in [0, 1)
   double dt_safety = 0.8;     ///< dt = safety * dt_crit, in (0, 1]
   double dt = 0.0;            ///< s; 0 = automatic (safety * critical)

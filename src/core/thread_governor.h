@@ -1,4 +1,4 @@
-// Which thread count the step uses, chosen by timing it (StepSettings::adapt_threads).
+// Which thread count the step uses, chosen by timing it (SolverSettings::adapt_threads).
 //
 // Results never depend on the thread count (world.h: every sum runs in a fixed order), so the
 // choice is free to follow speed alone. On an idle machine every core helps. Beside a competing

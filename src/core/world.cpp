@@ -316,7 +316,7 @@ double World::clumped_fraction() const {
   return all > 0.0 ? in / all : 0.0;
 }
 
-void World::set_step_settings(const StepSettings& s) {
+void World::set_step_settings(const SolverSettings& s) {
   step_ = s;
   for (std::size_t i = 0; i < p.size(); ++i) set_radius(static_cast<std::int32_t>(i), p.r[i]);
   update_clump_mass();

@@ -117,7 +117,7 @@ struct Particles {
   std::vector<double> w, moment, rot;
   // properties
   std::vector<double> r, mass, inertia;  ///< mass and inertia include mass scaling
-  /// Per-body density scaling (StepSettings::body_scaling) of the translational and rotational
+  /// Per-body density scaling (SolverSettings::body_scaling) of the translational and rotational
   /// inertia in the equations of motion: 1 = none. Set by World::update_dt.
   std::vector<double> scale_t, scale_r;
   std::vector<double> kn, ks, mu;        ///< particle stiffnesses kn_p = 2 t Ec, ks_p, friction
@@ -274,12 +274,12 @@ class World {
   std::size_t install_flat_joints(const FlatJointSettings& s);
 
   // --- settings ---
-  void set_step_settings(const StepSettings& s);
-  const StepSettings& step_settings() const { return step_; }
-  /// Turn per-body density scaling on or off (StepSettings::body_scaling); the next update_dt
+  void set_step_settings(const SolverSettings& s);
+  const SolverSettings& step_settings() const { return step_; }
+  /// Turn per-body density scaling on or off (SolverSettings::body_scaling); the next update_dt
   /// sets the scales, nothing else changes.
   void set_body_scaling(bool on) { step_.body_scaling = on; }
-  /// How many threads the step uses, and whether it may switch (StepSettings::threads,
+  /// How many threads the step uses, and whether it may switch (SolverSettings::threads,
   /// adapt_threads). Results do not depend on either, so a restored World (checkpoint.h) may take
   /// other values than the World that was saved; set_step_settings would also recompute masses
   /// and clump frames, which a restored World must keep as they were.
@@ -327,7 +327,7 @@ class World {
     for (std::int64_t i = 0; i < steps; ++i) step();
   }
   std::int64_t step_count() const { return step_count_; }
-  /// The thread-count choice of StepSettings::adapt_threads (its probes and the last choice).
+  /// The thread-count choice of SolverSettings::adapt_threads (its probes and the last choice).
   const ThreadGovernor& governor() const { return governor_; }
   double time() const { return time_; }
 
@@ -412,7 +412,7 @@ class World {
     return p.size() >= static_cast<std::size_t>(step_.parallel_min_particles);
   }
 
-  StepSettings step_;
+  SolverSettings step_;
   ThreadGovernor governor_;
   WallSettings wall_settings_;
   double dt_ = 1e-7;

@@ -50,10 +50,10 @@ struct LateralGauge {
 
 }  // namespace
 
-PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
+PlatenTestResult run_platen_test(World& world, const TestSettings& test,
                                  const SampleObserver& observer) {
-  if (!observer) return run_platen_test(world, kind, loading, ControlObserver{});
-  return run_platen_test(world, kind, loading,
+  if (!observer) return run_platen_test(world, test, ControlObserver{});
+  return run_platen_test(world, test,
                          [&observer](const World& w, const Sample& s, PlatenControl& c) {
                            if (!observer(w, s)) {
                              c.stop = true;
@@ -83,10 +83,10 @@ void track_critical_step(const World& world, PlatenTestResult& res) {
 }
 }  // namespace
 
-PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSettings& loading) {
+PlatenTestState begin_platen_test(World& world, const TestSettings& test) {
   PlatenTestState st;
   PlatenTestResult& res = st.res;
-  res.kind = kind;
+  res.kind = test.kind;
   const std::size_t n = world.p.size();
   double ymin = std::numeric_limits<double>::max(), ymax = -ymin, xmin = ymin, xmax = -ymin;
   for (std::size_t i = 0; i < n; ++i) {
@@ -104,8 +104,8 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
   // ratio R (R: the disk's radius, the farthest reach of a particle from its box's centre), their
   // centres on the loaded diameter, each moved up to the first particle it touches; or loading
   // arcs of the disk's own rim particles, the walls marking their travel.
-  const bool jaws = kind == TestKind::Brazilian && loading.jaw_radius_ratio > 0.0;
-  const bool arcs = kind == TestKind::Brazilian && loading.loading_arc_deg > 0.0;
+  const bool jaws = test.kind == TestKind::Brazilian && test.jaw_radius_ratio > 0.0;
+  const bool arcs = test.kind == TestKind::Brazilian && test.loading_arc_deg > 0.0;
   if (jaws && arcs)
     throw std::invalid_argument("test.jaw_radius_ratio and test.loading_arc_deg both set: a Brazilian disk is "
                                 "loaded by jaws or by arcs, not both");
@@ -114,7 +114,7 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
   if (jaws) {
     double disk_r = 0.0;
     for (std::size_t i = 0; i < n; ++i) disk_r = std::max(disk_r, (world.p.x[i] - centre).norm() + world.p.r[i]);
-    const double jaw_r = loading.jaw_radius_ratio * disk_r;
+    const double jaw_r = test.jaw_radius_ratio * disk_r;
     // Particle i touches a jaw whose centre is h along the axis from it when h = sqrt((jaw_r -
     // r_i)^2 - dx_i^2): the top jaw's centre can come down to the highest of y_i - h, the bottom's
     // up to the lowest of y_i + h.
@@ -134,7 +134,7 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
     // Each arc: the particles at most half its angle from the loaded (vertical) diameter on its
     // side whose reach from the centre is within the largest radius of the farthest one there (the
     // rim layer of that sector; a cut disk is round only to about a particle).
-    const double half = 0.5 * loading.loading_arc_deg * std::numbers::pi / 180.0;
+    const double half = 0.5 * test.loading_arc_deg * std::numbers::pi / 180.0;
     auto in_sector = [&](std::size_t i, bool top) {
       const Vec2 d = world.p.x[i] - centre;
       return (d.y() > 0.0) == top && std::atan2(std::fabs(d.x()), std::fabs(d.y())) <= half;
@@ -146,14 +146,14 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
       for (std::size_t i = 0; i < n; ++i) {
         if (!in_sector(i, top) || (world.p.x[i] - centre).norm() + world.p.r[i] < far - world.rmax()) continue;
         if (world.p.clump[i] >= 0)
-          throw std::invalid_argument("test.loading_arc_deg = " + significant(loading.loading_arc_deg) +
+          throw std::invalid_argument("test.loading_arc_deg = " + significant(test.loading_arc_deg) +
                                       ": a loading arc would hold a member of a clump (a rigid grain moves as "
                                       "one body): load this disk with platens or jaws");
         (top ? st.arc_top : st.arc_bottom).push_back(static_cast<std::int32_t>(i));
       }
     }
     if (st.arc_top.empty() || st.arc_bottom.empty())
-      throw std::invalid_argument("test.loading_arc_deg = " + significant(loading.loading_arc_deg) +
+      throw std::invalid_argument("test.loading_arc_deg = " + significant(test.loading_arc_deg) +
                                   ": no rim particle within half that angle of the loaded diameter: widen the arc");
     for (const auto* arc : {&st.arc_bottom, &st.arc_top})
       for (const auto i : *arc) {
@@ -172,9 +172,9 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
   st.bottom = world.add_wall({bottom_point, Vec2(0, 1), Vec2(0, 0), kw});
   st.top = world.add_wall({top_point, Vec2(0, -1), Vec2(0, 0), kw});
   for (const auto w : {st.bottom, st.top}) {
-    world.walls[w].mu = loading.platen_friction;
+    world.walls[w].mu = test.platen_friction;
     world.walls[w].ks = kw / world.rules.materials.at(0).kn_ks;
-    if (jaws) world.walls[w].radius = loading.jaw_radius_ratio * 0.5 * res.width;
+    if (jaws) world.walls[w].radius = test.jaw_radius_ratio * 0.5 * res.width;
     if (arcs) world.walls[w].active = false;
   }
   world.invalidate_neighbours();
@@ -189,9 +189,9 @@ PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSett
   st.gauge_right = std::move(gauge.right);
   st.gauge_width0 = gauge.width0;
   st.h0 = res.height;
-  st.ramp_time = loading.ramp_strain * st.h0 / (2.0 * loading.platen_velocity);
-  st.force_to_stress = kind == TestKind::Uniaxial ? 1.0 / res.width : 2.0 / (std::numbers::pi * res.width);
-  st.control.platen_velocity = loading.platen_velocity;
+  st.ramp_time = test.ramp_strain * st.h0 / (2.0 * test.platen_velocity);
+  st.force_to_stress = test.kind == TestKind::Uniaxial ? 1.0 / res.width : 2.0 / (std::numbers::pi * res.width);
+  st.control.platen_velocity = test.platen_velocity;
   res.start_step = world.step_count();
   res.start_time = world.time();
   return st;
@@ -207,7 +207,7 @@ namespace {
 }
 }  // namespace
 
-bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSettings& loading,
+bool advance_platen_test(World& world, PlatenTestState& st, const TestSettings& test,
                          const ControlObserver& observer) {
   PlatenTestResult& res = st.res;
   const std::int64_t start = res.start_step;
@@ -220,7 +220,7 @@ bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSetting
   for (const auto i : st.arc_bottom) world.p.v[i] = Vec2(0, v);
   for (const auto i : st.arc_top) world.p.v[i] = Vec2(0, -v);
   try {
-    world.run(loading.record_every);
+    world.run(test.record_every);
   } catch (const AssemblyBlewUp& e) {
     fail_test(world, res, "at test step " + std::to_string(world.step_count() - start) + ": " + e.what());
   }
@@ -276,28 +276,28 @@ bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSetting
   // it, so a brief local drop (a grain crushed at a platen) does not end the test. Only while the
   // platens close: a hold or an unload lowers the stress on purpose.
   if (st.control.platen_velocity > 0.0 && s.cracks() > 0 && s.axial_strain > 1.1 * st.peak_strain &&
-      s.axial_stress < loading.stop_fraction * st.peak) {
+      s.axial_stress < test.stop_fraction * st.peak) {
     res.stop_reason = "post-peak";
     return false;
   }
-  if (s.axial_strain >= loading.max_axial_strain) {
+  if (s.axial_strain >= test.max_axial_strain) {
     res.stop_reason = "max axial strain";
     return false;
   }
-  if (s.step >= loading.max_steps)
-    fail_test(world, res, "the test reached test.max_steps = " + std::to_string(loading.max_steps) +
+  if (s.step >= test.max_steps)
+    fail_test(world, res, "the test reached test.max_steps = " + std::to_string(test.max_steps) +
          " steps without its stop (post-peak or test.max_axial_strain; axial strain " +
          significant(100.0 * s.axial_strain) + " %): raise test.max_steps, or check "
          "test.platen_velocity_m_s and the stop keys");
   return true;
 }
 
-void check_platen_test_wall_time(const World& world, PlatenTestState& st, const LoadingSettings& loading,
+void check_platen_test_wall_time(const World& world, PlatenTestState& st, const TestSettings& test,
                                  double seconds) {
-  if (seconds <= loading.max_wall_seconds) return;
+  if (seconds <= test.max_wall_seconds) return;
   const Sample& s = st.res.series.back();
   fail_test(world, st.res,
-            "the test ran longer than test.max_wall_s = " + significant(loading.max_wall_seconds) +
+            "the test ran longer than test.max_wall_s = " + significant(test.max_wall_seconds) +
                 " s at test step " + std::to_string(s.step) + " (axial strain " + significant(100.0 * s.axial_strain) +
                 " %): raise test.max_wall_s, or check test.platen_velocity_m_s and the stop keys");
 }
@@ -401,12 +401,12 @@ PlatenTestState deserialize_platen_test(std::string_view bytes) {
   return st;
 }
 
-PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
+PlatenTestResult run_platen_test(World& world, const TestSettings& test,
                                  const ControlObserver& observer) {
-  PlatenTestState st = begin_platen_test(world, kind, loading);
+  PlatenTestState st = begin_platen_test(world, test);
   const auto wall0 = std::chrono::steady_clock::now();
-  while (advance_platen_test(world, st, loading, observer))
-    check_platen_test_wall_time(world, st, loading,
+  while (advance_platen_test(world, st, test, observer))
+    check_platen_test_wall_time(world, st, test,
                                 std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
   return finish_platen_test(world, st);
 }

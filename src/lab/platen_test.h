@@ -95,7 +95,7 @@ struct PlatenTestState {
   PlatenTestResult res;                   ///< the samples so far and what the test set up
   std::int32_t bottom = 0, top = 0;       ///< the platens' indices in World::walls
   std::vector<std::int32_t> gauge_left, gauge_right;  ///< lateral gauge particles
-  /// Brazilian loading arcs (LoadingSettings::loading_arc_deg): the held rim particles, empty when
+  /// Brazilian loading arcs (TestSettings::loading_arc_deg): the held rim particles, empty when
   /// platens load the specimen. With arcs the two walls are inactive and move with the arcs, so
   /// their gap is still the axial measure.
   std::vector<std::int32_t> arc_bottom, arc_top;
@@ -110,14 +110,14 @@ struct PlatenTestState {
 };
 
 /// The test's start: platens placed on the specimen, time step set, gauges chosen.
-PlatenTestState begin_platen_test(World& world, TestKind kind, const LoadingSettings& loading);
+PlatenTestState begin_platen_test(World& world, const TestSettings& test);
 /// One sample: record_every steps, then the sample, the observer and the stops. Returns false
 /// once the test has ended (st.res.stop_reason says why); throws TestFailed as run_platen_test.
-bool advance_platen_test(World& world, PlatenTestState& st, const LoadingSettings& loading,
+bool advance_platen_test(World& world, PlatenTestState& st, const TestSettings& test,
                          const ControlObserver& observer);
 /// Throws TestFailed once the test has run `seconds` of wall time, more than test.max_wall_s
 /// (run_platen_test calls it after every sample; a resumed run counts from its restart).
-void check_platen_test_wall_time(const World& world, PlatenTestState& st, const LoadingSettings& loading,
+void check_platen_test_wall_time(const World& world, PlatenTestState& st, const TestSettings& test,
                                  double seconds);
 /// The test's end: steps, the last critical-step check, the metrics.
 PlatenTestResult finish_platen_test(const World& world, PlatenTestState& st);
@@ -135,11 +135,11 @@ PlatenTestState deserialize_platen_test(std::string_view bytes);
 /// Places platens on the specimen's top and bottom, moves them towards each other at the loading
 /// velocity (ramped up over ramp_strain), records a sample every record_every steps and stops at the
 /// post-peak fraction or the strain limit. The World must come from genesis (walls inactive).
-PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
+PlatenTestResult run_platen_test(World& world, const TestSettings& test,
                                  const SampleObserver& observer = {});
 /// The same loop, steered by a ControlObserver. The automatic post-peak stop applies only while
 /// the platens close (velocity > 0): a test held or unloaded on purpose is not ended by it.
-PlatenTestResult run_platen_test(World& world, TestKind kind, const LoadingSettings& loading,
+PlatenTestResult run_platen_test(World& world, const TestSettings& test,
                                  const ControlObserver& observer);
 
 }  // namespace bpm2d

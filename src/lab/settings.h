@@ -8,7 +8,8 @@ namespace bpm2d {
 enum class TestKind : std::uint8_t { Uniaxial, Brazilian };
 
 /// Uniaxial compression (UCS) and Brazilian loading: both platens move towards each other.
-struct LoadingSettings {
+struct TestSettings {
+  TestKind kind = TestKind::Uniaxial;
   double platen_velocity = 0.02;   ///< m/s, each platen (closing speed is twice this)
   double ramp_strain = 2e-4;       ///< platen velocity ramps up linearly over this axial strain
   double stop_fraction = 0.8;      ///< stop once stress falls below this fraction of peak (post-peak)
