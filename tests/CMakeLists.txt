@@ -43,3 +43,7 @@ gtest_discover_tests(test_determinism DISCOVERY_TIMEOUT 60
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
   add_subdirectory(render)
 endif()
+
+# The house style: clang-format over src/ and tests/ changes nothing (tests/check_format.sh).
+add_test(NAME Format.TheTreeIsInTheHouseStyle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
+set_tests_properties(Format.TheTreeIsInTheHouseStyle PROPERTIES LABELS "unit")

@@ -2,14 +2,13 @@
 // must get (2: bad input) and a piece of the message it must print; none may write an output
 // folder. The cases are what a new user gives by mistake: a folder, a FIFO or an empty file as a
 // scenario, a file as the output folder, a --set value the file would refuse.
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "test_files.h"
 
@@ -43,13 +42,19 @@ const BadInput kCases[] = {
     // print 25 problems and a count (they printed 10 MB in 11 s).
     {{"run", "@/longkey.toml"}, "...' (1000009 characters)"},
     // Geometry that cannot be built as asked.
-    {{"run", "danba_calibrated_sample1_ucs", "--set", "clump.radius_spread_mm=0.64"}, "key 'clump.radius_spread_mm' = 0.64 must be below 'clump.radius_mm' = 0.64"},
-    {{"run", "danba_calibrated_sample1_ucs", "--set", "clump.radius_mm=0.2", "--set", "clump.radius_spread_mm=0.1"}, "key 'clump.radius_mm' = 0.2 is below 'specimen.Rmin_mm' = 0.25"},
-    {{"run", "danba_calibrated_sample1_ucs", "--set", "joint.spacing_spread_mm=2"}, "key 'joint.spacing_spread_mm' = 2 must be below 'joint.spacing_mm' = 2"},
-    {{"run", "danba_calibrated_sample1_ucs", "--set", "joint.spacing_mm=0.002"}, "planes, more than 1000 (is it in mm?)"},
+    {{"run", "danba_calibrated_sample1_ucs", "--set", "clump.radius_spread_mm=0.64"},
+     "key 'clump.radius_spread_mm' = 0.64 must be below 'clump.radius_mm' = 0.64"},
+    {{"run", "danba_calibrated_sample1_ucs", "--set", "clump.radius_mm=0.2", "--set",
+      "clump.radius_spread_mm=0.1"},
+     "key 'clump.radius_mm' = 0.2 is below 'specimen.Rmin_mm' = 0.25"},
+    {{"run", "danba_calibrated_sample1_ucs", "--set", "joint.spacing_spread_mm=2"},
+     "key 'joint.spacing_spread_mm' = 2 must be below 'joint.spacing_mm' = 2"},
+    {{"run", "danba_calibrated_sample1_ucs", "--set", "joint.spacing_mm=0.002"},
+     "planes, more than 1000 (is it in mm?)"},
     // A PFC name takes Pa: 16.9 is a modulus written in GPa.
     {{"run", "@/emod.toml"}, "@/emod.toml:2:8: key 'material.emod' is in Pa, got 16.9 Pa, which no rock has"},
-    {{"run", "small_ucs", "--set", "material.pb_ten=30"}, "--set 'material.pb_ten=30': key 'material.pb_ten' is in Pa"},
+    {{"run", "small_ucs", "--set", "material.pb_ten=30"},
+     "--set 'material.pb_ten=30': key 'material.pb_ten' is in Pa"},
     {{"run", "@/manykeys.toml"}, "@/manykeys.toml: and 99975 more problems (the first 25 are shown)"},
     // An output folder results could not go into (checked before genesis).
     {{"run", "small_ucs", "--out", "@/file.txt"}, "output folder '@/file.txt' is a file, not a folder"},
@@ -58,10 +63,14 @@ const BadInput kCases[] = {
     {{"run", "small_ucs", "--out", "/sys/bpm2d_out"}, "is under /sys"},
     // --set takes exactly what a scenario file takes, and names the argument it refuses.
     {{"run", "small_ucs", "--set", "seed=7.5"}, "--set 'seed=7.5': key 'seed' must be an integer, got float"},
-    {{"run", "small_ucs", "--set", "seed=true"}, "--set 'seed=true': key 'seed' must be an integer, got boolean"},
-    {{"run", "small_ucs", "--set", "joint.enabled=2"}, "key 'joint.enabled' must be a boolean (true or false), got integer"},
-    {{"run", "small_ucs", "--set", "flat_joint.elements=2.5"}, "key 'flat_joint.elements' must be an integer, got float"},
-    {{"run", "small_ucs", "--set", "specimen.width_mm=7mm"}, "key 'specimen.width_mm' must be a number, got string"},
+    {{"run", "small_ucs", "--set", "seed=true"},
+     "--set 'seed=true': key 'seed' must be an integer, got boolean"},
+    {{"run", "small_ucs", "--set", "joint.enabled=2"},
+     "key 'joint.enabled' must be a boolean (true or false), got integer"},
+    {{"run", "small_ucs", "--set", "flat_joint.elements=2.5"},
+     "key 'flat_joint.elements' must be an integer, got float"},
+    {{"run", "small_ucs", "--set", "specimen.width_mm=7mm"},
+     "key 'specimen.width_mm' must be a number, got string"},
     {{"run", "small_ucs", "--set", "flat_joint.scope=matrx"}, "did you mean \"matrix\""},
     {{"run", "small_ucs", "--set", "specimen.widht_mm=7"}, "did you mean 'specimen.width_mm'"},
     {{"run", "small_ucs", "--set", "a b=1"}, "'a b' is not a key path"},
@@ -70,8 +79,10 @@ const BadInput kCases[] = {
     {{"run", "small_ucs", "--set", "seed"}, "--set 'seed': expected KEY=VALUE"},
     {{"run", "small_ucs", "--set", "=3"}, "--set '=3': expected KEY=VALUE"},
     {{"run", "small_ucs", "--set", "seed="}, "--set 'seed=': expected KEY=VALUE"},
-    {{"run", "small_ucs", "--set", "specimen.porosity=1.5"}, "--set 'specimen.porosity=1.5': key 'specimen.porosity'"},
-    {{"run", "small_ucs", "--set", "seed=1", "--set", "specimen.width_mm=-3"}, "--set 'specimen.width_mm=-3'"},
+    {{"run", "small_ucs", "--set", "specimen.porosity=1.5"},
+     "--set 'specimen.porosity=1.5': key 'specimen.porosity'"},
+    {{"run", "small_ucs", "--set", "seed=1", "--set", "specimen.width_mm=-3"},
+     "--set 'specimen.width_mm=-3'"},
     // The other input files go through the same reader.
     {{"study", "@/folder"}, "study file '@/folder' is a directory, not a file"},
     {{"study", "@/fifo"}, "study file '@/fifo' is a FIFO (named pipe), not a file"},
@@ -79,19 +90,26 @@ const BadInput kCases[] = {
     {{"study", "@/syntax.toml"}, "@/syntax.toml:1:"},
     {{"calibrate", "@/folder"}, "calibration file '@/folder' is a directory, not a file"},
     {{"calibrate", "/dev/null"}, "calibration file '/dev/null' is a character device, not a file"},
-    {{"compare", "--data", "@/folder", "--scenario", "small_ucs"}, "measured curve '@/folder' is a directory, not a file"},
-    {{"compare", "--data", "@/fifo", "--scenario", "small_ucs"}, "measured curve '@/fifo' is a FIFO (named pipe), not a file"},
-    {{"compare", "--data", "/dev/null", "--scenario", "small_ucs"}, "measured curve '/dev/null' is a character device"},
-    {{"compare", "--data", "@/missing.csv", "--scenario", "small_ucs"}, "cannot open measured curve '@/missing.csv': no such file"},
+    {{"compare", "--data", "@/folder", "--scenario", "small_ucs"},
+     "measured curve '@/folder' is a directory, not a file"},
+    {{"compare", "--data", "@/fifo", "--scenario", "small_ucs"},
+     "measured curve '@/fifo' is a FIFO (named pipe), not a file"},
+    {{"compare", "--data", "/dev/null", "--scenario", "small_ucs"},
+     "measured curve '/dev/null' is a character device"},
+    {{"compare", "--data", "@/missing.csv", "--scenario", "small_ucs"},
+     "cannot open measured curve '@/missing.csv': no such file"},
     {{"loop", "--targets", "@/folder"}, "targets file '@/folder' is a directory, not a file"},
     {{"loop", "--targets", "@/fifo"}, "targets file '@/fifo' is a FIFO (named pipe), not a file"},
     // A measured curve that is no loading curve (it was compared, with "error 0.00 %").
     {{"loop", "--data", "@/zero.csv"}, "@/zero.csv:2: no positive axial stress"},
-    {{"compare", "--data", "@/zero.csv", "--scenario", "small_ucs"}, "@/zero.csv:2: no positive axial stress"},
+    {{"compare", "--data", "@/zero.csv", "--scenario", "small_ucs"},
+     "@/zero.csv:2: no positive axial stress"},
     {{"loop", "--data", "@/empty.csv"}, "@/empty.csv:1: empty file: no header row"},
     {{"compare", "--data", "@/empty.csv", "--scenario", "small_ucs"}, "@/empty.csv:1: empty file"},
-    {{"compare", "--data", "@/nan.csv", "--scenario", "small_ucs"}, "@/nan.csv:3: column 'axial_stress_MPa': 'nan' is not finite"},
-    {{"compare", "--data", "@/text.csv", "--scenario", "small_ucs"}, "@/text.csv:3: column 'axial_stress_MPa': 'abc' is not a number"},
+    {{"compare", "--data", "@/nan.csv", "--scenario", "small_ucs"},
+     "@/nan.csv:3: column 'axial_stress_MPa': 'nan' is not finite"},
+    {{"compare", "--data", "@/text.csv", "--scenario", "small_ucs"},
+     "@/text.csv:3: column 'axial_stress_MPa': 'abc' is not a number"},
     {{"loop", "--data", "@/header.csv"}, "@/header.csv:1: no data rows after the header"},
     // Command-line values: one line each, exit status 2 like every bad input (CLI11 printed the
     // range up to 1.8e308 written out and exited 105).
@@ -100,8 +118,10 @@ const BadInput kCases[] = {
     {{"run", "small_ucs", "--threads", "two"}, "Could not convert: --threads = two"},
     {{"study", "@/empty.toml", "--seeds", "0"}, "--seeds: must be positive, got 0"},
     // A specimen too large or too small for its particles, refused before genesis.
-    {{"run", "small_ucs", "--set", "specimen.Rmin_mm=0.001"}, "more than 2,000,000: raise specimen.Rmin_mm or shrink the specimen"},
-    {{"run", "small_ucs", "--set", "specimen.Rmin_mm=30"}, "key 'specimen.width_mm' must be at least 10 x Rmax"},
+    {{"run", "small_ucs", "--set", "specimen.Rmin_mm=0.001"},
+     "more than 2,000,000: raise specimen.Rmin_mm or shrink the specimen"},
+    {{"run", "small_ucs", "--set", "specimen.Rmin_mm=30"},
+     "key 'specimen.width_mm' must be at least 10 x Rmax"},
     {{"run", "small_ucs", "--set", "test.record_every=0"}, "key 'test.record_every' must be >= 1, got 0"},
 };
 
@@ -162,17 +182,17 @@ TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
     EXPECT_EQ(rc, 2) << shown << "\n" << output;
     EXPECT_NE(output.find(expand(c.message, d)), std::string::npos) << shown << "\n" << output;
     EXPECT_FALSE(fs::exists(out)) << shown;
-    EXPECT_EQ(output.find("genesis"), std::string::npos) << shown << ": refused only after genesis\n" << output;
+    EXPECT_EQ(output.find("genesis"), std::string::npos) << shown << ": refused only after genesis\n"
+                                                         << output;
   }
   EXPECT_GE(index, 63);
 }
 
-
 /// `bpm2d run small_ucs --set ASSIGNMENT` into `dir`, without figures or captures; its exit status.
 int run_small_ucs(const std::string& assignment, const fs::path& dir, std::string& output) {
   return run_binary(BPM2D_TEST_BINARY,
-                    {"run", "small_ucs", "--set", assignment, "--no-figures", "--no-captures", "--quiet", "--out",
-                     dir.string()},
+                    {"run", "small_ucs", "--set", assignment, "--no-figures", "--no-captures", "--quiet",
+                     "--out", dir.string()},
                     output);
 }
 
@@ -204,13 +224,13 @@ TEST(Cli, AnImpossiblePoissonsRatioIsFlaggedInTheSummaryAndOnTheTerminal) {
   fs::remove_all(d);
 }
 
-
 TEST(Cli, ATestThatReachesItsStepLimitStopsAsFailedWithItsSamples) {
   const fs::path d = fresh_dir("step_limit");
   std::string output;
   const int rc = run_small_ucs("test.max_steps=5000", d, output);
   EXPECT_EQ(rc, 5) << output;
-  EXPECT_NE(output.find("the test reached test.max_steps = 5000 steps without its stop"), std::string::npos) << output;
+  EXPECT_NE(output.find("the test reached test.max_steps = 5000 steps without its stop"), std::string::npos)
+      << output;
   const std::string series = test::slurp(d / "series.csv");
   EXPECT_NE(series.find("\n5000,"), std::string::npos) << "the samples up to the limit are written";
   fs::remove_all(d);

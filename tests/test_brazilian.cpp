@@ -30,7 +30,8 @@ PlaneStress point_load_average(double P, double R, double rho) {
       const double r1 = x * x + (R - y) * (R - y), r2 = x * x + (R + y) * (R + y);  // squared distances
       const double c = 2.0 * P / std::numbers::pi;
       const double sxx = -c * (x * x * (R - y) / (r1 * r1) + x * x * (R + y) / (r2 * r2) - 0.5 / R);
-      const double syy = -c * ((R - y) * (R - y) * (R - y) / (r1 * r1) + (R + y) * (R + y) * (R + y) / (r2 * r2) - 0.5 / R);
+      const double syy =
+          -c * ((R - y) * (R - y) * (R - y) / (r1 * r1) + (R + y) * (R + y) * (R + y) / (r2 * r2) - 0.5 / R);
       const double dA = r;  // r dr dtheta, the constant factors cancel
       s.xx += sxx * dA, s.yy += syy * dA, area += dA;
     }
@@ -80,9 +81,9 @@ TEST(Brazilian, TheWholeDiskCarriesTheMeanStressOfItsLoads) {
   const double big = 1.5 * d.R;  // every pair; the mean over the disk's area
   const PlaneStress m = measurement_circle_stress(d.w, d.centre, big);
   const double scale = big * big / (d.R * d.R);
-  std::printf("whole disk (%zu particles, %d pairs): sigma_xx %.4g MPa, sigma_yy %.4g MPa (closed form 0 and %.4g)\n",
-              d.w.p.size(), m.pairs, m.xx * scale / 1e6,
-              m.yy * scale / 1e6, -2.0 * d.nominal / 1e6);
+  std::printf(
+      "whole disk (%zu particles, %d pairs): sigma_xx %.4g MPa, sigma_yy %.4g MPa (closed form 0 and %.4g)\n",
+      d.w.p.size(), m.pairs, m.xx * scale / 1e6, m.yy * scale / 1e6, -2.0 * d.nominal / 1e6);
   EXPECT_NEAR(m.yy * scale / (-2.0 * d.nominal), 1.0, 0.03);
   EXPECT_LT(std::fabs(m.xx * scale), 0.03 * 2.0 * d.nominal);
 }
@@ -109,9 +110,10 @@ TEST(Brazilian, LoadingArcsMeasureTheLoadTheDiskCarries) {
       EXPECT_EQ(d.w.p.v[i].x(), 0.0);
       EXPECT_EQ(d.w.p.w[i], 0.0);
     }
-  std::printf("arcs of 20 deg, %d held particles: sigma_xx %.4g MPa, sigma_yy %.4g MPa; from the arcs' forces %.4g "
-              "and %.4g; nominal -2P / (pi R) %.4g\n",
-              held, m.xx / 1e6, m.yy / 1e6, exx / 1e6, eyy / 1e6, -2.0 * d.nominal / 1e6 * d.R * d.R / (big * big));
+  std::printf(
+      "arcs of 20 deg, %d held particles: sigma_xx %.4g MPa, sigma_yy %.4g MPa; from the arcs' forces %.4g "
+      "and %.4g; nominal -2P / (pi R) %.4g\n",
+      held, m.xx / 1e6, m.yy / 1e6, exx / 1e6, eyy / 1e6, -2.0 * d.nominal / 1e6 * d.R * d.R / (big * big));
   EXPECT_GE(held, 4);
   EXPECT_NEAR(m.yy / eyy, 1.0, 0.01);
   EXPECT_LT(std::fabs(m.xx - exx), 0.01 * std::fabs(eyy));
@@ -128,10 +130,12 @@ TEST(Brazilian, TheScenariosDiskSplitsThroughItsCentre) {
     World w;
     build_specimen(w, s);
     const PlatenTestResult r = run_platen_test(w, s.test, SampleObserver{});
-    std::printf("arc %g deg: %.2f MPa, %lld cracks after the peak, %.0f %% in the band, by third %lld / %lld / %lld\n",
-                arc, r.tensile_strength / 1e6, static_cast<long long>(r.split.cracks), 100.0 * r.split.band_fraction,
-                static_cast<long long>(r.split.band_bottom), static_cast<long long>(r.split.band_centre),
-                static_cast<long long>(r.split.band_top));
+    std::printf(
+        "arc %g deg: %.2f MPa, %lld cracks after the peak, %.0f %% in the band, by third %lld / %lld / "
+        "%lld\n",
+        arc, r.tensile_strength / 1e6, static_cast<long long>(r.split.cracks), 100.0 * r.split.band_fraction,
+        static_cast<long long>(r.split.band_bottom), static_cast<long long>(r.split.band_centre),
+        static_cast<long long>(r.split.band_top));
     EXPECT_EQ(r.stop_reason, "post-peak");
     EXPECT_EQ(r.split.through_centre, arc > 0.0) << arc;
   }
@@ -147,7 +151,7 @@ TEST(Brazilian, SplitVerdictNeedsACrackAlongTheWholeLoadedDiameter) {
   };
   std::vector<CrackEvent> log;
   for (int k = -5; k <= 5; ++k) log.push_back(crack(10 + k + 5, 2.0, 5.0 * k));  // a split, y from -25 to 25
-  log.push_back(crack(5, 25.0, 0.0));                                               // before the peak: not counted
+  log.push_back(crack(5, 25.0, 0.0));  // before the peak: not counted
   BrazilianSplit s = brazilian_split(log, 9, Vec2(0, 0), 60.0);
   EXPECT_EQ(s.cracks, 11);
   EXPECT_DOUBLE_EQ(s.band_fraction, 1.0);
@@ -182,15 +186,16 @@ TEST(Brazilian, ElasticDisksHaveTheCentreStressOfTwoPointLoads) {
     for (int k = 0; k < 2; ++k) {
       const PlaneStress m = measurement_circle_stress(d.w, d.centre, radii[k] * d.R);
       const PlaneStress e = point_load_average(d.P(), d.R, radii[k] * d.R);
-      std::printf("seed %d, circle %.1f R (%d pairs): sigma_xx / closed form %.3f, sigma_yy / closed form %.3f\n",
-                  static_cast<int>(seed), radii[k], m.pairs, m.xx / e.xx, m.yy / e.yy);
+      std::printf(
+          "seed %d, circle %.1f R (%d pairs): sigma_xx / closed form %.3f, sigma_yy / closed form %.3f\n",
+          static_cast<int>(seed), radii[k], m.pairs, m.xx / e.xx, m.yy / e.yy);
       xx[k] += 0.25 * m.xx / e.xx;
       yy[k] += 0.25 * m.yy / e.yy;
     }
   }
   for (int k = 0; k < 2; ++k) {
-    std::printf("circle %.1f R, mean of 4 disks: sigma_xx / closed form %.3f, sigma_yy / closed form %.3f\n", radii[k],
-                xx[k], yy[k]);
+    std::printf("circle %.1f R, mean of 4 disks: sigma_xx / closed form %.3f, sigma_yy / closed form %.3f\n",
+                radii[k], xx[k], yy[k]);
     EXPECT_NEAR(xx[k], 1.0, 0.10) << radii[k];
     EXPECT_NEAR(yy[k], 1.0, 0.10) << radii[k];
   }

@@ -2,25 +2,23 @@
 // round trip), trigger firing on a synthetic series, a tiny run writing PNG + MP4 + VTP, the
 // render thread's error hand-back, and `bpm2d live` driven through its stdin.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <iterator>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <regex>
 #include <sstream>
 #include <thread>
 
-#include <sys/wait.h>
-#include <unistd.h>
-#include "test_files.h"
-#include "app/plot.h"
-
 #include "app/capture.h"
+#include "app/plot.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
 #include "app/snapshot_builder.h"
@@ -29,6 +27,7 @@
 #include "app/vtk_writer.h"
 #include "render/png_io.h"
 #include "render/renderer.h"
+#include "test_files.h"
 
 namespace bpm2d {
 namespace {
@@ -85,13 +84,14 @@ TEST(SnapshotBuilder, LinkSignsFragmentsAndStressSign) {
     if (w.contacts.a[k] == 2 && w.contacts.b[k] == 3) cd = k;
   ASSERT_LT(cd, w.contacts.size()) << "C-D should be a contact candidate";
 
-  w.bonds.state[0].fn = 5.0;       // A-B: bond in tension, contact idle
+  w.bonds.state[0].fn = 5.0;  // A-B: bond in tension, contact idle
   w.bonds.contact_fn[0] = 0.0;
-  w.bonds.intact[1] = 0;           // B-C: broken bond, its contact pressing with 7 N/m
-  w.bonds.state[1].fn = 99.0;      // (a broken bond's stale force must not show)
+  w.bonds.intact[1] = 0;       // B-C: broken bond, its contact pressing with 7 N/m
+  w.bonds.state[1].fn = 99.0;  // (a broken bond's stale force must not show)
   w.bonds.contact_fn[1] = 7.0;
-  w.contacts.fn[cd] = 3.0;         // C-D: unbonded contact pressing with 3 N/m
-  w.set_bond_force({BondLaw::Parallel, 0}, {Vec2(10.0, 0.0), 0.0, 0.0});  // B pushed away from A: A-B in compression
+  w.contacts.fn[cd] = 3.0;  // C-D: unbonded contact pressing with 3 N/m
+  w.set_bond_force({BondLaw::Parallel, 0},
+                   {Vec2(10.0, 0.0), 0.0, 0.0});  // B pushed away from A: A-B in compression
 
   const std::vector<Sample> series(3);
   const Snapshot s = make_snapshot(w, series, "hand", "UCS");
@@ -198,11 +198,11 @@ TEST(SnapshotBuilder, VtpIsWellFormedXmlWithTheRightCounts) {
 
 TEST(TimelineSchema, ErrorsNameFileLineKeyAndSuggestion) {
   const std::string e = error_of(
-      "[render]\nwidht = 640\n"                                        // line 2
-      "[[timeline]]\nstep = 5\naction = \"capture\"\nfle = \"a.png\"\n"  // line 6
+      "[render]\nwidht = 640\n"                                               // line 2
+      "[[timeline]]\nstep = 5\naction = \"capture\"\nfle = \"a.png\"\n"       // line 6
       "[[timeline]]\nstrain = 1e-3\naction = \"captur\"\nfile = \"b.png\"\n"  // line 9
-      "[[timeline]]\nstep = 1\ncracks = 3\naction = \"stop\"\n"          // line 13
-      "[[timeline]]\naction = \"stop\"\n"                                // line 15: no trigger
+      "[[timeline]]\nstep = 1\ncracks = 3\naction = \"stop\"\n"               // line 13
+      "[[timeline]]\naction = \"stop\"\n"                                     // line 15: no trigger
       "[[timeline]]\nat = \"peak\"\naction = \"set_velocity\"\nplaten_velocity_m_s = 0.0\n"
       "[[timeline]]\nevery_strain = 1e-3\naction = \"capture\"\nfile = \"same.png\"\n"
       "[[timeline]]\nstep = 1\naction = \"capture\"\nfile = \"../out.png\"\n"
@@ -216,7 +216,8 @@ TEST(TimelineSchema, ErrorsNameFileLineKeyAndSuggestion) {
   EXPECT_NE(e.find("x.toml:13:1: key 'timeline[3].cracks' is a second trigger"), std::string::npos) << e;
   EXPECT_NE(e.find("timeline[4] needs a trigger"), std::string::npos) << e;
   EXPECT_NE(e.find("'timeline[5].at' is only known once the test has ended"), std::string::npos) << e;
-  EXPECT_NE(e.find("'timeline[6].file' repeats (every_strain), so it needs {n} or {step}"), std::string::npos) << e;
+  EXPECT_NE(e.find("'timeline[6].file' repeats (every_strain), so it needs {n} or {step}"), std::string::npos)
+      << e;
   EXPECT_NE(e.find("unknown layer \"forcs\""), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean \"forces\"?"), std::string::npos) << e;
   EXPECT_NE(e.find("'timeline[7].file' must stay inside the output folder"), std::string::npos) << e;
@@ -286,7 +287,8 @@ TEST(TimelineSchema, ModeChecksNameTheEvent) {
         << e.what();
   }
   EXPECT_NO_THROW(check_timeline_for_mode(p, true));
-  const Scenario r = load_scenario_string("\n[[timeline]]\nat = \"peak\"\naction = \"capture\"\nfile = \"p.png\"\n", "r.toml");
+  const Scenario r = load_scenario_string(
+      "\n[[timeline]]\nat = \"peak\"\naction = \"capture\"\nfile = \"p.png\"\n", "r.toml");
   EXPECT_THROW(check_timeline_for_mode(r, true), ScenarioError);
   EXPECT_NO_THROW(check_timeline_for_mode(r, false));
 }
@@ -325,13 +327,14 @@ TEST(TriggerClock, FiringOrderOnASyntheticSeries) {
     series.push_back(s);
   }
   const std::string text =
-      "[[timeline]]\nstep = 250\naction = \"print\"\ntext = \"a\"\n"            // 0: sample 3 (step 300)
-      "[[timeline]]\nstrain = 0.0005\naction = \"print\"\ntext = \"b\"\n"       // 1: sample 5
-      "[[timeline]]\ncracks = 3\naction = \"print\"\ntext = \"c\"\n"            // 2: sample 8
-      "[[timeline]]\npost_peak = 0.8\naction = \"print\"\ntext = \"d\"\n"       // 3: sample 12 (7 < 8)
-      "[[timeline]]\nat = \"peak\"\naction = \"print\"\ntext = \"e\"\n"         // 4: sample 10
-      "[[timeline]]\nstress_fraction = 0.37\naction = \"print\"\ntext = \"f\"\n" // 5: sample 4 (4 >= 3.7)
-      "[[timeline]]\nevery_strain = 0.00033\naction = \"print\"\ntext = \"g\"\n";  // 6: samples 0, 4, 7, 10, 14
+      "[[timeline]]\nstep = 250\naction = \"print\"\ntext = \"a\"\n"               // 0: sample 3 (step 300)
+      "[[timeline]]\nstrain = 0.0005\naction = \"print\"\ntext = \"b\"\n"          // 1: sample 5
+      "[[timeline]]\ncracks = 3\naction = \"print\"\ntext = \"c\"\n"               // 2: sample 8
+      "[[timeline]]\npost_peak = 0.8\naction = \"print\"\ntext = \"d\"\n"          // 3: sample 12 (7 < 8)
+      "[[timeline]]\nat = \"peak\"\naction = \"print\"\ntext = \"e\"\n"            // 4: sample 10
+      "[[timeline]]\nstress_fraction = 0.37\naction = \"print\"\ntext = \"f\"\n"   // 5: sample 4 (4 >= 3.7)
+      "[[timeline]]\nevery_strain = 0.00033\naction = \"print\"\ntext = \"g\"\n";  // 6: samples 0, 4, 7, 10,
+                                                                                   // 14
   const Scenario sc = load_scenario_string(text, "t.toml");
   const std::vector<std::int64_t> resolved = resolve_retrospective(sc.timeline, series);
   EXPECT_EQ(resolved[4], 1000);
@@ -342,7 +345,7 @@ TEST(TriggerClock, FiringOrderOnASyntheticSeries) {
   for (std::size_t i = 0; i < series.size(); ++i)
     for (const auto& f : clock.on_sample(series[i]))
       log.push_back(std::to_string(i) + ":" + sc.timeline[f.event].text + std::to_string(f.occurrence));
-  const std::vector<std::string> expected{"0:g1", "3:a1", "4:f1", "4:g2", "5:b1", "7:g3",
+  const std::vector<std::string> expected{"0:g1", "3:a1",  "4:f1",  "4:g2",  "5:b1", "7:g3",
                                           "8:c1", "10:e1", "10:g4", "12:d1", "14:g5"};
   EXPECT_EQ(log, expected);
   EXPECT_FALSE(clock.step_event_pending());
@@ -355,7 +358,8 @@ std::string tiny_render_scenario() {
   std::string s(builtin_text("small_ucs"));
   s += "\n[render]\nwidth = 320\nheight = 240\nfps = 10\n"
        "[[timeline]]\nstep = 0\naction = \"video_start\"\nfile = \"v/loading.mp4\"\nevery_strain = 1e-4\n"
-       "[[timeline]]\nstrain = 0.0004\naction = \"capture\"\nfile = \"forces.png\"\nlayers = [\"forces\", \"walls\"]\n"
+       "[[timeline]]\nstrain = 0.0004\naction = \"capture\"\nfile = \"forces.png\"\nlayers = [\"forces\", "
+       "\"walls\"]\n"
        "[[timeline]]\nat = \"peak\"\naction = \"capture\"\nfile = \"peak.png\"\n"
        "[[timeline]]\ncracks = 1\naction = \"vtk\"\nfile = \"first_crack.vtp\"\n"
        "[[timeline]]\nstrain = 0.0011\naction = \"stop\"\n";
@@ -467,7 +471,8 @@ TEST(Live, StdinCommandsSteerTheRunAndRewriteLivePng) {
   // step 200 from the pause: the run stops again 200 steps on (samples are 50 steps apart).
   std::smatch m;
   const std::string s1 = out.substr(out.find("live: paused at step"));
-  ASSERT_TRUE(std::regex_search(s1, m, std::regex(R"(paused at step (\d+)[\s\S]*paused at step (\d+))"))) << out;
+  ASSERT_TRUE(std::regex_search(s1, m, std::regex(R"(paused at step (\d+)[\s\S]*paused at step (\d+))")))
+      << out;
   EXPECT_EQ(std::stoll(m[2]) - std::stoll(m[1]), 200);
   EXPECT_NE(out.find("[step " + std::string(m[2]) + ","), std::string::npos) << "print after the step";
   const RgbImage live = read_png(dir / "out" / "live.png");
@@ -484,12 +489,13 @@ namespace {
 
 TEST(Gnuplot, PathsAreDataAndCommandsAreRefused) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("bpm2d it's $(touch PWNED) -x " + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("bpm2d it's $(touch PWNED) -x " + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path png = dir / "a'b.png";
   std::string why;
-  const std::string plot = "set terminal pngcairo size 64,64\nset output " + gp_quote(png.string() + ".tmp.png") +
-                           "\nplot x\nset output\n";
+  const std::string plot = "set terminal pngcairo size 64,64\nset output " +
+                           gp_quote(png.string() + ".tmp.png") + "\nplot x\nset output\n";
   ASSERT_TRUE(run_gnuplot(plot, png.string() + ".tmp.png", png, why)) << why;
   EXPECT_TRUE(fs::exists(png));
   EXPECT_FALSE(fs::exists("PWNED"));

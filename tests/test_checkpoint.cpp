@@ -4,12 +4,10 @@
 // file (app/checkpoint_file.h) reads back what it wrote and names what is wrong with a damaged,
 // truncated or foreign file.
 #include <gtest/gtest.h>
-
-#include <cstring>
-
 #include <unistd.h>
 
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -249,7 +247,8 @@ TEST(CheckpointFile, ReadsBackWhatItWroteAndRefusesADamagedOrForeignFile) {
   std::string flipped = good;
   flipped[flipped.size() - 3] ^= 0x20;
   write_bytes(bad, flipped);
-  EXPECT_NE(refusal(bad).find("checksum does not match: the file is damaged"), std::string::npos) << refusal(bad);
+  EXPECT_NE(refusal(bad).find("checksum does not match: the file is damaged"), std::string::npos)
+      << refusal(bad);
   std::string version = good;
   version[8] = 9;  // the file version follows the 8-byte magic
   write_bytes(bad, version);
@@ -271,10 +270,11 @@ TEST(Checkpoint, BytesTheFuzzerFoundAreRefused) {
   const fs::path dir = fs::path(BPM2D_SOURCE_DIR) / "tests/fuzz/regressions/checkpoint";
   // With the rules: refused (the adjacency, the slot, the clump), or, for the last, whole and
   // stepping.
-  const std::pair<const char*, bool> cases[] = {{"crash-05b095acb56d81cdb9add1783a71ee6f96144f95.bin", true},
-                                                {"crash-b4ad5b84b054db661c8644189710e65f116f971c.bin", true},
-                                                {"crash-ad669b9ac0fe21e2865e7eb89682f6f96db2aac8.bin", true},
-                                                {"crash-8c8238885dc848a9c6b324e483be3f544edc5855.bin", false}};
+  const std::pair<const char*, bool> cases[] = {
+      {"crash-05b095acb56d81cdb9add1783a71ee6f96144f95.bin", true},
+      {"crash-b4ad5b84b054db661c8644189710e65f116f971c.bin", true},
+      {"crash-ad669b9ac0fe21e2865e7eb89682f6f96db2aac8.bin", true},
+      {"crash-8c8238885dc848a9c6b324e483be3f544edc5855.bin", false}};
   for (const auto& [name, refused] : cases) {
     const std::string bytes = slurp_bytes(dir / name);
     ASSERT_FALSE(bytes.empty()) << name;

@@ -8,9 +8,9 @@
 
 #include "core/clump_growth.h"
 #include "core/genesis.h"
-#include "test_support.h"
 #include "core/joint_planes.h"
 #include "core/pair_properties.h"
+#include "test_support.h"
 
 namespace bpm2d {
 namespace {
@@ -45,8 +45,8 @@ TEST(Clump, MassPropertiesFollowTheMembers) {
   EXPECT_DOUBLE_EQ(w.clumps.mass[0], m0 + m1);
   const Vec2 c = (m0 * w.p.x[0] + m1 * w.p.x[1]) / (m0 + m1);
   EXPECT_NEAR((w.clumps.x[0] - c).norm(), 0.0, 1e-15);
-  const double I = w.p.inertia[0] + w.p.inertia[1] + m0 * (w.p.x[0] - c).squaredNorm() +
-                   m1 * (w.p.x[1] - c).squaredNorm();
+  const double I =
+      w.p.inertia[0] + w.p.inertia[1] + m0 * (w.p.x[0] - c).squaredNorm() + m1 * (w.p.x[1] - c).squaredNorm();
   EXPECT_NEAR(w.clumps.inertia[0], I, 1e-12 * I);
   EXPECT_EQ(w.contacts.size() + w.bonds.size(), 0u);
   w.run(1);
@@ -64,12 +64,12 @@ TEST(Clump, WallForceAcceleratesAndSpinsTheBodyAsNewtonSays) {
   w.step();
   const Vec2 F(-kn * delta, 0);
   const double M = cross(x1 - c, F);
-  EXPECT_NEAR(w.clumps.v[0].x(), F.x() / w.clumps.mass[0] * dt, 1e-9 * std::fabs(F.x() / w.clumps.mass[0] * dt));
+  EXPECT_NEAR(w.clumps.v[0].x(), F.x() / w.clumps.mass[0] * dt,
+              1e-9 * std::fabs(F.x() / w.clumps.mass[0] * dt));
   EXPECT_NEAR(w.clumps.w[0], M / w.clumps.inertia[0] * dt, 1e-9 * std::fabs(M / w.clumps.inertia[0] * dt));
   // Members follow the body rigidly: v_j = v + w x r_j.
   const Vec2 r1 = w.p.x[1] - w.clumps.x[0];
-  EXPECT_NEAR((w.p.v[1] - (w.clumps.v[0] + w.clumps.w[0] * perp(r1))).norm(), 0.0,
-              1e-12 * w.p.v[1].norm());
+  EXPECT_NEAR((w.p.v[1] - (w.clumps.v[0] + w.clumps.w[0] * perp(r1))).norm(), 0.0, 1e-12 * w.p.v[1].norm());
 }
 
 TEST(Clump, FreeSpinKeepsShapeAndEnergy) {
@@ -97,7 +97,7 @@ TEST(PairRules, KindsAndTheSeriesInterface) {
   PairEnds across = mica;
   across.layer_b = 3;
   EXPECT_EQ(r.kind(across), ContactKind::Joint);
-  PairEnds interface{0.3e-3, 0.4e-3, 0, 1, -1, 5, 2, 3};
+  PairEnds interface { 0.3e-3, 0.4e-3, 0, 1, -1, 5, 2, 3 };
   EXPECT_EQ(r.kind(interface), ContactKind::ClumpInterface);  // joints divide unclumped only
   r.joints.unclumped_only = false;
   EXPECT_EQ(r.kind(interface), ContactKind::Joint);
@@ -145,8 +145,8 @@ TEST(PairRules, StrengthCutGivesTheTruncatedNormal) {
   const double a = (20e6 - 27e6) / 9e6;
   const double phi = std::exp(-0.5 * a * a) / std::sqrt(2.0 * std::numbers::pi);
   const double tail = 0.5 * std::erfc(a / std::sqrt(2.0));  // 1 - Phi(a)
-  const double expected = 27e6 + 9e6 * phi / tail;         // 30.38 MPa
-  EXPECT_NEAR(sum / n, expected, 0.03e6);  // standard error 0.014 MPa
+  const double expected = 27e6 + 9e6 * phi / tail;          // 30.38 MPa
+  EXPECT_NEAR(sum / n, expected, 0.03e6);                   // standard error 0.014 MPa
   // Without the cut, the same draws keep their weak tail.
   r.materials[0].pb_tensile.min = 0.0;
   double below = 0;

@@ -28,7 +28,7 @@ struct Outcome {
 
 Outcome run(Scenario s, int threads, bool adapt = false, bool vector_lanes = true) {
   s.solver.threads = threads;
-  s.solver.adapt_threads = adapt;  // off: exactly `threads` on every step
+  s.solver.adapt_threads = adapt;       // off: exactly `threads` on every step
   s.solver.parallel_min_particles = 0;  // the parallel path, whatever the size
   World w;
   w.set_vector_kernels(vector_lanes);

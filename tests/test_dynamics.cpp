@@ -157,7 +157,6 @@ TEST(Dynamics, DampingRemovesKineticEnergy) {
   EXPECT_LT(w.kinetic_energy(), 1e-6 * e0);
 }
 
-
 /// One disk pressed delta into a floor (normal +y) with friction mu; y held so that fn = kn delta
 /// stays fixed, undamped.
 World disk_on_floor(double mu, bool fix_rotation) {

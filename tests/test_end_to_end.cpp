@@ -1,19 +1,17 @@
 // The whole chain on a small specimen: scenario -> genesis -> UCS -> measurements -> files, and the
 // command line's handling of a refused scenario.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include <unistd.h>
-
-#include "test_files.h"
 #include "app/run.h"
+#include "test_files.h"
 
 namespace bpm2d {
 namespace {
@@ -55,9 +53,9 @@ TEST_F(SmallUcs, WritesEveryOutputWithTheDefinedKeys) {
   for (const char* f : {"series.csv", "cracks.csv", "summary.json", "scenario.toml", "timing.json"})
     EXPECT_TRUE(fs::exists(*dir_ / f)) << f;
   const auto j = nlohmann::json::parse(slurp(*dir_ / "summary.json"));
-  for (const char* k : {"particles", "youngs_modulus_GPa", "poisson_ratio", "peak_strength_MPa",
-                        "crack_initiation_MPa", "crack_damage_MPa", "crack_damage_two_segment_MPa",
-                        "cracks_tension", "cracks_shear"})
+  for (const char* k :
+       {"particles", "youngs_modulus_GPa", "poisson_ratio", "peak_strength_MPa", "crack_initiation_MPa",
+        "crack_damage_MPa", "crack_damage_two_segment_MPa", "cracks_tension", "cracks_shear"})
     EXPECT_TRUE(j.contains(k)) << k;
   for (const auto& e : fs::directory_iterator(*dir_))
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left a temporary file";
@@ -73,7 +71,8 @@ TEST_F(SmallUcs, SummaryComparesTheCrackCountWithThePaperAndTheReversalWithTheLa
   EXPECT_EQ(paper["crack_damage_over_peak"].get<double>(), j["crack_damage_over_peak"].get<double>());
   EXPECT_NEAR(paper["difference"].get<double>(), j["crack_damage_over_peak"].get<double>() - 0.5, 1e-12);
   const auto& lab = c["laboratory_crack_damage_over_peak"];
-  const double reversal = j["crack_damage_volumetric_MPa"].get<double>() / j["peak_strength_MPa"].get<double>();
+  const double reversal =
+      j["crack_damage_volumetric_MPa"].get<double>() / j["peak_strength_MPa"].get<double>();
   EXPECT_NEAR(lab["volumetric_reversal_over_peak"].get<double>(), reversal, 1e-12);
   EXPECT_NEAR(lab["difference"].get<double>(), reversal - 0.6, 1e-12);
   // The estimator range holds crack damage; the verdict is there, and its stress only with it.
@@ -198,7 +197,8 @@ TEST(Cli, CompareWritesTheResidualReportAndRefusesABadDataFile) {
   }
   std::string out;
   const int rc = run_cli("compare --data " + (dir / "lab.csv").string() + " --scenario small_ucs --out " +
-                             (dir / "out").string(), out);
+                             (dir / "out").string(),
+                         out);
   EXPECT_EQ(rc, 0) << out;
   EXPECT_TRUE(fs::exists(dir / "out" / "residual-report.json"));
   const auto j = nlohmann::json::parse(slurp(dir / "out" / "residual-report.json"));
@@ -210,7 +210,9 @@ TEST(Cli, CompareWritesTheResidualReportAndRefusesABadDataFile) {
   }
   out.clear();
   EXPECT_NE(run_cli("compare --data " + (dir / "bad.csv").string() + " --scenario small_ucs --out " +
-                        (dir / "out2").string(), out), 0);
+                        (dir / "out2").string(),
+                    out),
+            0);
   EXPECT_NE(out.find("bad.csv:3"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "out2"));
 }

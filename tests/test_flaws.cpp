@@ -15,7 +15,8 @@ namespace bpm2d {
 namespace {
 
 PairKinematics pair_at(double overlap) {
-  return pair_kinematics(Vec2(0, 0), Vec2(2e-3 - overlap, 0), 1e-3, 1e-3, Vec2(0, 0), Vec2(0, 1e-2), 0, 0, 1e-6);
+  return pair_kinematics(Vec2(0, 0), Vec2(2e-3 - overlap, 0), 1e-3, 1e-3, Vec2(0, 0), Vec2(0, 1e-2), 0, 0,
+                         1e-6);
 }
 
 TEST(GapContact, CarriesNothingUntilClosedThenKnTimesOverlapBeyondTheGap) {
@@ -61,7 +62,7 @@ TEST(Flaws, OpenFractionAndDamageTakeTheirShareOfBondsDeterministically) {
   EXPECT_EQ(a.w.bonds.intact, b.w.bonds.intact);  // same seed, same flaws
   EXPECT_EQ(rb.open, ra.open);
   EXPECT_EQ(rb.damaged, ra.damaged);
-  EXPECT_TRUE(a.w.cracks.empty());                // flaws are not cracks
+  EXPECT_TRUE(a.w.cracks.empty());  // flaws are not cracks
   // Apertures uniform in [0, max]: mean near max / 2; every open pair's gap exceeds its overlap.
   EXPECT_NEAR(ra.mean_aperture, 1e-6, 0.25e-6);
   std::size_t gapped = 0;
@@ -172,7 +173,8 @@ TEST(Flaws, OpenCracksGiveTheClosureCurvatureUnderLoad) {
   const double open_ratio = tangent(open, 0.05, 0.15) / tangent(open, 0.3, 0.5);
   EXPECT_GT(plain_ratio, 0.85);
   EXPECT_LT(open_ratio, 0.7 * plain_ratio);
-  std::printf("tangent ratio (5-15 %% of peak over 30-50 %%): plain %.3f, open cracks %.3f\n", plain_ratio, open_ratio);
+  std::printf("tangent ratio (5-15 %% of peak over 30-50 %%): plain %.3f, open cracks %.3f\n", plain_ratio,
+              open_ratio);
 }
 
 TEST(Flaws, BridgedCracksWidenTheSpecimenLessAndKeepItsStrength) {
@@ -201,8 +203,8 @@ TEST(Flaws, BridgedCracksWidenTheSpecimenLessAndKeepItsStrength) {
     return Out{-at->lateral_strain / at->axial_strain, peak};
   };
   const Out open = run(0.0), bridged = run(0.01);
-  std::printf("apparent Poisson's ratio at 15 %% of peak: open %.3f, bridged %.3f; peak %.2f, %.2f MPa\n", open.nu,
-              bridged.nu, open.peak / 1e6, bridged.peak / 1e6);
+  std::printf("apparent Poisson's ratio at 15 %% of peak: open %.3f, bridged %.3f; peak %.2f, %.2f MPa\n",
+              open.nu, bridged.nu, open.peak / 1e6, bridged.peak / 1e6);
   EXPECT_LT(bridged.nu, open.nu - 0.05);
   EXPECT_GT(bridged.peak, 1.3 * open.peak);
 }

@@ -4,8 +4,8 @@
 #include <cstring>
 
 #include "core/genesis.h"
-#include "test_support.h"
 #include "lab/platen_test.h"
+#include "test_support.h"
 
 namespace bpm2d {
 namespace {
@@ -53,12 +53,13 @@ TEST(Genesis, ReportsProgressAtLeastEvery200StepsSoAStopRequestIsAnsweredSoon) {
   World w2;
   std::int64_t stopped_at = -1;
   try {
-    generate_specimen(w2, small_box(), MaterialSettings{}, st, WallSettings{}, 3, [&](std::string_view, double) {
-      if (w2.step_count() >= 1000) {
-        stopped_at = w2.step_count();
-        throw std::runtime_error("stop");
-      }
-    });
+    generate_specimen(w2, small_box(), MaterialSettings{}, st, WallSettings{}, 3,
+                      [&](std::string_view, double) {
+                        if (w2.step_count() >= 1000) {
+                          stopped_at = w2.step_count();
+                          throw std::runtime_error("stop");
+                        }
+                      });
   } catch (const std::runtime_error&) {
   }
   EXPECT_GE(stopped_at, 1000);
@@ -77,10 +78,11 @@ TEST(Genesis, BondsBrokenInTheFinalRelaxationAreCountedNotLogged) {
   EXPECT_GT(rep.relaxation_breaks, 0u);
   EXPECT_EQ(rep.bonds, w.intact_bond_count());
   EXPECT_EQ(rep.bonds + rep.relaxation_breaks, w.bond_count());  // each break is one bond
-  EXPECT_TRUE(w.cracks.empty());  // the test's log starts empty
+  EXPECT_TRUE(w.cracks.empty());                                 // the test's log starts empty
   // Strong bonds: none.
   World w2;
-  EXPECT_EQ(generate_specimen(w2, small_box(), MaterialSettings{}, st, WallSettings{}, 3).relaxation_breaks, 0u);
+  EXPECT_EQ(generate_specimen(w2, small_box(), MaterialSettings{}, st, WallSettings{}, 3).relaxation_breaks,
+            0u);
 }
 
 TEST(Genesis, UnbondedGrainStandingOutOfTheSpecimenIsRemoved) {

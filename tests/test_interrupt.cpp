@@ -1,9 +1,8 @@
 // Interrupts and reused folders (#19): a run stopped by SIGINT keeps the test so far and says so; a
 // new run into a folder removes the previous run's files first; a stopped study goes on with
 // --resume and ends with the same tables as one that was never stopped.
-#include <gtest/gtest.h>
-
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -11,16 +10,15 @@
 
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 #include "app/interrupt.h"
-#include "core/bytes.h"
 #include "app/output.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
 #include "app/study.h"
+#include "core/bytes.h"
 #include "test_files.h"
 
 extern char** environ;
@@ -40,7 +38,8 @@ fs::path fresh_dir(const std::string& name) {
 
 /// small_ucs as a scenario file with extra TOML (a timeline) appended; `slow`: platens at a tenth of
 /// the speed, so that the test outlasts a signal's round trip (210,950 steps to its post-peak stop).
-fs::path small_scenario(const fs::path& dir, const std::string& name, const std::string& timeline, bool slow) {
+fs::path small_scenario(const fs::path& dir, const std::string& name, const std::string& timeline,
+                        bool slow) {
   Scenario s = builtin_scenario("small_ucs");
   if (slow) s.test.platen_velocity = 0.002;
   const fs::path f = dir / (name + ".toml");
@@ -77,13 +76,13 @@ long last_step(const fs::path& series_csv) {
 TEST(Interrupt, ANewRunFirstRemovesThePreviousRunsFilesAndNothingElse) {
   const fs::path d = fresh_dir("prepare");
   fs::create_directories(d / "frames");
-  for (const char* f : {"series.csv", "summary.json", "timing.json", "curves.png", "frames/f001.png", "old.png",
-                        "loading.mp4.tmp", "series.csv.tmp.4242", "notes.txt", "my.tmpl"})
+  for (const char* f : {"series.csv", "summary.json", "timing.json", "curves.png", "frames/f001.png",
+                        "old.png", "loading.mp4.tmp", "series.csv.tmp.4242", "notes.txt", "my.tmpl"})
     std::ofstream(d / f) << "x";
   std::ofstream(d / "outputs.txt") << "series.csv\nframes/f001.png\nold.png\n../../etc/passwd\n";
   prepare_run_folder(d, "started\n");
-  for (const char* gone : {"series.csv", "summary.json", "timing.json", "curves.png", "frames/f001.png", "old.png",
-                           "loading.mp4.tmp", "series.csv.tmp.4242", "outputs.txt"})
+  for (const char* gone : {"series.csv", "summary.json", "timing.json", "curves.png", "frames/f001.png",
+                           "old.png", "loading.mp4.tmp", "series.csv.tmp.4242", "outputs.txt"})
     EXPECT_FALSE(fs::exists(d / gone)) << gone;
   // Files the run did not write stay.
   EXPECT_TRUE(fs::exists(d / "notes.txt"));
@@ -135,17 +134,18 @@ TEST(Interrupt, SigintDuringLoadingKeepsTheTestSoFarMarksItPartialAndExits130) {
   opt.out_dir = d / "out";
   opt.progress = false;
   opt.figures = false;
-  const Scenario first = load_scenario_file(
-      small_scenario(d, "first", "[[timeline]]\nstep = 100\naction = \"capture\"\nfile = \"old.png\"\n", false));
+  const Scenario first = load_scenario_file(small_scenario(
+      d, "first", "[[timeline]]\nstep = 100\naction = \"capture\"\nfile = \"old.png\"\n", false));
   run_scenario(first, opt);
   ASSERT_TRUE(fs::exists(d / "out" / "old.png"));
   EXPECT_NE(slurp(d / "out" / "outputs.txt").find("old.png\n"), std::string::npos);
 
   // Then the same test in a child process, which prints READY at step 3000 and gets SIGINT then.
-  const fs::path scenario = small_scenario(d, "second", "[[timeline]]\nstep = 3000\naction = \"print\"\ntext = \"READY\"\n", true);
-  const Child c = run_child({"run", scenario.string(), "--out", (d / "out").string(), "--quiet", "--no-figures",
-                             "--threads", "1"},
-                            "READY", SIGINT);
+  const fs::path scenario =
+      small_scenario(d, "second", "[[timeline]]\nstep = 3000\naction = \"print\"\ntext = \"READY\"\n", true);
+  const Child c = run_child(
+      {"run", scenario.string(), "--out", (d / "out").string(), "--quiet", "--no-figures", "--threads", "1"},
+      "READY", SIGINT);
   const std::string& output = c.output;
   ASSERT_TRUE(c.signalled) << output;
   ASSERT_TRUE(WIFEXITED(c.status)) << output;
@@ -161,7 +161,8 @@ TEST(Interrupt, SigintDuringLoadingKeepsTheTestSoFarMarksItPartialAndExits130) {
   EXPECT_GE(stopped, 3000);
   EXPECT_LT(stopped, 30000);
   const std::string partial = slurp(d / "out" / "PARTIAL");
-  EXPECT_NE(partial.find("interrupted by SIGINT at step " + std::to_string(stopped)), std::string::npos) << partial;
+  EXPECT_NE(partial.find("interrupted by SIGINT at step " + std::to_string(stopped)), std::string::npos)
+      << partial;
   // The first run's capture went before the second run wrote anything; no temporary file is left.
   EXPECT_FALSE(fs::exists(d / "out" / "old.png"));
   for (const auto& e : fs::directory_iterator(d / "out"))
@@ -173,9 +174,10 @@ TEST(Interrupt, SigintDuringLoadingKeepsTheTestSoFarMarksItPartialAndExits130) {
 TEST(Interrupt, AStoppedStudyGoesOnWithResumeAndEndsWithTheSameTables) {
   const fs::path d = fresh_dir("study");
   const fs::path f = d / "s.toml";
-  std::ofstream(f) << "[study]\nname = \"s\"\nbase = \"small_ucs\"\nseeds = 3\njobs = 2\nkeep_runs = true\n"
-                      "metrics = [\"peak_strength_MPa\", \"youngs_modulus_GPa\"]\nx_keys = [\"material.Ec_GPa\"]\n"
-                      "x_values = [10]\n[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n";
+  std::ofstream(f)
+      << "[study]\nname = \"s\"\nbase = \"small_ucs\"\nseeds = 3\njobs = 2\nkeep_runs = true\n"
+         "metrics = [\"peak_strength_MPa\", \"youngs_modulus_GPa\"]\nx_keys = [\"material.Ec_GPa\"]\n"
+         "x_values = [10]\n[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n";
   const StudySpec spec = load_study(f);
   const fs::path out = d / "out";
   run_study(spec, out, false);
@@ -228,9 +230,9 @@ TEST(Interrupt, AStoppedStudyGoesOnWithResumeAndEndsWithTheSameTables) {
   EXPECT_EQ(slurp(out / "runs.csv"), runs);
 }
 
-
-/// small_ucs at a fifth of its speed (105,600 steps to its post-peak stop), with a video from the start, a capture once cracks appear and two markers
-/// (early in the loading, and past the peak) for a signal to be sent at.
+/// small_ucs at a fifth of its speed (105,600 steps to its post-peak stop), with a video from the start, a
+/// capture once cracks appear and two markers (early in the loading, and past the peak) for a signal to be
+/// sent at.
 fs::path resume_scenario(const fs::path& dir) {
   Scenario s = builtin_scenario("small_ucs");
   s.test.platen_velocity = 0.004;
@@ -238,19 +240,20 @@ fs::path resume_scenario(const fs::path& dir) {
   s.render.height = 120;
   s.render.fps = 10;
   const fs::path f = dir / "resume.toml";
-  std::ofstream(f) << scenario_to_toml(s) << "\n"
-                   << "[[timeline]]\nstep = 0\naction = \"video_start\"\nfile = \"v.mp4\"\nevery_strain = 2e-4\n"
-                        "[[timeline]]\ncracks = 3\naction = \"capture\"\nfile = \"cracks3.png\"\n"
-                        "[[timeline]]\nstep = 20000\naction = \"print\"\ntext = \"EARLY\"\n"
-                        "[[timeline]]\npost_peak = 0.97\naction = \"print\"\ntext = \"PAST_PEAK\"\n";
+  std::ofstream(f)
+      << scenario_to_toml(s) << "\n"
+      << "[[timeline]]\nstep = 0\naction = \"video_start\"\nfile = \"v.mp4\"\nevery_strain = 2e-4\n"
+         "[[timeline]]\ncracks = 3\naction = \"capture\"\nfile = \"cracks3.png\"\n"
+         "[[timeline]]\nstep = 20000\naction = \"print\"\ntext = \"EARLY\"\n"
+         "[[timeline]]\npost_peak = 0.97\naction = \"print\"\ntext = \"PAST_PEAK\"\n";
   return f;
 }
 
 TEST(Resume, KilledAndInterruptedRunsResumedEndBitForBitAsARunNeverStopped) {
   const fs::path d = fresh_dir("resume");
   const fs::path scenario = resume_scenario(d);
-  const Child ref = run_child({"run", scenario.string(), "--out", (d / "ref").string(), "--quiet", "--no-figures",
-                               "--threads", "2"});
+  const Child ref = run_child(
+      {"run", scenario.string(), "--out", (d / "ref").string(), "--quiet", "--no-figures", "--threads", "2"});
   ASSERT_TRUE(WIFEXITED(ref.status) && WEXITSTATUS(ref.status) == 0) << ref.output;
   EXPECT_FALSE(fs::exists(d / "ref" / "checkpoint.bpm2d"));  // a finished run leaves none
   struct Trial {
@@ -302,7 +305,8 @@ TEST(Resume, KilledAndInterruptedRunsResumedEndBitForBitAsARunNeverStopped) {
 TEST(Resume, ARunKilledDuringGenesisGoesOnFromItsGenesisCheckpoint) {
   const fs::path d = fresh_dir("resume_genesis");
   // biotite_ucs: 3.6 s of genesis here, with a checkpoint at each of its stage ends (every 0 s).
-  const std::vector<std::string> common = {"--quiet", "--no-figures", "--set", "test.max_axial_strain=0.0005"};
+  const std::vector<std::string> common = {"--quiet", "--no-figures", "--set",
+                                           "test.max_axial_strain=0.0005"};
   std::vector<std::string> ref = {"run", "biotite_ucs", "--out", (d / "ref").string()};
   ref.insert(ref.end(), common.begin(), common.end());
   const Child r = run_child(ref);
@@ -349,8 +353,8 @@ TEST(Resume, RefusesAFolderWithNothingToResumeADamagedCheckpointAndAnotherBuilds
     return c.output;
   };
   EXPECT_NE(refusal(d / "nowhere").find("is not a run's output folder"), std::string::npos);
-  const Child killed = run_child({"run", scenario.string(), "--out", (d / "k").string(), "--quiet", "--no-figures",
-                                  "--checkpoint-every", "0"},
+  const Child killed = run_child({"run", scenario.string(), "--out", (d / "k").string(), "--quiet",
+                                  "--no-figures", "--checkpoint-every", "0"},
                                  "EARLY", SIGKILL);
   ASSERT_TRUE(killed.signalled && fs::exists(d / "k" / "checkpoint.bpm2d")) << killed.output;
   // This test binary is another build than the bpm2d that wrote the checkpoint.
@@ -368,9 +372,11 @@ TEST(Resume, RefusesAFolderWithNothingToResumeADamagedCheckpointAndAnotherBuilds
   std::ofstream(d / "k" / "checkpoint.bpm2d", std::ios::binary) << bytes;
   EXPECT_NE(refusal(d / "k").find("checksum"), std::string::npos);
   // A finished run, and one without checkpoints.
-  const Child done = run_child({"run", "small_ucs", "--out", (d / "done").string(), "--quiet", "--no-figures"});
+  const Child done =
+      run_child({"run", "small_ucs", "--out", (d / "done").string(), "--quiet", "--no-figures"});
   ASSERT_TRUE(WIFEXITED(done.status) && WEXITSTATUS(done.status) == 0) << done.output;
-  EXPECT_NE(refusal(d / "done").find("is complete (no PARTIAL marker): nothing to resume"), std::string::npos);
+  EXPECT_NE(refusal(d / "done").find("is complete (no PARTIAL marker): nothing to resume"),
+            std::string::npos);
   const Child none = run_child({"run", scenario.string(), "--out", (d / "none").string(), "--quiet",
                                 "--no-figures", "--no-checkpoints"},
                                "EARLY", SIGKILL);

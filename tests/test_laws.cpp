@@ -43,8 +43,8 @@ TEST(LinearContact, CoulombLimitsShearForce) {
   const double overlap = 1e-6;
   double fs = 0.0, fn = 0.0;
   for (int i = 0; i < 100; ++i) {
-    const PairKinematics k = pair_kinematics(Vec2(0, 0), Vec2(2e-3 - overlap, 0), 1e-3, 1e-3,
-                                             Vec2(0, 0), Vec2(0, 1e-2), 0, 0, 1e-6);
+    const PairKinematics k = pair_kinematics(Vec2(0, 0), Vec2(2e-3 - overlap, 0), 1e-3, 1e-3, Vec2(0, 0),
+                                             Vec2(0, 1e-2), 0, 0, 1e-6);
     linear_contact(c, fs, k, fn);
   }
   EXPECT_NEAR(std::fabs(fs), 0.3 * 1e10 * overlap, 1e-9);
@@ -68,10 +68,9 @@ TEST(ParallelBond, SigmaFormulaCombinesTensionAndBending) {
   EXPECT_NEAR(bond_tau_max(b, s), 30.0 / b.area, 1e-9);
 }
 
-
 // A bond pulled apart along its axis in small steps (no shear, no rotation); returns fn after each.
-std::vector<double> pull(const ParallelBond& b, ParallelBondState& s, double du, int steps,
-                         CrackMode& broke, int& broke_at) {
+std::vector<double> pull(const ParallelBond& b, ParallelBondState& s, double du, int steps, CrackMode& broke,
+                         int& broke_at) {
   PairKinematics k;
   k.la = k.lb = 0.5e-3;
   k.dun = du;
@@ -128,7 +127,7 @@ TEST(ParallelBond, SofteningBondUnloadsElasticallyAndReloadsToItsLoweredStrength
   pull(b, s, -uc / 1000, 1000, broke, at);  // back by u_c at the elastic slope kn A
   EXPECT_NEAR(s.fn, 0.5 * fmax - b.kn * b.area * uc, 1e-9 * fmax);
   EXPECT_NEAR(s.damage, 2.0 * uc, 1e-12 * uc);  // no new damage on unloading
-  pull(b, s, uc / 1000, 1200, broke, at);  // reloads elastically, then softens on from 0.5 fmax
+  pull(b, s, uc / 1000, 1200, broke, at);       // reloads elastically, then softens on from 0.5 fmax
   EXPECT_LT(s.fn, 0.5 * fmax);
   EXPECT_GT(s.damage, 2.0 * uc);
 }

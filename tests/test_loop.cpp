@@ -37,8 +37,7 @@ std::string error_of(F f) {
 
 /// shared/data beside the clone (CI), else /work/shared/data; empty when neither exists.
 fs::path shared_data() {
-  const fs::path beside =
-      fs::path(__FILE__).parent_path().parent_path().parent_path() / "shared" / "data";
+  const fs::path beside = fs::path(__FILE__).parent_path().parent_path().parent_path() / "shared" / "data";
   if (fs::exists(beside / "SOURCES.md")) return beside;
   if (fs::exists("/work/shared/data/SOURCES.md")) return "/work/shared/data";
   return {};
@@ -86,8 +85,7 @@ MeasuredCurve synth(const Synth& p) {
     add(s, ea, el);
   }
   if (p.post_peak)
-    for (int i = 1; i <= 100; ++i)
-      add(p.peak * (1.0 - 0.4 * i / 100.0), ea + 1e-5 * i, el - 2e-5 * i);
+    for (int i = 1; i <= 100; ++i) add(p.peak * (1.0 - 0.4 * i / 100.0), ea + 1e-5 * i, el - 2e-5 * i);
   return c;
 }
 
@@ -107,17 +105,16 @@ std::vector<Sample> to_samples(const MeasuredCurve& c) {
 // --- the reader ----------------------------------------------------------------------------------
 
 TEST(LoopReader, UnitsCommentsAndNotes) {
-  const fs::path p =
-      write_temp("good.csv",
-                 "# measured curve, units in the column names\n"
-                 "\n"
-                 "time_s, axial_strain_pct, lateral_strain_microstrain, axial_stress_kPa\n"
-                 "0, 0.00, 0, 0\n"
-                 "# a comment between rows\n"
-                 "1, 0.01, -25, 2000\n"
-                 "2, 0.02, -50, 4000\n"
-                 "3, 0.03, -75, 6000\n"
-                 "4, 0.04, -100, 8000\n");
+  const fs::path p = write_temp("good.csv",
+                                "# measured curve, units in the column names\n"
+                                "\n"
+                                "time_s, axial_strain_pct, lateral_strain_microstrain, axial_stress_kPa\n"
+                                "0, 0.00, 0, 0\n"
+                                "# a comment between rows\n"
+                                "1, 0.01, -25, 2000\n"
+                                "2, 0.02, -50, 4000\n"
+                                "3, 0.03, -75, 6000\n"
+                                "4, 0.04, -100, 8000\n");
   const MeasuredCurve c = read_measured_csv(p);
   ASSERT_EQ(c.size(), 5u);
   EXPECT_TRUE(c.has_lateral);
@@ -157,9 +154,8 @@ TEST(LoopReader, MissingColumnNamesTheHeaderLine) {
 
 TEST(LoopReader, BadUnitSuffix) {
   const fs::path p = write_temp("psi.csv", "axial_strain,axial_stress_psi\n0,0\n");
-  EXPECT_NE(
-      error_of([&] { read_measured_csv(p); }).find(":1: column 'axial_stress_psi': unknown unit"),
-      std::string::npos);
+  EXPECT_NE(error_of([&] { read_measured_csv(p); }).find(":1: column 'axial_stress_psi': unknown unit"),
+            std::string::npos);
   const fs::path q = write_temp("bare.csv", "axial_strain,axial_stress\n0,0\n");
   EXPECT_NE(error_of([&] { read_measured_csv(q); }).find("needs a unit suffix"), std::string::npos);
   fs::remove(p);
@@ -171,16 +167,14 @@ TEST(LoopReader, NonNumericCellNamesTheLine) {
                                 "axial_strain,lateral_strain,axial_stress_MPa\n"
                                 "0,0,0\n1e-4,-2e-5,2\n2e-4,abc,4\n3e-4,-6e-5,6\n4e-4,-8e-5,8\n");
   const std::string e = error_of([&] { read_measured_csv(p); });
-  EXPECT_NE(e.find(p.string() + ":4: column 'lateral_strain': 'abc' is not a number"),
-            std::string::npos)
+  EXPECT_NE(e.find(p.string() + ":4: column 'lateral_strain': 'abc' is not a number"), std::string::npos)
       << e;
   fs::remove(p);
 }
 
 TEST(LoopReader, EmptyFiles) {
   const fs::path p = write_temp("empty.csv", "");
-  EXPECT_NE(error_of([&] { read_measured_csv(p); }).find(p.string() + ":1: empty file"),
-            std::string::npos);
+  EXPECT_NE(error_of([&] { read_measured_csv(p); }).find(p.string() + ":1: empty file"), std::string::npos);
   const fs::path q = write_temp("comments.csv", "# nothing\n# here\n");
   EXPECT_NE(error_of([&] { read_measured_csv(q); }).find(":2: empty file"), std::string::npos);
   const fs::path r = write_temp("header.csv", "# x\naxial_strain,axial_stress_MPa\n");
@@ -199,8 +193,7 @@ TEST(LoopReader, StrainBackwardsWhileStressRisesIsAnError) {
     text += std::to_string(1e-4 * (i <= 10 ? i : 20 - i)) + "," + std::to_string(i) + "\n";
   const fs::path p = write_temp("garbage.csv", text);
   const std::string e = error_of([&] { read_measured_csv(p); });
-  EXPECT_NE(e.find(p.string() + ":13: axial strain goes backwards while the stress rises"),
-            std::string::npos)
+  EXPECT_NE(e.find(p.string() + ":13: axial strain goes backwards while the stress rises"), std::string::npos)
       << e;
   EXPECT_NE(e.find("at line 12"), std::string::npos) << e;
   fs::remove(p);
@@ -209,13 +202,10 @@ TEST(LoopReader, StrainBackwardsWhileStressRisesIsAnError) {
 TEST(LoopReader, UnloadReloadIsNotAnError) {
   // Load to 10 MPa, unload to 4, reload to 15: strains follow the stress down and up again.
   std::string text = "axial_strain,axial_stress_MPa\n";
-  auto row = [&](double s, double e) {
-    text += std::to_string(e) + "," + std::to_string(s) + "\n";
-  };
+  auto row = [&](double s, double e) { text += std::to_string(e) + "," + std::to_string(s) + "\n"; };
   for (int i = 0; i <= 10; ++i) row(i, 1e-4 * i);
   for (int i = 9; i >= 4; --i) row(i, 1e-3 - 0.8e-4 * (10 - i));
-  for (int i = 5; i <= 15; ++i)
-    row(i, 1e-3 - 0.8e-4 * 6 + 0.8e-4 * (i - 4) + (i > 10 ? 2e-5 * (i - 10) : 0));
+  for (int i = 5; i <= 15; ++i) row(i, 1e-3 - 0.8e-4 * 6 + 0.8e-4 * (i - 4) + (i > 10 ? 2e-5 * (i - 10) : 0));
   const fs::path p = write_temp("loop.csv", text);
   const MeasuredCurve c = read_measured_csv(p);
   std::string note;
@@ -232,8 +222,7 @@ double peak_MPa(const MeasuredCurve& c) { return c.stress_Pa[c.peak_index()] / 1
 
 TEST(LoopSharedData, Mancos) {
   NEED_SHARED_DATA();
-  const MeasuredCurve c =
-      read_shared_dataset(data / "mancos-shale" / "Mancos_Unconf100_PL7_derived_SI.csv");
+  const MeasuredCurve c = read_shared_dataset(data / "mancos-shale" / "Mancos_Unconf100_PL7_derived_SI.csv");
   EXPECT_TRUE(c.has_lateral);
   EXPECT_TRUE(has_note(c, "radial_strain as lateral"));
   EXPECT_NEAR(peak_MPa(c), 26.9, 0.03 * 26.9);
@@ -259,8 +248,8 @@ TEST(LoopSharedData, UclSixTests) {
   } tests[] = {{"25_u1", 21.7}, {"25_u2", 23.7},  {"80_u1", 79.9},
                {"80_u3", 90.5}, {"DG1_u1", 31.9}, {"DG1_u2", 29.5}};
   for (const auto& t : tests) {
-    const MeasuredCurve c = read_shared_dataset(
-        data / "ucl-uniaxial" / (std::string(t.name) + "_reduced_stress_strain.csv"));
+    const MeasuredCurve c =
+        read_shared_dataset(data / "ucl-uniaxial" / (std::string(t.name) + "_reduced_stress_strain.csv"));
     EXPECT_TRUE(c.has_lateral) << t.name;
     EXPECT_NEAR(peak_MPa(c), t.peak, 0.02 * t.peak) << t.name;
     EXPECT_TRUE(has_note(c, "zero at contact")) << t.name;
@@ -270,8 +259,7 @@ TEST(LoopSharedData, UclSixTests) {
 
 TEST(LoopSharedData, MancosLoadingBranchDropsTheTwoLoops) {
   NEED_SHARED_DATA();
-  const MeasuredCurve c =
-      read_shared_dataset(data / "mancos-shale" / "Mancos_Unconf100_PL7_derived_SI.csv");
+  const MeasuredCurve c = read_shared_dataset(data / "mancos-shale" / "Mancos_Unconf100_PL7_derived_SI.csv");
   std::string note;
   const MeasuredCurve b = loading_branch(c, &note);
   EXPECT_NE(note.find("2 unload-reload loops removed"), std::string::npos) << note;
@@ -314,8 +302,7 @@ TEST(LoopMartin, SyntheticKnownRegions) {
   // s = s0 ln(9 c E / s0) = 14.45 MPa. Tolerance 3 % of peak (the +-5 % smoothing window).
   const double closure = p.closure_s0 * std::log(9.0 * p.closure_c * p.E / p.closure_s0);
   EXPECT_NEAR(R.closure_stress / 1e6, closure / 1e6, 3.0);
-  EXPECT_NEAR(R.closure_strain,
-              closure / p.E + p.closure_c * (1 - std::exp(-closure / p.closure_s0)),
+  EXPECT_NEAR(R.closure_strain, closure / p.E + p.closure_c * (1 - std::exp(-closure / p.closure_s0)),
               0.05 * R.peak_strain);
   EXPECT_NEAR(R.linear_end_stress / 1e6, 85.0, 3.0);
   EXPECT_NEAR(R.E_linear / p.E, 1.0, 0.05);
@@ -349,8 +336,7 @@ TEST(LoopMartin, NoLateralLeavesCrackStressesUndefined) {
 
 TEST(LoopMartin, GggHasAClosureRegion) {
   NEED_SHARED_DATA();
-  const MartinRegions R =
-      martin_regions(read_shared_dataset(data / "ggg-granite" / "uniGGG57d.csv"));
+  const MartinRegions R = martin_regions(read_shared_dataset(data / "ggg-granite" / "uniGGG57d.csv"));
   EXPECT_GT(R.closure_stress / 1e6, 10.0);
   EXPECT_LT(R.closure_stress / 1e6, 90.0);
   EXPECT_LT(R.initial_modulus, 8e9);  // about 4 GPa at the start (SOURCES.md)
@@ -554,11 +540,10 @@ TEST(LoopTargets, Errors) {
               key_targets({{"peak_strength", 1.0, 3}}, "t.toml");
             }).find("t.toml:3: key 'peak_strength': needs a unit suffix"),
             std::string::npos);
-  EXPECT_NE(
-      error_of([] {
-        key_targets({{"peak_strength_MPa", 1.0, 1}, {"peak_strength_kPa", 1000, 2}}, "t.toml");
-      }).find("t.toml:2: key 'peak_strength_kPa': peak_strength is given twice"),
-      std::string::npos);
+  EXPECT_NE(error_of([] {
+              key_targets({{"peak_strength_MPa", 1.0, 1}, {"peak_strength_kPa", 1000, 2}}, "t.toml");
+            }).find("t.toml:2: key 'peak_strength_kPa': peak_strength is given twice"),
+            std::string::npos);
   EXPECT_NE(error_of([] {
               key_targets({{"crack_damage_MPa", -1.0, 4}}, "t.toml");
             }).find(":4:"),
@@ -584,7 +569,6 @@ TEST(LoopTargets, MeanRelativeError) {
   EXPECT_NEAR(target_error(c, s).mean_relative_error_pct, 100.0, 1e-6);
 }
 
-
 // What is no loading curve is refused with the reason (it used to be read, and compared with
 // "error 0.00 %"); the committed measured curves pass without a unit warning.
 TEST(MeasuredCurve, DegenerateCurvesAreRefusedWithTheirReason) {
@@ -599,10 +583,13 @@ TEST(MeasuredCurve, DegenerateCurvesAreRefusedWithTheirReason) {
     const char* rows;
     const char* message;
   } cases[] = {
-      {"zero.csv", "0,0,0\n0.001,0,0\n0.002,0,0\n0.003,0,0\n0.004,0,0\n0.005,0,0\n", "no positive axial stress"},
-      {"negative.csv", "0,0,-1\n0.001,0,-2\n0.002,0,-3\n0.003,0,-4\n0.004,0,-5\n0.005,0,-6\n", "no positive axial stress"},
+      {"zero.csv", "0,0,0\n0.001,0,0\n0.002,0,0\n0.003,0,0\n0.004,0,0\n0.005,0,0\n",
+       "no positive axial stress"},
+      {"negative.csv", "0,0,-1\n0.001,0,-2\n0.002,0,-3\n0.003,0,-4\n0.004,0,-5\n0.005,0,-6\n",
+       "no positive axial stress"},
       {"flat.csv", "0,0,5\n0.001,0,5\n0.002,0,5\n0.003,0,5\n0.004,0,5\n0.005,0,5\n", "the loading branch"},
-      {"unloading.csv", "0,0,50\n0.001,0,40\n0.002,0,30\n0.003,0,20\n0.004,0,10\n0.005,0,5\n", "the loading branch"},
+      {"unloading.csv", "0,0,50\n0.001,0,40\n0.002,0,30\n0.003,0,20\n0.004,0,10\n0.005,0,5\n",
+       "the loading branch"},
       {"nostrain.csv", "0,0,1\n0,0,2\n0,0,3\n0,0,4\n0,0,5\n0,0,6\n", "the axial strain does not grow"},
   };
   for (const auto& c : cases) {
@@ -612,11 +599,16 @@ TEST(MeasuredCurve, DegenerateCurvesAreRefusedWithTheirReason) {
   }
   // Likely unit mistakes are read, with a warning: stress in Pa under an MPa header, strain in
   // percent under a fraction header, lateral expansion positive.
-  const MeasuredCurve pa = read_measured_csv(curve("pa.csv", "0,0,0\n0.001,-0.0003,2e7\n0.002,-0.0006,4e7\n0.003,-0.001,6e7\n0.004,-0.0015,8e7\n0.005,-0.002,5e7\n"));
+  const MeasuredCurve pa = read_measured_csv(curve("pa.csv",
+                                                   "0,0,0\n0.001,-0.0003,2e7\n0.002,-0.0006,4e7\n0.003,-0."
+                                                   "001,6e7\n0.004,-0.0015,8e7\n0.005,-0.002,5e7\n"));
   EXPECT_TRUE(has_note(pa, "is the stress column in Pa or kPa?"));
-  const MeasuredCurve pct = read_measured_csv(curve("pct.csv", "0,0,0\n0.1,-0.03,20\n0.2,-0.06,40\n0.3,-0.1,60\n0.4,-0.15,80\n0.5,-0.2,50\n"));
+  const MeasuredCurve pct = read_measured_csv(
+      curve("pct.csv", "0,0,0\n0.1,-0.03,20\n0.2,-0.06,40\n0.3,-0.1,60\n0.4,-0.15,80\n0.5,-0.2,50\n"));
   EXPECT_TRUE(has_note(pct, "is the column in percent?"));
-  const MeasuredCurve sign = read_measured_csv(curve("sign.csv", "0,0,0\n0.001,0.0003,20\n0.002,0.0006,40\n0.003,0.001,60\n0.004,0.0015,80\n0.005,0.002,50\n"));
+  const MeasuredCurve sign = read_measured_csv(
+      curve("sign.csv",
+            "0,0,0\n0.001,0.0003,20\n0.002,0.0006,40\n0.003,0.001,60\n0.004,0.0015,80\n0.005,0.002,50\n"));
   EXPECT_TRUE(has_note(sign, "is its sign convention the other one?"));
   fs::remove_all(d);
 }

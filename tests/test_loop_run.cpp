@@ -4,13 +4,12 @@
 // added effect it must add none. Small specimens (20 x 40 mm, about 1,900 particles) keep each
 // loop to a few minutes; the full-size loops are in README.
 #include <gtest/gtest.h>
-
-#include <fstream>
-#include <functional>
-
 #include <unistd.h>
 
 #include <algorithm>
+#include <fstream>
+#include <functional>
+
 #include "app/kept_runs.h"
 #include "app/loop.h"
 #include "app/run.h"
@@ -78,13 +77,14 @@ nlohmann::json loop_on(const Synthetic& syn, const std::string& tag) {
   opt.progress = false;
   const nlohmann::json r = run_loop(opt);
   EXPECT_TRUE(fs::exists(opt.out_dir / "loop-report.json"));
-  for (const char* k : {"error_before", "error_after", "peak_error_before", "peak_error_after", "residual_region",
-                        "effect_added", "effect_parameters", "runs", "wall_time_s"})
+  for (const char* k : {"error_before", "error_after", "peak_error_before", "peak_error_after",
+                        "residual_region", "effect_added", "effect_parameters", "runs", "wall_time_s"})
     EXPECT_TRUE(r.contains(k)) << k;
-  std::printf("%s: %s, error %.2f -> %.2f %%, peak error %+.2f -> %+.2f %%, %d runs; parameters %s\n", tag.c_str(),
-              r["effect_added"].get<std::string>().c_str(), r["error_before"].get<double>(),
+  std::printf("%s: %s, error %.2f -> %.2f %%, peak error %+.2f -> %+.2f %%, %d runs; parameters %s\n",
+              tag.c_str(), r["effect_added"].get<std::string>().c_str(), r["error_before"].get<double>(),
               r["error_after"].get<double>(), r["peak_error_before"].get<double>(),
-              r["peak_error_after"].get<double>(), r["runs"].get<int>(), r["effect_parameters"].dump().c_str());
+              r["peak_error_after"].get<double>(), r["runs"].get<int>(),
+              r["effect_parameters"].dump().c_str());
   return r;
 }
 
@@ -124,7 +124,8 @@ TEST(Loop, RefusesBadInputNamingFileAndLine) {
   opt.progress = false;
   EXPECT_THROW(run_loop(opt), ScenarioError);  // neither --data nor --targets
   // Each refusal must name the file and line.
-  const auto expect_refused_at = [](const std::function<void()>& f, const std::string& where, const char* what) {
+  const auto expect_refused_at = [](const std::function<void()>& f, const std::string& where,
+                                    const char* what) {
     try {
       f();
       ADD_FAILURE() << what << " was accepted";

@@ -249,29 +249,36 @@ TEST(Scenario, UnknownEnumValueIsRefused) {
   EXPECT_EQ(error_of("[flat_joint]\nscope = \"mica\"\n"),
             "x.toml:2:1: key 'flat_joint.scope' must be one of \"none\", \"matrix\", \"matrix_interface\", "
             "\"all\", got \"mica\"");
-  EXPECT_NE(error_of("[flat_joint]\nelements = 5\n").find("key 'flat_joint.elements' must be in [1, 4], got 5"),
-            std::string::npos);
-  EXPECT_NE(error_of("[test]\n\nplaten_friction = -0.2\n").find("x.toml:3:19: key 'test.platen_friction' must be in [0, 10], got -0.2"),
+  EXPECT_NE(
+      error_of("[flat_joint]\nelements = 5\n").find("key 'flat_joint.elements' must be in [1, 4], got 5"),
+      std::string::npos);
+  EXPECT_NE(error_of("[test]\n\nplaten_friction = -0.2\n")
+                .find("x.toml:3:19: key 'test.platen_friction' must be in [0, 10], got -0.2"),
             std::string::npos);
 }
 
 TEST(Scenario, CurvedJawsAreForABrazilianDiskAndWiderThanIt) {
   const std::string disk = "[specimen]\nshape = \"disk\"\n[test]\nkind = \"brazilian\"\n";
-  EXPECT_NE(error_of(disk + "jaw_radius_ratio = 1.0\n").find("x.toml:5:1: key 'test.jaw_radius_ratio' = 1: a jaw must be wider"),
+  EXPECT_NE(error_of(disk + "jaw_radius_ratio = 1.0\n")
+                .find("x.toml:5:1: key 'test.jaw_radius_ratio' = 1: a jaw must be wider"),
             std::string::npos)
       << error_of(disk + "jaw_radius_ratio = 1.0\n");
-  EXPECT_NE(error_of("[test]\njaw_radius_ratio = 1.5\n").find("curved jaws load a Brazilian disk"), std::string::npos);
+  EXPECT_NE(error_of("[test]\njaw_radius_ratio = 1.5\n").find("curved jaws load a Brazilian disk"),
+            std::string::npos);
   EXPECT_NO_THROW(load_scenario_string(disk + "jaw_radius_ratio = 1.5\n", "x.toml"));
 }
 
 TEST(Scenario, LoadingArcsAreForABrazilianDiskWithoutJaws) {
   const std::string disk = "[specimen]\nshape = \"disk\"\n[test]\nkind = \"brazilian\"\n";
-  EXPECT_NE(error_of(disk + "jaw_radius_ratio = 1.5\nloading_arc_deg = 10\n")
-                .find("x.toml:6:1: key 'test.loading_arc_deg' = 10: a Brazilian disk is loaded by jaws or by arcs"),
-            std::string::npos)
+  EXPECT_NE(
+      error_of(disk + "jaw_radius_ratio = 1.5\nloading_arc_deg = 10\n")
+          .find("x.toml:6:1: key 'test.loading_arc_deg' = 10: a Brazilian disk is loaded by jaws or by arcs"),
+      std::string::npos)
       << error_of(disk + "jaw_radius_ratio = 1.5\nloading_arc_deg = 10\n");
-  EXPECT_NE(error_of("[test]\nloading_arc_deg = 10\n").find("loading arcs load a Brazilian disk"), std::string::npos);
-  EXPECT_NE(error_of(disk + "loading_arc_deg = 120\n").find("key 'test.loading_arc_deg' must be in [0, 90], got 120"),
+  EXPECT_NE(error_of("[test]\nloading_arc_deg = 10\n").find("loading arcs load a Brazilian disk"),
+            std::string::npos);
+  EXPECT_NE(error_of(disk + "loading_arc_deg = 120\n")
+                .find("key 'test.loading_arc_deg' must be in [0, 90], got 120"),
             std::string::npos);
   EXPECT_NO_THROW(load_scenario_string(disk + "loading_arc_deg = 10\n", "x.toml"));
 }

@@ -18,7 +18,8 @@ struct Pair {
   ParallelBond b = make_parallel_bond(0.5e-3, 0.5e-3, 10e9, 2.0, 1.0, 5e6, 8e6);
   Vec2 nj{std::cos(0.5235987755982988), std::sin(0.5235987755982988)};
   // Touching with a 1 um overlap: an unbonded joint acts only while the disks touch.
-  PairKinematics k = pair_kinematics(Vec2(0, 0), Vec2(0.999e-3, 0), 0.5e-3, 0.5e-3, Vec2(0, 0), Vec2(0, 0), 0, 0, 1e-7);
+  PairKinematics k =
+      pair_kinematics(Vec2(0, 0), Vec2(0.999e-3, 0), 0.5e-3, 0.5e-3, Vec2(0, 0), Vec2(0, 0), 0, 0, 1e-7);
 };
 
 TEST(SmoothJoint, ActsAlongThePlaneNormalNotTheCentreLine) {
@@ -196,8 +197,8 @@ TEST(SmoothJoint, ABlockSlidesDownAnInclinedJointAtGTimesSinMinusMuCos) {
   const Vec2 d = w.p.x[1] - w.p.x[0] - d0;
   const double a = ((w.p.v[1] - va).dot(tj) - v1) / (t - t1);
   const double expected = g * (std::sin(theta) - mu * std::cos(theta));
-  std::printf("acceleration along the plane %.6g m/s^2, closed form %.6g (%.3g %% off), %lld steps\n", a, expected,
-              100.0 * (a / expected - 1.0), static_cast<long long>(w.step_count()));
+  std::printf("acceleration along the plane %.6g m/s^2, closed form %.6g (%.3g %% off), %lld steps\n", a,
+              expected, 100.0 * (a / expected - 1.0), static_cast<long long>(w.step_count()));
   EXPECT_NEAR(a / expected, 1.0, 1e-6);  // steady sliding: exact but for rounding
   // No dilation: it neither sinks into the plane nor leaves it.
   EXPECT_LT(std::fabs(d.dot(nj)), 1e-3 * d.dot(tj));

@@ -1,21 +1,20 @@
 // Parametric studies and the calibration file: parsing errors and a tiny study end to end.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
-#include <unistd.h>
-
-#include <nlohmann/json.hpp>
-
 #include "app/calibrate.h"
-#include "app/run.h"
 #include "app/output.h"
 #include "app/plot.h"
+#include "app/run.h"
 #include "app/scenario.h"
+#include "app/scenario_schema.h"
 #include "app/study.h"
 #include "app/summary_metrics.h"
 #include "core/world.h"
@@ -43,9 +42,10 @@ std::string error_of(const std::function<void()>& f) {
 }
 
 TEST(Study, BadKeysAreRefusedWithFileAndLine) {
-  const fs::path f = write_file("bad.toml",
-                                "[study]\nname = \"s\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
-                                "x_keys = [\"material.Ec_Gpa\"]\nx_values = [1, 2]\n");
+  const fs::path f =
+      write_file("bad.toml",
+                 "[study]\nname = \"s\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
+                 "x_keys = [\"material.Ec_Gpa\"]\nx_values = [1, 2]\n");
   const std::string e = error_of([&] { load_study(f); });
   EXPECT_NE(e.find("bad.toml:5"), std::string::npos) << e;
   EXPECT_NE(e.find("material.Ec_Gpa"), std::string::npos) << e;
@@ -68,7 +68,8 @@ TEST(Study, EveryMetricIsReadFromTheSummaryARunWrites) {
     SCOPED_TRACE(std::string(m.name));
     EXPECT_FALSE(m.what.empty());
     EXPECT_FALSE(m.unit.empty());
-    const bool brazilian = m.name.find("brazilian") != std::string_view::npos || m.name == "tensile_strength_MPa";
+    const bool brazilian =
+        m.name.find("brazilian") != std::string_view::npos || m.name == "tensile_strength_MPa";
     EXPECT_EQ(std::isfinite(m.of(j)), !brazilian);
     if (j.contains(std::string(m.name)) && j[std::string(m.name)].is_number())
       EXPECT_EQ(m.of(j), j[std::string(m.name)].get<double>());
@@ -83,21 +84,24 @@ TEST(Study, EveryMetricIsReadFromTheSummaryARunWrites) {
   EXPECT_EQ(find_summary_metric("crack_damage_single_onset")->of(j),
             j["crack_damage_single_onset"].get<bool>() ? 1.0 : 0.0);
   // The summary's definitions of these metrics are the table's.
-  EXPECT_EQ(j["definitions"]["youngs_modulus_GPa"].get<std::string>(), summary_metric_what("youngs_modulus_GPa"));
+  EXPECT_EQ(j["definitions"]["youngs_modulus_GPa"].get<std::string>(),
+            summary_metric_what("youngs_modulus_GPa"));
   nlohmann::json disk = j;
   disk["brazilian_split"] = {{"band_fraction", 0.75}, {"through_centre", true}};
   EXPECT_EQ(find_summary_metric("brazilian_split_band_fraction")->of(disk), 0.75);
   EXPECT_EQ(find_summary_metric("brazilian_split_through_centre")->of(disk), 1.0);
   EXPECT_EQ(find_summary_metric("no_such_metric"), nullptr);
-  EXPECT_NE(unknown_summary_metric("peak_strength_mpa").find("did you mean 'peak_strength_MPa'?"), std::string::npos);
+  EXPECT_NE(unknown_summary_metric("peak_strength_mpa").find("did you mean 'peak_strength_MPa'?"),
+            std::string::npos);
   EXPECT_NE(unknown_summary_metric("zzz").find("the metrics are youngs_modulus_GPa, "), std::string::npos);
 }
 
 TEST(Study, OverridesKeepTheKeyTypeAndAreValidated) {
-  const fs::path f = write_file("ok.toml",
-                                "[study]\nname = \"s\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
-                                "x_keys = [\"solver.fix_rotation\", \"specimen.min_contacts\"]\nx_values = [1]\n"
-                                "[set]\n\"material.Ec_GPa\" = 12.5\n");
+  const fs::path f =
+      write_file("ok.toml",
+                 "[study]\nname = \"s\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
+                 "x_keys = [\"solver.fix_rotation\", \"specimen.min_contacts\"]\nx_values = [1]\n"
+                 "[set]\n\"material.Ec_GPa\" = 12.5\n");
   const StudySpec spec = load_study(f);
   EXPECT_DOUBLE_EQ(spec.base.material.Ec, 12.5e9);
   const Scenario v = study_variant(spec, {{"solver.fix_rotation", 1.0}, {"specimen.min_contacts", 2.0}}, 9);
@@ -105,26 +109,73 @@ TEST(Study, OverridesKeepTheKeyTypeAndAreValidated) {
   EXPECT_EQ(v.specimen.min_contacts, 2);
   EXPECT_EQ(v.seed, 9u);
   // An override out of range is refused like a scenario file would be.
-  EXPECT_NE(error_of([&] { study_variant(spec, {{"specimen.porosity", 1.5}}, 1); }).find("porosity"),
+  EXPECT_NE(error_of([&] {
+              study_variant(spec, {{"specimen.porosity", 1.5}}, 1);
+            }).find("porosity"),
             std::string::npos);
+}
+
+TEST(Study, TypedOverridesEqualTheScenarioFileWithThoseValues) {
+  // The typed path (with_overrides on a Scenario) gives, field by field, the scenario a file with
+  // the same keys would: a real in its key's units (and an alias in its own), an integer, a boolean.
+  const Scenario base = builtin_scenario("danba_calibrated_sample1_ucs");
+  const std::vector<std::pair<std::string, double>> set = {{"material.pb_tensile_MPa", 27.3},
+                                                           {"joint_material.pb_kn_Pa_m", 4.1e12},
+                                                           {"specimen.min_contacts", 2.0},
+                                                           {"solver.body_scaling", 0.0},
+                                                           {"clump_material.emod", 40e9}};
+  const Scenario typed = with_overrides(base, set, "typed");
+  const Scenario by_file = with_assignments(
+      base, {"material.pb_tensile_MPa=27.3", "joint_material.pb_kn_Pa_m=4.1e12", "specimen.min_contacts=2",
+             "solver.body_scaling=false", "clump_material.Ec_GPa=40"});
+  EXPECT_EQ(scenario_to_toml(typed), scenario_to_toml(by_file));
+  EXPECT_EQ(typed.material.pb_tensile.mean, 27.3e6);
+  EXPECT_EQ(typed.clump_material.Ec, 40e9);
+  EXPECT_EQ(typed.source, "typed");
+  // The number read back is the one set, in the key's units (an alias in its own).
+  EXPECT_EQ(number_in_scenario(typed, "material.pb_tensile_MPa"), 27.3);
+  EXPECT_EQ(number_in_scenario(typed, "clump_material.emod"), 40e9);
+  EXPECT_EQ(number_in_scenario(typed, "solver.body_scaling"), 0.0);
+  // Refused as a file would be: a value out of range, a key that is none, a text key, and the
+  // whole-scenario checks (a specimen narrower than its particles).
+  EXPECT_NE(error_of([&] {
+              with_overrides(base, {{"specimen.porosity", 1.5}}, "t");
+            }).find("specimen.porosity"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              with_overrides(base, {{"specimen.widht_mm", 7}}, "t");
+            }).find("unknown key"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              with_overrides(base, {{"test.kind", 1}}, "t");
+            }).find("takes text"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              with_overrides(base, {{"specimen.width_mm", 0.5}}, "t");
+            }).find("t: "),
+            std::string::npos);
+  EXPECT_THROW(number_in_scenario(base, "test.kind"), ScenarioError);
 }
 
 TEST(Study, CommandLineAssignmentsSetKeysOrNameWhatIsWrong) {
   const Scenario base = builtin_scenario("small_ucs");
-  const Scenario s = with_assignments(base, {"specimen.remove_loose_grains=true", "specimen.width_mm=7.5",
-                                             "specimen.min_contacts=2"});
+  const Scenario s = with_assignments(
+      base, {"specimen.remove_loose_grains=true", "specimen.width_mm=7.5", "specimen.min_contacts=2"});
   EXPECT_TRUE(s.specimen.remove_loose_grains);
   EXPECT_DOUBLE_EQ(s.specimen.width, 7.5e-3);
   EXPECT_EQ(s.specimen.min_contacts, 2);
   EXPECT_EQ(s.name, base.name);
   EXPECT_NE(s.source.find("--set"), std::string::npos) << s.source;
-  EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.widht_mm=7"}); }).find("did you mean 'specimen.width_mm'"),
+  EXPECT_NE(error_of([&] {
+              with_assignments(base, {"specimen.widht_mm=7"});
+            }).find("did you mean 'specimen.width_mm'"),
             std::string::npos);
   EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.width_mm=7mm"}); }).find("must be a number"),
             std::string::npos);
   EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.width_mm"}); }).find("expected KEY=VALUE"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.porosity=1.5"}); }).find("porosity"), std::string::npos);
+  EXPECT_NE(error_of([&] { with_assignments(base, {"specimen.porosity=1.5"}); }).find("porosity"),
+            std::string::npos);
   // Text values, and a PFC alias in place of its key (in its own unit, Pa).
   const Scenario t = with_assignments(base, {"flat_joint.scope=matrix", "material.emod=20e9", "seed=11"});
   EXPECT_EQ(t.flat_joint.scope, FlatJointScope::Matrix);
@@ -133,10 +184,11 @@ TEST(Study, CommandLineAssignmentsSetKeysOrNameWhatIsWrong) {
 }
 
 TEST(Study, FiguresThatCannotBeDrawnAreAnErrorAfterTheResultsAreWritten) {
-  const fs::path f = write_file("nofig.toml",
-                                "[study]\nname = \"nofig\"\nbase = \"small_ucs\"\nseeds = 1\njobs = 1\n"
-                                "metrics = [\"youngs_modulus_GPa\"]\nx_keys = [\"material.Ec_GPa\"]\n"
-                                "x_values = [10]\n[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n");
+  const fs::path f =
+      write_file("nofig.toml",
+                 "[study]\nname = \"nofig\"\nbase = \"small_ucs\"\nseeds = 1\njobs = 1\n"
+                 "metrics = [\"youngs_modulus_GPa\"]\nx_keys = [\"material.Ec_GPa\"]\n"
+                 "x_values = [10]\n[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n");
   const fs::path out = f.parent_path() / "nofig_out";
   fs::remove_all(out);
   // No gnuplot on the PATH while the study runs.
@@ -156,10 +208,11 @@ TEST(Study, FiguresThatCannotBeDrawnAreAnErrorAfterTheResultsAreWritten) {
 }
 
 TEST(Study, TinySweepWritesRunsSummaryAndFigure) {
-  const fs::path f = write_file("tiny.toml",
-                                "[study]\nname = \"tiny\"\nbase = \"small_ucs\"\nseeds = 2\njobs = 2\n"
-                                "metrics = [\"youngs_modulus_GPa\"]\nx_keys = [\"material.Ec_GPa\", \"material.pb_Ec_GPa\"]\n"
-                                "x_values = [10, 20]\n[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n");
+  const fs::path f = write_file(
+      "tiny.toml",
+      "[study]\nname = \"tiny\"\nbase = \"small_ucs\"\nseeds = 2\njobs = 2\n"
+      "metrics = [\"youngs_modulus_GPa\"]\nx_keys = [\"material.Ec_GPa\", \"material.pb_Ec_GPa\"]\n"
+      "x_values = [10, 20]\n[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n");
   const fs::path out = f.parent_path() / "tiny_out";
   run_study(load_study(f), out, false);
   std::ifstream runs(out / "runs.csv");
@@ -186,11 +239,13 @@ TEST(Study, XRowsGiveEachPointOneValuePerKey) {
       "[study]\nname = \"rows\"\nbase = \"small_ucs\"\nseeds = 1\njobs = 2\nkeep_runs = true\n"
       "metrics = [\"peak_strength_MPa\"]\nx_keys = [\"material.Ec_GPa\", \"material.pb_tensile_MPa\"]\n";
   const std::string set = "[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n";
-  EXPECT_NE(error_of([&] { load_study(write_file("rows_both.toml", head + "x_values = [1]\nx_rows = [[10, 20]]\n")); })
-                .find("rows_both.toml:9:12: give either 'study.x_values' or 'study.x_rows', not both"),
+  EXPECT_NE(error_of([&] {
+              load_study(write_file("rows_both.toml", head + "x_values = [1]\nx_rows = [[10, 20]]\n"));
+            }).find("rows_both.toml:9:12: give either 'study.x_values' or 'study.x_rows', not both"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { load_study(write_file("rows_short.toml", head + "x_rows = [[10, 20], [12]]\n")); })
-                .find("rows_short.toml:9:21: each row of 'study.x_rows' must hold one number per x key (2)"),
+  EXPECT_NE(error_of([&] {
+              load_study(write_file("rows_short.toml", head + "x_rows = [[10, 20], [12]]\n"));
+            }).find("rows_short.toml:9:21: each row of 'study.x_rows' must hold one number per x key (2)"),
             std::string::npos);
   const fs::path f = write_file("rows.toml", head + "x_rows = [[10, 20], [12, 30]]\n" + set);
   const StudySpec spec = load_study(f);
@@ -200,22 +255,27 @@ TEST(Study, XRowsGiveEachPointOneValuePerKey) {
   run_study(spec, out, false);
   // Each point's run carries its own pair; the x axis (and the folder name) is the first column.
   for (const auto& [x, strength] : {std::pair<int, double>{10, 20e6}, {12, 30e6}}) {
-    const Scenario s = load_scenario_file(out / "runs" / ("x" + std::to_string(x) + "_seed1") / "scenario.toml");
+    const Scenario s =
+        load_scenario_file(out / "runs" / ("x" + std::to_string(x) + "_seed1") / "scenario.toml");
     EXPECT_DOUBLE_EQ(s.material.Ec, x * 1e9);
     EXPECT_DOUBLE_EQ(s.material.pb_tensile.mean, strength);
   }
 }
 
 TEST(Study, KeepRunsWritesEachRunAndItsCrackCurves) {
-  const fs::path bad = write_file("keep_bad.toml",
-                                  "[study]\nname = \"k\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
-                                  "x_keys = [\"material.Ec_GPa\"]\nx_values = [10]\nkeep_runs = \"yes\"\n");
-  EXPECT_NE(error_of([&] { load_study(bad); }).find("keep_bad.toml:7:13: key 'study.keep_runs' must be true or false"),
+  const fs::path bad =
+      write_file("keep_bad.toml",
+                 "[study]\nname = \"k\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
+                 "x_keys = [\"material.Ec_GPa\"]\nx_values = [10]\nkeep_runs = \"yes\"\n");
+  EXPECT_NE(error_of([&] {
+              load_study(bad);
+            }).find("keep_bad.toml:7:13: key 'study.keep_runs' must be true or false"),
             std::string::npos);
-  const fs::path f = write_file("keep.toml",
-                                "[study]\nname = \"keep\"\nbase = \"small_ucs\"\nseeds = 2\njobs = 2\nkeep_runs = true\n"
-                                "metrics = [\"peak_strength_MPa\"]\nx_keys = [\"material.Ec_GPa\"]\nx_values = [10]\n"
-                                "[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n");
+  const fs::path f =
+      write_file("keep.toml",
+                 "[study]\nname = \"keep\"\nbase = \"small_ucs\"\nseeds = 2\njobs = 2\nkeep_runs = true\n"
+                 "metrics = [\"peak_strength_MPa\"]\nx_keys = [\"material.Ec_GPa\"]\nx_values = [10]\n"
+                 "[set]\n\"specimen.width_mm\" = 6\n\"specimen.height_mm\" = 12\n");
   const fs::path out = f.parent_path() / "keep_out";
   fs::remove_all(out);
   run_study(load_study(f), out, false);
@@ -301,7 +361,8 @@ TEST(Study, KeepRunsWritesEachRunAndItsCrackCurves) {
   EXPECT_EQ(lines(text_of(out / "runs" / "crack_curves_x10.dat")), lines(curves));
   // A missing run, a malformed series and a study without kept runs are named.
   fs::remove(out / "runs" / "x10_seed2" / "summary.json");
-  EXPECT_NE(error_of([&] { replot_study(load_study(f), out); }).find("x10_seed2/summary.json"), std::string::npos);
+  EXPECT_NE(error_of([&] { replot_study(load_study(f), out); }).find("x10_seed2/summary.json"),
+            std::string::npos);
   {
     std::ofstream bad(out / "runs" / "x10_seed1" / "series.csv", std::ios::app);
     bad << "12,0.5,oops\n";
@@ -313,7 +374,8 @@ TEST(Study, KeepRunsWritesEachRunAndItsCrackCurves) {
   } catch (const std::runtime_error& e) {
     bad_series = e.what();
   }
-  EXPECT_NE(bad_series.find("series.csv:" + std::to_string(bad_line) + ": expected 11 numbers"), std::string::npos)
+  EXPECT_NE(bad_series.find("series.csv:" + std::to_string(bad_line) + ": expected 11 numbers"),
+            std::string::npos)
       << bad_series;
   {
     std::ofstream bad(out / "runs" / "x10_seed1" / "cracks.csv", std::ios::app);
@@ -330,22 +392,27 @@ TEST(Study, KeepRunsWritesEachRunAndItsCrackCurves) {
   }
   EXPECT_NE(bad_cracks.find("x10_seed1/cracks.csv:"), std::string::npos) << bad_cracks;
   EXPECT_NE(bad_cracks.find(": expected a crack row"), std::string::npos) << bad_cracks;
-  const fs::path unkept = write_file("unkept.toml",
-                                     "[study]\nname = \"u\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
-                                     "x_keys = [\"material.Ec_GPa\"]\nx_values = [10]\n");
-  EXPECT_NE(error_of([&] { replot_study(load_study(unkept), out); }).find("unkept.toml: --replot needs the kept runs"),
+  const fs::path unkept =
+      write_file("unkept.toml",
+                 "[study]\nname = \"u\"\nbase = \"small_ucs\"\nmetrics = [\"peak_strength_MPa\"]\n"
+                 "x_keys = [\"material.Ec_GPa\"]\nx_values = [10]\n");
+  EXPECT_NE(error_of([&] {
+              replot_study(load_study(unkept), out);
+            }).find("unkept.toml: --replot needs the kept runs"),
             std::string::npos);
 }
 
 TEST(Calibration, FileErrorsNameFileLineKey) {
-  const fs::path f = write_file("cal.toml",
-                                "[calibrate]\nname = \"c\"\nbase = \"small_ucs\"\nmodulus_keys = [\"material.Ec\"]\n"
-                                "ratio_keys = []\nstrength_keys = []\nstd_keys = []\n[targets]\nyoungs_modulus_GPa = 20\n");
+  const fs::path f =
+      write_file("cal.toml",
+                 "[calibrate]\nname = \"c\"\nbase = \"small_ucs\"\nmodulus_keys = [\"material.Ec\"]\n"
+                 "ratio_keys = []\nstrength_keys = []\nstd_keys = []\n[targets]\nyoungs_modulus_GPa = 20\n");
   const std::string e = error_of([&] { load_calibration(f); });
   EXPECT_NE(e.find("cal.toml:4"), std::string::npos) << e;
-  const fs::path g = write_file("cal2.toml",
-                                "[calibrate]\nname = \"c\"\nbase = \"small_ucs\"\nmodulus_keys = []\n"
-                                "ratio_keys = []\nstrength_keys = []\nstd_keys = []\n[targets]\nstrength = 20\n");
+  const fs::path g =
+      write_file("cal2.toml",
+                 "[calibrate]\nname = \"c\"\nbase = \"small_ucs\"\nmodulus_keys = []\n"
+                 "ratio_keys = []\nstrength_keys = []\nstd_keys = []\n[targets]\nstrength = 20\n");
   EXPECT_NE(error_of([&] { load_calibration(g); }).find("unknown target 'strength'"), std::string::npos);
 }
 

@@ -103,7 +103,6 @@ TEST(Verification, LocalDampingTakesOneMinusAlphaOverOnePlusAlphaEachHalfCycle) 
   }
 }
 
-
 // A hexagonal lattice of equal bonded disks, rotations fixed, is an isotropic 2D solid whose
 // constants follow from its springs (derivation in src/core/README.md, "Closed-form checks"): with
 // K_n = kn_bar A and K_s = ks_bar A per bond, lambda = sqrt(3)/4 (K_n - K_s), mu = sqrt(3)/4 (K_n +
@@ -185,7 +184,8 @@ struct TwoDisks {
   }
   double energy() const {
     double e = 0.0;
-    for (std::size_t i = 0; i < 2; ++i) e += 0.5 * w.p.mass[i] * w.p.v[i].squaredNorm() + 0.5 * w.p.inertia[i] * w.p.w[i] * w.p.w[i];
+    for (std::size_t i = 0; i < 2; ++i)
+      e += 0.5 * w.p.mass[i] * w.p.v[i].squaredNorm() + 0.5 * w.p.inertia[i] * w.p.w[i] * w.p.w[i];
     return e;
   }
   bool touching() const { return (w.p.x[1] - w.p.x[0]).norm() < w.p.r[0] + w.p.r[1]; }
@@ -268,7 +268,8 @@ TEST(Verification, SpinningClumpBouncesOffAFrictionlessWallWithItsEnergy) {
   w.clumps.v[0] = Vec2(0.03, -0.1);
   w.clumps.w[0] = 20.0;
   const auto energy = [&] {
-    return 0.5 * w.clumps.mass[0] * w.clumps.v[0].squaredNorm() + 0.5 * w.clumps.inertia[0] * w.clumps.w[0] * w.clumps.w[0];
+    return 0.5 * w.clumps.mass[0] * w.clumps.v[0].squaredNorm() +
+           0.5 * w.clumps.inertia[0] * w.clumps.w[0] * w.clumps.w[0];
   };
   w.step();  // the members take the body's motion
   const double e0 = energy();
@@ -336,7 +337,7 @@ TEST(Verification, BondedPairInCompressionHasStiffnessEcPlusPbEc) {
     w.p.v[1] = Vec2(0.0, 0.0);
     w.step();
     const double f = w.bond_force({BondLaw::Parallel, 0}).force_b.x();  // on B, +x when pushed away
-    const double k = sign > 0 ? m.Ec + m.pb_Ec : m.pb_Ec;  // t = 1 m
+    const double k = sign > 0 ? m.Ec + m.pb_Ec : m.pb_Ec;               // t = 1 m
     EXPECT_NEAR(f, sign * k * delta, 1e-9 * k * delta) << (sign > 0 ? "pressed" : "pulled");
   }
 }

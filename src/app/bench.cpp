@@ -1,15 +1,14 @@
 #include "app/bench.h"
 
 #include <omp.h>
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
 #include <cstring>
 #include <map>
 #include <utility>
@@ -229,8 +228,8 @@ void bench_scaling(const BenchOptions& opt) {
     int samples = 0;
     run_platen_test(w, loading, [&](const World&, const Sample&) { return ++samples < 2; });
     const double np = static_cast<double>(w.p.size());
-    const auto steps = static_cast<std::int64_t>(
-        std::clamp(2.0e7 / np, 20.0, static_cast<double>(opt.steps)));
+    const auto steps =
+        static_cast<std::int64_t>(std::clamp(2.0e7 / np, 20.0, static_cast<double>(opt.steps)));
     const auto t0 = std::chrono::steady_clock::now();
     w.run(steps);
     const double sec = seconds_since(t0);
@@ -253,7 +252,7 @@ void bench_specimen(const std::string& label, Scenario s, const BenchOptions& op
   struct Case {
     int threads;
     bool loaded;
-    bool adapt;  ///< SolverSettings::adapt_threads: up to `threads`, one when that is faster
+    bool adapt;         ///< SolverSettings::adapt_threads: up to `threads`, one when that is faster
     bool lanes = true;  ///< World::set_vector_kernels: the pair sweeps' AVX2 lanes where the CPU has them
   };
   std::vector<Case> cases;
@@ -281,8 +280,7 @@ void bench_specimen(const std::string& label, Scenario s, const BenchOptions& op
     int samples = 0;
     TestSettings uniaxial = s.test;
     uniaxial.kind = TestKind::Uniaxial;
-    run_platen_test(w, uniaxial,
-                    [&](const World&, const Sample&) { return ++samples < 20; });
+    run_platen_test(w, uniaxial, [&](const World&, const Sample&) { return ++samples < 20; });
     std::size_t interactions = w.contacts.size() + w.intact_bond_count();
     const auto t0 = std::chrono::steady_clock::now();
     w.run(opt.steps);
@@ -316,12 +314,13 @@ void bench_specimen(const std::string& label, Scenario s, const BenchOptions& op
 }  // namespace
 
 int run_bench(const BenchOptions& opt) {
-  std::printf("bpm2d bench: uniaxial loading, %lld timed steps after %d warm-up samples; %d cores"
-              " available\n",
-              static_cast<long long>(opt.steps), 20, omp_get_num_procs());
+  std::printf(
+      "bpm2d bench: uniaxial loading, %lld timed steps after %d warm-up samples; %d cores"
+      " available\n",
+      static_cast<long long>(opt.steps), 20, omp_get_num_procs());
   limits_.clear();
-  std::printf("%-28s %9s %9s %8s %10s %14s %14s %10s %s\n", "specimen", "particles", "contacts",
-              "threads", "wall(s)", "ns/particle-st", "ns/contact-st", "genesis(s)", "same result");
+  std::printf("%-28s %9s %9s %8s %10s %14s %14s %10s %s\n", "specimen", "particles", "contacts", "threads",
+              "wall(s)", "ns/particle-st", "ns/contact-st", "genesis(s)", "same result");
   for (const std::string& name : opt.scenarios) bench_specimen(name, resolve_scenario(name), opt);
   for (double rmin : opt.rmin_mm) {
     Scenario s = builtin_scenario("biotite_ucs");
@@ -330,20 +329,23 @@ int run_bench(const BenchOptions& opt) {
     std::snprintf(label, sizeof label, "biotite_ucs@Rmin=%.2fmm", rmin);
     bench_specimen(label, s, opt);
   }
-  std::printf("contacts = entries of the contact list (pairs within the neighbour skin) + intact bonds;"
-              " a = adaptive (solver.adapt_threads: up to that many threads, one where it times faster);"
-              " s = scalar laws only (the pair sweeps' AVX2 lanes off; BPM2D_SIMD=0 does the same);"
-              " +L = beside one competing busy process from the warm-up on; same result = state hash equal"
-              " to the first row's of the specimen\n");
+  std::printf(
+      "contacts = entries of the contact list (pairs within the neighbour skin) + intact bonds;"
+      " a = adaptive (solver.adapt_threads: up to that many threads, one where it times faster);"
+      " s = scalar laws only (the pair sweeps' AVX2 lanes off; BPM2D_SIMD=0 does the same);"
+      " +L = beside one competing busy process from the warm-up on; same result = state hash equal"
+      " to the first row's of the specimen\n");
   if (opt.scaling) bench_scaling(opt);
   if (opt.limits) {
-    std::printf("\nHow far from the limit: traffic and work per particle-step counted from the code, against"
-                " this machine's measured streaming bandwidth and multiply-add rate\n");
+    std::printf(
+        "\nHow far from the limit: traffic and work per particle-step counted from the code, against"
+        " this machine's measured streaming bandwidth and multiply-add rate\n");
     std::map<int, double> dram, fl;
     for (int t : opt.threads) {
       dram[t] = measure_bandwidth(t, std::size_t(256) << 20);
       fl[t] = measure_flops(t);
-      std::printf("threads %d: %.1f GB/s reading main memory, %.2f GFLOP/s multiply-add\n", t, dram[t], fl[t]);
+      std::printf("threads %d: %.1f GB/s reading main memory, %.2f GFLOP/s multiply-add\n", t, dram[t],
+                  fl[t]);
     }
     std::printf("%-28s %8s %8s %8s %10s %10s %10s %10s %10s %8s\n", "specimen", "B/p-st", "flop/p-st",
                 "threads", "GB/s(set)", "ns(set)", "ns(dram)", "ns(flops)", "measured", "x limit");
@@ -357,8 +359,9 @@ int run_bench(const BenchOptions& opt) {
         std::printf("%-28s %8.0f %8.0f %8d %10.1f %10.2f %10.2f %10.2f %10.1f %8.1f\n", label.c_str(),
                     l.bytes, l.flops, t, set, ns_set, ns_dram, ns_flop, ns, ns / std::max(ns_set, ns_flop));
       }
-    std::printf("x limit = measured / the larger of ns(set) and ns(flops): the step's data read once"
-                " from where it fits, or its counted flops at the multiply-add rate\n");
+    std::printf(
+        "x limit = measured / the larger of ns(set) and ns(flops): the step's data read once"
+        " from where it fits, or its counted flops at the multiply-add rate\n");
   }
   return 0;
 }

@@ -1,19 +1,19 @@
 #include "app/calibrate.h"
-#include "app/kept_runs.h"
-#include "core/bytes.h"
+
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-
 #include <nlohmann/json.hpp>
-#include <toml++/toml.h>
 
+#include "app/kept_runs.h"
 #include "app/output.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
 #include "app/study.h"
 #include "app/toml_file.h"
+#include "core/bytes.h"
 
 namespace bpm2d {
 
@@ -34,7 +34,7 @@ std::map<std::string, double> evaluate(const CalibrationSpec& spec, const Overri
   std::vector<nlohmann::json> out(static_cast<std::size_t>(spec.seeds));
   try {
     run_parallel(out.size(), spec.jobs, [&](std::size_t i) {
-      Scenario s = with_overrides(spec.base_toml, set, spec.source + " (calibration)");
+      Scenario s = with_overrides(spec.base, set, spec.source + " (calibration)");
       s.seed = static_cast<std::uint64_t>(1 + i);
       s.solver.threads = 1;
       // What is kept: the targets' numbers as their bytes (a NaN stays a NaN).
@@ -42,7 +42,8 @@ std::map<std::string, double> evaluate(const CalibrationSpec& spec, const Overri
       if (const auto taken = kept.find(s)) {
         ByteReader r{*taken};
         io(r, numbers);
-        for (std::size_t k = 0; k < kTargets.size() && k < numbers.size(); ++k) out[i][kTargets[k]] = numbers[k];
+        for (std::size_t k = 0; k < kTargets.size() && k < numbers.size(); ++k)
+          out[i][kTargets[k]] = numbers[k];
         return;
       }
       World w;
@@ -88,22 +89,25 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
                           "' (a calibration file has [calibrate], [targets] and [tolerance])");
   const toml::table* c = root["calibrate"].as_table();
   if (!c) throw ScenarioError(spec.source + ": missing [calibrate] section");
-  static const std::vector<std::string> allowed = {"name", "base", "seeds", "jobs", "max_runs", "iterations",
-                                                   "elastic_strain", "modulus_keys", "ratio_keys",
-                                                   "strength_keys", "std_keys"};
+  static const std::vector<std::string> allowed = {
+      "name",           "base",         "seeds",      "jobs",          "max_runs", "iterations",
+      "elastic_strain", "modulus_keys", "ratio_keys", "strength_keys", "std_keys"};
   for (auto&& [k, v] : *c)
     if (std::find(allowed.begin(), allowed.end(), std::string(k.str())) == allowed.end())
-      throw ScenarioError(where(spec.source, v.source()) + "unknown key 'calibrate." + std::string(k.str()) + "'");
+      throw ScenarioError(where(spec.source, v.source()) + "unknown key 'calibrate." + std::string(k.str()) +
+                          "'");
   auto str = [&](const char* k) -> std::string {
     const toml::node* n = c->get(k);
-    if (!n || !n->is_string()) throw ScenarioError(where(spec.source, c->source()) + "[calibrate] needs a string '" + k + "'");
+    if (!n || !n->is_string())
+      throw ScenarioError(where(spec.source, c->source()) + "[calibrate] needs a string '" + k + "'");
     return **n->as_string();
   };
   auto integer = [&](const char* k, int dflt) {
     const toml::node* n = c->get(k);
     if (!n) return dflt;
     if (!n->is_integer() || **n->as_integer() < 1)
-      throw ScenarioError(where(spec.source, n->source()) + "key 'calibrate." + k + "' must be a positive integer");
+      throw ScenarioError(where(spec.source, n->source()) + "key 'calibrate." + k +
+                          "' must be a positive integer");
     return static_cast<int>(**n->as_integer());
   };
   auto list = [&](const char* k) {
@@ -111,12 +115,16 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
     const toml::node* n = c->get(k);
     if (!n) throw ScenarioError(where(spec.source, c->source()) + "[calibrate] needs '" + k + "'");
     const toml::array* a = n->as_array();
-    if (!a) throw ScenarioError(where(spec.source, n->source()) + "key 'calibrate." + k + "' must be an array of keys");
+    if (!a)
+      throw ScenarioError(where(spec.source, n->source()) + "key 'calibrate." + k +
+                          "' must be an array of keys");
     for (const auto& e : *a) {
-      if (!e.is_string()) throw ScenarioError(where(spec.source, e.source()) + "key 'calibrate." + k + "' must hold strings");
+      if (!e.is_string())
+        throw ScenarioError(where(spec.source, e.source()) + "key 'calibrate." + k + "' must hold strings");
       const std::string key = **e.as_string();
       if (std::find(keys.begin(), keys.end(), key) == keys.end())
-        throw ScenarioError(where(spec.source, e.source()) + "'" + key + "' is not a scenario key (see `bpm2d keys`)");
+        throw ScenarioError(where(spec.source, e.source()) + "'" + key +
+                            "' is not a scenario key (see `bpm2d keys`)");
       out.push_back(key);
     }
     return out;
@@ -130,7 +138,8 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
   if (const toml::node* n = c->get("elastic_strain")) {
     const auto v = n->value<double>();
     if (!v || *v <= 0.0 || *v > 0.05)
-      throw ScenarioError(where(spec.source, n->source()) + "key 'calibrate.elastic_strain' must be in (0, 0.05]");
+      throw ScenarioError(where(spec.source, n->source()) +
+                          "key 'calibrate.elastic_strain' must be in (0, 0.05]");
     spec.elastic_strain = *v;
   }
   spec.modulus_keys = list("modulus_keys");
@@ -146,8 +155,9 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
   for (auto&& [k, v] : *t) {
     const std::string key(k.str());
     if (std::find(kTargets.begin(), kTargets.end(), key) == kTargets.end())
-      throw ScenarioError(where(spec.source, v.source()) + "unknown target '" + key +
-                          "' (youngs_modulus_GPa, poisson_ratio, peak_strength_MPa, crack_initiation_over_peak)");
+      throw ScenarioError(
+          where(spec.source, v.source()) + "unknown target '" + key +
+          "' (youngs_modulus_GPa, poisson_ratio, peak_strength_MPa, crack_initiation_over_peak)");
     const auto val = v.value<double>();
     if (!val) throw ScenarioError(where(spec.source, v.source()) + "target '" + key + "' must be a number");
     spec.targets[key] = *val;
@@ -156,11 +166,12 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
     if (tol)
       if (const toml::node* n = tol->get(key)) {
         const auto tv = n->value<double>();
-        if (!tv || *tv <= 0.0) throw ScenarioError(where(spec.source, n->source()) + "tolerance '" + key + "' must be > 0");
+        if (!tv || *tv <= 0.0)
+          throw ScenarioError(where(spec.source, n->source()) + "tolerance '" + key + "' must be > 0");
         spec.tolerance[key] = *tv;
       }
   }
-  spec.base_toml = scenario_to_toml(load_base_scenario(file, base));
+  spec.base = load_base_scenario(file, base);
   return spec;
 }
 
@@ -173,7 +184,7 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
   // fraction of its strength's mean.
   std::map<std::string, double> base;
   for (const auto* v : {&spec.modulus_keys, &spec.ratio_keys, &spec.strength_keys, &spec.std_keys})
-    for (const auto& k : *v) base[k] = number_in_scenario_text(spec.base_toml, k);
+    for (const auto& k : *v) base[k] = number_in_scenario(spec.base, k);
   double e_scale = 1.0, ratio_scale = 1.0, strength_scale = 1.0;
   double std_fraction = 0.0;
   if (!spec.std_keys.empty() && base[spec.strength_keys[0]] > 0.0)
@@ -187,13 +198,19 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
       set.emplace_back(k, base[k] * strength_scale * (elastic ? 1000.0 : 1.0));
     }
     for (std::size_t i = 0; i < spec.std_keys.size(); ++i)
-      set.emplace_back(spec.std_keys[i], with_std && !elastic ? std_fraction * base[spec.strength_keys[i]] * strength_scale : 0.0);
+      set.emplace_back(spec.std_keys[i], with_std && !elastic
+                                             ? std_fraction * base[spec.strength_keys[i]] * strength_scale
+                                             : 0.0);
     if (elastic) set.emplace_back("test.max_axial_strain", spec.elastic_strain);
     return set;
   };
   auto record = [&](const char* step, const std::map<std::string, double>& got) {
-    nlohmann::json j = {{"step", step}, {"runs", res.runs}, {"e_scale", e_scale}, {"ratio_scale", ratio_scale},
-                        {"strength_scale", strength_scale}, {"std_fraction", std_fraction}};
+    nlohmann::json j = {{"step", step},
+                        {"runs", res.runs},
+                        {"e_scale", e_scale},
+                        {"ratio_scale", ratio_scale},
+                        {"strength_scale", strength_scale},
+                        {"std_fraction", std_fraction}};
     for (const auto& [k, v] : got) j[k] = v;
     log.push_back(j);
     std::printf("%-10s runs %3d  E x%.3f  ratio x%.3f  strength x%.3f  std/mean %.3f  ->", step, res.runs,
@@ -230,12 +247,14 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
     const bool e_ok = !want_e || within(spec, got, "youngs_modulus_GPa");
     const bool nu_ok = !want_nu || within(spec, got, "poisson_ratio");
     if (e_ok && nu_ok) break;
-    if (want_e && got["youngs_modulus_GPa"] > 0) e_scale *= spec.targets.at("youngs_modulus_GPa") / got["youngs_modulus_GPa"];
+    if (want_e && got["youngs_modulus_GPa"] > 0)
+      e_scale *= spec.targets.at("youngs_modulus_GPa") / got["youngs_modulus_GPa"];
     if (want_nu && !nu_ok) {
       const double nu = got["poisson_ratio"], target = spec.targets.at("poisson_ratio");
       double next;
       if (prev_ratio > 0.0 && std::fabs(nu - prev_nu) > 1e-4)
-        next = std::exp(std::log(ratio_scale) + (target - nu) * (std::log(ratio_scale) - std::log(prev_ratio)) / (nu - prev_nu));
+        next = std::exp(std::log(ratio_scale) +
+                        (target - nu) * (std::log(ratio_scale) - std::log(prev_ratio)) / (nu - prev_nu));
       else
         next = ratio_scale * (target > nu ? 1.5 : 1.0 / 1.5);  // nu rises with the ratio (paper Fig. 4)
       prev_ratio = ratio_scale;
@@ -262,8 +281,10 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
         got = cached(overrides(false, true), res.runs);
         record("initiation", got);
         if (within(spec, got, "crack_initiation_over_peak")) break;
-        if (got["crack_initiation_over_peak"] > spec.targets.at("crack_initiation_over_peak")) lo = std_fraction;
-        else hi = std_fraction;
+        if (got["crack_initiation_over_peak"] > spec.targets.at("crack_initiation_over_peak"))
+          lo = std_fraction;
+        else
+          hi = std_fraction;
         std_fraction = 0.5 * (lo + hi);
       }
     }
@@ -285,13 +306,14 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
     }
   }
   for (const auto& [k, v] : overrides(false, true)) res.parameters[k] = v;
-  nlohmann::json j = {{"name", spec.name}, {"reached", res.reached}, {"runs", res.runs},
-                      {"seeds", spec.seeds}, {"targets", spec.targets}, {"tolerance", spec.tolerance},
-                      {"achieved", res.achieved}, {"parameters", res.parameters},
+  nlohmann::json j = {{"name", spec.name},          {"reached", res.reached},
+                      {"runs", res.runs},           {"seeds", spec.seeds},
+                      {"targets", spec.targets},    {"tolerance", spec.tolerance},
+                      {"achieved", res.achieved},   {"parameters", res.parameters},
                       {"unreached", res.unreached}, {"log", log}};
   write_file_atomic(out_dir / "calibration.json", j.dump(2) + "\n");
   res.taken = kept.taken();
-  Scenario best = with_overrides(spec.base_toml, overrides(false, true), spec.source + " (calibrated)");
+  Scenario best = with_overrides(spec.base, overrides(false, true), spec.source + " (calibrated)");
   best.name = spec.name;
   write_file_atomic(out_dir / "calibrated.toml", scenario_to_toml(best));
   return res;

@@ -13,11 +13,13 @@
 #include <string>
 #include <vector>
 
+#include "app/scenario.h"
+
 namespace bpm2d {
 
 struct CalibrationSpec {
   std::string name, source;
-  std::string base_toml;  ///< the base scenario as TOML
+  Scenario base;  ///< the base scenario
   int seeds = 3, jobs = 2, max_runs = 60, iterations = 3;
   double elastic_strain = 1e-3;  ///< axial strain the elastic step loads to (no peak with high strengths)
   std::vector<std::string> modulus_keys, ratio_keys, strength_keys, std_keys;

@@ -118,8 +118,8 @@ struct CaptureThread::Impl {
       s.layers = opt.live_layers;
       s.crack_by_kind = opt.render.crack_by_kind;
       s.overlay_inset = opt.render.inset;
-      s.overlay_panel = true;          // the run's state and one button per layer
-      s.panel_toggles_layers = true;   // a (scripted) click toggles its layer
+      s.overlay_panel = true;         // the run's state and one button per layer
+      s.panel_toggles_layers = true;  // a (scripted) click toggles its layer
       live = std::make_unique<Renderer>(s);
     }
     return *live;
@@ -211,7 +211,8 @@ struct CaptureThread::Impl {
         r.render(*live_last);
         r.set_mouse(rect->cx(), rect->cy(), false);
         r.render(*live_last);
-        if (!r.clicked(j.file)) throw std::runtime_error("the click on panel button '" + j.file + "' did not register");
+        if (!r.clicked(j.file))
+          throw std::runtime_error("the click on panel button '" + j.file + "' did not register");
         r.set_mouse(-100, -100, false);  // move away, so live.png shows no hover highlight
         write_live();
         break;
@@ -268,8 +269,8 @@ struct CaptureThread::Impl {
             write_live();
           }
         } catch (const std::exception& e) {
-          fail(have_job ? std::string(what_of(job.kind)) + (job.file.empty() ? "" : " '" + job.file + "'") + ": " +
-                              e.what()
+          fail(have_job ? std::string(what_of(job.kind)) + (job.file.empty() ? "" : " '" + job.file + "'") +
+                              ": " + e.what()
                         : std::string("live.png: ") + e.what());
         }
         busy_s = busy_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -391,9 +392,8 @@ unsigned CaptureThread::live_layers() const { return impl_->live_layers; }
 
 void CaptureThread::flush() {
   std::unique_lock lk(impl_->m);
-  impl_->space.wait(lk, [&] {
-    return impl_->failed || (impl_->queue.empty() && !impl_->busy && !impl_->live_pending);
-  });
+  impl_->space.wait(
+      lk, [&] { return impl_->failed || (impl_->queue.empty() && !impl_->busy && !impl_->live_pending); });
   if (impl_->failed) throw CaptureError("render thread: " + impl_->error);
 }
 

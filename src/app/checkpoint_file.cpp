@@ -20,7 +20,6 @@ void io_payload(A& a, CheckpointContents& c) {
   io(a, c.build_id), io(a, c.scenario), io(a, c.world), io(a, c.test), io(a, c.run);
 }
 
-
 }  // namespace
 
 void write_checkpoint_file(const std::filesystem::path& path, const CheckpointContents& c) {
@@ -52,14 +51,15 @@ CheckpointContents read_checkpoint_file(const std::filesystem::path& path) {
     std::uint64_t size = 0, sum = 0;
     io(r, version), io(r, world_version), io(r, size), io(r, sum);
     if (version != kCheckpointFileVersion)
-      throw CheckpointError("it is of file version " + std::to_string(version) + "; this build reads version " +
-                            std::to_string(kCheckpointFileVersion));
+      throw CheckpointError("it is of file version " + std::to_string(version) +
+                            "; this build reads version " + std::to_string(kCheckpointFileVersion));
     if (world_version != kWorldBytesVersion)
       throw CheckpointError("its World is of version " + std::to_string(world_version) +
                             "; this build reads version " + std::to_string(kWorldBytesVersion));
     if (bytes.size() - r.pos != size)
-      throw CheckpointError("it holds " + std::to_string(bytes.size() - r.pos) + " bytes after its header, not the " +
-                            std::to_string(size) + " its header names: cut short or grown");
+      throw CheckpointError("it holds " + std::to_string(bytes.size() - r.pos) +
+                            " bytes after its header, not the " + std::to_string(size) +
+                            " its header names: cut short or grown");
     const std::string_view payload = std::string_view(bytes).substr(r.pos);
     if (fnv1a(payload) != sum) throw CheckpointError("its checksum does not match: the file is damaged");
     CheckpointContents c;

@@ -19,11 +19,11 @@ constexpr std::uint32_t kCheckpointFileVersion = 1;
 /// gives the World its rules on resume; `run` is the caller's own record (the genesis report,
 /// timings) as JSON text.
 struct CheckpointContents {
-  std::string build_id;   ///< the build that wrote it (interrupt.h build_id())
-  std::string scenario;   ///< the resolved scenario, TOML
-  std::string world;      ///< serialize_world
-  std::string test;       ///< serialize_platen_test
-  std::string run;        ///< JSON
+  std::string build_id;  ///< the build that wrote it (interrupt.h build_id())
+  std::string scenario;  ///< the resolved scenario, TOML
+  std::string world;     ///< serialize_world
+  std::string test;      ///< serialize_platen_test
+  std::string run;       ///< JSON
 };
 
 /// Writes the checkpoint to `path` (temporary name, then rename). Throws std::runtime_error.

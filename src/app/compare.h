@@ -12,9 +12,9 @@
 namespace bpm2d {
 
 struct CompareOptions {
-  std::filesystem::path data;      ///< measured curve (generic CSV or a ../shared/data layout)
-  std::string scenario;            ///< file or built-in name; empty = biotite_ucs (plain assembly)
-  std::filesystem::path out_dir;   ///< empty = captures/compare_<data stem>
+  std::filesystem::path data;     ///< measured curve (generic CSV or a ../shared/data layout)
+  std::string scenario;           ///< file or built-in name; empty = biotite_ucs (plain assembly)
+  std::filesystem::path out_dir;  ///< empty = captures/compare_<data stem>
 };
 
 /// Writes DIR/residual-report.json and DIR/residual.png; returns the report.

@@ -15,7 +15,6 @@ namespace bpm2d {
 namespace {
 constexpr char kMagic[] = "bpm2d kept run 1\n";  // then checksum, build id, scenario, payload
 
-
 template <class A>
 void io_record(A& a, std::string& build, std::string& scenario, std::string& payload) {
   io(a, build), io(a, scenario), io(a, payload);

@@ -68,7 +68,8 @@ bool LiveSession::apply_pending(const World& w, const Sample& s, PlatenControl& 
   }
   bool changed = false;
   for (const std::string& line : lines) {
-    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
+    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#')
+      continue;
     LiveCommand cmd;
     if (const std::string problem = parse_live_command(line, cmd); !problem.empty()) {
       say_("live: error: " + problem + " (ignored)");
@@ -111,7 +112,8 @@ bool LiveSession::apply_pending(const World& w, const Sample& s, PlatenControl& 
         } else if (cmd.event.action == ActionKind::SetVelocity) {
           say_("live: platen velocity " + std::to_string(c.platen_velocity) + " m/s");
         } else if (cmd.event.action != ActionKind::Print) {
-          say_(std::string("live: ") + action_name(cmd.event.action) + (cmd.event.file.empty() ? "" : " " + cmd.event.file));
+          say_(std::string("live: ") + action_name(cmd.event.action) +
+               (cmd.event.file.empty() ? "" : " " + cmd.event.file));
         }
         break;
     }
@@ -136,7 +138,8 @@ void LiveSession::on_sample(const World& w, const Sample& s, PlatenControl& c) {
     if (changed) publish(w, "paused");
     changed = false;
     std::unique_lock lk(input_->m);
-    input_->cv.wait_for(lk, std::chrono::milliseconds(500), [&] { return !input_->lines.empty() || input_->eof; });
+    input_->cv.wait_for(lk, std::chrono::milliseconds(500),
+                        [&] { return !input_->lines.empty() || input_->eof; });
     const bool eof = input_->eof && input_->lines.empty();
     lk.unlock();
     if (eof) {

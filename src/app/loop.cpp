@@ -1,13 +1,13 @@
 #include "app/loop.h"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <sstream>
-
-#include <toml++/toml.h>
 
 #include "app/calibrate.h"
 #include "app/kept_runs.h"
@@ -78,9 +78,9 @@ Features curve_features(const MeasuredCurve& c, double lo_f, double hi_f) {
 struct Eval {
   std::string label;
   Overrides set;
-  std::vector<std::vector<Sample>> series;  ///< per seed
-  std::vector<CurveError> curve;            ///< per seed (curve mode)
-  std::vector<TargetError> target;          ///< per seed (targets mode)
+  std::vector<std::vector<Sample>> series;              ///< per seed
+  std::vector<CurveError> curve;                        ///< per seed (curve mode)
+  std::vector<TargetError> target;                      ///< per seed (targets mode)
   double error = 0.0, scatter = 0.0, peak_error = 0.0;  ///< mean and sample std over seeds
   Features feat;                                        ///< mean over seeds
 };
@@ -94,7 +94,7 @@ struct Context {
   KeyTargets targets;
   double lo_f = 0.3, hi_f = 0.6;  ///< the feature window (the data's E fit window in curve mode)
   Features meas;
-  std::string base_toml;
+  Scenario base;  ///< the scenario the loop varies (calibrated once step 1 is done)
   int runs = 0;
   std::unique_ptr<KeptRuns> kept;  ///< every finished run (OUT/kept_runs)
   nlohmann::json log = nlohmann::json::array();
@@ -130,7 +130,7 @@ Eval evaluate(Context& cx, const Overrides& set, const std::string& label) {
   const auto n = static_cast<std::size_t>(std::max(1, cx.opt.seeds));
   ev.series.resize(n);
   run_parallel(n, cx.opt.jobs, [&](std::size_t i) {
-    Scenario s = with_overrides(cx.base_toml, set, "loop (" + label + ")");
+    Scenario s = with_overrides(cx.base, set, "loop (" + label + ")");
     s.seed = static_cast<std::uint64_t>(1 + i);
     s.solver.threads = cx.opt.jobs > 1 ? 1 : 0;
     if (const auto taken = cx.kept->find(s)) {
@@ -169,11 +169,18 @@ Eval evaluate(Context& cx, const Overrides& set, const std::string& label) {
   ev.error = mean_of(err);
   ev.scatter = std_of(err);
   ev.peak_error = mean_of(perr);
-  ev.feat = {mean_of(E), mean_of(eps0), mean_of(peak), mean_of(clo), mean_of(nl), mean_of(nu), mean_of(nu_low)};
-  nlohmann::json j = {{"step", label},          {"runs", cx.runs},         {"error_pct", ev.error},
-                      {"error_scatter", ev.scatter}, {"peak_error_pct", ev.peak_error},
-                      {"E_GPa", ev.feat.E / 1e9}, {"eps0_pct", ev.feat.eps0 * 100},
-                      {"closure_strain_pct", ev.feat.closure * 100}, {"nonlinearity", ev.feat.nonlin}, {"nu", ev.feat.nu},
+  ev.feat = {mean_of(E),  mean_of(eps0), mean_of(peak),  mean_of(clo),
+             mean_of(nl), mean_of(nu),   mean_of(nu_low)};
+  nlohmann::json j = {{"step", label},
+                      {"runs", cx.runs},
+                      {"error_pct", ev.error},
+                      {"error_scatter", ev.scatter},
+                      {"peak_error_pct", ev.peak_error},
+                      {"E_GPa", ev.feat.E / 1e9},
+                      {"eps0_pct", ev.feat.eps0 * 100},
+                      {"closure_strain_pct", ev.feat.closure * 100},
+                      {"nonlinearity", ev.feat.nonlin},
+                      {"nu", ev.feat.nu},
                       {"nu_low", ev.feat.nu_low}};
   nlohmann::json o = nlohmann::json::object();
   for (const auto& [k, v] : set)
@@ -181,8 +188,9 @@ Eval evaluate(Context& cx, const Overrides& set, const std::string& label) {
   j["flaws"] = o;
   cx.log.push_back(j);
   if (cx.opt.progress) {
-    std::printf("loop %-22s runs %3d  error %6.2f %% (+-%.2f)  peak error %+6.2f %%  E %.2f GPa  closure %.3f %%\n",
-                label.c_str(), cx.runs, ev.error, ev.scatter, ev.peak_error, ev.feat.E / 1e9, ev.feat.closure * 100);
+    std::printf(
+        "loop %-22s runs %3d  error %6.2f %% (+-%.2f)  peak error %+6.2f %%  E %.2f GPa  closure %.3f %%\n",
+        label.c_str(), cx.runs, ev.error, ev.scatter, ev.peak_error, ev.feat.E / 1e9, ev.feat.closure * 100);
     std::fflush(stdout);
   }
   return ev;
@@ -192,7 +200,9 @@ Eval evaluate(Context& cx, const Overrides& set, const std::string& label) {
 /// the data's (the calibration's job is not to be undone by the effect); failing that, the
 /// smallest error plus peak error.
 bool better(const Eval& a, const Eval& b) {
-  const auto ok = [](const Eval& e) { return !std::isfinite(e.peak_error) || std::fabs(e.peak_error) <= 5.0; };
+  const auto ok = [](const Eval& e) {
+    return !std::isfinite(e.peak_error) || std::fabs(e.peak_error) <= 5.0;
+  };
   if (ok(a) != ok(b)) return ok(a);
   if (ok(a)) return a.error < b.error;
   return a.error + std::fabs(a.peak_error) < b.error + std::fabs(b.peak_error);
@@ -260,9 +270,12 @@ Diagnosis diagnose_targets(const TargetError& te) {
     if (t.key == "peak_strength") peak = t.relative_error_pct;
   }
   static const std::map<std::string, std::string> region = {
-      {"closure_strain", "closure (region I)"},         {"youngs_modulus", "linear elastic (region II)"},
-      {"poisson_ratio", "linear elastic (region II)"},  {"crack_initiation", "crack initiation (II to III)"},
-      {"crack_damage", "crack damage (III to IV)"},     {"peak_strength", "peak strength"},
+      {"closure_strain", "closure (region I)"},
+      {"youngs_modulus", "linear elastic (region II)"},
+      {"poisson_ratio", "linear elastic (region II)"},
+      {"crack_initiation", "crack initiation (II to III)"},
+      {"crack_damage", "crack damage (III to IV)"},
+      {"peak_strength", "peak strength"},
       {"peak_strain", "peak strain"}};
   d.region = worst ? region.at(worst->key) : "none";
   d.component = worst ? worst->key : "none";
@@ -281,17 +294,21 @@ Diagnosis diagnose_targets(const TargetError& te) {
   return d;
 }
 
-
 nlohmann::json curve_error_json(const CurveError& e) {
-  return {{"error_pct", e.error_pct},         {"axial_rms_pct", e.axial_rms_pct},
-          {"lateral_rms_pct", e.lateral_rms_pct}, {"peak_error_pct", e.peak_error_pct},
-          {"levels_skipped", e.levels_skipped}, {"post_peak_rms_pct", e.post_peak_rms_pct}};
+  return {{"error_pct", e.error_pct},
+          {"axial_rms_pct", e.axial_rms_pct},
+          {"lateral_rms_pct", e.lateral_rms_pct},
+          {"peak_error_pct", e.peak_error_pct},
+          {"levels_skipped", e.levels_skipped},
+          {"post_peak_rms_pct", e.post_peak_rms_pct}};
 }
 
 nlohmann::json target_error_json(const TargetError& e) {
   nlohmann::json t = nlohmann::json::array();
   for (const auto& x : e.terms)
-    t.push_back({{"key", x.key}, {"target", x.target}, {"simulated", x.simulated},
+    t.push_back({{"key", x.key},
+                 {"target", x.target},
+                 {"simulated", x.simulated},
                  {"relative_error_pct", x.relative_error_pct}});
   return {{"mean_relative_error_pct", e.mean_relative_error_pct}, {"terms", t}};
 }
@@ -310,8 +327,8 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
          << cx.measured.volumetric(i) * 100 << ' ' << cx.measured.stress_Pa[i] / 1e6 << '\n';
   curve_rows(bd, before.series.front());
   curve_rows(ad, after.series.front());
-  const auto mfile = out / "loop_measured.dat", bfile = out / "loop_before.dat", afile = out / "loop_after.dat",
-             rfile = out / "loop_residual.dat";
+  const auto mfile = out / "loop_measured.dat", bfile = out / "loop_before.dat",
+             afile = out / "loop_after.dat", rfile = out / "loop_residual.dat";
   if (cx.curve_mode) {
     const CurveError& eb = before.curve.front();
     const CurveError& ea = after.curve.front();
@@ -323,8 +340,8 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
           aa = ea.axial_residual[j];
           al = ea.lateral_residual[j];
         }
-      rd << eb.levels[i] / 1e6 << ' ' << eb.axial_residual[i] * 100 << ' ' << eb.lateral_residual[i] * 100 << ' '
-         << (std::isfinite(aa) ? format_number("%.6g", aa * 100) : "NaN") << ' '
+      rd << eb.levels[i] / 1e6 << ' ' << eb.axial_residual[i] * 100 << ' ' << eb.lateral_residual[i] * 100
+         << ' ' << (std::isfinite(aa) ? format_number("%.6g", aa * 100) : "NaN") << ' '
          << (std::isfinite(al) ? format_number("%.6g", al * 100) : "NaN") << '\n';
     }
   } else {
@@ -342,8 +359,10 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
   const std::string after_name = added ? "after" : "after (rejected)";
   const std::filesystem::path png = out / "loop.png";
   std::ostringstream g;
-  g << "set terminal pngcairo size 1500,1000 font 'DejaVu Sans,12'\nset output " << gp_quote(png.string() + ".tmp.png") << "\n"
-    << "set termoption noenhanced\nset multiplot layout 2,2 title \"" << title << "\"\nset grid\nset key right bottom\n"
+  g << "set terminal pngcairo size 1500,1000 font 'DejaVu Sans,12'\nset output "
+    << gp_quote(png.string() + ".tmp.png") << "\n"
+    << "set termoption noenhanced\nset multiplot layout 2,2 title \"" << title
+    << "\"\nset grid\nset key right bottom\n"
     << "set xlabel 'strain (%)'\nset ylabel 'axial stress (MPa)'\n"
     << "set title 'axial (right) and lateral (left) strain'\n";
   std::string meas_ax, meas_lat, meas_vol;
@@ -359,22 +378,28 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
       vhi = std::max(vhi, v);
     };
     const auto span_all = [&](const MeasuredCurve& c) {
-      for (std::size_t i = 0; i < c.size(); ++i) span(c.axial_strain[i], c.lateral_strain[i], c.volumetric(i));
+      for (std::size_t i = 0; i < c.size(); ++i)
+        span(c.axial_strain[i], c.lateral_strain[i], c.volumetric(i));
     };
     span_all(cx.measured);
     for (const auto* e : {&before, &after}) span_all(loading_branch(from_samples(e->series.front())));
     const double ds = 0.25 * (shi - slo), dv = 0.25 * (vhi - vlo);
     if (ds > 0) g << "set xrange [" << (slo - ds) * 100 << ":" << (shi + ds) * 100 << "]\n";
-    if (dv > 0) vol_range = "set xrange [" + format_number("%.6g", (vlo - dv) * 100) + ":" + format_number("%.6g", (vhi + dv) * 100) + "]\n";
+    if (dv > 0)
+      vol_range = "set xrange [" + format_number("%.6g", (vlo - dv) * 100) + ":" +
+                  format_number("%.6g", (vhi + dv) * 100) + "]\n";
     meas_ax = gp_quote(mfile) + " u 1:4 w l lw 3 lc rgb '#000000' t 'measured', ";
     meas_lat = cx.measured.has_lateral ? gp_quote(mfile) + " u 2:4 w l lw 3 lc rgb '#000000' notitle, " : "";
-    meas_vol = cx.measured.has_lateral ? gp_quote(mfile) + " u 3:4 w l lw 3 lc rgb '#000000' t 'measured', " : "";
+    meas_vol =
+        cx.measured.has_lateral ? gp_quote(mfile) + " u 3:4 w l lw 3 lc rgb '#000000' t 'measured', " : "";
   } else {
     // Target stresses as horizontal lines, the closure strain as a vertical one.
     const KeyTargets& t = cx.targets;
     int idx = 1;
-    for (const auto& [v, name] : std::vector<std::pair<double, std::string>>{
-             {t.peak_stress, "peak"}, {t.crack_initiation_stress, "crack initiation"}, {t.crack_damage_stress, "crack damage"}})
+    for (const auto& [v, name] :
+         std::vector<std::pair<double, std::string>>{{t.peak_stress, "peak"},
+                                                     {t.crack_initiation_stress, "crack initiation"},
+                                                     {t.crack_damage_stress, "crack damage"}})
       if (std::isfinite(v)) {
         g << "set arrow " << idx << " from graph 0, first " << v / 1e6 << " to graph 1, first " << v / 1e6
           << " nohead dt 3 lw 2 lc rgb '#555555'\nset label " << idx + 1 << " 'target " << name
@@ -391,9 +416,12 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
         << t.closure_strain * 100 << ", graph 1 nohead dt 3 lw 2 lc rgb '#2ca02c'\nset label " << idx + 1
         << " 'target end of closure' at first " << t.closure_strain * 100 << ", graph 0.05 offset 0.5,0\n";
   }
-  g << "plot " << meas_ax << meas_lat << "" << gp_quote(bfile) << " u 1:4 w l lw 2 dt 2 lc rgb '#d62728' t 'before', "
-    << gp_quote(bfile) << " u 2:4 w l lw 2 dt 2 lc rgb '#d62728' notitle, " << gp_quote(afile) << " u 1:4 w l lw 2 lc rgb '#1f77b4' t '" << after_name << "', " << gp_quote(afile) << " u 2:4 w l lw 2 lc rgb '#1f77b4' notitle\nunset arrow\nunset label\n" << vol_range
-    << "set title 'volumetric strain (axial + 2 lateral)'\nset xlabel 'volumetric strain (%)'\n"
+  g << "plot " << meas_ax << meas_lat << "" << gp_quote(bfile)
+    << " u 1:4 w l lw 2 dt 2 lc rgb '#d62728' t 'before', " << gp_quote(bfile)
+    << " u 2:4 w l lw 2 dt 2 lc rgb '#d62728' notitle, " << gp_quote(afile)
+    << " u 1:4 w l lw 2 lc rgb '#1f77b4' t '" << after_name << "', " << gp_quote(afile)
+    << " u 2:4 w l lw 2 lc rgb '#1f77b4' notitle\nunset arrow\nunset label\n"
+    << vol_range << "set title 'volumetric strain (axial + 2 lateral)'\nset xlabel 'volumetric strain (%)'\n"
     << "plot " << meas_vol << "" << gp_quote(bfile) << " u 3:4 w l lw 2 dt 2 lc rgb '#d62728' t 'before', "
     << gp_quote(afile) << " u 3:4 w l lw 2 lc rgb '#1f77b4' t '" << after_name << "'\n";
   if (cx.curve_mode) {
@@ -401,15 +429,17 @@ void write_figure(const Context& cx, const Eval& before, const Eval& after, bool
       << "set xlabel 'axial stress (MPa)'\nset ylabel 'strain residual (%)'\n"
       << "plot " << gp_quote(rfile) << " u 1:2 w lp lw 2 pt 7 dt 2 lc rgb '#d62728' t 'axial before', "
       << gp_quote(rfile) << " u 1:4 w lp lw 2 pt 7 lc rgb '#1f77b4' t 'axial " << after_name << "'"
-      << (cx.measured.has_lateral ? ", " + gp_quote(rfile) + " u 1:3 w lp lw 2 pt 6 dt 2 lc rgb '#ff7f0e' t 'lateral before', " +
-                                        gp_quote(rfile) + " u 1:5 w lp lw 2 pt 6 lc rgb '#9467bd' t 'lateral " + after_name + "'"
-                                  : "")
+      << (cx.measured.has_lateral
+              ? ", " + gp_quote(rfile) + " u 1:3 w lp lw 2 pt 6 dt 2 lc rgb '#ff7f0e' t 'lateral before', " +
+                    gp_quote(rfile) + " u 1:5 w lp lw 2 pt 6 lc rgb '#9467bd' t 'lateral " + after_name + "'"
+              : "")
       << "\n";
   } else {
     g << "set title 'relative error of each target'\nset xlabel ''\nset ylabel 'simulated - target (%)'\n"
-      << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
-      << "set xtics rotate by -20\nplot " << gp_quote(rfile) << " u 3:xtic(2) lc rgb '#d62728' t 'before', '' u 4 lc rgb '#1f77b4' t '"
-      << after_name << "'\n";
+      << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border "
+         "-1\n"
+      << "set xtics rotate by -20\nplot " << gp_quote(rfile)
+      << " u 3:xtic(2) lc rgb '#d62728' t 'before', '' u 4 lc rgb '#1f77b4' t '" << after_name << "'\n";
   }
   g << "unset multiplot\nset output\n";
   std::string why;
@@ -449,7 +479,8 @@ void write_curve_csv(const std::filesystem::path& file, const std::vector<Sample
   std::ostringstream o;
   o << "axial_strain,lateral_strain,axial_stress_MPa\n";
   o.precision(10);
-  for (const Sample& s : series) o << s.axial_strain << ',' << s.lateral_strain << ',' << s.axial_stress / 1e6 << '\n';
+  for (const Sample& s : series)
+    o << s.axial_strain << ',' << s.lateral_strain << ',' << s.axial_stress / 1e6 << '\n';
   write_file_atomic(file, o.str());
 }
 
@@ -500,7 +531,8 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   }
   if (scenario_name.empty()) scenario_name = "biotite_ucs";
   const std::filesystem::path out =
-      opt.out_dir.empty() ? std::filesystem::path("captures") / ("loop_" + input.stem().string()) : opt.out_dir;
+      opt.out_dir.empty() ? std::filesystem::path("captures") / ("loop_" + input.stem().string())
+                          : opt.out_dir;
   check_output_folder(out);
   std::filesystem::create_directories(out);
   cx.kept = std::make_unique<KeptRuns>(out / "kept_runs", opt.resume);
@@ -511,8 +543,8 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   Overrides size;
   if (opt.width_mm > 0) size.emplace_back("specimen.width_mm", opt.width_mm);
   if (opt.height_mm > 0) size.emplace_back("specimen.height_mm", opt.height_mm);
-  base = with_overrides(scenario_to_toml(base), size, base.source + " (loop specimen)");
-  cx.base_toml = scenario_to_toml(base);
+  base = with_overrides(base, size, base.source + " (loop specimen)");
+  cx.base = base;
   nlohmann::json rep;
   rep["input"] = input.string();
   rep["mode"] = cx.curve_mode ? "measured curve" : "key-value targets";
@@ -546,7 +578,7 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   CalibrationSpec spec;
   spec.name = "loop_calibration";
   spec.source = input.string();
-  spec.base_toml = cx.base_toml;
+  spec.base = cx.base;
   spec.seeds = std::max(1, opt.seeds);
   spec.jobs = opt.jobs;
   spec.max_runs = std::max(spec.seeds, opt.max_runs / 2);
@@ -566,36 +598,42 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   };
   if (cx.curve_mode) {
     target("youngs_modulus_GPa", cx.R.E_linear / 1e9, 0.05);
-    if (cx.R.has_lateral && cx.R.nu_linear >= 0.1 && cx.R.nu_linear <= 0.45) target("poisson_ratio", cx.R.nu_linear, 0.02);
+    if (cx.R.has_lateral && cx.R.nu_linear >= 0.1 && cx.R.nu_linear <= 0.45)
+      target("poisson_ratio", cx.R.nu_linear, 0.02);
     target("peak_strength_MPa", cx.meas.peak / 1e6, 0.03);
     const double ci = cx.R.crack_initiation_stress / cx.R.peak_stress;
-    if (!cx.unfailed && std::isfinite(ci) && ci > 0.1 && ci < 0.9) target("crack_initiation_over_peak", ci, 0.04);
+    if (!cx.unfailed && std::isfinite(ci) && ci > 0.1 && ci < 0.9)
+      target("crack_initiation_over_peak", ci, 0.04);
     if (cx.unfailed)
-      rep["strength_target"] = {{"MPa", cx.meas.peak / 1e6},
-                                {"why", "the record unloads without failing at " + format_number("%.1f", cx.R.peak_stress / 1e6) +
-                                            " MPa; crack damage (" + format_number("%.1f", finite_or(cx.R.crack_damage_stress, cx.R.peak_stress) / 1e6) +
-                                            " MPa, the maximum when the volumetric strain does not reverse) is at most "
-                                            "85 % of the strength (paper section 4.2), so the model gets the least "
-                                            "strength that allows; the peak error counts only a simulated peak below "
-                                            "the measured maximum"}};
+      rep["strength_target"] = {
+          {"MPa", cx.meas.peak / 1e6},
+          {"why", "the record unloads without failing at " + format_number("%.1f", cx.R.peak_stress / 1e6) +
+                      " MPa; crack damage (" +
+                      format_number("%.1f", finite_or(cx.R.crack_damage_stress, cx.R.peak_stress) / 1e6) +
+                      " MPa, the maximum when the volumetric strain does not reverse) is at most "
+                      "85 % of the strength (paper section 4.2), so the model gets the least "
+                      "strength that allows; the peak error counts only a simulated peak below "
+                      "the measured maximum"}};
   } else {
-    if (std::isfinite(cx.targets.youngs_modulus)) target("youngs_modulus_GPa", cx.targets.youngs_modulus / 1e9, 0.05);
+    if (std::isfinite(cx.targets.youngs_modulus))
+      target("youngs_modulus_GPa", cx.targets.youngs_modulus / 1e9, 0.05);
     if (std::isfinite(cx.targets.poisson_ratio)) target("poisson_ratio", cx.targets.poisson_ratio, 0.02);
-    if (std::isfinite(cx.targets.peak_stress)) target("peak_strength_MPa", cx.targets.peak_stress / 1e6, 0.03);
+    if (std::isfinite(cx.targets.peak_stress))
+      target("peak_strength_MPa", cx.targets.peak_stress / 1e6, 0.03);
     if (std::isfinite(cx.targets.crack_initiation_stress) && std::isfinite(cx.targets.peak_stress))
       target("crack_initiation_over_peak", cx.targets.crack_initiation_stress / cx.targets.peak_stress, 0.04);
   }
   nlohmann::json cal = {{"targets", spec.targets}};
   int cal_taken = 0;
   if (opt.calibrate && !spec.targets.empty()) {
-    if (opt.progress) std::printf("loop: calibrating %s to %s\n", base.name.c_str(), input.filename().string().c_str());
+    if (opt.progress)
+      std::printf("loop: calibrating %s to %s\n", base.name.c_str(), input.filename().string().c_str());
     spec.resume = opt.resume;
     const CalibrationResult cr = run_calibration(spec, out / "calibration");
     cal_taken = cr.taken;
     cx.runs += cr.runs;
     Overrides set(cr.parameters.begin(), cr.parameters.end());
-    Scenario calibrated = with_overrides(cx.base_toml, set, base.source + " (loop calibration)");
-    cx.base_toml = scenario_to_toml(calibrated);
+    cx.base = with_overrides(cx.base, set, base.source + " (loop calibration)");
     cal["reached"] = cr.reached;
     cal["unreached"] = cr.unreached;
     cal["achieved"] = cr.achieved;
@@ -605,7 +643,7 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     cal["skipped"] = true;
   }
   rep["calibration"] = cal;
-  write_file_atomic(out / "calibrated.toml", cx.base_toml);
+  write_file_atomic(out / "calibrated.toml", scenario_to_toml(cx.base));
 
   // The fit's keys and their calibrated values.
   Keys keys;
@@ -618,7 +656,7 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   keys.strength.push_back("material.pb_tensile_std_MPa");
   keys.strength.push_back("material.pb_shear_std_MPa");
   for (const auto* v : {&keys.modulus, &keys.strength})
-    for (const auto& k : *v) keys.base[k] = number_in_scenario_text(cx.base_toml, k);
+    for (const auto& k : *v) keys.base[k] = number_in_scenario(cx.base, k);
 
   // 2. Before: the calibrated model, no effect, with its moduli and strength scales polished by
   // the same steps the effect fit takes (so that before and after get the same care).
@@ -628,8 +666,10 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     Eval ev = before;
     for (int it = 1; it < opt.before_iterations; ++it) {
       const double damp = it == 1 ? 1.0 : 0.6;
-      if (std::isfinite(cx.meas.E) && ev.feat.E > 0) st.e_scale *= std::clamp(cx.meas.E / ev.feat.E, 0.5, 2.0);
-      if (cx.meas.peak > 0 && ev.feat.peak > 0) st.s_scale *= std::clamp(std::pow(cx.meas.peak / ev.feat.peak, damp), 0.5, 2.0);
+      if (std::isfinite(cx.meas.E) && ev.feat.E > 0)
+        st.e_scale *= std::clamp(cx.meas.E / ev.feat.E, 0.5, 2.0);
+      if (cx.meas.peak > 0 && ev.feat.peak > 0)
+        st.s_scale *= std::clamp(std::pow(cx.meas.peak / ev.feat.peak, damp), 0.5, 2.0);
       ev = evaluate(cx, overrides_of(keys, st), "before " + std::to_string(it + 1));
       if (better(ev, before)) {
         before = ev;
@@ -641,8 +681,8 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     Overrides polished;
     for (const auto* v : {&keys.modulus, &keys.strength})
       for (const auto& k : *v) polished.emplace_back(k, keys.base.at(k));
-    cx.base_toml = scenario_to_toml(with_overrides(cx.base_toml, polished, base.source + " (loop before)"));
-    write_file_atomic(out / "calibrated.toml", cx.base_toml);
+    cx.base = with_overrides(cx.base, polished, base.source + " (loop before)");
+    write_file_atomic(out / "calibrated.toml", scenario_to_toml(cx.base));
   }
 
   // Without an E in the data (DanBa's key values) the fit keeps the calibrated model's E: the
@@ -657,14 +697,16 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   if (cx.curve_mode) {
     const ResidualDiagnosis d = diagnose(cx.measured, cx.R, before.curve.front());
     dg = {d.region, d.component, d.shape, d.ranking};
-    rep["residual_decomposition"] = {{"axial_L", d.axial_L}, {"axial_H", d.axial_H}, {"axial_Q", d.axial_Q},
-                                     {"lateral_L", d.lateral_L}, {"lateral_H", d.lateral_H},
-                                     {"lateral_Q", d.lateral_Q}, {"significant", d.significant}};
+    rep["residual_decomposition"] = {{"axial_L", d.axial_L},        {"axial_H", d.axial_H},
+                                     {"axial_Q", d.axial_Q},        {"lateral_L", d.lateral_L},
+                                     {"lateral_H", d.lateral_H},    {"lateral_Q", d.lateral_Q},
+                                     {"significant", d.significant}};
   } else {
     dg = diagnose_targets(before.target.front());
   }
   nlohmann::json ranking = nlohmann::json::array();
-  for (const auto& c : dg.ranking) ranking.push_back({{"effect", c.effect}, {"score", c.score}, {"reason", c.reason}});
+  for (const auto& c : dg.ranking)
+    ranking.push_back({{"effect", c.effect}, {"score", c.score}, {"reason", c.reason}});
   rep["candidates"] = ranking;
   rep["residual_region"] = dg.region;
   rep["residual_component"] = dg.component;
@@ -694,7 +736,8 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     // A specimen that first narrows under load (negative apparent Poisson's ratio at low stress)
     // has closing cracks stiff in shear and compliant in normal: bridged cracks, in two conjugate
     // sets at +-45 deg where such closure narrows the specimen most. Unbridged cracks only widen it.
-    const bool bridged = eff == "initial_crack_closure" && std::isfinite(cx.meas.nu_low) && cx.meas.nu_low < 0.0;
+    const bool bridged =
+        eff == "initial_crack_closure" && std::isfinite(cx.meas.nu_low) && cx.meas.nu_low < 0.0;
     const double max_open = bridged ? 0.7 : 0.4;  // bridged cracks keep their bonds
     std::string form;
     if (eff == "initial_crack_closure") {
@@ -707,9 +750,10 @@ nlohmann::json run_loop(const LoopOptions& opt) {
       st.conjugate = true;
       st.normal_deg = 45.0;
       st.open_fraction = 0.3;
-      form = "bridged cracks in conjugate sets (normal stiffness x " + format_number("%.2g", kBridgedNormalRatio) +
-             "): the measured specimen narrows at first, apparent Poisson's ratio " + format_number("%.3f", cx.meas.nu_low) +
-             " at 10 % of its peak";
+      form = "bridged cracks in conjugate sets (normal stiffness x " +
+             format_number("%.2g", kBridgedNormalRatio) +
+             "): the measured specimen narrows at first, apparent Poisson's ratio " +
+             format_number("%.3f", cx.meas.nu_low) + " at 10 % of its peak";
     } else if (eff == "initial_crack_closure") {
       form = "open, unbonded cracks";
       // Cracks perpendicular to the load close first (Martin's region I), so the open cracks start
@@ -772,15 +816,20 @@ nlohmann::json run_loop(const LoopOptions& opt) {
         // the data's (or one whose closure fell although the aperture grew: its cracks no longer
         // close before the peak, and Martin's closure end moves back to the start) the upper end.
         const bool fell = prev_a > 0 && st.aperture > prev_a && f.closure < prev_closure;
-        if (f.closure < cx.meas.closure && !fell) a_lo = std::max(a_lo, st.aperture);
-        else a_hi = std::min(a_hi, st.aperture);
+        if (f.closure < cx.meas.closure && !fell)
+          a_lo = std::max(a_lo, st.aperture);
+        else
+          a_hi = std::min(a_hi, st.aperture);
         prev_a = st.aperture;
         prev_closure = f.closure;
         const double k = fit_k.slope(0.45 / d2);
         double next = k > 0 && cx.meas.closure > 0 ? cx.meas.closure / k : st.aperture;
-        if (a_lo > 0 && a_hi < 1.0) next = std::sqrt(a_lo * a_hi);
-        else if (next <= a_lo) next = 1.5 * a_lo;
-        else if (next >= a_hi) next = a_hi / 1.5;
+        if (a_lo > 0 && a_hi < 1.0)
+          next = std::sqrt(a_lo * a_hi);
+        else if (next <= a_lo)
+          next = 1.5 * a_lo;
+        else if (next >= a_hi)
+          next = a_hi / 1.5;
         if (cx.meas.closure > 0) st.aperture = limit(next, st.aperture, 1e-9, 1e-3);
         const double c = fit_c.slope(0.55 / d2);
         if (cx.curve_mode && c > 0 && want_eps0 > 0)
@@ -797,8 +846,10 @@ nlohmann::json run_loop(const LoopOptions& opt) {
         fit_b.add(p, lat ? f.nu - fb.nu : f.nonlin - fb.nonlin);
         const double want = lat ? cx.meas.nu - fb.nu : want_nl;
         const double b = fit_b.slope(0.0);
-        if (b > 0 && want > 0) st.damage = limit(want / b, st.damage, 0.005, 0.6);
-        else st.damage = std::min(0.6, st.damage * 1.5);
+        if (b > 0 && want > 0)
+          st.damage = limit(want / b, st.damage, 0.005, 0.6);
+        else
+          st.damage = std::min(0.6, st.damage * 1.5);
       }
       // Scales: a ratio step on the last run (E and peak follow the moduli and strengths in
       // proportion), corrected for the change of the effect's fraction by the pooled slopes.
@@ -809,7 +860,8 @@ nlohmann::json run_loop(const LoopOptions& opt) {
       if (std::isfinite(cx.meas.E) && f.E > 0)
         st.e_scale *= std::clamp(cx.meas.E / f.E * std::exp(-fit_aE.slope(0.0) * dp), lo, hi);
       if (cx.meas.peak > 0 && f.peak > 0)
-        st.s_scale *= std::clamp(std::pow(cx.meas.peak / f.peak, damp) * std::exp(-fit_aP.slope(0.0) * dp), lo, hi);
+        st.s_scale *=
+            std::clamp(std::pow(cx.meas.peak / f.peak, damp) * std::exp(-fit_aP.slope(0.0) * dp), lo, hi);
     }
     if (!have) break;
     const double scatter = std::max(before.scatter, best.scatter);
@@ -818,20 +870,29 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     // The parameters of the best evaluation, read back from its overrides.
     nlohmann::json params = nlohmann::json::object();
     for (const auto& [k, v] : best.set) {
-      if (eff == "initial_crack_closure" && (k == "flaws.open_fraction" || k == "flaws.aperture_max_um" ||
-                                              k == "flaws.normal_deg" || k == "flaws.concentration" ||
-                                              (bridged && k == "flaws.bridged_normal_ratio")))
+      if (eff == "initial_crack_closure" &&
+          (k == "flaws.open_fraction" || k == "flaws.aperture_max_um" || k == "flaws.normal_deg" ||
+           k == "flaws.concentration" || (bridged && k == "flaws.bridged_normal_ratio")))
         params[k.substr(6)] = v;
       if (eff == "pre_existing_random_damage" && k == "flaws.damage_fraction") params[k.substr(6)] = v;
     }
     if (bridged) params["conjugate"] = true;
     for (const auto& [k, v] : best.set)
-      if (k == keys.modulus.front()) params["moduli_scale"] = v / keys.base.at(k);
-      else if (k == keys.strength.front()) params["strengths_scale"] = v / keys.base.at(k);
+      if (k == keys.modulus.front())
+        params["moduli_scale"] = v / keys.base.at(k);
+      else if (k == keys.strength.front())
+        params["strengths_scale"] = v / keys.base.at(k);
     const bool accepted = gain > needed;
-    tried.push_back({{"effect", eff}, {"from_candidate", cand.effect}, {"form", form}, {"error_pct", best.error},
-                     {"error_scatter", best.scatter}, {"peak_error_pct", best.peak_error}, {"gain_pct", gain},
-                     {"needed_pct", needed}, {"accepted", accepted}, {"parameters", params}});
+    tried.push_back({{"effect", eff},
+                     {"from_candidate", cand.effect},
+                     {"form", form},
+                     {"error_pct", best.error},
+                     {"error_scatter", best.scatter},
+                     {"peak_error_pct", best.peak_error},
+                     {"gain_pct", gain},
+                     {"needed_pct", needed},
+                     {"accepted", accepted},
+                     {"parameters", params}});
     if (!accepted && (!have_rejected || best.error < best_rejected.error)) {
       best_rejected = best;
       have_rejected = true;
@@ -860,18 +921,20 @@ nlohmann::json run_loop(const LoopOptions& opt) {
     rep["before"] = target_error_json(before.target.front());
     rep["after"] = target_error_json(best_after.target.front());
   }
-  rep["metric"] = cx.curve_mode
-                      ? "RMS of axial and lateral strain residuals at 40 stress levels (5-95 % of measured peak) "
-                        "over the measured peak strain, combined as sqrt((a^2 + l^2) / 2), percent; mean over seeds"
-                      : "mean |relative error| over the given key values, percent; mean over seeds";
+  rep["metric"] =
+      cx.curve_mode
+          ? "RMS of axial and lateral strain residuals at 40 stress levels (5-95 % of measured peak) "
+            "over the measured peak strain, combined as sqrt((a^2 + l^2) / 2), percent; mean over seeds"
+          : "mean |relative error| over the given key values, percent; mean over seeds";
   rep["fit_log"] = cx.log;
   rep["runs"] = cx.runs;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rep["wall_time_s"] = wall;
   write_file_atomic(out / "loop-report.json", rep.dump(2) + "\n");
-  const std::string title = input.filename().string() + ": error " + format_number("%.1f", before.error) + " % -> " +
-                            format_number("%.1f", best_after.error) + " % (" + effect_added + "), peak error " +
-                            format_number("%+.1f", before.peak_error) + " -> " + format_number("%+.1f", best_after.peak_error) + " %";
+  const std::string title = input.filename().string() + ": error " + format_number("%.1f", before.error) +
+                            " % -> " + format_number("%.1f", best_after.error) + " % (" + effect_added +
+                            "), peak error " + format_number("%+.1f", before.peak_error) + " -> " +
+                            format_number("%+.1f", best_after.peak_error) + " %";
   const bool added = effect_added != "none";
   // When nothing was kept, the figure shows the best rejected fit, labelled so.
   const Eval* shown = added ? &best_after : (have_rejected ? &best_rejected : &before);
@@ -879,10 +942,11 @@ nlohmann::json run_loop(const LoopOptions& opt) {
   write_curve_csv(out / "after_seed1.csv", shown->series.front());
   write_figure(cx, before, *shown, added || !have_rejected, out, title);
   if (opt.progress)
-    std::printf("loop: error %.2f %% -> %.2f %% (%s); peak error %+.2f %% -> %+.2f %%; %d runs (%d of them "
-                "taken from the kept runs), %.0f s; %s\n",
-                before.error, best_after.error, effect_added.c_str(), before.peak_error, best_after.peak_error,
-                cx.runs, cx.kept->taken() + cal_taken, wall, (out / "loop-report.json").string().c_str());
+    std::printf(
+        "loop: error %.2f %% -> %.2f %% (%s); peak error %+.2f %% -> %+.2f %%; %d runs (%d of them "
+        "taken from the kept runs), %.0f s; %s\n",
+        before.error, best_after.error, effect_added.c_str(), before.peak_error, best_after.peak_error,
+        cx.runs, cx.kept->taken() + cal_taken, wall, (out / "loop-report.json").string().c_str());
   return rep;
 }
 

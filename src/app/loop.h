@@ -15,9 +15,8 @@
 #pragma once
 
 #include <filesystem>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "lab/loop_analysis.h"
 
@@ -36,8 +35,8 @@ struct LoopOptions {
   /// Specimen for the loop, mm (0 = keep the scenario's): a DanBa loop runs on a 25 x 50 mm
   /// specimen so that it takes minutes, not hours; the loop report gives the size used.
   double width_mm = 0.0, height_mm = 0.0;
-  bool calibrate = true;          ///< step 1 (off: start from the scenario as it is)
-  bool progress = true;           ///< lines on stdout for each evaluation
+  bool calibrate = true;  ///< step 1 (off: start from the scenario as it is)
+  bool progress = true;   ///< lines on stdout for each evaluation
   /// Every finished run is kept in OUT/kept_runs (and OUT/calibration/kept_runs; kept_runs.h);
   /// true: the runs an earlier, stopped loop of the same input kept are taken instead of run
   /// again, so it goes on where it stopped and ends with the same report.

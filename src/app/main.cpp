@@ -1,7 +1,6 @@
 // bpm2d: a 2D bonded-particle model of rock. Subcommands: run, live, bench, render-bench, study,
 // calibrate, compare, loop, analyze, keys, scenarios, resume.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -11,16 +10,16 @@
 #include "app/calibrate.h"
 #include "app/compare.h"
 #include "app/interrupt.h"
-#include "core/bytes.h"
 #include "app/loop.h"
 #include "app/output.h"
 #include "app/plot.h"
-#include "app/study.h"
 #include "app/render_bench.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
+#include "app/study.h"
 #include "app/summary_metrics.h"
 #include "app/timeline_schema.h"
+#include "core/bytes.h"
 #include "lab/input_file.h"
 
 namespace {
@@ -31,25 +30,27 @@ void print_report(const RunReport& r) {
   const Metrics& m = r.test.metrics;
   std::printf("particles %zu, bonds %zu, floaters %zu (genesis %.1f s)\n", r.genesis.particles,
               r.genesis.bonds, r.genesis.floaters, r.genesis_seconds);
-  std::printf("test: %lld steps of %.3g s, stopped at %s (%.1f s)\n",
-              static_cast<long long>(r.test.steps), r.test.dt, r.test.stop_reason.c_str(),
-              r.test_seconds);
+  std::printf("test: %lld steps of %.3g s, stopped at %s (%.1f s)\n", static_cast<long long>(r.test.steps),
+              r.test.dt, r.test.stop_reason.c_str(), r.test_seconds);
   if (r.test.kind == TestKind::Brazilian) {
     std::printf("tensile strength %.2f MPa\n", r.test.tensile_strength / 1e6);
     const BrazilianSplit& sp = r.test.split;
-    std::printf("failure: %s (%lld cracks after the peak, %.0f %% within D/6 of the loaded diameter; by third %lld / %lld / %lld)\n",
-                sp.through_centre ? "split through the centre" : "no split through the centre",
-                static_cast<long long>(sp.cracks), 100.0 * sp.band_fraction, static_cast<long long>(sp.band_bottom),
-                static_cast<long long>(sp.band_centre), static_cast<long long>(sp.band_top));
+    std::printf(
+        "failure: %s (%lld cracks after the peak, %.0f %% within D/6 of the loaded diameter; by third %lld / "
+        "%lld / %lld)\n",
+        sp.through_centre ? "split through the centre" : "no split through the centre",
+        static_cast<long long>(sp.cracks), 100.0 * sp.band_fraction, static_cast<long long>(sp.band_bottom),
+        static_cast<long long>(sp.band_centre), static_cast<long long>(sp.band_top));
   } else {
     std::printf("E %.2f GPa, Poisson's ratio %.3f, peak %.2f MPa at axial strain %.4f %%\n",
                 m.youngs_modulus / 1e9, m.poisson_ratio, m.peak_stress / 1e6, 100 * m.peak_strain);
   }
-  std::printf("crack initiation %.2f MPa (%.1f %% of peak), crack damage %.2f MPa (%.1f %%; two-segment "
-              "hinge %.1f %%), volumetric reversal %.2f MPa\n",
-              m.crack_initiation / 1e6, 100 * m.over_peak(m.crack_initiation), m.crack_damage / 1e6,
-              100 * m.over_peak(m.crack_damage), 100 * m.over_peak(m.crack_damage_two_segment),
-              m.crack_damage_volumetric_2d / 1e6);
+  std::printf(
+      "crack initiation %.2f MPa (%.1f %% of peak), crack damage %.2f MPa (%.1f %%; two-segment "
+      "hinge %.1f %%), volumetric reversal %.2f MPa\n",
+      m.crack_initiation / 1e6, 100 * m.over_peak(m.crack_initiation), m.crack_damage / 1e6,
+      100 * m.over_peak(m.crack_damage), 100 * m.over_peak(m.crack_damage_two_segment),
+      m.crack_damage_volumetric_2d / 1e6);
   std::printf("cracks: %lld tension, %lld shear\n", static_cast<long long>(m.cracks_tension),
               static_cast<long long>(m.cracks_shear));
   if (!r.captures.empty()) {
@@ -65,7 +66,6 @@ void print_report(const RunReport& r) {
   }
   std::printf("outputs in %s\n", r.out_dir.string().c_str());
 }
-
 
 /// A number that must not be negative, or must be positive: CLI11's own checks name the range up
 /// to the largest double (1.8e308 written out) where a user needs one line.
@@ -93,20 +93,25 @@ const CLI::Validator kPositive(
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"bpm2d: a 2D bonded-particle simulator of rock (Potyondy & Cundall 2004 in the line of PFC2D)"};
+  CLI::App app{
+      "bpm2d: a 2D bonded-particle simulator of rock (Potyondy & Cundall 2004 in the line of PFC2D)"};
   app.require_subcommand(1);
 
-  auto* run = app.add_subcommand("run", "Run a scenario: genesis, the laboratory test, its measurements and outputs");
+  auto* run =
+      app.add_subcommand("run", "Run a scenario: genesis, the laboratory test, its measurements and outputs");
   std::string scenario_arg, out_dir;
   int threads = -1;
   long long seed = -1;
   bool quiet = false, no_figures = false, no_captures = false;
   std::vector<std::string> assignments;
-  run->add_option("scenario", scenario_arg, "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
+  run->add_option("scenario", scenario_arg,
+                  "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
   run->add_option("--out", out_dir, "Output folder (default: captures/<scenario name>)");
-  run->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")->check(kNotNegative);
+  run->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")
+      ->check(kNotNegative);
   run->add_option("--seed", seed, "Override the scenario's seed")->check(kNotNegative);
-  run->add_option("--set", assignments, "Set a scenario key, KEY=VALUE (repeatable; `bpm2d keys` lists them)");
+  run->add_option("--set", assignments,
+                  "Set a scenario key, KEY=VALUE (repeatable; `bpm2d keys` lists them)");
   run->add_flag("--quiet", quiet, "No progress line");
   run->add_flag("--no-figures", no_figures, "Skip the PNG figure");
   run->add_flag("--no-captures", no_captures,
@@ -123,27 +128,34 @@ int main(int argc, char** argv) {
       "resume", "Go on with an interrupted or killed run from the checkpoint in its output folder");
   std::string resume_dir;
   resume->add_option("dir", resume_dir, "The run's output folder (holding checkpoint.bpm2d)")->required();
-  resume->add_option("--threads", threads, "OpenMP threads (default: the scenario's; results do not depend on it)")
+  resume
+      ->add_option("--threads", threads,
+                   "OpenMP threads (default: the scenario's; results do not depend on it)")
       ->check(kNotNegative);
   resume->add_option("--checkpoint-every", checkpoint_every, "Seconds of wall time between checkpoints")
       ->check(kNotNegative);
   resume->add_flag("--quiet", quiet, "No progress line");
   resume->add_flag("--no-figures", no_figures, "Skip the PNG figure");
   resume->add_flag("--no-captures", no_captures, "Skip the timeline's captures and videos from here on");
-  resume->footer("series.csv, cracks.csv and summary.json come out bit for bit as from a run never stopped; "
-                 "a video open at the checkpoint goes on in FILE.from-step-N.mp4.");
+  resume->footer(
+      "series.csv, cracks.csv and summary.json come out bit for bit as from a run never stopped; "
+      "a video open at the checkpoint goes on in FILE.from-step-N.mp4.");
 
   auto* live = app.add_subcommand(
       "live", "Run a scenario while commands on stdin steer it; DIR/live.png shows the latest frame");
-  live->add_option("scenario", scenario_arg, "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
+  live->add_option("scenario", scenario_arg,
+                   "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
   live->add_option("--out", out_dir, "Output folder (default: captures/<scenario name>)");
-  live->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")->check(kNotNegative);
+  live->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")
+      ->check(kNotNegative);
   live->add_option("--seed", seed, "Override the scenario's seed")->check(kNotNegative);
-  live->footer("Commands, one per line, applied at the next sample: pause, resume, step N, layer NAME on|off,\n"
-               "capture FILE.png, vtk FILE.vtp, video_start FILE.mp4, video_stop [FILE], set_velocity V,\n"
-               "print TEXT, click BUTTON, quit. End of input: the run goes on to its end.");
+  live->footer(
+      "Commands, one per line, applied at the next sample: pause, resume, step N, layer NAME on|off,\n"
+      "capture FILE.png, vtk FILE.vtp, video_start FILE.mp4, video_stop [FILE], set_velocity V,\n"
+      "print TEXT, click BUTTON, quit. End of input: the run goes on to its end.");
 
-  auto* bench = app.add_subcommand("bench", "Benchmark: ns per particle-step on the DanBa and biotite UCS specimens");
+  auto* bench =
+      app.add_subcommand("bench", "Benchmark: ns per particle-step on the DanBa and biotite UCS specimens");
   BenchOptions bopt;
   bench->add_option("--steps", bopt.steps, "Timed steps per case")->check(kPositive);
   bench->add_option("--rmin-mm", bopt.rmin_mm, "Biotite specimen Rmin values (mm)");
@@ -152,16 +164,20 @@ int main(int argc, char** argv) {
   bench->add_flag("--no-scaling", no_scaling, "Skip the scaling table (1,000 to 1,000,000 particles)");
   bench->add_flag("--no-load", no_load, "Skip the rows timed beside a competing busy process");
   bench->add_flag("--no-limits", no_limits, "Skip the memory-bandwidth and flop-rate comparison");
-  bench->add_option("--scenario", bopt.scenarios, "Scenarios timed at their own size (default: danba_calibrated_sample1_ucs)");
+  bench->add_option("--scenario", bopt.scenarios,
+                    "Scenarios timed at their own size (default: danba_calibrated_sample1_ucs)");
 
-  auto* rbench = app.add_subcommand("render-bench", "Benchmark: snapshot, render, PNG and video frame times on a real specimen");
+  auto* rbench = app.add_subcommand(
+      "render-bench", "Benchmark: snapshot, render, PNG and video frame times on a real specimen");
   RenderBenchOptions ropt;
-  rbench->add_option("--rmin-mm", ropt.rmin_mm, "Specimen Rmin (mm); 0.25 gives about 12,000 particles")->check(kPositive);
+  rbench->add_option("--rmin-mm", ropt.rmin_mm, "Specimen Rmin (mm); 0.25 gives about 12,000 particles")
+      ->check(kPositive);
   rbench->add_option("--frames", ropt.frames, "Timed frames")->check(kPositive);
   rbench->add_option("--width", ropt.width, "Frame width (px)")->check(CLI::Range(16, 3840));
   rbench->add_option("--height", ropt.height, "Frame height (px)")->check(CLI::Range(16, 2160));
 
-  auto* study = app.add_subcommand("study", "A parametric study over seeds (assets/studies/*.toml): CSV and PNG per metric");
+  auto* study = app.add_subcommand(
+      "study", "A parametric study over seeds (assets/studies/*.toml): CSV and PNG per metric");
   std::string study_file, study_out;
   study->add_option("file", study_file, "Study file")->required();
   study->add_option("--out", study_out, "Output folder (default: captures/<study name>)");
@@ -175,42 +191,64 @@ int main(int argc, char** argv) {
   study->add_flag("--replot", study_replot,
                   "Run nothing: write the CSVs and figures again from the kept runs (keep_runs = true)");
 
-  auto* calibrate = app.add_subcommand("calibrate", "The paper's calibration sequence (section 4.3) to targets in a file");
+  auto* calibrate =
+      app.add_subcommand("calibrate", "The paper's calibration sequence (section 4.3) to targets in a file");
   std::string calib_file, calib_out;
-  calibrate->add_option("file", calib_file, "Calibration file ([calibrate], [targets], [tolerance])")->required();
+  calibrate->add_option("file", calib_file, "Calibration file ([calibrate], [targets], [tolerance])")
+      ->required();
   calibrate->add_option("--out", calib_out, "Output folder (default: captures/<name>)");
   bool calib_resume = false;
-  calibrate->add_flag("--resume", calib_resume,
-                      "Take the runs a stopped calibration kept in OUT/kept_runs instead of running them again");
+  calibrate->add_flag(
+      "--resume", calib_resume,
+      "Take the runs a stopped calibration kept in OUT/kept_runs instead of running them again");
 
-  auto* compare = app.add_subcommand("compare", "Residual of a scenario against a measured curve: the loop's error metric, Martin regions, candidate effects");
+  auto* compare = app.add_subcommand("compare",
+                                     "Residual of a scenario against a measured curve: the loop's error "
+                                     "metric, Martin regions, candidate effects");
   CompareOptions copt;
-  compare->add_option("--data", copt.data, "Measured curve (CSV: axial_strain, lateral_strain, axial_stress_MPa; or a ../shared/data file)")->required();
+  compare
+      ->add_option(
+          "--data", copt.data,
+          "Measured curve (CSV: axial_strain, lateral_strain, axial_stress_MPa; or a ../shared/data file)")
+      ->required();
   compare->add_option("--scenario", copt.scenario, "Scenario file or built-in name (default: biotite_ucs)");
   compare->add_option("--out", copt.out_dir, "Output folder (default: captures/compare_<data file stem>)");
 
-  auto* loop = app.add_subcommand("loop", "Close the loop with measured data: calibrate, residual, the missing effect added and fitted, error before and after");
+  auto* loop = app.add_subcommand("loop",
+                                  "Close the loop with measured data: calibrate, residual, the missing "
+                                  "effect added and fitted, error before and after");
   LoopOptions lopt;
-  auto* ldata = loop->add_option("--data", lopt.data, "Measured curve (CSV: axial_strain, lateral_strain, axial_stress_MPa, unit suffixes allowed; or a ../shared/data file)");
-  auto* ltargets = loop->add_option("--targets", lopt.targets, "Key-value targets (TOML: peak_strength_MPa, crack_initiation_MPa, crack_damage_MPa, closure_strain_pct, ...)");
+  auto* ldata = loop->add_option("--data", lopt.data,
+                                 "Measured curve (CSV: axial_strain, lateral_strain, axial_stress_MPa, unit "
+                                 "suffixes allowed; or a ../shared/data file)");
+  auto* ltargets = loop->add_option("--targets", lopt.targets,
+                                    "Key-value targets (TOML: peak_strength_MPa, crack_initiation_MPa, "
+                                    "crack_damage_MPa, closure_strain_pct, ...)");
   ldata->excludes(ltargets);
-  loop->add_option("--scenario", lopt.scenario, "Scenario file or built-in name (default: the targets file's, else biotite_ucs)");
+  loop->add_option("--scenario", lopt.scenario,
+                   "Scenario file or built-in name (default: the targets file's, else biotite_ucs)");
   loop->add_option("--out", lopt.out_dir, "Output folder (default: captures/loop_<input stem>)");
   loop->add_option("--seeds", lopt.seeds, "Seeds per evaluation")->check(CLI::Range(1, 20));
   loop->add_option("--max-runs", lopt.max_runs, "Run budget of the whole loop")->check(CLI::Range(4, 2000));
-  loop->add_option("--fit-iterations", lopt.fit_iterations, "Evaluations per candidate effect")->check(CLI::Range(1, 50));
-  loop->add_option("--width-mm", lopt.width_mm, "Loop specimen width, mm (0: the scenario's)")->check(kNotNegative);
-  loop->add_option("--height-mm", lopt.height_mm, "Loop specimen height, mm (0: the scenario's)")->check(kNotNegative);
+  loop->add_option("--fit-iterations", lopt.fit_iterations, "Evaluations per candidate effect")
+      ->check(CLI::Range(1, 50));
+  loop->add_option("--width-mm", lopt.width_mm, "Loop specimen width, mm (0: the scenario's)")
+      ->check(kNotNegative);
+  loop->add_option("--height-mm", lopt.height_mm, "Loop specimen height, mm (0: the scenario's)")
+      ->check(kNotNegative);
   bool no_calibrate = false;
   loop->add_flag("--no-calibrate", no_calibrate, "Skip step 1 (start from the scenario as it is)");
-  loop->add_flag("--resume", lopt.resume,
-                 "Take the runs a stopped loop kept in OUT/kept_runs instead of running them again: it goes on "
-                 "where it stopped and ends with the same report");
+  loop->add_flag(
+      "--resume", lopt.resume,
+      "Take the runs a stopped loop kept in OUT/kept_runs instead of running them again: it goes on "
+      "where it stopped and ends with the same report");
 
   auto* analyze_cmd = app.add_subcommand(
-      "analyze", "Measure kept runs again with the current definitions: one CSV row per run folder or series.csv");
+      "analyze",
+      "Measure kept runs again with the current definitions: one CSV row per run folder or series.csv");
   std::vector<std::string> analyze_paths;
-  analyze_cmd->add_option("runs", analyze_paths, "Run folders (with series.csv) or series.csv files")->required();
+  analyze_cmd->add_option("runs", analyze_paths, "Run folders (with series.csv) or series.csv files")
+      ->required();
 
   auto* keys = app.add_subcommand("keys", "Print every scenario key (Markdown)");
   auto* list = app.add_subcommand("scenarios", "List the built-in scenarios");
@@ -252,20 +290,26 @@ int main(int argc, char** argv) {
       }
       print_report(r);
       if (!r.failure.empty()) {
-        std::fprintf(stderr, "bpm2d: error: %s\nthe test up to its last good sample is in %s (summary.json "
-                     "\"complete\": false)\n", r.failure.c_str(), r.out_dir.string().c_str());
+        std::fprintf(stderr,
+                     "bpm2d: error: %s\nthe test up to its last good sample is in %s (summary.json "
+                     "\"complete\": false)\n",
+                     r.failure.c_str(), r.out_dir.string().c_str());
         return kTestFailed;
       }
       if (r.interrupt_signal != 0) {
-        std::fprintf(stderr, "bpm2d: interrupted by %s: the test so far is in %s (summary.json \"complete\": "
+        std::fprintf(stderr,
+                     "bpm2d: interrupted by %s: the test so far is in %s (summary.json \"complete\": "
                      "false, PARTIAL says where it stopped).\n%s",
-                     signal_name(r.interrupt_signal).c_str(), r.out_dir.string().c_str(), r.resume_hint.c_str());
+                     signal_name(r.interrupt_signal).c_str(), r.out_dir.string().c_str(),
+                     r.resume_hint.c_str());
         return interrupted_exit_status(r.interrupt_signal);
       }
       if (!r.figure_note.empty()) {
         // The results are complete; a figure the user asked for is not, and a script must see it.
-        std::fprintf(stderr, "bpm2d: error: figure not drawn: %s (the results are written; --no-figures "
-                     "skips the figures)\n", r.figure_note.c_str());
+        std::fprintf(stderr,
+                     "bpm2d: error: figure not drawn: %s (the results are written; --no-figures "
+                     "skips the figures)\n",
+                     r.figure_note.c_str());
         return kFigureFailed;
       }
     } else if (*bench) {
@@ -281,7 +325,8 @@ int main(int argc, char** argv) {
       StudySpec spec = load_study(study_file);
       if (study_seeds > 0) spec.seeds = study_seeds;
       install_interrupt_handlers();  // Ctrl-C keeps the finished runs (study.h: resume)
-      const auto dir = study_replot ? replot_study(spec, study_out) : run_study(spec, study_out, true, study_resume);
+      const auto dir =
+          study_replot ? replot_study(spec, study_out) : run_study(spec, study_out, true, study_resume);
       std::printf("study %s: %zu runs%s, results in %s\n", spec.name.c_str(),
                   spec.x_values.size() * std::max<std::size_t>(1, spec.series_values.size()) *
                       static_cast<std::size_t>(spec.seeds),
@@ -289,14 +334,15 @@ int main(int argc, char** argv) {
     } else if (*calibrate) {
       CalibrationSpec spec = load_calibration(calib_file);
       spec.resume = calib_resume;
-      const std::filesystem::path dir =
-          calib_out.empty() ? std::filesystem::path("captures") / spec.name : std::filesystem::path(calib_out);
+      const std::filesystem::path dir = calib_out.empty() ? std::filesystem::path("captures") / spec.name
+                                                          : std::filesystem::path(calib_out);
       const CalibrationResult r = run_calibration(spec, dir);
       std::printf("calibration %s: %s after %d runs (%d taken from the kept runs); results in %s\n",
-                  spec.name.c_str(), r.reached ? "every target reached" : "NOT every target reached", r.runs, r.taken,
-                  dir.string().c_str());
+                  spec.name.c_str(), r.reached ? "every target reached" : "NOT every target reached", r.runs,
+                  r.taken, dir.string().c_str());
       for (const auto& k : r.unreached)
-        std::printf("  not reached: %s (got %.4g, target %.4g)\n", k.c_str(), r.achieved.at(k), spec.targets.at(k));
+        std::printf("  not reached: %s (got %.4g, target %.4g)\n", k.c_str(), r.achieved.at(k),
+                    spec.targets.at(k));
       return r.reached ? 0 : 3;
     } else if (*compare) {
       const LoopReport r = run_compare(copt);
@@ -304,12 +350,14 @@ int main(int argc, char** argv) {
       for (const auto& n : r.notes) std::printf("note: %s\n", n.c_str());
       std::printf("error %.2f %% (axial %.2f, lateral %.2f), peak error %+.2f %%\n", r.error_before_pct,
                   r.error.axial_rms_pct, r.error.lateral_rms_pct, r.peak_error_pct);
-      std::printf("measured regions: closure to %.2f MPa, crack initiation %.2f, crack damage %.2f, peak %.2f\n",
-                  r.regions.closure_stress / 1e6, r.regions.crack_initiation_stress / 1e6,
-                  r.regions.crack_damage_stress / 1e6, r.regions.peak_stress / 1e6);
+      std::printf(
+          "measured regions: closure to %.2f MPa, crack initiation %.2f, crack damage %.2f, peak %.2f\n",
+          r.regions.closure_stress / 1e6, r.regions.crack_initiation_stress / 1e6,
+          r.regions.crack_damage_stress / 1e6, r.regions.peak_stress / 1e6);
       std::printf("residual: %s, %s: %s\n", r.residual_region.c_str(), r.residual_component.c_str(),
                   r.residual_signature.c_str());
-      for (const auto& c : r.ranking) std::printf("  %-28s %.2f  %s\n", c.effect.c_str(), c.score, c.reason.c_str());
+      for (const auto& c : r.ranking)
+        std::printf("  %-28s %.2f  %s\n", c.effect.c_str(), c.score, c.reason.c_str());
     } else if (*loop) {
       lopt.calibrate = !no_calibrate;
       const nlohmann::json r = run_loop(lopt);
@@ -323,7 +371,9 @@ int main(int argc, char** argv) {
       };
       std::vector<Row> rows;
       for (const std::string& a : analyze_paths) {
-        const std::filesystem::path p = std::filesystem::is_directory(a) ? std::filesystem::path(a) / "series.csv" : std::filesystem::path(a);
+        const std::filesystem::path p = std::filesystem::is_directory(a)
+                                            ? std::filesystem::path(a) / "series.csv"
+                                            : std::filesystem::path(a);
         const std::vector<Sample> s = read_series_csv(p);
         Row r{analyze(s)};
         r.spread = crack_damage_spread(s, r.m);
@@ -335,12 +385,13 @@ int main(int argc, char** argv) {
         }
         rows.push_back(r);
       }
-      std::printf("run,peak_strength_MPa,youngs_modulus_GPa,poisson_ratio,crack_initiation_over_peak,"
-                  "crack_damage_over_peak,crack_damage_two_segment_over_peak,crack_damage_volumetric_over_peak,"
-                  "first_bend_over_peak,second_bend_over_peak,first_bend_rise_z,"
-                  "crack_damage_estimator_low_over_peak,crack_damage_estimator_high_over_peak,"
-                  "four_segment_first_bend_over_peak,crack_count_dispersion,crack_damage_single_onset,"
-                  "crack_damage_onset_over_peak\n");
+      std::printf(
+          "run,peak_strength_MPa,youngs_modulus_GPa,poisson_ratio,crack_initiation_over_peak,"
+          "crack_damage_over_peak,crack_damage_two_segment_over_peak,crack_damage_volumetric_over_peak,"
+          "first_bend_over_peak,second_bend_over_peak,first_bend_rise_z,"
+          "crack_damage_estimator_low_over_peak,crack_damage_estimator_high_over_peak,"
+          "four_segment_first_bend_over_peak,crack_count_dispersion,crack_damage_single_onset,"
+          "crack_damage_onset_over_peak\n");
       for (std::size_t i = 0; i < rows.size(); ++i) {
         const Metrics& m = rows[i].m;
         const CrackDamageSpread& c = rows[i].spread;
@@ -348,8 +399,8 @@ int main(int argc, char** argv) {
                     analyze_paths[i].c_str(), m.peak_stress / 1e6, m.youngs_modulus / 1e9, m.poisson_ratio,
                     m.over_peak(m.crack_initiation), m.over_peak(m.crack_damage),
                     m.over_peak(m.crack_damage_two_segment), m.over_peak(m.crack_damage_volumetric_2d),
-                    rows[i].first_bend, rows[i].second_bend, rows[i].rise_z, m.over_peak(c.low), m.over_peak(c.high),
-                    m.over_peak(c.stress[2][0]), c.dispersion, c.single_onset ? 1 : 0,
+                    rows[i].first_bend, rows[i].second_bend, rows[i].rise_z, m.over_peak(c.low),
+                    m.over_peak(c.high), m.over_peak(c.stress[2][0]), c.dispersion, c.single_onset ? 1 : 0,
                     c.single_onset ? m.over_peak(c.onset_stress) : std::nan(""));
       }
     } else if (*keys) {
@@ -358,9 +409,11 @@ int main(int argc, char** argv) {
       std::printf("| metric | unit | definition |\n|---|---|---|\n");
       for (const SummaryMetric& m : summary_metrics())
         std::printf("| `%.*s` | %.*s | %.*s |\n", static_cast<int>(m.name.size()), m.name.data(),
-                    static_cast<int>(m.unit.size()), m.unit.data(), static_cast<int>(m.what.size()), m.what.data());
+                    static_cast<int>(m.unit.size()), m.unit.data(), static_cast<int>(m.what.size()),
+                    m.what.data());
     } else if (*list) {
-      for (const auto& [name, text] : embedded_scenarios()) std::printf("%.*s\n", static_cast<int>(name.size()), name.data());
+      for (const auto& [name, text] : embedded_scenarios())
+        std::printf("%.*s\n", static_cast<int>(name.size()), name.data());
     }
   } catch (const Interrupted& e) {
     std::fprintf(stderr, "bpm2d: %s\n", e.what());

@@ -1,15 +1,15 @@
 #include "app/output.h"
 
+#include <unistd.h>
+
 #include <algorithm>
-#include <cmath>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-
-#include <unistd.h>
 
 #include "app/summary_metrics.h"
 #include "lab/format.h"
@@ -35,11 +35,11 @@ void check_output_folder(const std::filesystem::path& dir) {
   const fs::file_status st = fs::status(at, ec);
   if (!fs::is_directory(st)) {
     throw InputError(name + (at == abs ? " is a file, not a folder"
-                                               : ": '" + at.string() + "' on its path is a file, not a folder"));
+                                       : ": '" + at.string() + "' on its path is a file, not a folder"));
   }
   if (::access(at.c_str(), W_OK | X_OK) != 0) {
     throw InputError(name + ": " + (at == abs ? "it" : "'" + at.string() + "'") +
-                             " cannot be written into: " + std::strerror(errno));
+                     " cannot be written into: " + std::strerror(errno));
   }
 }
 
@@ -60,8 +60,7 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
   std::filesystem::rename(tmp, path);
 }
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 std::string series_csv(const PlatenTestResult& r) {
   std::ostringstream o;
@@ -72,9 +71,9 @@ std::string series_csv(const PlatenTestResult& r) {
   for (const Sample& s : r.series) {
     o << s.step << ',' << format_number("%.9g", s.time) << ',' << format_number("%.9g", s.axial_strain) << ','
       << format_number("%.9g", s.lateral_strain) << ',' << format_number("%.9g", s.volumetric_2d()) << ','
-      << format_number("%.9g", s.volumetric_eq5()) << ',' << format_number("%.9g", s.axial_stress / 1e6) << ','
-      << format_number("%.9g", s.platen_force) << ',' << s.cracks_tension << ',' << s.cracks_shear << ','
-      << s.cracks() << '\n';
+      << format_number("%.9g", s.volumetric_eq5()) << ',' << format_number("%.9g", s.axial_stress / 1e6)
+      << ',' << format_number("%.9g", s.platen_force) << ',' << s.cracks_tension << ',' << s.cracks_shear
+      << ',' << s.cracks() << '\n';
   }
   return o.str();
 }
@@ -82,7 +81,8 @@ std::string series_csv(const PlatenTestResult& r) {
 std::vector<Sample> read_series_csv(const std::filesystem::path& path) {
   const Table t = read_table(path);
   if (t.header.size() != 11 || t.header[0] != "step")
-    throw std::runtime_error(path.string() + ":" + std::to_string(t.header_line) + ": expected the series.csv header");
+    throw std::runtime_error(path.string() + ":" + std::to_string(t.header_line) +
+                             ": expected the series.csv header");
   std::vector<Sample> out;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     const auto& f = t.rows[r];
@@ -119,9 +119,10 @@ std::string cracks_csv(const World& w, const PlatenTestResult& r) {
     while (sample != r.series.end() && sample->step <= step) ++sample;
     const Sample* at = sample != r.series.end() ? &*sample : (r.series.empty() ? nullptr : &r.series.back());
     o << step << ',' << format_number("%.9g", c.time - r.start_time) << ','
-      << format_number("%.9g", at ? at->axial_strain : 0.0) << ',' << format_number("%.9g", at ? at->axial_stress / 1e6 : 0.0)
-      << ',' << format_number("%.6f", c.position.x() * 1e3) << ',' << format_number("%.6f", c.position.y() * 1e3) << ','
-      << format_number("%.6f", c.normal.x()) << ',' << format_number("%.6f", c.normal.y()) << ','
+      << format_number("%.9g", at ? at->axial_strain : 0.0) << ','
+      << format_number("%.9g", at ? at->axial_stress / 1e6 : 0.0) << ','
+      << format_number("%.6f", c.position.x() * 1e3) << ',' << format_number("%.6f", c.position.y() * 1e3)
+      << ',' << format_number("%.6f", c.normal.x()) << ',' << format_number("%.6f", c.normal.y()) << ','
       << format_number("%.6f", c.length * 1e3) << ',' << to_string(c.mode) << ',' << to_string(c.kind) << ','
       << c.a << ',' << c.b << '\n';
   }
@@ -158,7 +159,8 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   j["crack_initiation_over_peak"] = m.over_peak(m.crack_initiation);
   j["crack_damage_over_peak"] = m.over_peak(m.crack_damage);
   j["crack_damage_two_segment_over_peak"] = m.over_peak(m.crack_damage_two_segment);
-  // How much the crack-damage reading owes to its estimator (lab/metrics.h, src/lab/README.md, "Crack damage").
+  // How much the crack-damage reading owes to its estimator (lab/metrics.h, src/lab/README.md, "Crack
+  // damage").
   const CrackDamageSpread spread = crack_damage_spread(r.series, m);
   j["crack_damage_estimator_range_MPa"] = {spread.low / 1e6, spread.high / 1e6};
   j["crack_damage_estimator_range_over_peak"] = {m.over_peak(spread.low), m.over_peak(spread.high)};
@@ -181,7 +183,8 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
         {"onsets_MPa", onsets},
         {"dispersion", spread.dispersion},
         {"before_onset_rise_z", spread.before_onset_rise_z},
-        {"onset_MPa", spread.single_onset ? nlohmann::json(spread.onset_stress / 1e6) : nlohmann::json(nullptr)}};
+        {"onset_MPa",
+         spread.single_onset ? nlohmann::json(spread.onset_stress / 1e6) : nlohmann::json(nullptr)}};
   }
   j["cracks_at_peak"] = m.cracks_at_peak;
   j["cracks_tension"] = m.cracks_tension;
@@ -189,10 +192,11 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   j["post_peak_drop_seen"] = m.has_peak;
   if (r.kind == TestKind::Brazilian) {
     j["tensile_strength_MPa"] = r.tensile_strength / 1e6;
-    j["brazilian_split"] = {{"cracks_after_peak", r.split.cracks},
-                            {"band_fraction", r.split.band_fraction},
-                            {"band_cracks_by_third", {r.split.band_bottom, r.split.band_centre, r.split.band_top}},
-                            {"through_centre", r.split.through_centre}};
+    j["brazilian_split"] = {
+        {"cracks_after_peak", r.split.cracks},
+        {"band_fraction", r.split.band_fraction},
+        {"band_cracks_by_third", {r.split.band_bottom, r.split.band_centre, r.split.band_top}},
+        {"through_centre", r.split.through_centre}};
   }
   j["clumped_fraction"] = w.clumped_fraction();
   j["clumps"] = w.clumps.size();
@@ -217,19 +221,24 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
       {"crack_damage_volumetric_eq5_MPa", summary_metric_what("crack_damage_volumetric_eq5_MPa")},
       {"tensile_strength_MPa", summary_metric_what("tensile_strength_MPa")},
       {"kinetic_over_strain_energy_max",
-       "largest kinetic / strain energy at every tenth sample from 10 % of the peak stress to the peak (kinetic "
+       "largest kinetic / strain energy at every tenth sample from 10 % of the peak stress to the peak "
+       "(kinetic "
        "energy with the mass and body scaling of the equations of motion)"},
       {"quasi_static", "kinetic_over_strain_energy_max at most 0.01 (a chosen bound)"},
       {"crack_damage_estimator_range_MPa",
-       "lowest and highest crack damage over the estimators (first bends of the two-, three- and four-segment "
+       "lowest and highest crack damage over the estimators (first bends of the two-, three- and "
+       "four-segment "
        "fits) on every 1st, 2nd and 4th sample, crack_damage_MPa included"},
       {"crack_damage_single_onset", summary_metric_what("crack_damage_single_onset")},
-      {"crack_damage_spread", "each estimator at each sampling (null: no fit), the counts' dispersion (variance / "
-                              "mean), and the single onset's stress (null: none)"}};
+      {"crack_damage_spread",
+       "each estimator at each sampling (null: no fit), the counts' dispersion (variance / "
+       "mean), and the single onset's stress (null: none)"}};
   if (r.kind == TestKind::Brazilian)
     j["definitions"]["brazilian_split"] =
-        "the cracks after the peak sample; the fraction of them within D/6 of the loaded diameter (the band); the "
-        "band's cracks in the bottom, middle and top thirds of that diameter; through_centre: at least half in the "
+        "the cracks after the peak sample; the fraction of them within D/6 of the loaded diameter (the "
+        "band); the "
+        "band's cracks in the bottom, middle and top thirds of that diameter; through_centre: at least half "
+        "in the "
         "band and each third holding one";
   // A value no elastic solid can have is named here rather than left to pass for a result (the
   // key is absent when there is none). A number that is not finite is written as null by JSON.

@@ -1,5 +1,9 @@
 #include "app/plot.h"
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -9,10 +13,6 @@
 #include <sstream>
 #include <stdexcept>
 #include <vector>
-
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 extern char** environ;
 
@@ -35,8 +35,9 @@ void add_crack_kinds(const CrackLog& log, KindCounts& counts) {
         parse_number(f[3], stress))
       kind = f[10] == "matrix" ? 0 : f[10] == "clump_interface" ? 1 : f[10] == "joint" ? 2 : -1;
     if (kind < 0)
-      throw std::runtime_error(log.cracks_csv.string() + ":" + std::to_string(t.lines[r]) +
-                               ": expected a crack row (13 columns, type tension|shear, kind matrix|clump_interface|joint)");
+      throw std::runtime_error(
+          log.cracks_csv.string() + ":" + std::to_string(t.lines[r]) +
+          ": expected a crack row (13 columns, type tension|shear, kind matrix|clump_interface|joint)");
     // A crack is before the peak when a sample up to the peak's counts it; the file's strains have
     // 9 digits.
     if (strain > log.peak_strain * (1.0 + 1e-8)) continue;
@@ -51,7 +52,7 @@ bool plot_crack_kinds(const std::vector<CrackLog>& logs, const std::filesystem::
                       const std::filesystem::path& png, const std::string& title, std::string& why_not) {
   KindCounts counts{};
   for (const CrackLog& log : logs) add_crack_kinds(log, counts);
-  static const char* kColumns[6] = {"matrix_tension", "matrix_shear", "interface_tension",
+  static const char* kColumns[6] = {"matrix_tension",  "matrix_shear",  "interface_tension",
                                     "interface_shear", "joint_tension", "joint_shear"};
   const std::string runs = logs.size() == 1 ? "1 run" : std::to_string(logs.size()) + " runs summed";
   std::ostringstream c;
@@ -76,7 +77,8 @@ bool plot_crack_kinds(const std::vector<CrackLog>& logs, const std::filesystem::
     << "set datafile separator ','\nset style data histograms\nset style histogram rowstacked\n"
     << "set style fill solid 0.85 border -1\nset boxwidth 0.8\nset key top left\nset grid ytics\n"
     << "set xlabel 'axial stress / peak (tenths)'\nset ylabel 'cracks'\n"
-    << "plot " << gp_quote(csv) << " every ::1 u 3:xtic(sprintf('%.1f-%.1f', $1, $2)) t 'matrix tension' lc rgb '#4daf4a', "
+    << "plot " << gp_quote(csv)
+    << " every ::1 u 3:xtic(sprintf('%.1f-%.1f', $1, $2)) t 'matrix tension' lc rgb '#4daf4a', "
     << "'' every ::1 u 4 t 'matrix shear' lc rgb '#a6d96a', "
     << "'' every ::1 u 5 t 'quartz-mica tension' lc rgb '#e41a1c', "
     << "'' every ::1 u 6 t 'quartz-mica shear' lc rgb '#fb9a99', "
@@ -139,7 +141,8 @@ bool run_gnuplot(const std::string& script, const std::filesystem::path& tmp_png
   ::close(out[1]);
   std::string log;
   char buf[256];
-  for (ssize_t got; (got = ::read(out[0], buf, sizeof buf)) > 0;) log.append(buf, static_cast<std::size_t>(got));
+  for (ssize_t got; (got = ::read(out[0], buf, sizeof buf)) > 0;)
+    log.append(buf, static_cast<std::size_t>(got));
   ::close(out[0]);
   int status = 0;
   const bool ran = spawned == 0 && ::waitpid(pid, &status, 0) == pid;
@@ -154,15 +157,15 @@ bool run_gnuplot(const std::string& script, const std::filesystem::path& tmp_png
   return true;
 }
 
-bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& r,
-                      const std::string& title, std::string& why_not) {
+bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& r, const std::string& title,
+                      std::string& why_not) {
   const std::filesystem::path tmp = png.string() + ".tmp.png";
   const std::filesystem::path data = png.string() + ".dat";
   {
     std::ostringstream d;
     for (const Sample& s : r.series)
-      d << s.axial_strain * 100 << ' ' << s.lateral_strain * 100 << ' ' << s.volumetric_2d() * 100
-        << ' ' << s.volumetric_eq5() * 100 << ' ' << s.axial_stress / 1e6 << ' ' << s.cracks() << ' '
+      d << s.axial_strain * 100 << ' ' << s.lateral_strain * 100 << ' ' << s.volumetric_2d() * 100 << ' '
+        << s.volumetric_eq5() * 100 << ' ' << s.axial_stress / 1e6 << ' ' << s.cracks() << ' '
         << s.cracks_tension << ' ' << s.cracks_shear << '\n';
     write_file_atomic(data, d.str());
   }
@@ -189,9 +192,9 @@ bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& 
       << "plot " << gp_quote(data) << " u 1:5 w l lw 2 lc rgb '#000000' t 'indirect tensile stress'\n";
   }
   g << "set title sprintf('crack initiation %.1f MPa (%.0f %% of peak), crack damage %.1f MPa (%.0f %%;"
-    << " two-segment hinge %.0f %%)', " << m.crack_initiation / 1e6 << ", " << 100 * m.over_peak(m.crack_initiation)
-    << ", " << m.crack_damage / 1e6 << ", " << 100 * m.over_peak(m.crack_damage) << ", "
-    << 100 * m.over_peak(m.crack_damage_two_segment) << ")\n"
+    << " two-segment hinge %.0f %%)', " << m.crack_initiation / 1e6 << ", "
+    << 100 * m.over_peak(m.crack_initiation) << ", " << m.crack_damage / 1e6 << ", "
+    << 100 * m.over_peak(m.crack_damage) << ", " << 100 * m.over_peak(m.crack_damage_two_segment) << ")\n"
     << "set xlabel 'axial strain (%)'\nset ylabel 'axial stress (MPa)'\nset y2label 'cracks'\n"
     << "set y2tics\nset ytics nomirror\nset key top left\n"
     << "plot " << gp_quote(data) << " u 1:5 w l lw 2 lc rgb '#000000' t 'axial stress', "

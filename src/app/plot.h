@@ -14,8 +14,8 @@ namespace bpm2d {
 
 /// Writes a PNG atomically. Returns false (with a reason) when gnuplot is missing or fails; the run
 /// itself does not fail for a figure.
-bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& r,
-                      const std::string& title, std::string& why_not);
+bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& r, const std::string& title,
+                      std::string& why_not);
 
 /// A run's crack log (its cracks.csv) with the peak it is measured against.
 struct CrackLog {

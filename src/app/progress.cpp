@@ -1,8 +1,8 @@
 #include "app/progress.h"
 
-#include <cstdio>
-
 #include <unistd.h>
+
+#include <cstdio>
 
 namespace bpm2d {
 

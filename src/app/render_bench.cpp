@@ -63,10 +63,11 @@ int run_render_bench(const RenderBenchOptions& opt) {
   video.close();
   const double close_s = since(t0);
   const double n = opt.frames;
-  std::printf("render bench: %zu particles, %zu links, %zu cracks, %dx%d, all layers, %d frames "
-              "(genesis %.1f s, renderer setup %.2f s, encoder %s)\n",
-              snap.particles.size(), links, snap.cracks.size(), opt.width, opt.height, opt.frames, genesis_s,
-              setup_s, video.encoder_name().c_str());
+  std::printf(
+      "render bench: %zu particles, %zu links, %zu cracks, %dx%d, all layers, %d frames "
+      "(genesis %.1f s, renderer setup %.2f s, encoder %s)\n",
+      snap.particles.size(), links, snap.cracks.size(), opt.width, opt.height, opt.frames, genesis_s, setup_s,
+      video.encoder_name().c_str());
   std::printf("%-28s %10s\n", "per frame", "ms");
   std::printf("%-28s %10.1f\n", "make_snapshot", 1e3 * snap_s / n);
   std::printf("%-28s %10.1f\n", "render (all layers)", 1e3 * render_s / n);

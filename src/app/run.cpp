@@ -41,9 +41,10 @@ Scenario resolve_scenario(const std::string& arg) {
 
 GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& progress,
                              const GenesisCheckpoint& checkpoint, const GenesisCursor* from) {
-  GenesisReport rep = from ? resume_specimen(world, s.specimen, pair_rules(s), s.solver, s.seed, *from, progress, checkpoint)
-                           : generate_specimen(world, s.specimen, pair_rules(s), s.solver, s.wall, s.seed, progress,
-                                               checkpoint);
+  GenesisReport rep =
+      from ? resume_specimen(world, s.specimen, pair_rules(s), s.solver, s.seed, *from, progress, checkpoint)
+           : generate_specimen(world, s.specimen, pair_rules(s), s.solver, s.wall, s.seed, progress,
+                               checkpoint);
   finish_specimen(world, s.specimen, s.flaws, s.flat_joint, s.seed, progress, rep);
   return rep;
 }
@@ -82,7 +83,8 @@ namespace {
 
 bool timeline_writes_files(const Scenario& s) {
   for (const TimelineEvent& ev : s.timeline)
-    if (ev.action == ActionKind::Capture || ev.action == ActionKind::VideoStart || ev.action == ActionKind::Vtk)
+    if (ev.action == ActionKind::Capture || ev.action == ActionKind::VideoStart ||
+        ev.action == ActionKind::Vtk)
       return true;
   return false;
 }
@@ -96,8 +98,9 @@ bool has_retrospective(const Scenario& s) {
 bool same_series(const std::vector<Sample>& a, const std::vector<Sample>& b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (a[i].step != b[i].step || a[i].axial_strain != b[i].axial_strain || a[i].axial_stress != b[i].axial_stress ||
-        a[i].lateral_strain != b[i].lateral_strain || a[i].cracks() != b[i].cracks())
+    if (a[i].step != b[i].step || a[i].axial_strain != b[i].axial_strain ||
+        a[i].axial_stress != b[i].axial_stress || a[i].lateral_strain != b[i].lateral_strain ||
+        a[i].cracks() != b[i].cracks())
       return false;
   return true;
 }
@@ -127,8 +130,8 @@ nlohmann::json run_summary(const World& world, const Scenario& s, const GenesisR
           m.over_peak(m.crack_initiation), "crack_initiation_over_peak");
   compare("laboratory_crack_damage_over_peak", ref.lab_crack_damage_over_peak,
           m.over_peak(m.crack_damage_volumetric_2d), "volumetric_reversal_over_peak");
-  compare("paper_crack_initiation_over_peak", ref.paper_crack_initiation_over_peak, m.over_peak(m.crack_initiation),
-          "crack_initiation_over_peak");
+  compare("paper_crack_initiation_over_peak", ref.paper_crack_initiation_over_peak,
+          m.over_peak(m.crack_initiation), "crack_initiation_over_peak");
   compare("paper_crack_damage_over_peak", ref.paper_crack_damage_over_peak, m.over_peak(m.crack_damage),
           "crack_damage_over_peak");
   if (!compared.empty()) summary["compared_with_reference"] = compared;
@@ -170,8 +173,8 @@ void write_run_files(const std::filesystem::path& dir, const World& world, const
 
 namespace {
 // The result files of a run under fixed names (the timeline's captures are listed in outputs.txt).
-constexpr const char* kRunFiles[] = {"series.csv",  "cracks.csv",      "scenario.toml",   "summary.json",
-                                     "timing.json", "curves.png",      "crack_kinds.csv", "crack_kinds.png",
+constexpr const char* kRunFiles[] = {"series.csv",  "cracks.csv",       "scenario.toml",   "summary.json",
+                                     "timing.json", "curves.png",       "crack_kinds.csv", "crack_kinds.png",
                                      "live.png",    "checkpoint.bpm2d", "outputs.txt"};
 
 /// A name a run's writers leave behind when they are killed mid-write: "x.tmp" or "x.tmp.<pid>".
@@ -198,11 +201,13 @@ void prepare_run_folder(const std::filesystem::path& dir, const std::string& sta
     }
   }
   for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.is_regular_file() && is_temporary_name(entry.path().filename().string())) old.push_back(entry.path());
+    if (entry.is_regular_file() && is_temporary_name(entry.path().filename().string()))
+      old.push_back(entry.path());
   std::error_code ec;
   for (const auto& f : old) {
     fs::remove(f, ec);
-    if (ec) throw std::runtime_error("cannot remove the previous run's '" + f.string() + "': " + ec.message());
+    if (ec)
+      throw std::runtime_error("cannot remove the previous run's '" + f.string() + "': " + ec.message());
   }
   write_file_atomic(dir / "PARTIAL", started);
 }
@@ -247,8 +252,8 @@ namespace {
 struct RunRecord {
   GenesisReport genesis;
   double genesis_seconds = 0.0;
-  bool resolved_known = false;          ///< the retrospective triggers' first pass has run
-  std::vector<std::int64_t> resolved;   ///< its steps per timeline event
+  bool resolved_known = false;         ///< the retrospective triggers' first pass has run
+  std::vector<std::int64_t> resolved;  ///< its steps per timeline event
   double first_pass_seconds = 0.0;
   bool figures = true, captures = true;  ///< the first command's choice; resume keeps it
   /// A checkpoint inside genesis: where it stands (`genesis` then holds its steps so far).
@@ -259,12 +264,22 @@ struct RunRecord {
 nlohmann::json record_json(const RunRecord& r) {
   const GenesisReport& g = r.genesis;
   return {{"genesis",
-           {{"particles", g.particles}, {"bonds", g.bonds}, {"floaters", g.floaters},
-            {"loose_removed", g.loose_removed}, {"isotropic_stress", g.isotropic_stress}, {"porosity", g.porosity},
-            {"steps_expansion", g.steps_expansion}, {"steps_isotropic", g.steps_isotropic},
-            {"steps_relaxation", g.steps_relaxation}, {"relaxation_breaks", g.relaxation_breaks},
-            {"clumped_fraction", g.clumped_fraction}, {"clumps", g.clumps}, {"joint_planes", g.joint_planes},
-            {"open_flaws", g.open_flaws}, {"damaged_flaws", g.damaged_flaws}, {"mean_aperture", g.mean_aperture},
+           {{"particles", g.particles},
+            {"bonds", g.bonds},
+            {"floaters", g.floaters},
+            {"loose_removed", g.loose_removed},
+            {"isotropic_stress", g.isotropic_stress},
+            {"porosity", g.porosity},
+            {"steps_expansion", g.steps_expansion},
+            {"steps_isotropic", g.steps_isotropic},
+            {"steps_relaxation", g.steps_relaxation},
+            {"relaxation_breaks", g.relaxation_breaks},
+            {"clumped_fraction", g.clumped_fraction},
+            {"clumps", g.clumps},
+            {"joint_planes", g.joint_planes},
+            {"open_flaws", g.open_flaws},
+            {"damaged_flaws", g.damaged_flaws},
+            {"mean_aperture", g.mean_aperture},
             {"flat_joints", g.flat_joints}}},
           {"genesis_seconds", r.genesis_seconds},
           {"resolved_known", r.resolved_known},
@@ -286,7 +301,8 @@ RunRecord parse_record(const std::string& text, const std::string& where) {
     g.at("loose_removed").get_to(o.loose_removed), g.at("isotropic_stress").get_to(o.isotropic_stress);
     g.at("porosity").get_to(o.porosity), g.at("steps_expansion").get_to(o.steps_expansion);
     g.at("steps_isotropic").get_to(o.steps_isotropic), g.at("steps_relaxation").get_to(o.steps_relaxation);
-    g.at("relaxation_breaks").get_to(o.relaxation_breaks), g.at("clumped_fraction").get_to(o.clumped_fraction);
+    g.at("relaxation_breaks").get_to(o.relaxation_breaks),
+        g.at("clumped_fraction").get_to(o.clumped_fraction);
     g.at("clumps").get_to(o.clumps), g.at("joint_planes").get_to(o.joint_planes);
     g.at("open_flaws").get_to(o.open_flaws), g.at("damaged_flaws").get_to(o.damaged_flaws);
     g.at("mean_aperture").get_to(o.mean_aperture), g.at("flat_joints").get_to(o.flat_joints);
@@ -337,17 +353,18 @@ GenesisReport run_genesis(const Scenario& s, const RunOptions& opt, World& world
     record.in_genesis = true;
     record.cursor = c;
     std::filesystem::create_directories(rep.out_dir);
-    write_checkpoint_file(checkpoint_path(rep.out_dir),
-                          {build_id(), scenario_to_toml(s), serialize_world(w), std::string(), record_json(record).dump()});
+    write_checkpoint_file(checkpoint_path(rep.out_dir), {build_id(), scenario_to_toml(s), serialize_world(w),
+                                                         std::string(), record_json(record).dump()});
     last_save = std::chrono::steady_clock::now();
     saved = true;
   };
   GenesisReport g = build_specimen(
       world, s,
       [&](std::string_view stage, double f) {
-        throw_if_interrupted(saved ? "during genesis: the results in the folder are the previous run's; `" + hint +
-                                         "` goes on from the genesis checkpoint"
-                                   : std::string("during genesis: nothing was written, the output folder is as it was"));
+        throw_if_interrupted(
+            saved ? "during genesis: the results in the folder are the previous run's; `" + hint +
+                        "` goes on from the genesis checkpoint"
+                  : std::string("during genesis: nothing was written, the output folder is as it was"));
         std::snprintf(buf, sizeof buf, "%s: genesis %3.0f%% (%.*s)", s.name.c_str(), 100 * f,
                       static_cast<int>(stage.size()), stage.data());
         line.update(buf);
@@ -431,18 +448,18 @@ void warn_about(const nlohmann::json& summary) {
 
 /// timing.json: the wall times of this process (a resumed run's since its resume) and the step cost.
 nlohmann::json timing_json(const RunReport& rep, std::size_t particles, bool resumed) {
-  nlohmann::json timing = {{"build_id", build_id()},
-                           {"genesis_seconds", rep.genesis_seconds},
-                           {"test_seconds", rep.test_seconds},
-                           {"first_pass_seconds", rep.first_pass_seconds},
-                           {"render_thread_busy_seconds", rep.render_seconds},
-                           {"particles", particles},
-                           {"test_steps", rep.test.steps},
-                           {"ns_per_particle_step",
-                            rep.test.steps > 0 ? 1e9 * rep.test_seconds /
-                                                     (static_cast<double>(rep.test.steps) *
-                                                      static_cast<double>(particles))
-                                               : 0.0}};
+  nlohmann::json timing = {
+      {"build_id", build_id()},
+      {"genesis_seconds", rep.genesis_seconds},
+      {"test_seconds", rep.test_seconds},
+      {"first_pass_seconds", rep.first_pass_seconds},
+      {"render_thread_busy_seconds", rep.render_seconds},
+      {"particles", particles},
+      {"test_steps", rep.test.steps},
+      {"ns_per_particle_step",
+       rep.test.steps > 0
+           ? 1e9 * rep.test_seconds / (static_cast<double>(rep.test.steps) * static_cast<double>(particles))
+           : 0.0}};
   if (resumed) {
     // The times are this process's only: the run before the checkpoint is not counted.
     timing["resumed_from_step"] = rep.resumed_from_step;
@@ -481,7 +498,8 @@ std::string partial_note(const Scenario& s, const RunReport& rep, const std::str
                   100 * last.axial_strain);
     return "bpm2d run " + s.name + ": " + buf +
            ".\nseries.csv, cracks.csv and summary.json hold the test up to that step (summary.json: "
-           "\"complete\": false); the figures and captures show it so far.\n" + resume_line;
+           "\"complete\": false); the figures and captures show it so far.\n" +
+           resume_line;
   }
   return {};
 }
@@ -501,8 +519,8 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
   const auto save = [&](const PlatenTestState& state) {
     if (!checkpoints) return;
     write_checkpoint_file(checkpoint_path(rep.out_dir),
-                          {build_id(), scenario_to_toml(s), serialize_world(world), serialize_platen_test(state),
-                           record_json(record).dump()});
+                          {build_id(), scenario_to_toml(s), serialize_world(world),
+                           serialize_platen_test(state), record_json(record).dump()});
     saved_note = state.res.series.empty() ? std::string("its start")
                                           : "step " + std::to_string(state.res.series.back().step);
   };
@@ -512,10 +530,10 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
   double peak = 0.0;
   const auto progress = [&](const char* pass, const Sample& smp) {
     peak = std::max(peak, smp.axial_stress);
-    std::snprintf(buf, sizeof buf,
-                  "%s: %sstep %lld  strain %.4f%%  stress %.2f MPa (peak %.2f)  cracks %lld  %.0f s",
-                  s.name.c_str(), pass, static_cast<long long>(smp.step), 100 * smp.axial_strain,
-                  smp.axial_stress / 1e6, peak / 1e6, static_cast<long long>(smp.cracks()), seconds_since(t0));
+    std::snprintf(
+        buf, sizeof buf, "%s: %sstep %lld  strain %.4f%%  stress %.2f MPa (peak %.2f)  cracks %lld  %.0f s",
+        s.name.c_str(), pass, static_cast<long long>(smp.step), 100 * smp.axial_strain,
+        smp.axial_stress / 1e6, peak / 1e6, static_cast<long long>(smp.cracks()), seconds_since(t0));
     line.update(buf);
   };
 
@@ -600,8 +618,9 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
   line.finish();
   if (rep.passes == 2 && !resumed && rep.interrupt_signal == 0 && rep.failure.empty() &&
       !same_series(first_series, rep.test.series))
-    throw std::runtime_error("the two passes of the timeline gave different tests (they must be identical: "
-                             "the simulation is deterministic); the retrospective captures would be wrong");
+    throw std::runtime_error(
+        "the two passes of the timeline gave different tests (they must be identical: "
+        "the simulation is deterministic); the retrospective captures would be wrong");
 
   nlohmann::json summary =
       run_summary(world, s, rep.genesis, rep.test, rep.interrupt_signal == 0 && rep.failure.empty());
@@ -638,9 +657,10 @@ RunReport resume_run(const std::filesystem::path& dir, const RunOptions& opt, in
     const bool finished = fs::exists(dir / "summary.json") && !fs::exists(dir / "PARTIAL");
     throw std::runtime_error(
         finished ? "the run in '" + dir.string() + "' is complete (no PARTIAL marker): nothing to resume"
-                 : "'" + dir.string() + "' has no checkpoint.bpm2d: the run stopped before its test began (an "
-                   "interrupt during genesis writes nothing), or it ran without checkpoints; run its "
-                   "scenario again");
+                 : "'" + dir.string() +
+                       "' has no checkpoint.bpm2d: the run stopped before its test began (an "
+                       "interrupt during genesis writes nothing), or it ran without checkpoints; run its "
+                       "scenario again");
   }
   CheckpointContents c = read_checkpoint_file(file);
   const std::string here = build_id();
@@ -672,7 +692,8 @@ RunReport resume_run(const std::filesystem::path& dir, const RunOptions& opt, in
   PlatenTestState st = deserialize_platen_test(c.test);
   // What a writer killed mid-write left behind; the finished files of the first part stay.
   for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.is_regular_file() && is_temporary_name(entry.path().filename().string())) fs::remove(entry.path());
+    if (entry.is_regular_file() && is_temporary_name(entry.path().filename().string()))
+      fs::remove(entry.path());
   RunReport rep;
   rep.out_dir = dir;
   rep.genesis = record.genesis;
@@ -682,6 +703,5 @@ RunReport resume_run(const std::filesystem::path& dir, const RunOptions& opt, in
                                          std::to_string(rep.resumed_from_step) + " and not finished\n");
   return continue_run(s, opt, world, std::move(st), record, true, std::move(rep));
 }
-
 
 }  // namespace bpm2d

@@ -4,13 +4,12 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "app/scenario.h"
 #include "core/genesis.h"
@@ -51,9 +50,9 @@ struct RunReport {
   std::string figure_note;  ///< empty when the figure was written
   int passes = 1;           ///< 2 when a retrospective trigger needed a first pass (timeline_runner.h)
   double first_pass_seconds = 0.0;
-  double render_seconds = 0.0;  ///< render thread busy time (rendering, encoding, writing)
-  std::vector<std::string> captures;           ///< files the timeline wrote, relative to out_dir
-  std::map<std::string, int> video_frames;     ///< per video file
+  double render_seconds = 0.0;              ///< render thread busy time (rendering, encoding, writing)
+  std::vector<std::string> captures;        ///< files the timeline wrote, relative to out_dir
+  std::map<std::string, int> video_frames;  ///< per video file
   /// The signal that ended the test early (interrupt.h), 0 when it ran to its stop.
   int interrupt_signal = 0;
   /// Why the test could not go on (lab/platen_test.h TestFailed: a blow-up, the platens past each

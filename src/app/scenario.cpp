@@ -23,7 +23,6 @@ constexpr double kMinSizeOverRmax = 10.0;    ///< a specimen at least 10 particl
 constexpr double kMaxParticles = 2'000'000;  ///< beyond this a run is a mistake, not a study
 constexpr double kMinParticles = 20;
 
-
 /// The place of the first of `keys` that the file gave (a cross-field error names that line).
 SourcePlace first_given(const ScenarioKeysRead& r, std::initializer_list<const char*> keys) {
   for (const char* k : keys) {
@@ -58,8 +57,9 @@ void check_whole(ScenarioKeysRead& r) {
     r.issues.push_back({at, "key '" + std::string(d.key) + "'" + (is_given(r, d.key) ? "" : " (default)") +
                                 " must be at least " + format_number("%g", kMinSizeOverRmax) +
                                 " x Rmax = " + significant(kMinSizeOverRmax * rmax * 1e3) +
-                                " mm (Rmax = Rmin_mm x Rmax_over_Rmin = " + significant(g.rmin * 1e3) + " x " +
-                                significant(g.rmax_over_rmin) + "), got " + significant(d.value * 1e3)});
+                                " mm (Rmax = Rmin_mm x Rmax_over_Rmin = " + significant(g.rmin * 1e3) +
+                                " x " + significant(g.rmax_over_rmin) + "), got " +
+                                significant(d.value * 1e3)});
   }
 
   // Particle count: N = (1 - porosity) area / (pi E[R^2]), radii uniform in [Rmin, Rmax].
@@ -71,8 +71,9 @@ void check_whole(ScenarioKeysRead& r) {
     const SourcePlace at =
         first_given(r, {"specimen.Rmin_mm", disk ? "specimen.diameter_mm" : "specimen.width_mm",
                         "specimen.height_mm", "specimen.Rmax_over_Rmin", "specimen.porosity"});
-    const std::string size = disk ? significant(g.diameter * 1e3) + " mm disk"
-                                  : significant(g.width * 1e3) + " x " + significant(g.height * 1e3) + " mm specimen";
+    const std::string size =
+        disk ? significant(g.diameter * 1e3) + " mm disk"
+             : significant(g.width * 1e3) + " x " + significant(g.height * 1e3) + " mm specimen";
     r.issues.push_back({at, "key 'specimen.Rmin_mm' = " + significant(g.rmin * 1e3) + " gives about " +
                                 format_number(n < 1e7 ? "%.0f" : "%.3g", n) + " particles in a " + size +
                                 " (estimate (1 - porosity) area / (pi E[R^2])); " +
@@ -95,13 +96,15 @@ void check_whole(ScenarioKeysRead& r) {
   };
   for (const Cut& c : {Cut{"material", s.material}, Cut{"clump_material", s.clump_material},
                        Cut{"joint_material", s.joint_material}}) {
-    for (const auto& [name, st] : {std::pair{"pb_tensile", &c.m.pb_tensile}, std::pair{"pb_shear", &c.m.pb_shear}}) {
+    for (const auto& [name, st] :
+         {std::pair{"pb_tensile", &c.m.pb_tensile}, std::pair{"pb_shear", &c.m.pb_shear}}) {
       if (st->min < st->mean) continue;
       const std::string min_key = std::string(c.section) + "." + name + "_min_MPa";
       const std::string mean_key = std::string(c.section) + "." + name + "_MPa";
       const SourcePlace at = first_given(r, {min_key.c_str(), mean_key.c_str()});
-      r.issues.push_back({at, "key '" + min_key + "' = " + significant(st->min / 1e6) + " must be below '" + mean_key +
-                                  "' = " + significant(st->mean / 1e6) + " (the mean of the strength distribution)"});
+      r.issues.push_back({at, "key '" + min_key + "' = " + significant(st->min / 1e6) + " must be below '" +
+                                  mean_key + "' = " + significant(st->mean / 1e6) +
+                                  " (the mean of the strength distribution)"});
     }
   }
 
@@ -111,16 +114,18 @@ void check_whole(ScenarioKeysRead& r) {
                                      const char* what) {
     if (spread < mean) return;
     r.issues.push_back({first_given(r, {spread_key, mean_key}),
-                        "key '" + std::string(spread_key) + "' = " + significant(spread * 1e3) + " must be below '" + mean_key +
-                            "' = " + significant(mean * 1e3) + " (" + what + " are drawn in [mean - spread, mean + spread])"});
+                        "key '" + std::string(spread_key) + "' = " + significant(spread * 1e3) +
+                            " must be below '" + mean_key + "' = " + significant(mean * 1e3) + " (" + what +
+                            " are drawn in [mean - spread, mean + spread])"});
   };
   if (s.clumps.content > 0.0) {
     const ClumpSettings& c = s.clumps;
     spread_below_mean("clump.radius_spread_mm", c.radius_spread, "clump.radius_mm", c.radius, "radii");
     if (c.radius < g.rmin) {
       const SourcePlace at = first_given(r, {"clump.radius_mm", "specimen.Rmin_mm"});
-      r.issues.push_back({at, "key 'clump.radius_mm' = " + significant(c.radius * 1e3) + " is below 'specimen.Rmin_mm' = " +
-                                  significant(g.rmin * 1e3) + ": a clump smaller than one particle holds no grain"});
+      r.issues.push_back({at, "key 'clump.radius_mm' = " + significant(c.radius * 1e3) +
+                                  " is below 'specimen.Rmin_mm' = " + significant(g.rmin * 1e3) +
+                                  ": a clump smaller than one particle holds no grain"});
     }
   }
   if (s.joints.enabled) {
@@ -129,7 +134,8 @@ void check_whole(ScenarioKeysRead& r) {
     const double extent = disk ? g.diameter : std::hypot(g.width, g.height);
     if (extent / j.spacing > kMaxJointPlanes) {
       const SourcePlace at = first_given(r, {"joint.spacing_mm"});
-      r.issues.push_back({at, "key 'joint.spacing_mm' = " + significant(j.spacing * 1e3) + " would cut the specimen with about " +
+      r.issues.push_back({at, "key 'joint.spacing_mm' = " + significant(j.spacing * 1e3) +
+                                  " would cut the specimen with about " +
                                   format_number("%.0f", extent / j.spacing) + " planes, more than " +
                                   format_number("%.0f", kMaxJointPlanes) + " (is it in mm?)"});
     }
@@ -148,37 +154,59 @@ void check_whole(ScenarioKeysRead& r) {
   const double jaw = s.test.jaw_radius_ratio;
   if (jaw > 0.0 && (!brazilian || jaw <= 1.0)) {
     const SourcePlace at = first_given(r, {"test.jaw_radius_ratio"});
-    r.issues.push_back({at, "key 'test.jaw_radius_ratio' = " + significant(jaw) +
-                                (brazilian ? ": a jaw must be wider than the disk it holds (0: flat platens, or above 1; ISRM: 1.5)"
-                                           : ": curved jaws load a Brazilian disk; a uniaxial test has flat platens (0)")});
+    r.issues.push_back(
+        {at,
+         "key 'test.jaw_radius_ratio' = " + significant(jaw) +
+             (brazilian
+                  ? ": a jaw must be wider than the disk it holds (0: flat platens, or above 1; ISRM: 1.5)"
+                  : ": curved jaws load a Brazilian disk; a uniaxial test has flat platens (0)")});
   }
   const double arc = s.test.loading_arc_deg;
   if (arc > 0.0 && (!brazilian || jaw > 0.0)) {
     const SourcePlace at = first_given(r, {"test.loading_arc_deg"});
-    r.issues.push_back({at, "key 'test.loading_arc_deg' = " + significant(arc) +
-                                (brazilian ? ": a Brazilian disk is loaded by jaws or by arcs, not both (test.jaw_radius_ratio = 0)"
-                                           : ": loading arcs load a Brazilian disk; a uniaxial test has flat platens (0)")});
+    r.issues.push_back(
+        {at,
+         "key 'test.loading_arc_deg' = " + significant(arc) +
+             (brazilian
+                  ? ": a Brazilian disk is loaded by jaws or by arcs, not both (test.jaw_radius_ratio = 0)"
+                  : ": loading arcs load a Brazilian disk; a uniaxial test has flat platens (0)")});
   }
 }
 
 }  // namespace
 
+namespace {
+/// Throws ScenarioError listing the issues (at most kMaxScenarioIssuesShown) of `source_name`.
+[[noreturn]] void refuse(const std::vector<ScenarioIssue>& issues, const std::string& source_name) {
+  std::string message;
+  for (std::size_t i = 0; i < issues.size() && i < kMaxScenarioIssuesShown; ++i) {
+    if (!message.empty()) message += "\n";
+    message += format_scenario_issue(source_name, issues[i]);
+  }
+  if (issues.size() > kMaxScenarioIssuesShown)
+    message += "\n" + source_name + ": and " + std::to_string(issues.size() - kMaxScenarioIssuesShown) +
+               " more problems (the first " + std::to_string(kMaxScenarioIssuesShown) + " are shown)";
+  throw ScenarioError(message);
+}
+}  // namespace
+
 Scenario load_scenario_string(const std::string& text, const std::string& source_name) {
   ScenarioKeysRead r = read_scenario_keys(text, source_name);
   if (r.issues.empty()) check_whole(r);  // cross-field checks only on values that passed their own
-  if (!r.issues.empty()) {
-    std::string message;
-    for (std::size_t i = 0; i < r.issues.size() && i < kMaxScenarioIssuesShown; ++i) {
-      if (!message.empty()) message += "\n";
-      message += format_scenario_issue(source_name, r.issues[i]);
-    }
-    if (r.issues.size() > kMaxScenarioIssuesShown)
-      message += "\n" + source_name + ": and " + std::to_string(r.issues.size() - kMaxScenarioIssuesShown) +
-                 " more problems (the first " + std::to_string(kMaxScenarioIssuesShown) + " are shown)";
-    throw ScenarioError(message);
-  }
+  if (!r.issues.empty()) refuse(r.issues, source_name);
   r.scenario.source = source_name;
   for (const auto& [key, place] : r.given) r.scenario.key_lines[key] = place.line;
+  return std::move(r.scenario);
+}
+
+Scenario with_overrides(const Scenario& base, const std::vector<std::pair<std::string, double>>& set,
+                        const std::string& source_name) {
+  ScenarioKeysRead r;
+  r.scenario = base;
+  r.issues = set_scenario_numbers(r.scenario, set);
+  if (r.issues.empty()) check_whole(r);
+  if (!r.issues.empty()) refuse(r.issues, source_name);
+  r.scenario.source = source_name;
   return std::move(r.scenario);
 }
 
@@ -193,7 +221,8 @@ Scenario load_scenario_file(const std::filesystem::path& file) {
   // An empty file (or one of comments) would run every default silently: a scenario names what it
   // changes, and a run of the defaults is a built-in name (`bpm2d scenarios`).
   if (s.key_lines.empty())
-    throw ScenarioError(file.string() + ": the scenario file holds no keys (it is empty or only comments); "
+    throw ScenarioError(file.string() +
+                        ": the scenario file holds no keys (it is empty or only comments); "
                         "write the keys it changes (`bpm2d keys` lists them), or give a built-in "
                         "scenario's name (`bpm2d scenarios`)");
   return s;

@@ -21,9 +21,10 @@ struct OutputSettings {
 
 /// [reference]: values measured elsewhere that summary.json compares the run with (0: not given).
 struct ReferenceValues {
-  double lab_peak = 0.0;                          ///< Pa, the laboratory's peak strength
-  double lab_crack_initiation_over_peak = 0.0;    ///< the laboratory's crack initiation / peak
-  double lab_crack_damage_over_peak = 0.0;        ///< the laboratory's crack damage / peak (volumetric strain reversal)
+  double lab_peak = 0.0;                        ///< Pa, the laboratory's peak strength
+  double lab_crack_initiation_over_peak = 0.0;  ///< the laboratory's crack initiation / peak
+  double lab_crack_damage_over_peak =
+      0.0;  ///< the laboratory's crack damage / peak (volumetric strain reversal)
   double paper_crack_initiation_over_peak = 0.0;  ///< the paper's PFC2D crack initiation / peak
   double paper_crack_damage_over_peak = 0.0;      ///< the paper's PFC2D crack damage / peak (crack count)
 };
@@ -38,16 +39,16 @@ struct Scenario {
   ClumpSettings clumps;             ///< [clump]
   JointSettings joints;             ///< [joint]
   FlawSettings flaws;               ///< [flaws]: pre-existing open cracks and damage (issue #5)
-  FlatJointSettings flat_joint;     ///< [flat_joint]: flat-joint interfaces instead of bonds (not in the paper)
-  SpecimenSettings specimen;       ///< [specimen]
-  SolverSettings solver;           ///< [solver]
-  WallSettings wall;               ///< [wall]
-  TestSettings test;               ///< [test]
+  FlatJointSettings flat_joint;  ///< [flat_joint]: flat-joint interfaces instead of bonds (not in the paper)
+  SpecimenSettings specimen;     ///< [specimen]
+  SolverSettings solver;         ///< [solver]
+  WallSettings wall;             ///< [wall]
+  TestSettings test;             ///< [test]
   OutputSettings output;
-  ReferenceValues reference;        ///< [reference]
+  ReferenceValues reference;            ///< [reference]
   RenderScenario render;                ///< [render] (timeline_schema.cpp)
   std::vector<TimelineEvent> timeline;  ///< [[timeline]], in file order
-  std::string source;  ///< file the scenario came from ("<embedded:...>" for built-ins)
+  std::string source;                   ///< file the scenario came from ("<embedded:...>" for built-ins)
   /// Line of each key the file gave, by canonical key, so that errors found while running (an
   /// unstable fixed time step) can still name the line.
   std::map<std::string, std::uint32_t> key_lines;
@@ -61,6 +62,11 @@ class ScenarioError : public std::runtime_error {
 
 /// Parse and validate. Throws ScenarioError; never returns a half-read scenario.
 Scenario load_scenario_file(const std::filesystem::path& file);
+/// The scenario with keys set to numbers in the keys' units (scenario_schema.h set_scenario_numbers:
+/// each checked as a file's value would be), then the whole-scenario checks; its source is
+/// `source_name`. Throws ScenarioError naming the source and the key refused.
+Scenario with_overrides(const Scenario& base, const std::vector<std::pair<std::string, double>>& set,
+                        const std::string& source_name);
 Scenario load_scenario_string(const std::string& text, const std::string& source_name);
 
 }  // namespace bpm2d

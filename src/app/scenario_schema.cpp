@@ -17,9 +17,6 @@
 
 #include <toml++/toml.h>
 
-#include "app/timeline_schema.h"
-#include "lab/format.h"
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -33,6 +30,9 @@
 #include <type_traits>
 #include <utility>
 #include <variant>
+
+#include "app/timeline_schema.h"
+#include "lab/format.h"
 
 namespace bpm2d {
 
@@ -73,21 +73,11 @@ std::string toml_string(const std::string& s) {
   for (const char ch : s) {
     const auto c = static_cast<unsigned char>(ch);
     switch (ch) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
       default:
         if (c < 0x20 || c == 0x7F) {
           char buf[8];
@@ -121,7 +111,6 @@ double shift10(double v, int k) {
   if (back.ec == std::errc::result_out_of_range) return v * std::pow(10.0, k);  // over/underflow
   return out;
 }
-
 
 // ---------------------------------------------------------------------------------------------
 // The table
@@ -361,20 +350,22 @@ std::vector<KeySpec> build_schema() {
   t.push_back(real_key("clump.content", "-", 0, between('[', 0, 1, ')'),
                        "target clumped fraction of the solid area; 0 = no clumps",
                        BPM2D_FIELD(clumps.content)));
-  t.push_back(real_key("clump.radius_mm", "mm", -3, above(0), "mean clump radius (member centres "
-                       "lie within it from the seed's centre)", BPM2D_FIELD(clumps.radius)));
+  t.push_back(real_key("clump.radius_mm", "mm", -3, above(0),
+                       "mean clump radius (member centres "
+                       "lie within it from the seed's centre)",
+                       BPM2D_FIELD(clumps.radius)));
   t.push_back(real_key("clump.radius_spread_mm", "mm", -3, at_least(0),
                        "clump radius drawn uniform in [radius - spread, radius + spread]",
                        BPM2D_FIELD(clumps.radius_spread)));
-  t.push_back(choice_key<InterfaceRule>(
-      "clump.interface_stiffness", "stiffness of clump-matrix pairs",
-      {{"series", InterfaceRule::Series}, {"clump", InterfaceRule::Clump},
-       {"matrix", InterfaceRule::Matrix}, {"weaker", InterfaceRule::Weaker}},
-      BPM2D_FIELD(clumps.interface_stiffness)));
+  t.push_back(choice_key<InterfaceRule>("clump.interface_stiffness", "stiffness of clump-matrix pairs",
+                                        {{"series", InterfaceRule::Series},
+                                         {"clump", InterfaceRule::Clump},
+                                         {"matrix", InterfaceRule::Matrix},
+                                         {"weaker", InterfaceRule::Weaker}},
+                                        BPM2D_FIELD(clumps.interface_stiffness)));
   t.push_back(choice_key<InterfaceRule>(
       "clump.interface_strength", "bond strength and friction of clump-matrix pairs",
-      {{"weaker", InterfaceRule::Weaker}, {"clump", InterfaceRule::Clump},
-       {"matrix", InterfaceRule::Matrix}},
+      {{"weaker", InterfaceRule::Weaker}, {"clump", InterfaceRule::Clump}, {"matrix", InterfaceRule::Matrix}},
       BPM2D_FIELD(clumps.interface_strength)));
   t.push_back(real_key("clump.interface_strength_scale", "-", 0, between('(', 0, 10, ']'),
                        "multiplies the bond strengths of clump-matrix pairs after interface_strength "
@@ -403,7 +394,8 @@ std::vector<KeySpec> build_schema() {
   // [flaws]: pre-existing open microcracks and random damage (core/flaws.h; issue #5).
   t.push_back(real_key("flaws.open_fraction", "-", 0, between('[', 0, 1, ')'),
                        "fraction of the bonds (not inside clumps) made open cracks: unbonded, with an "
-                       "aperture to close before they carry load", BPM2D_FIELD(flaws.open_fraction)));
+                       "aperture to close before they carry load",
+                       BPM2D_FIELD(flaws.open_fraction)));
   t.push_back(real_key("flaws.aperture_max_um", "um", -6, at_least(0),
                        "open-crack apertures drawn uniform in [0, aperture_max]",
                        BPM2D_FIELD(flaws.aperture_max)));
@@ -428,8 +420,10 @@ std::vector<KeySpec> build_schema() {
   t.push_back(choice_key<FlatJointScope>(
       "flat_joint.scope",
       "bonded pairs made flat joints (Potyondy 2012) instead of parallel bond + contact; not in the paper",
-      {{"none", FlatJointScope::None}, {"matrix", FlatJointScope::Matrix},
-       {"matrix_interface", FlatJointScope::MatrixInterface}, {"all", FlatJointScope::All}},
+      {{"none", FlatJointScope::None},
+       {"matrix", FlatJointScope::Matrix},
+       {"matrix_interface", FlatJointScope::MatrixInterface},
+       {"all", FlatJointScope::All}},
       BPM2D_FIELD(flat_joint.scope)));
   t.push_back(integer_key("flat_joint.elements", between('[', 1, 4, ']'),
                           "elements per flat-joint interface (each breaks on its own)",
@@ -490,8 +484,8 @@ std::vector<KeySpec> build_schema() {
                        BPM2D_FIELD(solver.body_scaling)));
   t.push_back(bool_key("solver.fix_rotation", "freeze all particle rotations (paper Fig. 8)",
                        BPM2D_FIELD(solver.fix_rotation)));
-  t.push_back(
-      integer_key("solver.threads", at_least(0), "OpenMP threads; 0 = all cores", BPM2D_FIELD(solver.threads)));
+  t.push_back(integer_key("solver.threads", at_least(0), "OpenMP threads; 0 = all cores",
+                          BPM2D_FIELD(solver.threads)));
   t.push_back(bool_key("solver.adapt_threads",
                        "time one thread against `threads` every 2,000 steps and use the faster (a "
                        "competing process can make more threads slower); same results either way",
@@ -525,14 +519,16 @@ std::vector<KeySpec> build_schema() {
   t.push_back(real_key("test.platen_friction", "-", 0, between('[', 0, 10, ']'),
                        "Coulomb friction between platens and particles (0: frictionless platens)",
                        BPM2D_FIELD(test.platen_friction)));
-  t.push_back(real_key("test.jaw_radius_ratio", "-", 0, between('[', 0, 100, ']'),
-                       "Brazilian test: 0, flat platens; > 1, curved jaws of this radius over the disk's (ISRM: 1.5)",
-                       BPM2D_FIELD(test.jaw_radius_ratio)));
+  t.push_back(
+      real_key("test.jaw_radius_ratio", "-", 0, between('[', 0, 100, ']'),
+               "Brazilian test: 0, flat platens; > 1, curved jaws of this radius over the disk's (ISRM: 1.5)",
+               BPM2D_FIELD(test.jaw_radius_ratio)));
   t.back().hint = "a jaw must be wider than the disk it holds: 0 (flat) or above 1; ISRM suggests 1.5";
-  t.push_back(real_key("test.loading_arc_deg", "deg", 0, between('[', 0, 90, ']'),
-                       "Brazilian test: 0, platens or jaws; > 0, the disk's rim particles within half this angle of "
-                       "the loaded diameter are held and moved as loading arcs",
-                       BPM2D_FIELD(test.loading_arc_deg)));
+  t.push_back(
+      real_key("test.loading_arc_deg", "deg", 0, between('[', 0, 90, ']'),
+               "Brazilian test: 0, platens or jaws; > 0, the disk's rim particles within half this angle of "
+               "the loaded diameter are held and moved as loading arcs",
+               BPM2D_FIELD(test.loading_arc_deg)));
   t.back().hint = "ISRM's jaws touch a disk over about 10 deg at failure; 0 loads it with platens or jaws";
   t.push_back(integer_key("test.record_every", at_least(1), "steps between samples of the time series",
                           BPM2D_FIELD(test.record_every)));
@@ -545,9 +541,10 @@ std::vector<KeySpec> build_schema() {
                        BPM2D_FIELD(test.max_wall_seconds)));
 
   // [output]
-  t.push_back(real_key("reference.lab_peak_MPa", "MPa", 6, at_least(0),
-                       "the laboratory's peak strength, compared with the run's in summary.json (0: not given)",
-                       BPM2D_FIELD(reference.lab_peak)));
+  t.push_back(
+      real_key("reference.lab_peak_MPa", "MPa", 6, at_least(0),
+               "the laboratory's peak strength, compared with the run's in summary.json (0: not given)",
+               BPM2D_FIELD(reference.lab_peak)));
   t.push_back(real_key("reference.lab_crack_initiation_over_peak", "-", 0, between('[', 0, 1, ']'),
                        "the laboratory's crack initiation / peak (0: not given)",
                        BPM2D_FIELD(reference.lab_crack_initiation_over_peak)));
@@ -600,7 +597,6 @@ const Index& index() {
   }();
   return idx;
 }
-
 
 std::string join_path(const std::string& section, const std::string& name) {
   return section.empty() ? name : section + "." + name;
@@ -655,26 +651,16 @@ bool before(const SourcePlace& a, const SourcePlace& b) {
 
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::table:
-      return "table";
-    case toml::node_type::array:
-      return "array";
-    case toml::node_type::string:
-      return "string";
-    case toml::node_type::integer:
-      return "integer";
-    case toml::node_type::floating_point:
-      return "float";
-    case toml::node_type::boolean:
-      return "boolean";
-    case toml::node_type::date:
-      return "date";
-    case toml::node_type::time:
-      return "time";
-    case toml::node_type::date_time:
-      return "date-time";
-    default:
-      return "nothing";
+    case toml::node_type::table: return "table";
+    case toml::node_type::array: return "array";
+    case toml::node_type::string: return "string";
+    case toml::node_type::integer: return "integer";
+    case toml::node_type::floating_point: return "float";
+    case toml::node_type::boolean: return "boolean";
+    case toml::node_type::date: return "date";
+    case toml::node_type::time: return "time";
+    case toml::node_type::date_time: return "date-time";
+    default: return "nothing";
   }
 }
 
@@ -751,10 +737,10 @@ class Reader {
     // edit distance to every key).
     constexpr std::size_t kLongest = 64;
     const std::string path = join_path(section, name);
-    std::string msg = "unknown key '" +
-                      (path.size() > kLongest ? path.substr(0, kLongest) + "...' (" + std::to_string(path.size()) +
-                                                    " characters)"
-                                              : path + "'");
+    std::string msg =
+        "unknown key '" + (path.size() > kLongest ? path.substr(0, kLongest) + "...' (" +
+                                                        std::to_string(path.size()) + " characters)"
+                                                  : path + "'");
     const std::string s = name.size() <= kLongest && result.issues.size() < kMaxScenarioIssuesShown
                               ? suggestion(section, name)
                               : std::string();
@@ -762,6 +748,7 @@ class Reader {
     issue(place_of(key.source()), msg);
   }
 
+ public:
   void read_value(const Entry& entry, const std::string& written_path, const toml::key& key,
                   const toml::node& node) {
     const KeySpec& spec = *entry.spec;
@@ -796,10 +783,12 @@ class Reader {
         }
         // PFC's names take Pa: "emod = 16.9" is a modulus written in GPa, not a material of 16.9 Pa.
         if (entry.alias && unit == "Pa" && v > 0.0 && v < 1e3)
-          return issue(at_value, what + " is in Pa, got " + number_text(v) +
-                                     " Pa, which no rock has (moduli 1e9 to 1e11 Pa, strengths 1e5 to 1e9 Pa): "
-                                     "write it in Pa (" + number_text(v) + "e9 for GPa, " + number_text(v) +
-                                     "e6 for MPa), or use '" + spec.path + "' in " + spec.unit);
+          return issue(at_value,
+                       what + " is in Pa, got " + number_text(v) +
+                           " Pa, which no rock has (moduli 1e9 to 1e11 Pa, strengths 1e5 to 1e9 Pa): "
+                           "write it in Pa (" +
+                           number_text(v) + "e9 for GPa, " + number_text(v) + "e6 for MPa), or use '" +
+                           spec.path + "' in " + spec.unit);
         const double si = shift10(v, unit_pow10);
         if (!std::isfinite(si)) return issue(at_value, what + " is too large, got " + number_text(v));
         value = si;
@@ -860,32 +849,31 @@ class Reader {
 // ---------------------------------------------------------------------------------------------
 // Writing
 
-
 /// The value in the key's units, as a TOML float that loads back as exactly `si`.
-std::string toml_real(double si, int pow10) {
+/// An SI value in a key's units (10^pow10 SI): the value that scales back to exactly `si` where
+/// one is within 8 ulps (a 16-17 digit value), so that writing it and reading it back is exact.
+double in_key_units(double si, int pow10) {
   const double v = shift10(si, -pow10);
-  if (shift10(v, pow10) == si) return toml_float_text(v);
-  double up = v, down = v;  // a 16-17 digit value: look at the neighbours
+  if (shift10(v, pow10) == si) return v;
+  double up = v, down = v;
   for (int i = 0; i < 8; ++i) {
     up = std::nextafter(up, std::numeric_limits<double>::infinity());
     down = std::nextafter(down, -std::numeric_limits<double>::infinity());
-    if (shift10(up, pow10) == si) return toml_float_text(up);
-    if (shift10(down, pow10) == si) return toml_float_text(down);
+    if (shift10(up, pow10) == si) return up;
+    if (shift10(down, pow10) == si) return down;
   }
-  return toml_float_text(v);
+  return v;
 }
+
+std::string toml_real(double si, int pow10) { return toml_float_text(in_key_units(si, pow10)); }
 
 std::string value_text(const KeySpec& k, const Value& v) {
   switch (k.kind) {
-    case Kind::Real:
-      return toml_real(std::get<double>(v), k.pow10);
-    case Kind::Integer:
-      return std::to_string(std::get<std::int64_t>(v));
-    case Kind::Boolean:
-      return std::get<bool>(v) ? "true" : "false";
+    case Kind::Real: return toml_real(std::get<double>(v), k.pow10);
+    case Kind::Integer: return std::to_string(std::get<std::int64_t>(v));
+    case Kind::Boolean: return std::get<bool>(v) ? "true" : "false";
     case Kind::Text:
-    case Kind::Choice:
-      return toml_string(std::get<std::string>(v));
+    case Kind::Choice: return toml_string(std::get<std::string>(v));
   }
   return {};
 }
@@ -919,14 +907,60 @@ ScenarioKeysRead read_scenario_keys(const std::string& text, const std::string& 
   return std::move(reader.result);
 }
 
-std::string canonical_scenario_key(const std::string& path) {
+namespace {
+/// The schema's entry for a key path as written (canonical or alias); null when none.
+const Entry* entry_of(const std::string& path) {
   const auto dot = path.find('.');
   const std::string section = dot == std::string::npos ? "" : path.substr(0, dot);
   const std::string name = dot == std::string::npos ? path : path.substr(dot + 1);
   const auto sec = index().sections.find(section);
-  if (sec == index().sections.end()) return "";
+  if (sec == index().sections.end()) return nullptr;
   const auto it = sec->second.find(name);
-  return it == sec->second.end() ? "" : it->second.spec->path;
+  return it == sec->second.end() ? nullptr : &it->second;
+}
+}  // namespace
+
+std::string canonical_scenario_key(const std::string& path) {
+  const Entry* e = entry_of(path);
+  return e ? e->spec->path : "";
+}
+
+std::vector<ScenarioIssue> set_scenario_numbers(Scenario& s,
+                                                const std::vector<std::pair<std::string, double>>& set) {
+  Reader reader;
+  reader.result.scenario = std::move(s);
+  for (const auto& [path, v] : set) {
+    const Entry* e = entry_of(path);
+    if (!e) {
+      reader.issue({}, "unknown key '" + path + "' (`bpm2d keys` lists them all)");
+      continue;
+    }
+    // The value as a file would hold it for this key: true or false, an integer, or a number.
+    const toml::key key(path);
+    switch (e->spec->kind) {
+      case Kind::Boolean: reader.read_value(*e, path, key, toml::value<bool>(v != 0.0)); break;
+      case Kind::Integer: reader.read_value(*e, path, key, toml::value<std::int64_t>(std::llround(v))); break;
+      case Kind::Real: reader.read_value(*e, path, key, toml::value<double>(v)); break;
+      case Kind::Text:
+      case Kind::Choice: reader.issue({}, "key '" + path + "' takes text, not a number"); break;
+    }
+  }
+  s = std::move(reader.result.scenario);
+  return std::move(reader.result.issues);
+}
+
+std::optional<double> scenario_number(const Scenario& s, const std::string& path) {
+  const Entry* e = entry_of(path);
+  if (!e) return std::nullopt;
+  const Value v = e->spec->get(s);
+  switch (e->spec->kind) {
+    case Kind::Real: return in_key_units(std::get<double>(v), e->alias ? e->alias->pow10 : e->spec->pow10);
+    case Kind::Integer: return static_cast<double>(std::get<std::int64_t>(v));
+    case Kind::Boolean: return std::get<bool>(v) ? 1.0 : 0.0;
+    case Kind::Text:
+    case Kind::Choice: return std::nullopt;
+  }
+  return std::nullopt;
 }
 
 std::vector<std::string> scenario_keys() {

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,6 +45,17 @@ ScenarioKeysRead read_scenario_keys(const std::string& text, const std::string& 
 
 /// The canonical path of a key as written ("material.emod" -> "material.Ec_GPa"); "" if none.
 std::string canonical_scenario_key(const std::string& path);
+
+/// Sets keys (canonical or alias paths) to numbers in the key's units, through the same checks as
+/// a file's value (type, range, scale): a boolean key takes v != 0, an integer key v rounded. The
+/// keys refused come back as issues (no place: they name the key); the whole-scenario checks are
+/// check_scenario's (scenario.h). The typed path of studies, calibrations and loops.
+std::vector<ScenarioIssue> set_scenario_numbers(Scenario& s,
+                                                const std::vector<std::pair<std::string, double>>& set);
+
+/// The number at a key path in the key's units (a boolean as 0 or 1); none for a text key or a
+/// path that is no key.
+std::optional<double> scenario_number(const Scenario& s, const std::string& path);
 
 /// Canonical key paths ("material.Ec_GPa", "name", ...) in table order.
 std::vector<std::string> scenario_keys();

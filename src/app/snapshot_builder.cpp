@@ -66,7 +66,8 @@ std::vector<double> particle_mean_stress(const World& w) {
     trace[b] += (c - w.p.x[b]).dot(pf.force_b);
     trace[a] += (c - w.p.x[a]).dot(-pf.force_b);
   };
-  for (std::size_t k = 0; k < w.contacts.size(); ++k) add_pair(w.contacts.a[k], w.contacts.b[k], w.contact_force(k));
+  for (std::size_t k = 0; k < w.contacts.size(); ++k)
+    add_pair(w.contacts.a[k], w.contacts.b[k], w.contact_force(k));
   w.for_each_bond([&add_pair](const BondedPair& q) { add_pair(q.a, q.b, q.force); });
   // Platens: the wall law (world.cpp) from the current positions; its contact point is on the wall.
   for (const Wall& wall : w.walls) {
@@ -227,18 +228,25 @@ VtkFrame make_vtk_frame(const World& w, const Sample& sample) {
   const std::vector<std::int32_t> fragment = bonded_fragments(w);
   f.particles.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    f.particles[i] = {w.p.x[i].x(), w.p.x[i].y(), w.p.r[i], w.p.v[i].x(), w.p.v[i].y(),
-                      w.p.clump.size() == n ? w.p.clump[i] : -1, w.p.layer.size() == n ? w.p.layer[i] : -1,
+    f.particles[i] = {w.p.x[i].x(),
+                      w.p.x[i].y(),
+                      w.p.r[i],
+                      w.p.v[i].x(),
+                      w.p.v[i].y(),
+                      w.p.clump.size() == n ? w.p.clump[i] : -1,
+                      w.p.layer.size() == n ? w.p.layer[i] : -1,
                       fragment[i]};
   }
   w.for_each_bond([&f](const BondedPair& q) {
-    f.links.push_back({q.a, q.b, q.tension - q.compression, static_cast<std::uint8_t>(q.intact ? 1 : 2), q.kind});
+    f.links.push_back(
+        {q.a, q.b, q.tension - q.compression, static_cast<std::uint8_t>(q.intact ? 1 : 2), q.kind});
   });
   for (std::size_t k = 0; k < w.contacts.size(); ++k)
     if (w.contacts.fn[k] > 0.0)
       f.links.push_back({w.contacts.a[k], w.contacts.b[k], -w.contacts.fn[k], 0, ContactKind::Matrix});
   for (const CrackEvent& c : w.cracks)
-    f.cracks.push_back({c.position.x(), c.position.y(), c.normal.x(), c.normal.y(), c.length, c.mode, c.kind, c.step});
+    f.cracks.push_back(
+        {c.position.x(), c.position.y(), c.normal.x(), c.normal.y(), c.length, c.mode, c.kind, c.step});
   return f;
 }
 

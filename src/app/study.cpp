@@ -1,20 +1,19 @@
 #include "app/study.h"
 
 #include <omp.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
 #include <thread>
-
-#include <toml++/toml.h>
 
 #include "app/interrupt.h"
 #include "app/output.h"
@@ -51,9 +50,12 @@ void set_path(toml::table& t, const std::string& path, const toml::node& value) 
 /// Sets a swept value with the type the base scenario's key has there (bool, integer or float).
 void set_number(toml::table& t, const std::string& path, double v) {
   const toml::node* old = t.at_path(path).node();
-  if (old && old->is_boolean()) set_path(t, path, toml::value<bool>(v != 0.0));
-  else if (old && old->is_integer()) set_path(t, path, toml::value<std::int64_t>(std::llround(v)));
-  else set_path(t, path, toml::value<double>(v));
+  if (old && old->is_boolean())
+    set_path(t, path, toml::value<bool>(v != 0.0));
+  else if (old && old->is_integer())
+    set_path(t, path, toml::value<std::int64_t>(std::llround(v)));
+  else
+    set_path(t, path, toml::value<double>(v));
 }
 
 }  // namespace
@@ -113,24 +115,29 @@ StudySpec load_study(const std::filesystem::path& file) {
       return out;
     }
     const toml::array* a = n->as_array();
-    if (!a || a->empty()) fail(where(spec.source, n->source()) + "key 'study." + key + "' must be a non-empty array of numbers");
+    if (!a || a->empty())
+      fail(where(spec.source, n->source()) + "key 'study." + key + "' must be a non-empty array of numbers");
     for (const auto& e : *a) {
-      if (auto d = e.value<double>()) out.push_back(*d);
-      else fail(where(spec.source, e.source()) + "key 'study." + key + "' must hold numbers");
+      if (auto d = e.value<double>())
+        out.push_back(*d);
+      else
+        fail(where(spec.source, e.source()) + "key 'study." + key + "' must hold numbers");
     }
     return out;
   };
   auto int_of = [&](const char* key, std::int64_t dflt, std::int64_t lo) {
     const toml::node* n = st->get(key);
     if (!n) return dflt;
-    if (!n->is_integer()) fail(where(spec.source, n->source()) + "key 'study." + key + "' must be an integer");
+    if (!n->is_integer())
+      fail(where(spec.source, n->source()) + "key 'study." + key + "' must be an integer");
     const std::int64_t v = **n->as_integer();
-    if (v < lo) fail(where(spec.source, n->source()) + "key 'study." + key + "' must be >= " + std::to_string(lo));
+    if (v < lo)
+      fail(where(spec.source, n->source()) + "key 'study." + key + "' must be >= " + std::to_string(lo));
     return v;
   };
   static const std::vector<std::string> study_keys = {
-      "name", "base", "seeds", "first_seed", "jobs", "metrics", "x_keys", "x_values", "x_rows", "x_label",
-      "series_keys", "series_values", "series_label", "keep_runs"};
+      "name",     "base",   "seeds",   "first_seed",  "jobs",          "metrics",      "x_keys",
+      "x_values", "x_rows", "x_label", "series_keys", "series_values", "series_label", "keep_runs"};
   for (auto&& [k, v] : *st)
     if (std::find(study_keys.begin(), study_keys.end(), std::string(k.str())) == study_keys.end())
       fail(where(spec.source, v.source()) + "unknown key 'study." + std::string(k.str()) + "'");
@@ -148,7 +155,8 @@ StudySpec load_study(const std::filesystem::path& file) {
       fail(where(spec.source, xv->source()) + "give either 'study.x_values' or 'study.x_rows', not both");
     const toml::array* a = rows->as_array();
     if (!a || a->empty())
-      fail(where(spec.source, rows->source()) + "key 'study.x_rows' must be a non-empty array of arrays of numbers");
+      fail(where(spec.source, rows->source()) +
+           "key 'study.x_rows' must be a non-empty array of arrays of numbers");
     for (const auto& r : *a) {
       const toml::array* ra = r.as_array();
       if (!ra || ra->size() != spec.x_keys.size())
@@ -156,8 +164,10 @@ StudySpec load_study(const std::filesystem::path& file) {
              std::to_string(spec.x_keys.size()) + ")");
       std::vector<double> row;
       for (const auto& e : *ra) {
-        if (auto d = e.value<double>()) row.push_back(*d);
-        else fail(where(spec.source, e.source()) + "key 'study.x_rows' must hold numbers");
+        if (auto d = e.value<double>())
+          row.push_back(*d);
+        else
+          fail(where(spec.source, e.source()) + "key 'study.x_rows' must hold numbers");
       }
       spec.x_values.push_back(row.front());
       spec.x_rows.push_back(std::move(row));
@@ -170,7 +180,8 @@ StudySpec load_study(const std::filesystem::path& file) {
   spec.series_values = numbers_of("series_values", !spec.series_keys.empty());
   spec.series_label = string_of("series_label", false);
   if (const toml::node* n = st->get("keep_runs")) {
-    if (!n->is_boolean()) fail(where(spec.source, n->source()) + "key 'study.keep_runs' must be true or false");
+    if (!n->is_boolean())
+      fail(where(spec.source, n->source()) + "key 'study.keep_runs' must be true or false");
     spec.keep_runs = **n->as_boolean();
   }
   for (const auto& k : spec.x_keys) check_key(k, st->get("x_keys")->source());
@@ -187,23 +198,12 @@ StudySpec load_study(const std::filesystem::path& file) {
   }
   std::ostringstream text;
   text << t;
-  spec.base_toml = text.str();
-  spec.base = load_scenario_string(spec.base_toml, spec.source + " (base with [set])");
+  spec.base = load_scenario_string(text.str(), spec.source + " (base with [set])");
   // Every metric must be one a summary gives (app/summary_metrics.h).
   for (const auto& m : spec.metrics)
     if (find_summary_metric(m) == nullptr)
       fail(where(spec.source, st->get("metrics")->source()) + unknown_summary_metric(m));
   return spec;
-}
-
-Scenario with_overrides(const std::string& toml_text,
-                        const std::vector<std::pair<std::string, double>>& set,
-                        const std::string& source) {
-  toml::table t = toml::parse(toml_text);
-  for (const auto& [k, v] : set) set_number(t, k, v);
-  std::ostringstream text;
-  text << t;
-  return load_scenario_string(text.str(), source);
 }
 
 Scenario with_assignments(const Scenario& s, const std::vector<std::string>& assignments) {
@@ -221,7 +221,8 @@ Scenario with_assignments(const Scenario& s, const std::vector<std::string>& ass
     if (key.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
             std::string::npos ||
         key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos)
-      throw ScenarioError("--set '" + a + "': '" + key + "' is not a key path such as specimen.width_mm (`bpm2d keys`)");
+      throw ScenarioError("--set '" + a + "': '" + key +
+                          "' is not a key path such as specimen.width_mm (`bpm2d keys`)");
     std::string literal = value;
     try {
       const toml::table one = toml::parse("v = " + value);
@@ -252,8 +253,10 @@ Scenario with_assignments(const Scenario& s, const std::vector<std::string>& ass
     const std::string canonical = canonical_scenario_key(key);
     if (!canonical.empty() && canonical != key) {
       const auto dot = canonical.find('.');
-      if (dot == std::string::npos) t.erase(canonical);
-      else if (toml::table* sec = t[canonical.substr(0, dot)].as_table()) sec->erase(canonical.substr(dot + 1));
+      if (dot == std::string::npos)
+        t.erase(canonical);
+      else if (toml::table* sec = t[canonical.substr(0, dot)].as_table())
+        sec->erase(canonical.substr(dot + 1));
     }
     set_path(t, key, *given.at_path(key).node());
   }
@@ -264,7 +267,7 @@ Scenario with_assignments(const Scenario& s, const std::vector<std::string>& ass
 
 Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::string, double>>& set,
                        std::uint64_t seed) {
-  Scenario s = with_overrides(spec.base_toml, set, spec.source + " (variant)");
+  Scenario s = with_overrides(spec.base, set, spec.source + " (variant)");
   s.seed = seed;
   s.solver.threads = 1;  // runs go side by side, one thread each (results do not depend on it)
   return s;
@@ -284,7 +287,8 @@ struct RunRow {
 
 /// The name of a study point in file names: "x<value>", or "s<series>_x<value>" when the study
 /// has series; values as %g ("x0.05", "x1e+10").
-std::string point_tag(const StudySpec& spec, const std::vector<double>& series, std::size_t si, std::size_t xi) {
+std::string point_tag(const StudySpec& spec, const std::vector<double>& series, std::size_t si,
+                      std::size_t xi) {
   const std::string x = "x" + significant(spec.x_values[xi], 6);  // printf's %g
   return spec.series_values.empty() ? x : "s" + significant(series[si], 6) + "_" + x;
 }
@@ -317,8 +321,8 @@ void fill_curve(RunRow& row, const PlatenTestResult& r) {
 
 /// keep_runs: each point's crack curves, one line per seed, CI and CD marked. Returns the number
 /// of figures that could not be drawn (each with a warning).
-int plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
-                       const std::filesystem::path& dir) {
+int plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows,
+                      const std::vector<double>& series, const std::filesystem::path& dir) {
   std::map<std::pair<std::size_t, std::size_t>, std::vector<const RunRow*>> groups;
   for (const auto& r : rows)
     if (!r.curve.empty()) groups[{r.series, r.x}].push_back(&r);
@@ -330,7 +334,9 @@ int plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, co
     for (const RunRow* r : g) {  // block 2k: the curve; block 2k+1: its CI, CD and two-segment CD
       d << "# seed " << r->seed << '\n';
       for (const auto& p : r->curve) d << p[0] << ' ' << p[1] << '\n';
-      d << "\n\n" << r->ci[0] << ' ' << r->ci[1] << '\n' << r->cd[0] << ' ' << r->cd[1] << '\n'
+      d << "\n\n"
+        << r->ci[0] << ' ' << r->ci[1] << '\n'
+        << r->cd[0] << ' ' << r->cd[1] << '\n'
         << r->cd2[0] << ' ' << r->cd2[1] << "\n\n\n";
     }
     write_file_atomic(dat, d.str());
@@ -338,8 +344,8 @@ int plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, co
     std::ostringstream p;
     p << "set terminal pngcairo size 900,650 font 'DejaVu Sans,12'\n"
       << "set output " << gp_quote(png.string() + ".tmp.png") << "\n"
-      << "set title \"" << spec.name << ", " << x_label_of(spec)
-      << " = " << spec.x_values[key.second] << "\\ncracks before the peak, one line per seed\" noenhanced\n"
+      << "set title \"" << spec.name << ", " << x_label_of(spec) << " = " << spec.x_values[key.second]
+      << "\\ncracks before the peak, one line per seed\" noenhanced\n"
       << "set xlabel 'axial stress / peak'\nset ylabel 'cracks / cracks at peak'\nset grid\n"
       << "set key top left\nset xrange [0:1]\nset yrange [0:1]\n"
       << "plot for [k=0:" << g.size() - 1 << "] " << gp_quote(dat) << " index 2*k w l lw 1.5 lc k+1 notitle";
@@ -367,8 +373,8 @@ int plot_crack_curves(const StudySpec& spec, const std::vector<RunRow>& rows, co
 
 /// keep_runs: each point's pre-peak cracks by kind and tenth of the peak, summed over its seeds
 /// (crack_kinds_<point>.csv and .png). Returns the number of figures that could not be drawn.
-int plot_crack_kinds(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
-                      const std::filesystem::path& out) {
+int plot_crack_kinds(const StudySpec& spec, const std::vector<RunRow>& rows,
+                     const std::vector<double>& series, const std::filesystem::path& out) {
   std::map<std::pair<std::size_t, std::size_t>, std::vector<const RunRow*>> groups;
   for (const auto& r : rows) groups[{r.series, r.x}].push_back(&r);
   int failed = 0;
@@ -376,7 +382,8 @@ int plot_crack_kinds(const StudySpec& spec, const std::vector<RunRow>& rows, con
     std::vector<CrackLog> logs;
     for (const RunRow* r : g)
       logs.push_back({out / "runs" / run_tag(spec, series, *r) / "cracks.csv",
-                      r->summary.value("peak_strength_MPa", 0.0), r->summary.value("peak_axial_strain", 0.0)});
+                      r->summary.value("peak_strength_MPa", 0.0),
+                      r->summary.value("peak_axial_strain", 0.0)});
     const std::string tag = point_tag(spec, series, key.first, key.second);
     std::ostringstream title;
     title << spec.name << ", " << x_label_of(spec) << " = " << spec.x_values[key.second];
@@ -397,9 +404,8 @@ double metric_of(const nlohmann::json& j, const std::string& m) {
 
 }  // namespace
 
-double number_in_scenario_text(const std::string& toml_text, const std::string& key) {
-  const toml::table t = toml::parse(toml_text);
-  const auto v = t.at_path(key).value<double>();
+double number_in_scenario(const Scenario& s, const std::string& key) {
+  const std::optional<double> v = scenario_number(s, key);
   if (!v) throw ScenarioError("the base scenario has no number at '" + key + "'");
   return *v;
 }
@@ -439,7 +445,8 @@ void run_parallel(std::size_t n, int jobs, const std::function<void(std::size_t)
   for (std::size_t j = 0; j < threads; ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   if (!error.empty()) throw std::runtime_error(error);
-  if (signal != 0) throw Interrupted(signal, "after " + std::to_string(done.load()) + " of " + std::to_string(n) + " runs");
+  if (signal != 0)
+    throw Interrupted(signal, "after " + std::to_string(done.load()) + " of " + std::to_string(n) + " runs");
 }
 
 namespace {
@@ -459,8 +466,8 @@ std::vector<RunRow> study_rows(const StudySpec& spec, std::size_t n_series) {
   return rows;
 }
 
-void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
-                         const std::filesystem::path& out);
+void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows,
+                         const std::vector<double>& series, const std::filesystem::path& out);
 
 std::filesystem::path study_out(const StudySpec& spec, const std::filesystem::path& out_arg) {
   return out_arg.empty() ? std::filesystem::path("captures") / spec.name : out_arg;
@@ -478,7 +485,8 @@ namespace {
 /// curves from its series.csv. Throws ScenarioError naming the missing or malformed file.
 void read_kept_run(const StudySpec& spec, const std::filesystem::path& dir, RunRow& row) {
   std::ifstream js(dir / "summary.json");
-  if (!js) throw ScenarioError("study " + spec.name + ": no kept run at '" + (dir / "summary.json").string() + "'");
+  if (!js)
+    throw ScenarioError("study " + spec.name + ": no kept run at '" + (dir / "summary.json").string() + "'");
   try {
     row.summary = nlohmann::json::parse(js);
   } catch (const std::exception& e) {
@@ -528,8 +536,8 @@ bool kept_run_is_current(const std::filesystem::path& dir, const Scenario& s) {
 
 }  // namespace
 
-std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_arg,
-                                bool progress, bool resume) {
+std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_arg, bool progress,
+                                bool resume) {
   const std::filesystem::path out = study_out(spec, out_arg);
   check_output_folder(out);  // refused before the first run, not after the last
   const std::vector<double> series = study_series(spec);
@@ -559,8 +567,8 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
           }
           // A signal stops the run where it is: a study keeps only finished runs.
           World world;
-          const GenesisReport genesis =
-              build_specimen(world, s, [](std::string_view, double) { throw_if_interrupted("in a study run"); });
+          const GenesisReport genesis = build_specimen(
+              world, s, [](std::string_view, double) { throw_if_interrupted("in a study run"); });
           const PlatenTestResult r = run_platen_test(world, s.test, [](const World&, const Sample&) {
             throw_if_interrupted("in a study run");
             return true;
@@ -577,11 +585,12 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
         });
   } catch (const Interrupted& e) {
     line.finish();
-    throw Interrupted(e.signal, std::string("(study ") + spec.name + ", " + e.where +
-                                    (spec.keep_runs ? "): the finished runs are kept in " + (out / "runs").string() +
-                                                          "; run the study again with --resume to run only the rest"
-                                                    : "): this study keeps no runs (study.keep_runs = false), so "
-                                                      "a rerun starts over"));
+    throw Interrupted(e.signal,
+                      std::string("(study ") + spec.name + ", " + e.where +
+                          (spec.keep_runs ? "): the finished runs are kept in " + (out / "runs").string() +
+                                                "; run the study again with --resume to run only the rest"
+                                          : "): this study keeps no runs (study.keep_runs = false), so "
+                                            "a rerun starts over"));
   } catch (const std::exception& e) {
     error = e.what();
   }
@@ -597,7 +606,8 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
 std::filesystem::path replot_study(const StudySpec& spec, const std::filesystem::path& out_arg) {
   const std::filesystem::path out = study_out(spec, out_arg);
   if (!spec.keep_runs)
-    throw ScenarioError(spec.source + ": --replot needs the kept runs: set 'study.keep_runs = true' and run the study once");
+    throw ScenarioError(
+        spec.source + ": --replot needs the kept runs: set 'study.keep_runs = true' and run the study once");
   const std::vector<double> series = study_series(spec);
   std::vector<RunRow> rows = study_rows(spec, series.size());
   for (RunRow& row : rows) {
@@ -610,8 +620,8 @@ std::filesystem::path replot_study(const StudySpec& spec, const std::filesystem:
 
 namespace {
 
-void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows, const std::vector<double>& series,
-                         const std::filesystem::path& out) {
+void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows,
+                         const std::vector<double>& series, const std::filesystem::path& out) {
   int failed = 0;  // figures not drawn
   // runs.csv: every run; summary.csv: mean and (sample) standard deviation over seeds.
   std::ostringstream runs, sum;
@@ -663,8 +673,8 @@ void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows,
     std::ostringstream g;
     g << "set terminal pngcairo size 900,600 font 'DejaVu Sans,12' enhanced\n"
       << "set output " << gp_quote(png.string() + ".tmp.png") << "\n"
-      << "set title \"" << spec.name << ": " << spec.metrics[mi] << " (mean +/- std over "
-      << spec.seeds << " seeds)\" noenhanced\n"
+      << "set title \"" << spec.name << ": " << spec.metrics[mi] << " (mean +/- std over " << spec.seeds
+      << " seeds)\" noenhanced\n"
       << "set xlabel \"" << x_label_of(spec) << "\" noenhanced\n"
       << "set ylabel \"" << spec.metrics[mi] << "\" noenhanced\nset grid\nset key outside right\n"
       << "plot ";
@@ -672,8 +682,11 @@ void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows,
       if (si) g << ", ";
       g << "" << gp_quote(datfile) << " index " << si << " u 1:" << 2 + 2 * mi << ":" << 3 + 2 * mi
         << " w yerrorlines lw 2 pt 7 t \"";
-      if (spec.series_values.empty()) g << "bpm2d";
-      else g << (spec.series_label.empty() ? spec.series_keys.front() : spec.series_label) << " = " << series[si];
+      if (spec.series_values.empty())
+        g << "bpm2d";
+      else
+        g << (spec.series_label.empty() ? spec.series_keys.front() : spec.series_label) << " = "
+          << series[si];
       g << "\" noenhanced";
     }
     g << "\nset output\n";

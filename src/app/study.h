@@ -20,15 +20,14 @@ namespace bpm2d {
 
 struct StudySpec {
   std::string name;
-  std::string source;                 ///< the study file
-  Scenario base;                      ///< with the [set] overrides applied
-  std::string base_toml;              ///< the base as TOML (overrides are applied to this text)
+  std::string source;  ///< the study file
+  Scenario base;       ///< with the [set] overrides applied
   int seeds = 10;
   std::uint64_t first_seed = 1;
-  int jobs = 2;                       ///< runs at a time, one thread each (at most the cores)
-  std::vector<std::string> metrics;   ///< summary.json keys
+  int jobs = 2;                      ///< runs at a time, one thread each (at most the cores)
+  std::vector<std::string> metrics;  ///< summary.json keys
   std::vector<std::string> x_keys;
-  std::vector<double> x_values;       ///< the x axis: one value per point (x_rows: their first column)
+  std::vector<double> x_values;  ///< the x axis: one value per point (x_rows: their first column)
   /// `x_rows`: per point, one value for each x key (a point that sets keys to different values,
   /// e.g. a softening factor with the strength that keeps the peak); empty: every key takes x_values.
   std::vector<std::vector<double>> x_rows;
@@ -51,12 +50,6 @@ Scenario load_base_scenario(const std::filesystem::path& referring_file, const s
 /// Reads and checks a study file (errors name file, line and key; throws ScenarioError).
 StudySpec load_study(const std::filesystem::path& file);
 
-/// A scenario from TOML text with keys set to values (scenario units; each takes the type the key
-/// has in the text: bool, integer or float). Throws ScenarioError when the result is refused.
-Scenario with_overrides(const std::string& toml_text,
-                        const std::vector<std::pair<std::string, double>>& set,
-                        const std::string& source);
-
 /// The scenario with command-line assignments "KEY=VALUE" applied (VALUE a number, true or false;
 /// `bpm2d run --set`). A malformed assignment or a refused key throws ScenarioError naming it.
 Scenario with_assignments(const Scenario& s, const std::vector<std::string>& assignments);
@@ -65,9 +58,9 @@ Scenario with_assignments(const Scenario& s, const std::vector<std::string>& ass
 Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::string, double>>& set,
                        std::uint64_t seed);
 
-/// The number at a dotted key in scenario TOML text (scenario units), for calibrate and loop.
-/// Throws ScenarioError when the text has no number there.
-double number_in_scenario_text(const std::string& toml_text, const std::string& key);
+/// The number at a key (scenario units), for calibrate and loop. Throws ScenarioError when the
+/// scenario has no number there.
+double number_in_scenario(const Scenario& s, const std::string& key);
 
 /// Calls fn(i) for i in [0, n) on `jobs` threads (each index once, in no set order); on_done, if
 /// given, is called under a lock after each with the count done. The first exception stops the
@@ -82,8 +75,8 @@ void run_parallel(std::size_t n, int jobs, const std::function<void(std::size_t)
 /// text and from this very build (interrupt.h build_id), so a stopped study goes on where it
 /// stopped and its outputs equal an uninterrupted study's. A SIGINT or SIGTERM stops the running
 /// runs (unfinished runs are not kept) and throws Interrupted.
-std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_dir,
-                                bool progress, bool resume = false);
+std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::path& out_dir, bool progress,
+                                bool resume = false);
 
 /// Writes runs.csv, summary.csv and the figures again from a keep_runs study's kept runs (each
 /// run's summary.json for the metrics, its series.csv for the crack curves) without running

@@ -53,30 +53,38 @@ double split_band_fraction(const nlohmann::json& j, std::string_view) {
 
 const std::array<SummaryMetric, 24> kMetrics{{
     {"youngs_modulus_GPa", "GPa", "secant, first sample to first sample at 50 % of peak", &plain},
-    {"poisson_ratio", "-", "-d(lateral)/d(axial) over the same range (2D, lateral gauges at mid-height)", &plain},
+    {"poisson_ratio", "-", "-d(lateral)/d(axial) over the same range (2D, lateral gauges at mid-height)",
+     &plain},
     {"peak_strength_MPa", "MPa", "the largest axial stress of the test", &plain},
     {"peak_axial_strain", "-", "the axial strain at the peak", &plain},
-    {"crack_initiation_MPa", "MPa", "axial stress when the crack count reaches 2 % of the count at peak", &plain},
+    {"crack_initiation_MPa", "MPa", "axial stress when the crack count reaches 2 % of the count at peak",
+     &plain},
     {"crack_damage_MPa", "MPa",
-     "start of the crack acceleration: first bend of a continuous three-segment fit of crack count vs axial strain, "
-     "crack initiation to peak, where the crack rate rises beyond 4 sigma of Poisson counting; else the two-segment "
+     "start of the crack acceleration: first bend of a continuous three-segment fit of crack count vs axial "
+     "strain, "
+     "crack initiation to peak, where the crack rate rises beyond 4 sigma of Poisson counting; else the "
+     "two-segment "
      "hinge",
      &plain},
     {"crack_damage_two_segment_MPa", "MPa",
-     "hinge of a continuous two-segment fit of crack count vs axial strain, crack initiation to peak (the earlier "
+     "hinge of a continuous two-segment fit of crack count vs axial strain, crack initiation to peak (the "
+     "earlier "
      "crack_damage_MPa)",
      &plain},
-    {"crack_damage_volumetric_MPa", "MPa", "axial stress at the largest 2D volumetric strain (axial + lateral) before peak", &plain},
+    {"crack_damage_volumetric_MPa", "MPa",
+     "axial stress at the largest 2D volumetric strain (axial + lateral) before peak", &plain},
     {"crack_damage_volumetric_eq5_MPa", "MPa", "the same with the paper's eq. 5, axial + 2 lateral", &plain},
     {"crack_initiation_over_peak", "-", "crack_initiation_MPa over peak_strength_MPa", &plain},
     {"crack_damage_over_peak", "-", "crack_damage_MPa over peak_strength_MPa", &plain},
-    {"crack_damage_two_segment_over_peak", "-", "crack_damage_two_segment_MPa over peak_strength_MPa", &plain},
+    {"crack_damage_two_segment_over_peak", "-", "crack_damage_two_segment_MPa over peak_strength_MPa",
+     &plain},
     {"cracks_at_peak", "-", "cracks logged up to the peak sample", &plain},
     {"cracks_tension", "-", "tension cracks logged in the test", &plain},
     {"cracks_shear", "-", "shear cracks logged in the test", &plain},
     {"tensile_strength_MPa", "MPa", "Brazilian: 2 F / (pi D t)", &plain},
     {"clumped_fraction", "-", "the share of the solid area in clumps", &plain},
-    {"tension_crack_fraction", "-", "cracks_tension over all cracks (0 without cracks)", &tension_crack_fraction},
+    {"tension_crack_fraction", "-", "cracks_tension over all cracks (0 without cracks)",
+     &tension_crack_fraction},
     {"crack_damage_estimator_low_over_peak", "-",
      "the lowest of crack_damage_estimator_range_MPa over peak_strength_MPa",
      [](const nlohmann::json& j, std::string_view) { return estimator_bound(j, 0); }},
@@ -85,18 +93,21 @@ const std::array<SummaryMetric, 24> kMetrics{{
      [](const nlohmann::json& j, std::string_view) { return estimator_bound(j, 1); }},
     {"crack_damage_single_onset", "-",
      "true when the crack count has one onset of acceleration: the three- and four-segment fits' earliest "
-     "significant bends (4 sigma of counting with the measured dispersion) within 5 % of the peak of each other, and "
+     "significant bends (4 sigma of counting with the measured dispersion) within 5 % of the peak of each "
+     "other, and "
      "the rate before it constant (its halves within 2 sigma); false: the count is convex or ambiguous and "
      "crack_damage_MPa is a property of its estimator",
      &single_onset},
     {"crack_damage_volumetric_over_peak", "-", "crack_damage_volumetric_MPa over peak_strength_MPa",
      &volumetric_over_peak},
     {"brazilian_split_through_centre", "-",
-     "brazilian_split's through_centre: at least half of the cracks after the peak within D/6 of the loaded diameter "
+     "brazilian_split's through_centre: at least half of the cracks after the peak within D/6 of the loaded "
+     "diameter "
      "and each third of it holding one (a study averages it as 1 and 0)",
      &split_through_centre},
     {"brazilian_split_band_fraction", "-",
-     "brazilian_split's band_fraction: the share of the cracks after the peak within D/6 of the loaded diameter",
+     "brazilian_split's band_fraction: the share of the cracks after the peak within D/6 of the loaded "
+     "diameter",
      &split_band_fraction},
 }};
 

@@ -5,11 +5,10 @@
 // definitions of these metrics from it.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <string_view>
-
-#include <nlohmann/json.hpp>
 
 namespace bpm2d {
 

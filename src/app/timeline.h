@@ -15,10 +15,10 @@ struct RenderScenario {
   int width = 1280, height = 720;  ///< pixels (even, for video)
   /// Layer names as renderer.h's parse_layer accepts them.
   std::vector<std::string> layers{"clumps", "forces", "cracks", "walls"};
-  int fps = 25;                   ///< video frame rate
-  bool crack_by_kind = false;     ///< colour cracks by contact kind instead of tension/shear
-  bool inset = true;              ///< stress-strain and crack-count inset
-  bool panel = false;             ///< the ImGui state panel in captures and videos (live: always)
+  int fps = 25;                      ///< video frame rate
+  bool crack_by_kind = false;        ///< colour cracks by contact kind instead of tension/shear
+  bool inset = true;                 ///< stress-strain and crack-count inset
+  bool panel = false;                ///< the ImGui state panel in captures and videos (live: always)
   double video_every_strain = 1e-4;  ///< default frame spacing of a video, axial strain (0.01 %)
 };
 
@@ -26,20 +26,20 @@ struct RenderScenario {
 /// ones (StressFraction, At) need the whole test and make `bpm2d run` a two-pass run (see
 /// timeline_runner.h).
 enum class TriggerKind : std::uint8_t {
-  Step,          ///< first sample at or after step N of the test
-  Strain,        ///< first sample at or beyond axial strain x
-  StressFraction,///< retrospective: first pre-peak sample at or above f x peak strength
-  At,            ///< retrospective: the sample of crack initiation, crack damage or peak
-  PostPeak,      ///< live: past the running peak's strain, stress below f x running peak
-  Cracks,        ///< live: first sample with at least N cracks
-  EveryStrain,   ///< live, repeating: at strain 0, x, 2x, ... (the first sample beyond each)
+  Step,            ///< first sample at or after step N of the test
+  Strain,          ///< first sample at or beyond axial strain x
+  StressFraction,  ///< retrospective: first pre-peak sample at or above f x peak strength
+  At,              ///< retrospective: the sample of crack initiation, crack damage or peak
+  PostPeak,        ///< live: past the running peak's strain, stress below f x running peak
+  Cracks,          ///< live: first sample with at least N cracks
+  EveryStrain,     ///< live, repeating: at strain 0, x, 2x, ... (the first sample beyond each)
 };
 
 enum class AtPoint : std::uint8_t { CrackInitiation, CrackDamage, Peak };
 
 enum class ActionKind : std::uint8_t {
-  Capture,      ///< PNG
-  VideoStart,   ///< MP4: frames every `every_strain` until video_stop or the end of the test
+  Capture,     ///< PNG
+  VideoStart,  ///< MP4: frames every `every_strain` until video_stop or the end of the test
   VideoStop,
   SetVelocity,  ///< platen velocity (0 holds, negative unloads)
   Print,        ///< a line on stdout
@@ -51,11 +51,11 @@ enum class ActionKind : std::uint8_t {
 
 struct TimelineEvent {
   TriggerKind trigger = TriggerKind::Step;
-  double value = 0.0;       ///< strain, fraction (Strain, StressFraction, PostPeak, EveryStrain)
-  std::int64_t count = 0;   ///< Step, Cracks
+  double value = 0.0;      ///< strain, fraction (Strain, StressFraction, PostPeak, EveryStrain)
+  std::int64_t count = 0;  ///< Step, Cracks
   AtPoint at = AtPoint::Peak;
   ActionKind action = ActionKind::Capture;
-  std::string file;         ///< relative to the output folder; {n} and {step} are replaced
+  std::string file;  ///< relative to the output folder; {n} and {step} are replaced
   std::optional<std::vector<std::string>> layers;
   std::optional<int> width, height;
   std::optional<double> every_strain;  ///< VideoStart frame spacing (axial strain)

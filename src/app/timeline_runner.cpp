@@ -35,7 +35,10 @@ std::vector<std::int64_t> resolve_retrospective(const std::vector<TimelineEvent>
 }
 
 TriggerClock::TriggerClock(const std::vector<TimelineEvent>& events, std::vector<std::int64_t> resolved)
-    : events_(events), resolved_(std::move(resolved)), fired_(events.size(), false), count_(events.size(), 0.0),
+    : events_(events),
+      resolved_(std::move(resolved)),
+      fired_(events.size(), false),
+      count_(events.size(), 0.0),
       occurrences_(events.size(), 0) {
   resolved_.resize(events.size(), -1);
 }
@@ -66,7 +69,8 @@ std::vector<TriggerClock::Firing> TriggerClock::on_sample(const Sample& s) {
       case TriggerKind::Cracks: fire = s.cracks() >= ev.count; break;
       case TriggerKind::PostPeak:
         // As the lab's post-peak stop: cracks have formed and the strain is past the peak's.
-        fire = peak_ > 0.0 && s.cracks() > 0 && s.axial_strain > peak_strain_ && s.axial_stress < ev.value * peak_;
+        fire = peak_ > 0.0 && s.cracks() > 0 && s.axial_strain > peak_strain_ &&
+               s.axial_stress < ev.value * peak_;
         break;
       case TriggerKind::StressFraction:
       case TriggerKind::At: fire = resolved_[e] >= 0 && s.step >= resolved_[e]; break;
@@ -110,7 +114,8 @@ TimelineDriver::TimelineDriver(const Scenario& s, std::vector<std::int64_t> reso
 std::shared_ptr<const Snapshot> TimelineDriver::snapshot(const World& w) {
   const std::int64_t step = series_.empty() ? -1 : series_.back().step;
   if (!snap_ || snap_step_ != step) {
-    snap_ = std::make_shared<const Snapshot>(make_snapshot(w, series_, s_.name + title_suffix, test_label(s_.test.kind)));
+    snap_ = std::make_shared<const Snapshot>(
+        make_snapshot(w, series_, s_.name + title_suffix, test_label(s_.test.kind)));
     snap_step_ = step;
   }
   return snap_;
@@ -126,11 +131,13 @@ void TimelineDriver::frame(Video& v, const World& w) {
 void TimelineDriver::on_sample(const World& w, const Sample& s, PlatenControl& c) {
   series_.push_back(s);
   snap_.reset();  // a new sample: the next snapshot is made afresh
-  for (const TriggerClock::Firing& f : clock_.on_sample(s)) perform(s_.timeline[f.event], f.occurrence, w, s, c);
+  for (const TriggerClock::Firing& f : clock_.on_sample(s))
+    perform(s_.timeline[f.event], f.occurrence, w, s, c);
   // Videos: one frame whenever the strain has moved by the spacing since the last frame (either
   // way, so an unload is filmed too); a hold adds no frames.
   for (Video& v : videos_)
-    if (v.last_step != s.step && std::fabs(s.axial_strain - v.last_strain) >= v.spacing * (1.0 - 1e-9)) frame(v, w);
+    if (v.last_step != s.step && std::fabs(s.axial_strain - v.last_strain) >= v.spacing * (1.0 - 1e-9))
+      frame(v, w);
   // Held or unloading platens never reach the strain limit or the post-peak stop: without a
   // `step` event still to come (or a person typing, in live mode), such a run would never end.
   if (!hooks_.live && !c.stop && c.platen_velocity <= 0.0 && !clock_.step_event_pending()) {
@@ -153,7 +160,8 @@ void TimelineDriver::perform(const TimelineEvent& ev, int occurrence, const Worl
       const ImageSpec spec = image_spec(s_.render, &ev);
       if (hooks_.capture) hooks_.capture->video_start(file, spec, s_.render.fps);
       if (replay_files_) replay_files_->push_back(file);
-      videos_.push_back({file, spec, ev.every_strain.value_or(s_.render.video_every_strain), s.axial_strain, -1});
+      videos_.push_back(
+          {file, spec, ev.every_strain.value_or(s_.render.video_every_strain), s.axial_strain, -1});
       frame(videos_.back(), w);
       break;
     }
@@ -168,9 +176,7 @@ void TimelineDriver::perform(const TimelineEvent& ev, int occurrence, const Worl
         it = videos_.erase(it);
       }
       break;
-    case ActionKind::SetVelocity:
-      c.platen_velocity = ev.platen_velocity;
-      break;
+    case ActionKind::SetVelocity: c.platen_velocity = ev.platen_velocity; break;
     case ActionKind::Print:
       if (hooks_.print) {
         char buf[160];
@@ -184,9 +190,7 @@ void TimelineDriver::perform(const TimelineEvent& ev, int occurrence, const Worl
       if (hooks_.capture) hooks_.capture->vtk(std::make_shared<const VtkFrame>(make_vtk_frame(w, s)), file);
       if (replay_files_) replay_files_->push_back(file);
       break;
-    case ActionKind::Pause:
-      pause_request_ = true;
-      break;
+    case ActionKind::Pause: pause_request_ = true; break;
     case ActionKind::Stop:
       c.stop = true;
       c.stop_reason = "stopped by timeline";
@@ -222,8 +226,9 @@ std::vector<std::string> TimelineDriver::resume(const World& w, const std::vecto
   if (series.empty()) return files;
   for (Video& v : videos_) {
     const std::filesystem::path f(v.file);
-    std::filesystem::path next = f.parent_path() / (f.stem().string() + ".from-step-" +
-                                                    std::to_string(series.back().step) + f.extension().string());
+    std::filesystem::path next =
+        f.parent_path() /
+        (f.stem().string() + ".from-step-" + std::to_string(series.back().step) + f.extension().string());
     v.file = next.string();
     if (hooks_.capture) hooks_.capture->video_start(v.file, v.spec, s_.render.fps);
     frame(v, w);

@@ -53,9 +53,9 @@ class TriggerClock {
 std::string expand_file_name(const std::string& pattern, int occurrence, std::int64_t step);
 
 struct TimelineHooks {
-  CaptureThread* capture = nullptr;  ///< null: captures off (pass 1, --no-captures)
+  CaptureThread* capture = nullptr;               ///< null: captures off (pass 1, --no-captures)
   std::function<void(const std::string&)> print;  ///< a line for stdout
-  bool live = false;                 ///< `bpm2d live`: pause and click are allowed
+  bool live = false;                              ///< `bpm2d live`: pause and click are allowed
 };
 
 /// Fires the timeline's events at each sample and feeds the open videos.

@@ -71,15 +71,16 @@ namespace {
 constexpr const char* kDash = " \xE2\x80\x94 ";  // " — "
 
 const std::vector<ActionKind>& all_actions() {
-  static const std::vector<ActionKind> v{ActionKind::Capture,     ActionKind::VideoStart, ActionKind::VideoStop,
-                                         ActionKind::SetVelocity, ActionKind::Print,      ActionKind::Vtk,
-                                         ActionKind::Pause,       ActionKind::Stop,       ActionKind::Click};
+  static const std::vector<ActionKind> v{
+      ActionKind::Capture,     ActionKind::VideoStart, ActionKind::VideoStop,
+      ActionKind::SetVelocity, ActionKind::Print,      ActionKind::Vtk,
+      ActionKind::Pause,       ActionKind::Stop,       ActionKind::Click};
   return v;
 }
 const std::vector<TriggerKind>& all_triggers() {
-  static const std::vector<TriggerKind> v{TriggerKind::Step,     TriggerKind::Strain, TriggerKind::StressFraction,
-                                          TriggerKind::At,       TriggerKind::PostPeak, TriggerKind::Cracks,
-                                          TriggerKind::EveryStrain};
+  static const std::vector<TriggerKind> v{
+      TriggerKind::Step,     TriggerKind::Strain, TriggerKind::StressFraction, TriggerKind::At,
+      TriggerKind::PostPeak, TriggerKind::Cracks, TriggerKind::EveryStrain};
   return v;
 }
 const std::vector<AtPoint>& all_at_points() {
@@ -90,11 +91,7 @@ const std::vector<AtPoint>& all_at_points() {
 // ---------------------------------------------------------------------------------------------
 // Text helpers
 
-
 std::string quoted(const std::string& s) { return "\"" + s + "\""; }
-
-
-
 
 std::string did_you_mean(const std::string& bad, const std::vector<std::string>& names, bool quote_double) {
   const std::string n = nearest_name(bad, names);
@@ -191,9 +188,12 @@ std::string read_value(Kind kind, const Range& range, const std::vector<std::str
     }
     case Kind::Real: {
       double v = 0;
-      if (const auto* f = node.as_floating_point()) v = f->get();
-      else if (const auto* i = node.as_integer()) v = static_cast<double>(i->get());
-      else return what + " must be a number" + got;
+      if (const auto* f = node.as_floating_point())
+        v = f->get();
+      else if (const auto* i = node.as_integer())
+        v = static_cast<double>(i->get());
+      else
+        return what + " must be a number" + got;
       if (!std::isfinite(v) || !range.contains(v))
         return what + " must be " + (std::isfinite(range.lo) && std::isfinite(range.hi) ? "in " : "") +
                range.text() + ", got " + toml_float_text(v);
@@ -244,7 +244,8 @@ std::string value_text(const Value& v) {
   if (const auto* b = std::get_if<bool>(&v)) return *b ? "true" : "false";
   if (const auto* s = std::get_if<std::string>(&v)) return toml_string(*s);
   std::string s = "[";
-  for (const std::string& n : std::get<std::vector<std::string>>(v)) s += (s.size() > 1 ? ", " : "") + toml_string(n);
+  for (const std::string& n : std::get<std::vector<std::string>>(v))
+    s += (s.size() > 1 ? ", " : "") + toml_string(n);
   return s + "]";
 }
 
@@ -272,7 +273,7 @@ struct RenderKey {
   std::function<Value(const RenderScenario&)> get;
 };
 
-#define BPM2D_RENDER(member, T)                                              \
+#define BPM2D_RENDER(member, T)                                                                          \
   [](RenderScenario& r, const Value& v) { r.member = static_cast<decltype(r.member)>(std::get<T>(v)); }, \
       [](const RenderScenario& r) { return Value{static_cast<T>(r.member)}; }
 
@@ -281,16 +282,26 @@ const std::vector<RenderKey>& render_keys() {
       {"width", Kind::Integer, even_in(16, 3840), "image width (px), captures and videos",
        BPM2D_RENDER(width, std::int64_t)},
       {"height", Kind::Integer, even_in(16, 2160), "image height (px)", BPM2D_RENDER(height, std::int64_t)},
-      {"layers", Kind::LayerList, {}, "layers drawn unless an event names its own",
+      {"layers",
+       Kind::LayerList,
+       {},
+       "layers drawn unless an event names its own",
        BPM2D_RENDER(layers, std::vector<std::string>)},
       {"fps", Kind::Integer, closed(1, 240), "video frame rate", BPM2D_RENDER(fps, std::int64_t)},
-      {"crack_by_kind", Kind::Boolean, {}, "colour cracks by contact kind instead of tension/shear",
+      {"crack_by_kind",
+       Kind::Boolean,
+       {},
+       "colour cracks by contact kind instead of tension/shear",
        BPM2D_RENDER(crack_by_kind, bool)},
       {"inset", Kind::Boolean, {}, "stress-strain and crack-count inset", BPM2D_RENDER(inset, bool)},
-      {"panel", Kind::Boolean, {}, "ImGui state panel in captures and videos (always on in live.png)",
+      {"panel",
+       Kind::Boolean,
+       {},
+       "ImGui state panel in captures and videos (always on in live.png)",
        BPM2D_RENDER(panel, bool)},
       {"video_every_strain", Kind::Real, open_closed(0, 0.5),
-       "default video frame spacing in axial strain (1e-4 = 0.01 %)", BPM2D_RENDER(video_every_strain, double)},
+       "default video frame spacing in axial strain (1e-4 = 0.01 %)",
+       BPM2D_RENDER(video_every_strain, double)},
   };
   return t;
 }
@@ -355,15 +366,26 @@ const std::vector<EventKey>& event_keys() {
   using A = ActionKind;
   static const std::vector<EventKey> t = [] {
     std::vector<EventKey> t;
-    t.push_back(trigger_int(TriggerKind::Step, at_least(0), "live: the first sample at or after step N of the test"));
-    t.push_back(trigger_real(TriggerKind::Strain, closed(0, 0.5), "live: the first sample at or beyond axial strain x (a fraction: 1e-3 = 0.1 %)"));
+    t.push_back(
+        trigger_int(TriggerKind::Step, at_least(0), "live: the first sample at or after step N of the test"));
+    t.push_back(
+        trigger_real(TriggerKind::Strain, closed(0, 0.5),
+                     "live: the first sample at or beyond axial strain x (a fraction: 1e-3 = 0.1 %)"));
     t.push_back(trigger_real(TriggerKind::StressFraction, open_closed(0, 1),
                              "retrospective: the first pre-peak sample at or above f x the peak strength"));
     {
-      EventKey e{"at", Kind::Choice, Role::Trigger, {}, at_names(),
+      EventKey e{"at",
+                 Kind::Choice,
+                 Role::Trigger,
+                 {},
+                 at_names(),
                  "retrospective: the sample of \"crack_initiation\" (2 % of the cracks at peak, as in "
                  "summary.json), \"crack_damage\" or \"peak\"",
-                 {}, {}, TriggerKind::At, {}, {}};
+                 {},
+                 {},
+                 TriggerKind::At,
+                 {},
+                 {}};
       e.set = [](TimelineEvent& ev, const Value& v) {
         ev.trigger = TriggerKind::At;
         for (AtPoint a : all_at_points())
@@ -377,67 +399,93 @@ const std::vector<EventKey>& event_keys() {
     }
     t.push_back(trigger_real(TriggerKind::PostPeak, open_open(0, 1),
                              "live: beyond the running peak's strain, stress below f x the running peak"));
-    t.push_back(trigger_int(TriggerKind::Cracks, at_least(1), "live: the first sample with at least N cracks"));
+    t.push_back(
+        trigger_int(TriggerKind::Cracks, at_least(1), "live: the first sample with at least N cracks"));
     t.push_back(trigger_real(TriggerKind::EveryStrain, open_closed(0, 0.5),
                              "live, repeating: at axial strain 0, x, 2x, ...; for video_start: its frame "
                              "spacing instead (then another key is the trigger)"));
     {
-      EventKey e{"action", Kind::Choice, Role::Action, {}, action_names(), "what the event does", {}, {},
-                 TriggerKind::Step, {}, {}};
+      EventKey e{"action", Kind::Choice,      Role::Action, {}, action_names(), "what the event does", {},
+                 {},       TriggerKind::Step, {},           {}};
       e.set = [](TimelineEvent& ev, const Value& v) {
         for (ActionKind a : all_actions())
           if (std::get<std::string>(v) == action_name(a)) ev.action = a;
       };
-      e.get = [](const TimelineEvent& ev) -> std::optional<Value> { return Value{std::string(action_name(ev.action))}; };
+      e.get = [](const TimelineEvent& ev) -> std::optional<Value> {
+        return Value{std::string(action_name(ev.action))};
+      };
       t.push_back(std::move(e));
     }
     const auto param = [&t](std::string name, Kind kind, Range r, std::string doc, std::vector<A> used,
                             std::vector<A> required, auto set, auto get) {
-      EventKey e{std::move(name), kind, Role::Parameter, r, {}, std::move(doc), std::move(used), std::move(required),
-                 TriggerKind::Step, set, get};
+      EventKey e{std::move(name),
+                 kind,
+                 Role::Parameter,
+                 r,
+                 {},
+                 std::move(doc),
+                 std::move(used),
+                 std::move(required),
+                 TriggerKind::Step,
+                 set,
+                 get};
       t.push_back(std::move(e));
     };
-    param("file", Kind::Text, {},
-          "output file in the output folder (.png, .mp4, .vtp); {n} (occurrence, 0001...) and {step} are "
-          "replaced; video_stop: which video (default: all)",
-          {A::Capture, A::VideoStart, A::VideoStop, A::Vtk}, {A::Capture, A::VideoStart, A::Vtk},
-          [](TimelineEvent& ev, const Value& v) { ev.file = std::get<std::string>(v); },
-          [](const TimelineEvent& ev) -> std::optional<Value> {
-            if (ev.action == A::VideoStop && ev.file.empty()) return std::nullopt;
-            return Value{ev.file};
-          });
-    param("layers", Kind::LayerList, {}, "layers of this capture or video (default: render.layers)",
-          {A::Capture, A::VideoStart}, {},
-          [](TimelineEvent& ev, const Value& v) { ev.layers = std::get<std::vector<std::string>>(v); },
-          [](const TimelineEvent& ev) -> std::optional<Value> {
-            if (!ev.layers) return std::nullopt;
-            return Value{*ev.layers};
-          });
-    param("width", Kind::Integer, even_in(16, 3840), "image width of this capture or video (px)",
-          {A::Capture, A::VideoStart}, {},
-          [](TimelineEvent& ev, const Value& v) { ev.width = static_cast<int>(std::get<std::int64_t>(v)); },
-          [](const TimelineEvent& ev) -> std::optional<Value> {
-            if (!ev.width) return std::nullopt;
-            return Value{static_cast<std::int64_t>(*ev.width)};
-          });
-    param("height", Kind::Integer, even_in(16, 2160), "image height of this capture or video (px)",
-          {A::Capture, A::VideoStart}, {},
-          [](TimelineEvent& ev, const Value& v) { ev.height = static_cast<int>(std::get<std::int64_t>(v)); },
-          [](const TimelineEvent& ev) -> std::optional<Value> {
-            if (!ev.height) return std::nullopt;
-            return Value{static_cast<std::int64_t>(*ev.height)};
-          });
-    param("platen_velocity_m_s", Kind::Real, closed(-1, 1),
-          "set_velocity: each platen's speed (m/s); 0 holds, negative unloads", {A::SetVelocity}, {A::SetVelocity},
-          [](TimelineEvent& ev, const Value& v) { ev.platen_velocity = std::get<double>(v); },
-          [](const TimelineEvent& ev) -> std::optional<Value> { return Value{ev.platen_velocity}; });
-    param("text", Kind::Text, {}, "print: the line (after the step, strain, stress and crack count)", {A::Print},
-          {A::Print}, [](TimelineEvent& ev, const Value& v) { ev.text = std::get<std::string>(v); },
-          [](const TimelineEvent& ev) -> std::optional<Value> { return Value{ev.text}; });
+    param(
+        "file", Kind::Text, {},
+        "output file in the output folder (.png, .mp4, .vtp); {n} (occurrence, 0001...) and {step} are "
+        "replaced; video_stop: which video (default: all)",
+        {A::Capture, A::VideoStart, A::VideoStop, A::Vtk}, {A::Capture, A::VideoStart, A::Vtk},
+        [](TimelineEvent& ev, const Value& v) { ev.file = std::get<std::string>(v); },
+        [](const TimelineEvent& ev) -> std::optional<Value> {
+          if (ev.action == A::VideoStop && ev.file.empty()) return std::nullopt;
+          return Value{ev.file};
+        });
+    param(
+        "layers", Kind::LayerList, {}, "layers of this capture or video (default: render.layers)",
+        {A::Capture, A::VideoStart}, {},
+        [](TimelineEvent& ev, const Value& v) { ev.layers = std::get<std::vector<std::string>>(v); },
+        [](const TimelineEvent& ev) -> std::optional<Value> {
+          if (!ev.layers) return std::nullopt;
+          return Value{*ev.layers};
+        });
+    param(
+        "width", Kind::Integer, even_in(16, 3840), "image width of this capture or video (px)",
+        {A::Capture, A::VideoStart}, {},
+        [](TimelineEvent& ev, const Value& v) { ev.width = static_cast<int>(std::get<std::int64_t>(v)); },
+        [](const TimelineEvent& ev) -> std::optional<Value> {
+          if (!ev.width) return std::nullopt;
+          return Value{static_cast<std::int64_t>(*ev.width)};
+        });
+    param(
+        "height", Kind::Integer, even_in(16, 2160), "image height of this capture or video (px)",
+        {A::Capture, A::VideoStart}, {},
+        [](TimelineEvent& ev, const Value& v) { ev.height = static_cast<int>(std::get<std::int64_t>(v)); },
+        [](const TimelineEvent& ev) -> std::optional<Value> {
+          if (!ev.height) return std::nullopt;
+          return Value{static_cast<std::int64_t>(*ev.height)};
+        });
+    param(
+        "platen_velocity_m_s", Kind::Real, closed(-1, 1),
+        "set_velocity: each platen's speed (m/s); 0 holds, negative unloads", {A::SetVelocity},
+        {A::SetVelocity}, [](TimelineEvent& ev, const Value& v) { ev.platen_velocity = std::get<double>(v); },
+        [](const TimelineEvent& ev) -> std::optional<Value> { return Value{ev.platen_velocity}; });
+    param(
+        "text", Kind::Text, {}, "print: the line (after the step, strain, stress and crack count)",
+        {A::Print}, {A::Print}, [](TimelineEvent& ev, const Value& v) { ev.text = std::get<std::string>(v); },
+        [](const TimelineEvent& ev) -> std::optional<Value> { return Value{ev.text}; });
     {
-      EventKey e{"button", Kind::Choice, Role::Parameter, {}, layer_names(),
-                 "click (`bpm2d live`): the panel button, a layer name", {A::Click}, {A::Click},
-                 TriggerKind::Step, {}, {}};
+      EventKey e{"button",
+                 Kind::Choice,
+                 Role::Parameter,
+                 {},
+                 layer_names(),
+                 "click (`bpm2d live`): the panel button, a layer name",
+                 {A::Click},
+                 {A::Click},
+                 TriggerKind::Step,
+                 {},
+                 {}};
       e.set = [](TimelineEvent& ev, const Value& v) { ev.button = std::get<std::string>(v); };
       e.get = [](const TimelineEvent& ev) -> std::optional<Value> { return Value{ev.button}; };
       t.push_back(std::move(e));
@@ -490,7 +538,9 @@ class TimelineReader {
 
   void read_render(const toml::key& key, const toml::node& node) {
     const toml::table* t = node.as_table();
-    if (!t) return issue(place_of(key.source()), "key 'render' must be a table (a [render] section), got " + type_name(node));
+    if (!t)
+      return issue(place_of(key.source()),
+                   "key 'render' must be a table (a [render] section), got " + type_name(node));
     std::vector<std::string> names;
     for (const RenderKey& k : render_keys()) names.push_back("render." + k.name);
     for (const auto& [k, v] : *t) {
@@ -499,14 +549,15 @@ class TimelineReader {
                                    [&](const RenderKey& rk) { return rk.name == name; });
       if (it == render_keys().end()) {
         const std::string dym = did_you_mean("render." + name, names, false);
-        issue(place_of(k.source()), "unknown key 'render." + name + "'" +
-                                        (dym.empty() ? " (`bpm2d keys` lists them all)" : dym));
+        issue(place_of(k.source()),
+              "unknown key 'render." + name + "'" + (dym.empty() ? " (`bpm2d keys` lists them all)" : dym));
         continue;
       }
       Value value;
       const std::string problem = read_value(it->kind, it->range, {}, "key 'render." + name + "'", v, value);
       if (!problem.empty()) {
-        issue(place_of(it->kind == Kind::Integer || it->kind == Kind::Real ? v.source() : k.source()), problem);
+        issue(place_of(it->kind == Kind::Integer || it->kind == Kind::Real ? v.source() : k.source()),
+              problem);
         continue;
       }
       it->set(s_.render, value);
@@ -516,14 +567,16 @@ class TimelineReader {
   void read_timeline(const toml::key& key, const toml::node& node) {
     const toml::array* a = node.as_array();
     if (!a)
-      return issue(place_of(key.source()),
-                   "key 'timeline' must be an array of tables ([[timeline]] sections), got " + type_name(node));
+      return issue(
+          place_of(key.source()),
+          "key 'timeline' must be an array of tables ([[timeline]] sections), got " + type_name(node));
     std::size_t i = 0;
     for (const toml::node& el : *a) {
       ++i;
       const toml::table* t = el.as_table();
       if (!t) {
-        issue(place_of(el.source()), "timeline[" + std::to_string(i) + "] must be a table, got " + type_name(el));
+        issue(place_of(el.source()),
+              "timeline[" + std::to_string(i) + "] must be a table, got " + type_name(el));
         continue;
       }
       read_event(i, *t);
@@ -550,7 +603,8 @@ class TimelineReader {
     if (const toml::node* an = t.get("action")) {
       const EventKey& k = *find_event_key("action");
       Value v;
-      const std::string problem = read_value(k.kind, k.range, k.choices, "key '" + ev_name + ".action'", *an, v);
+      const std::string problem =
+          read_value(k.kind, k.range, k.choices, "key '" + ev_name + ".action'", *an, v);
       action_place = place_of(an->source());
       if (!problem.empty()) {
         issue(action_place, problem);
@@ -622,8 +676,8 @@ class TimelineReader {
                                : ""));
       ok = false;
     } else if (triggers.size() > 1) {
-      issue(triggers[1].place, "key '" + ev_name + "." + triggers[1].name + "' is a second trigger (" + ev_name +
-                                   " already has '" + triggers[0].name + "'): give exactly one");
+      issue(triggers[1].place, "key '" + ev_name + "." + triggers[1].name + "' is a second trigger (" +
+                                   ev_name + " already has '" + triggers[0].name + "'): give exactly one");
       ok = false;
     }
     if (!ok || !action) return;
@@ -637,9 +691,11 @@ class TimelineReader {
     }
     if (!ok) return;
     const bool repeating = ev.trigger == TriggerKind::EveryStrain;
-    if (const char* ext = extension_of(*action); ext && (*action != ActionKind::VideoStop || !ev.file.empty())) {
+    if (const char* ext = extension_of(*action);
+        ext && (*action != ActionKind::VideoStop || !ev.file.empty())) {
       // A repeating video_start would start the same video again: only one file per video.
-      if (const std::string p = check_output_file(ev.file, ext, repeating && *action != ActionKind::VideoStart);
+      if (const std::string p =
+              check_output_file(ev.file, ext, repeating && *action != ActionKind::VideoStart);
           !p.empty()) {
         const toml::node* fn = t.get("file");
         issue(fn ? place_of(fn->source()) : action_place, "key '" + ev_name + ".file' " + p);
@@ -648,8 +704,9 @@ class TimelineReader {
     }
     if (repeating && (*action == ActionKind::VideoStart || *action == ActionKind::VideoStop ||
                       steers_loading(*action) || *action == ActionKind::Click)) {
-      issue(triggers[0].place, "key '" + ev_name + ".every_strain' repeats; action " + quoted(action_name(*action)) +
-                                    " cannot repeat (use it with capture, vtk or print)");
+      issue(triggers[0].place, "key '" + ev_name + ".every_strain' repeats; action " +
+                                   quoted(action_name(*action)) +
+                                   " cannot repeat (use it with capture, vtk or print)");
       return;
     }
     if (is_retrospective(ev.trigger) && steers_loading(*action)) {
@@ -699,7 +756,8 @@ std::string check_layer_names(const std::vector<std::string>& names) {
   const std::vector<std::string> valid = layer_names();
   for (const std::string& n : names) {
     if (std::find(valid.begin(), valid.end(), n) != valid.end()) continue;
-    return "holds an unknown layer " + quoted(n) + " (layers: " + one_of(valid) + ")" + did_you_mean(n, valid, true);
+    return "holds an unknown layer " + quoted(n) + " (layers: " + one_of(valid) + ")" +
+           did_you_mean(n, valid, true);
   }
   return {};
 }
@@ -715,7 +773,8 @@ void read_render_and_timeline(const toml::table& root, Scenario& s, std::vector<
 std::string render_and_timeline_to_toml(const Scenario& s) {
   std::ostringstream out;
   out << "\n[render]\n";
-  for (const RenderKey& k : render_keys()) out << k.name << " = " << value_text(k.get(s.render)) << "  # " << k.doc << "\n";
+  for (const RenderKey& k : render_keys())
+    out << k.name << " = " << value_text(k.get(s.render)) << "  # " << k.doc << "\n";
   for (const TimelineEvent& ev : s.timeline) {
     out << "\n[[timeline]]\n";
     for (const EventKey& k : event_keys()) {
@@ -735,22 +794,26 @@ std::string render_and_timeline_keys_markdown() {
   const RenderScenario defaults;
   md << "\n### [render]\n\n| key | type | default | allowed | description |\n|---|---|---|---|---|\n";
   for (const RenderKey& k : render_keys())
-    md << "| `render." << k.name << "` | " << kind_name(k.kind) << " | `" << value_text(k.get(defaults)) << "` | "
-       << (k.kind == Kind::LayerList ? one_of(layer_names()) : k.kind == Kind::Boolean ? "true, false" : k.range.text())
+    md << "| `render." << k.name << "` | " << kind_name(k.kind) << " | `" << value_text(k.get(defaults))
+       << "` | "
+       << (k.kind == Kind::LayerList ? one_of(layer_names())
+           : k.kind == Kind::Boolean ? "true, false"
+                                     : k.range.text())
        << " | " << k.doc << " |\n";
   md << "\n### [[timeline]] events: exactly one trigger, an action and its parameters\n\n"
      << "| key | role | type | allowed | used by | description |\n|---|---|---|---|---|---|\n";
   for (const EventKey& k : event_keys()) {
-    std::string allowed = !k.choices.empty()            ? one_of(k.choices)
-                          : k.kind == Kind::LayerList   ? "layer names"
-                          : k.kind == Kind::Text        ? "text"
-                                                        : k.range.text();
+    std::string allowed = !k.choices.empty()          ? one_of(k.choices)
+                          : k.kind == Kind::LayerList ? "layer names"
+                          : k.kind == Kind::Text      ? "text"
+                                                      : k.range.text();
     std::string used;
     for (ActionKind a : k.used_by) {
       const bool req = std::find(k.required_by.begin(), k.required_by.end(), a) != k.required_by.end();
       used += (used.empty() ? "" : ", ") + std::string(action_name(a)) + (req ? " (required)" : "");
     }
-    if (k.role == Role::Trigger && k.trigger == TriggerKind::EveryStrain) used = "video_start (frame spacing)";
+    if (k.role == Role::Trigger && k.trigger == TriggerKind::EveryStrain)
+      used = "video_start (frame spacing)";
     const char* role = k.role == Role::Trigger ? "trigger" : k.role == Role::Action ? "action" : "parameter";
     std::string doc = k.doc;
     for (char& c : allowed)
@@ -802,7 +865,9 @@ std::string parse_live_command(const std::string& line, LiveCommand& out) {
     out.on = words[2] == "on";
   } else if (cmd == "capture" || cmd == "vtk" || cmd == "video_start") {
     if (auto e = args(1, 1, (cmd + " FILE").c_str()); !e.empty()) return e;
-    const ActionKind a = cmd == "capture" ? ActionKind::Capture : cmd == "vtk" ? ActionKind::Vtk : ActionKind::VideoStart;
+    const ActionKind a = cmd == "capture" ? ActionKind::Capture
+                         : cmd == "vtk"   ? ActionKind::Vtk
+                                          : ActionKind::VideoStart;
     if (auto e = check_output_file(words[1], extension_of(a), false); !e.empty()) return cmd + ": FILE " + e;
     action(a);
     out.event.file = words[1];
@@ -811,10 +876,12 @@ std::string parse_live_command(const std::string& line, LiveCommand& out) {
     action(ActionKind::VideoStop);
     if (words.size() == 2) out.event.file = words[1];
   } else if (cmd == "set_velocity") {
-    if (auto e = args(1, 1, "set_velocity V (m/s, each platen; 0 holds, negative unloads)"); !e.empty()) return e;
+    if (auto e = args(1, 1, "set_velocity V (m/s, each platen; 0 holds, negative unloads)"); !e.empty())
+      return e;
     double v = 0;
     const auto r = std::from_chars(words[1].data(), words[1].data() + words[1].size(), v);
-    if (r.ec != std::errc() || r.ptr != words[1].data() + words[1].size() || !std::isfinite(v) || v < -1 || v > 1)
+    if (r.ec != std::errc() || r.ptr != words[1].data() + words[1].size() || !std::isfinite(v) || v < -1 ||
+        v > 1)
       return "set_velocity: V must be a number in [-1, 1] m/s, got '" + words[1] + "'";
     action(ActionKind::SetVelocity);
     out.event.platen_velocity = v;
@@ -831,9 +898,11 @@ std::string parse_live_command(const std::string& line, LiveCommand& out) {
     action(ActionKind::Click);
     out.event.button = words[1];
   } else {
-    const std::vector<std::string> cmds{"pause", "resume", "step", "layer", "capture", "vtk", "video_start",
-                                        "video_stop", "set_velocity", "print", "click", "quit"};
-    return "unknown command '" + cmd + "' (commands: pause, resume, step N, layer NAME on|off, capture FILE, "
+    const std::vector<std::string> cmds{"pause",        "resume", "step",        "layer",
+                                        "capture",      "vtk",    "video_start", "video_stop",
+                                        "set_velocity", "print",  "click",       "quit"};
+    return "unknown command '" + cmd +
+           "' (commands: pause, resume, step N, layer NAME on|off, capture FILE, "
            "vtk FILE, video_start FILE, video_stop, set_velocity V, print TEXT, click BUTTON, quit)" +
            did_you_mean(cmd, cmds, false);
   }

@@ -4,11 +4,11 @@
 // scenario lists every problem in file order with file:line:col, the key and a near miss.
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "app/scenario_schema.h"
 
@@ -32,10 +32,10 @@ std::string render_and_timeline_keys_markdown();
 /// "set_velocity -0.01", "layer forces off", ...). Returns "" and fills `out`, or the problem.
 struct LiveCommand {
   enum class Kind { Action, Resume, Step, Layer, Quit } kind = Kind::Action;
-  TimelineEvent event;       ///< Kind::Action: the action and its parameters (no trigger)
-  std::int64_t steps = 0;    ///< Kind::Step
-  std::string layer;         ///< Kind::Layer
-  bool on = true;            ///< Kind::Layer
+  TimelineEvent event;     ///< Kind::Action: the action and its parameters (no trigger)
+  std::int64_t steps = 0;  ///< Kind::Step
+  std::string layer;       ///< Kind::Layer
+  bool on = true;          ///< Kind::Layer
 };
 std::string parse_live_command(const std::string& line, LiveCommand& out);
 

@@ -3,10 +3,10 @@
 // error: ...". Both throw ScenarioError, so `bpm2d` exits 2 for either.
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <filesystem>
 #include <string_view>
-
-#include <toml++/toml.h>
 
 namespace bpm2d {
 

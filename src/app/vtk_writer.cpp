@@ -49,7 +49,10 @@ std::string vtp_text(const VtkFrame& f) {
   const auto field = [&](const char* type, const char* name, double v, bool integer) {
     o.text += std::string("<DataArray type=\"") + type + "\" Name=\"" + name +
               "\" NumberOfTuples=\"1\" format=\"ascii\">";
-    if (integer) o.num(static_cast<long long>(v)); else o.num(v);
+    if (integer)
+      o.num(static_cast<long long>(v));
+    else
+      o.num(v);
     o.line("</DataArray>");
   };
   field("Float64", "TIME", f.time, false);
@@ -74,26 +77,43 @@ std::string vtp_text(const VtkFrame& f) {
   });
   o.line("</Points>");
   o.line("<PointData Scalars=\"radius\" Vectors=\"velocity\">");
-  o.array("Float64", "radius", 1, points, [&](std::size_t i, int) { o.num(i < np ? f.particles[i].r : 0.0); });
+  o.array("Float64", "radius", 1, points,
+          [&](std::size_t i, int) { o.num(i < np ? f.particles[i].r : 0.0); });
   o.array("Float64", "velocity", 3, points, [&](std::size_t i, int c) {
     o.num(i < np && c < 2 ? (c == 0 ? f.particles[i].vx : f.particles[i].vy) : 0.0);
   });
-  o.array("Int32", "clump", 1, points, [&](std::size_t i, int) { o.num(static_cast<long long>(i < np ? f.particles[i].clump : -1)); });
-  o.array("Int32", "layer", 1, points, [&](std::size_t i, int) { o.num(static_cast<long long>(i < np ? f.particles[i].layer : -1)); });
-  o.array("Int32", "fragment", 1, points, [&](std::size_t i, int) { o.num(static_cast<long long>(i < np ? f.particles[i].fragment : -1)); });
+  o.array("Int32", "clump", 1, points,
+          [&](std::size_t i, int) { o.num(static_cast<long long>(i < np ? f.particles[i].clump : -1)); });
+  o.array("Int32", "layer", 1, points,
+          [&](std::size_t i, int) { o.num(static_cast<long long>(i < np ? f.particles[i].layer : -1)); });
+  o.array("Int32", "fragment", 1, points,
+          [&](std::size_t i, int) { o.num(static_cast<long long>(i < np ? f.particles[i].fragment : -1)); });
   o.line("</PointData>");
   o.line("<CellData Scalars=\"cell_type\">");
   // Cells: [0, np) particles, [np, np + nl) links, then cracks.
-  const auto link = [&](std::size_t i) -> const VtkFrame::Link* { return i >= np && i < np + nl ? &f.links[i - np] : nullptr; };
-  const auto crack = [&](std::size_t i) -> const VtkFrame::Crack* { return i >= np + nl ? &f.cracks[i - np - nl] : nullptr; };
-  o.array("Int32", "cell_type", 1, cells, [&](std::size_t i, int) { o.num(static_cast<long long>(i < np ? 0 : i < np + nl ? 1 : 2)); });
-  o.array("Float64", "force_N_per_m", 1, cells, [&](std::size_t i, int) { o.num(link(i) ? link(i)->force : 0.0); });
-  o.array("Int32", "bond_state", 1, cells, [&](std::size_t i, int) { o.num(static_cast<long long>(link(i) ? link(i)->state : -1)); });
-  o.array("Int32", "contact_kind", 1, cells, [&](std::size_t i, int) {
-    o.num(static_cast<long long>(link(i) ? static_cast<int>(link(i)->kind) : crack(i) ? static_cast<int>(crack(i)->kind) : -1));
+  const auto link = [&](std::size_t i) -> const VtkFrame::Link* {
+    return i >= np && i < np + nl ? &f.links[i - np] : nullptr;
+  };
+  const auto crack = [&](std::size_t i) -> const VtkFrame::Crack* {
+    return i >= np + nl ? &f.cracks[i - np - nl] : nullptr;
+  };
+  o.array("Int32", "cell_type", 1, cells, [&](std::size_t i, int) {
+    o.num(static_cast<long long>(i < np ? 0 : i < np + nl ? 1 : 2));
   });
-  o.array("Int32", "crack_mode", 1, cells, [&](std::size_t i, int) { o.num(static_cast<long long>(crack(i) ? static_cast<int>(crack(i)->mode) : -1)); });
-  o.array("Int64", "crack_step", 1, cells, [&](std::size_t i, int) { o.num(static_cast<long long>(crack(i) ? crack(i)->step : -1)); });
+  o.array("Float64", "force_N_per_m", 1, cells,
+          [&](std::size_t i, int) { o.num(link(i) ? link(i)->force : 0.0); });
+  o.array("Int32", "bond_state", 1, cells,
+          [&](std::size_t i, int) { o.num(static_cast<long long>(link(i) ? link(i)->state : -1)); });
+  o.array("Int32", "contact_kind", 1, cells, [&](std::size_t i, int) {
+    o.num(static_cast<long long>(link(i)    ? static_cast<int>(link(i)->kind)
+                                 : crack(i) ? static_cast<int>(crack(i)->kind)
+                                            : -1));
+  });
+  o.array("Int32", "crack_mode", 1, cells, [&](std::size_t i, int) {
+    o.num(static_cast<long long>(crack(i) ? static_cast<int>(crack(i)->mode) : -1));
+  });
+  o.array("Int64", "crack_step", 1, cells,
+          [&](std::size_t i, int) { o.num(static_cast<long long>(crack(i) ? crack(i)->step : -1)); });
   o.line("</CellData>");
   o.line("<Verts>");
   o.array("Int64", "connectivity", 1, np, [&](std::size_t i, int) { o.num(static_cast<long long>(i)); });
@@ -105,7 +125,8 @@ std::string vtp_text(const VtkFrame& f) {
     if (i < nl) return o.num(static_cast<long long>(j % 2 == 0 ? f.links[i].a : f.links[i].b));
     o.num(static_cast<long long>(np + 2 * (i - nl) + j % 2));
   });
-  o.array("Int64", "offsets", 1, nl + nc, [&](std::size_t i, int) { o.num(static_cast<long long>(2 * (i + 1))); });
+  o.array("Int64", "offsets", 1, nl + nc,
+          [&](std::size_t i, int) { o.num(static_cast<long long>(2 * (i + 1))); });
   o.line("</Lines>");
   o.line("</Piece>");
   o.line("</PolyData>");
@@ -113,6 +134,8 @@ std::string vtp_text(const VtkFrame& f) {
   return std::move(o.text);
 }
 
-void write_vtp(const std::filesystem::path& path, const VtkFrame& frame) { write_file_atomic(path, vtp_text(frame)); }
+void write_vtp(const std::filesystem::path& path, const VtkFrame& frame) {
+  write_file_atomic(path, vtp_text(frame));
+}
 
 }  // namespace bpm2d

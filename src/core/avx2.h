@@ -31,8 +31,8 @@ BPM2D_AVX2 inline void transpose4(__m256d& r0, __m256d& r1, __m256d& r2, __m256d
 }
 
 /// Four records of 4 doubles at p[0], p[1], ... (stride in doubles) as four columns.
-BPM2D_AVX2 inline void load4x4(const double* p, std::size_t stride, __m256d& c0, __m256d& c1,
-                               __m256d& c2, __m256d& c3) {
+BPM2D_AVX2 inline void load4x4(const double* p, std::size_t stride, __m256d& c0, __m256d& c1, __m256d& c2,
+                               __m256d& c3) {
   c0 = _mm256_loadu_pd(p);
   c1 = _mm256_loadu_pd(p + stride);
   c2 = _mm256_loadu_pd(p + 2 * stride);

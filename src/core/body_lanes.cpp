@@ -44,7 +44,8 @@ BPM2D_AVX2 bool free_particles_avx2(const FreeParticleArrays& s, const std::int3
   gather_vec2(s.x, idx, x, y);
   gather_vec2(s.x_build, idx, xb, yb);
   // v += damped(f) * (1 / (m scale_t)) dt; x += v dt
-  const __m256d inv_m = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_mul_pd(gather(s.mass, idx), gather(s.scale_t, idx)));
+  const __m256d inv_m =
+      _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_mul_pd(gather(s.mass, idx), gather(s.scale_t, idx)));
   vx = _mm256_add_pd(vx, _mm256_mul_pd(_mm256_mul_pd(damped4(fx, vx, alpha), inv_m), dt));
   vy = _mm256_add_pd(vy, _mm256_mul_pd(_mm256_mul_pd(damped4(fy, vy, alpha), inv_m), dt));
   x = _mm256_add_pd(x, _mm256_mul_pd(vx, dt));

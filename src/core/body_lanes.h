@@ -47,8 +47,10 @@ struct Displacement {
   int nonfinite = 0;
   void add(double d2) {
     if (!(d2 <= max2)) {  // larger, or not a number
-      if (d2 > max2) max2 = d2;
-      else nonfinite = 1;
+      if (d2 > max2)
+        max2 = d2;
+      else
+        nonfinite = 1;
     }
   }
 };

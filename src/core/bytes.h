@@ -43,8 +43,8 @@ struct ByteReader {
   std::size_t pos = 0;
   void bytes(void* data, std::size_t n) {
     if (in.size() - pos < n)
-      throw CheckpointError("the bytes end early (" + std::to_string(in.size()) + " bytes, more expected at " +
-                            std::to_string(pos) + ")");
+      throw CheckpointError("the bytes end early (" + std::to_string(in.size()) +
+                            " bytes, more expected at " + std::to_string(pos) + ")");
     std::memcpy(data, in.data() + pos, n);
     pos += n;
   }
@@ -61,15 +61,10 @@ struct ByteReader {
 };
 
 template <class A, class T>
-  requires(std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
-void io(A& a, T& v) {
-  a.bytes(&v, sizeof v);
-}
+requires(std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) void io(A& a, T& v) { a.bytes(&v, sizeof v); }
 template <class A, class T>
-  requires std::is_enum_v<T>
-void io(A& a, T& v) {
-  a.bytes(&v, sizeof v);
-}
+requires std::is_enum_v<T>
+void io(A& a, T& v) { a.bytes(&v, sizeof v); }
 template <class A>
 void io(A& a, bool& v) {
   std::uint8_t b = v ? 1 : 0;

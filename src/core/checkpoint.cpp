@@ -18,7 +18,8 @@ void io(A& a, LinearContact& c) {
 template <class A>
 void io(A& a, ParallelBond& b) {
   static_assert(sizeof(ParallelBond) == 8 * sizeof(double), "a field was added: serialise it here");
-  io(a, b.kn), io(a, b.ks), io(a, b.radius), io(a, b.area), io(a, b.inertia), io(a, b.sigma_c), io(a, b.tau_c);
+  io(a, b.kn), io(a, b.ks), io(a, b.radius), io(a, b.area), io(a, b.inertia), io(a, b.sigma_c),
+      io(a, b.tau_c);
   io(a, b.softening);
 }
 template <class A>
@@ -54,7 +55,8 @@ void io(A& a, Wall& w) {
   // read as flat walls.
   static_assert(sizeof(Wall) == 12 * sizeof(double) && offsetof(Wall, radius) == 11 * sizeof(double),
                 "a field was added: serialise it here");
-  io(a, w.point), io(a, w.normal), io(a, w.velocity), io(a, w.kn), io(a, w.active), io(a, w.force), io(a, w.ks);
+  io(a, w.point), io(a, w.normal), io(a, w.velocity), io(a, w.kn), io(a, w.active), io(a, w.force),
+      io(a, w.ks);
   io(a, w.mu);
 }
 template <class A>
@@ -94,8 +96,8 @@ void check_indices(const std::vector<std::int32_t>& idx, std::size_t n, const ch
 
 void check_size(std::size_t got, std::size_t want, const char* what) {
   if (got != want)
-    throw CheckpointError(std::string("the World's bytes hold ") + std::to_string(got) + " " + what + " where " +
-                          std::to_string(want) + " belong");
+    throw CheckpointError(std::string("the World's bytes hold ") + std::to_string(got) + " " + what +
+                          " where " + std::to_string(want) + " belong");
 }
 
 /// An adjacency the step will use as it is: n + 1 offsets from 0, in order, up to its entries,
@@ -119,22 +121,27 @@ struct WorldArchive {
   static void io_all(A& a, World& w) {
     Particles& p = w.p;
     io(a, p.x), io(a, p.v), io(a, p.f), io(a, p.w), io(a, p.moment), io(a, p.rot), io(a, p.r), io(a, p.mass);
-    io(a, p.inertia), io(a, p.scale_t), io(a, p.scale_r), io(a, p.kn), io(a, p.ks), io(a, p.mu), io(a, p.material);
+    io(a, p.inertia), io(a, p.scale_t), io(a, p.scale_r), io(a, p.kn), io(a, p.ks), io(a, p.mu),
+        io(a, p.material);
     io(a, p.fixed), io(a, p.x_ref), io(a, p.clump), io(a, p.layer);
     Contacts& c = w.contacts;
     io(a, c.a), io(a, c.b), io(a, c.law), io(a, c.fs), io(a, c.fn);
     Bonds& b = w.bonds;
-    io(a, b.a), io(a, b.b), io(a, b.law), io(a, b.state), io(a, b.contact), io(a, b.contact_fs), io(a, b.contact_fn);
+    io(a, b.a), io(a, b.b), io(a, b.law), io(a, b.state), io(a, b.contact), io(a, b.contact_fs),
+        io(a, b.contact_fn);
     io(a, b.intact), io(a, b.kind), io(a, b.broke);
     SmoothJoints& s = w.smooth_joints;
-    io(a, s.a), io(a, s.b), io(a, s.law), io(a, s.contact), io(a, s.state), io(a, s.contact_fn), io(a, s.intact);
+    io(a, s.a), io(a, s.b), io(a, s.law), io(a, s.contact), io(a, s.state), io(a, s.contact_fn),
+        io(a, s.intact);
     io(a, s.side), io(a, s.broke);
     FlatJoints& f = w.flat_joints;
-    io(a, f.a), io(a, f.b), io(a, f.joint), io(a, f.state), io(a, f.broke), io(a, f.intact), io(a, f.kind), io(a, f.net);
+    io(a, f.a), io(a, f.b), io(a, f.joint), io(a, f.state), io(a, f.broke), io(a, f.intact), io(a, f.kind),
+        io(a, f.net);
     io(a, f.contact_fn), io(a, f.bond), io(a, f.contact);
     io(a, w.walls);
     Clumps& k = w.clumps;
-    io(a, k.x), io(a, k.v), io(a, k.w), io(a, k.q), io(a, k.mass), io(a, k.inertia), io(a, k.scale_t), io(a, k.scale_r);
+    io(a, k.x), io(a, k.v), io(a, k.w), io(a, k.q), io(a, k.mass), io(a, k.inertia), io(a, k.scale_t),
+        io(a, k.scale_r);
     io(a, k.offset), io(a, k.members), io(a, k.rel0);
     io(a, w.cracks), io(a, w.joint_planes);
     io(a, w.step_), io(a, w.wall_settings_);
@@ -153,8 +160,10 @@ struct WorldArchive {
       for (std::size_t i = 0; i < slot_f.size(); ++i) w.slots_[i] = World::Slot{slot_f[i], slot_m[i]};
       w.contact_skip_ = World::ContactSkip::Unknown;
     }
-    io(a, w.slot_offset_), io(a, w.contact_slot_), io(a, w.bond_slot_), io(a, w.smooth_slot_), io(a, w.flat_slot_);
-    io(a, w.bodies_), io(a, w.free_bodies_), io(a, w.bodies_dirty_), io(a, w.bond_adj_dirty_), io(a, w.wall_candidates_);
+    io(a, w.slot_offset_), io(a, w.contact_slot_), io(a, w.bond_slot_), io(a, w.smooth_slot_),
+        io(a, w.flat_slot_);
+    io(a, w.bodies_), io(a, w.free_bodies_), io(a, w.bodies_dirty_), io(a, w.bond_adj_dirty_),
+        io(a, w.wall_candidates_);
     io(a, w.wall_mask_), io(a, w.wall_fn_), io(a, w.wall_fs_);
   }
 
@@ -171,7 +180,8 @@ struct WorldArchive {
     check_indices(p.material, w.rules.materials.size(), "a particle's material (are the World's rules set?)");
     check_indices(w.contacts.a, n, "a contact's particle");
     check_indices(w.contacts.b, n, "a contact's particle");
-    for (std::size_t m : {w.contacts.b.size(), w.contacts.law.size(), w.contacts.fs.size(), w.contacts.fn.size()})
+    for (std::size_t m :
+         {w.contacts.b.size(), w.contacts.law.size(), w.contacts.fs.size(), w.contacts.fn.size()})
       check_size(m, w.contacts.a.size(), "contact values");
     const Bonds& b = w.bonds;
     check_indices(b.a, n, "a bond's particle"), check_indices(b.b, n, "a bond's particle");
@@ -189,23 +199,26 @@ struct WorldArchive {
                           f.kind.size(), f.net.size(), f.contact_fn.size(), f.bond.size(), f.contact.size()})
       check_size(m, f.a.size(), "flat-joint values");
     const Clumps& k = w.clumps;
-    for (std::size_t m : {k.v.size(), k.w.size(), k.q.size(), k.mass.size(), k.inertia.size(), k.scale_t.size(),
-                          k.scale_r.size()})
+    for (std::size_t m : {k.v.size(), k.w.size(), k.q.size(), k.mass.size(), k.inertia.size(),
+                          k.scale_t.size(), k.scale_r.size()})
       check_size(m, k.x.size(), "clump values");
     if (!k.x.empty() || !k.offset.empty()) check_size(k.offset.size(), k.x.size() + 1, "clump offsets");
     check_size(k.rel0.size(), k.members.size(), "clump member offsets");
     check_indices(k.members, n, "a clump member");
     for (std::size_t c = 0; c < k.x.size(); ++c)
-      if (k.offset[c] < 0 || k.offset[c] > k.offset[c + 1] || static_cast<std::size_t>(k.offset[c + 1]) > k.members.size())
+      if (k.offset[c] < 0 || k.offset[c] > k.offset[c + 1] ||
+          static_cast<std::size_t>(k.offset[c + 1]) > k.members.size())
         throw CheckpointError("the World's bytes hold clump offsets out of order");
     for (std::int32_t c : p.clump)
       if (c >= static_cast<std::int32_t>(k.x.size()))
         throw CheckpointError("the World's bytes hold a particle in a clump that does not exist");
     // Every clump has members, each of them its own (the body list is built from the first).
     for (std::size_t c = 0; c < k.x.size(); ++c) {
-      if (k.offset[c] == k.offset[c + 1]) throw CheckpointError("the World's bytes hold a clump with no member");
+      if (k.offset[c] == k.offset[c + 1])
+        throw CheckpointError("the World's bytes hold a clump with no member");
       for (std::int32_t m = k.offset[c]; m < k.offset[c + 1]; ++m)
-        if (p.clump[static_cast<std::size_t>(k.members[static_cast<std::size_t>(m)])] != static_cast<std::int32_t>(c))
+        if (p.clump[static_cast<std::size_t>(k.members[static_cast<std::size_t>(m)])] !=
+            static_cast<std::int32_t>(c))
           throw CheckpointError("the World's bytes hold a clump member that belongs to another clump");
     }
     check_size(w.wall_build_.size(), w.walls.size(), "wall build positions");
@@ -217,7 +230,9 @@ struct WorldArchive {
       check_size(w.wall_fs_.size(), w.walls.size() * n, "wall shear forces");
     }
     for (const BondRef& r : w.bond_order_) {
-      const std::size_t size = r.law == BondLaw::Parallel ? b.size() : r.law == BondLaw::Smooth ? s.size() : f.size();
+      const std::size_t size = r.law == BondLaw::Parallel ? b.size()
+                               : r.law == BondLaw::Smooth ? s.size()
+                                                          : f.size();
       if (r.k < 0 || static_cast<std::size_t>(r.k) >= size)
         throw CheckpointError("the World's bytes hold a bond reference outside its array");
     }

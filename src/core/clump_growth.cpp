@@ -30,8 +30,8 @@ double grow_clumps(World& w, const ClumpSettings& cs, std::int32_t clump_materia
   while (clumped < target && !free_ids.empty()) {
     const std::size_t pick = static_cast<std::size_t>(rng.uniform() * free_ids.size());
     const std::int32_t seed = free_ids[std::min(pick, free_ids.size() - 1)];
-    const double radius = std::max(0.0, rng.uniform(cs.radius - cs.radius_spread,
-                                                    cs.radius + cs.radius_spread));
+    const double radius =
+        std::max(0.0, rng.uniform(cs.radius - cs.radius_spread, cs.radius + cs.radius_spread));
     const std::int32_t id = next_id++;
     members.assign(1, seed);
     w.p.clump[seed] = id;
@@ -56,9 +56,9 @@ double grow_clumps(World& w, const ClumpSettings& cs, std::int32_t clump_materia
       clumped += w.p.r[best] * w.p.r[best];
     }
     for (auto m : members) w.set_material(m, clump_material);
-    free_ids.erase(std::remove_if(free_ids.begin(), free_ids.end(),
-                                  [&](std::int32_t i) { return w.p.clump[i] >= 0; }),
-                   free_ids.end());
+    free_ids.erase(
+        std::remove_if(free_ids.begin(), free_ids.end(), [&](std::int32_t i) { return w.p.clump[i] >= 0; }),
+        free_ids.end());
   }
   w.invalidate_neighbours();
   return total > 0.0 ? clumped / total : 0.0;

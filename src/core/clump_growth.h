@@ -14,7 +14,6 @@ namespace bpm2d {
 /// touching unclumped particles join, nearest centre first, while their centre lies within that
 /// radius of the seed's centre; seeds follow until the clumped fraction of the solid area reaches
 /// the content. Returns the clumped fraction reached. Rigid bodies are made by World::build_clumps.
-double grow_clumps(World& world, const ClumpSettings& settings, std::int32_t clump_material,
-                   Random& rng);
+double grow_clumps(World& world, const ClumpSettings& settings, std::int32_t clump_material, Random& rng);
 
 }  // namespace bpm2d

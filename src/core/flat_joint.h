@@ -41,13 +41,13 @@ constexpr int kMaxFlatJointElements = 4;
 
 /// The fixed part of a flat joint: geometry, stiffness per unit area, strengths, friction.
 struct FlatJoint {
-  int elements = 2;       ///< N, 1..kMaxFlatJointElements
-  double half = 0.0;      ///< m, R_bar (the interface is 2 R_bar long)
-  double kn = 0.0;        ///< Pa/m
-  double ks = 0.0;        ///< Pa/m
-  double sigma_c = 0.0;   ///< Pa
-  double tau_c = 0.0;     ///< Pa
-  double mu = 0.0;        ///< friction of the unbonded elements
+  int elements = 2;      ///< N, 1..kMaxFlatJointElements
+  double half = 0.0;     ///< m, R_bar (the interface is 2 R_bar long)
+  double kn = 0.0;       ///< Pa/m
+  double ks = 0.0;       ///< Pa/m
+  double sigma_c = 0.0;  ///< Pa
+  double tau_c = 0.0;    ///< Pa
+  double mu = 0.0;       ///< friction of the unbonded elements
   double element_length() const { return 2.0 * half / elements; }
   double offset(int e) const { return -half + (e + 0.5) * element_length(); }
 };

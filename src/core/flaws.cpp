@@ -11,8 +11,8 @@
 namespace bpm2d {
 
 FlawReport apply_flaws(World& world, const FlawSettings& f, std::uint64_t seed) {
-  if (!(f.open_fraction >= 0.0 && f.open_fraction < 1.0) || !(f.damage_fraction >= 0.0 && f.damage_fraction < 1.0) ||
-      f.open_fraction + f.damage_fraction >= 1.0)
+  if (!(f.open_fraction >= 0.0 && f.open_fraction < 1.0) ||
+      !(f.damage_fraction >= 0.0 && f.damage_fraction < 1.0) || f.open_fraction + f.damage_fraction >= 1.0)
     throw std::invalid_argument("flaws: open_fraction and damage_fraction must be in [0, 1) and sum below 1");
   if (!(f.aperture_max >= 0.0) || !(f.concentration >= 0.0))
     throw std::invalid_argument("flaws: aperture_max and concentration must be >= 0");
@@ -60,7 +60,7 @@ FlawReport apply_flaws(World& world, const FlawSettings& f, std::uint64_t seed) 
 
   Random rng(seed ^ 0xf1a3ULL);
   const double n0 = f.normal_deg * 3.14159265358979323846 / 180.0;
-  const Vec2 pref(std::sin(n0), std::cos(n0));  // angle measured from the y (loading) axis
+  const Vec2 pref(std::sin(n0), std::cos(n0));    // angle measured from the y (loading) axis
   const Vec2 pref2(-std::sin(n0), std::cos(n0));  // its mirror about the axis (conjugate sets)
   // Weighted sampling without replacement (Efraimidis & Spirakis): key = u^(1/w), largest first;
   // in logs, log(u) / w. A pair with weight 0 (perpendicular to the preference) is never drawn.
@@ -82,7 +82,8 @@ FlawReport apply_flaws(World& world, const FlawSettings& f, std::uint64_t seed) 
     keyed.push_back({w > 0.0 ? std::log(u) / w : -HUGE_VAL, k});
   }
   std::stable_sort(keyed.begin(), keyed.end(), [](const Keyed& x, const Keyed& y) { return x.key > y.key; });
-  const auto n_open = static_cast<std::size_t>(std::llround(f.open_fraction * static_cast<double>(eligible.size())));
+  const auto n_open =
+      static_cast<std::size_t>(std::llround(f.open_fraction * static_cast<double>(eligible.size())));
   std::vector<std::uint8_t> taken(order.size(), 0);
   double sum_ap = 0.0;
   for (std::size_t i = 0; i < n_open && i < keyed.size(); ++i) {
@@ -110,7 +111,8 @@ FlawReport apply_flaws(World& world, const FlawSettings& f, std::uint64_t seed) 
   std::vector<std::size_t> rest;
   for (std::size_t k : eligible)
     if (!taken[k]) rest.push_back(k);
-  const auto n_dmg = static_cast<std::size_t>(std::llround(f.damage_fraction * static_cast<double>(eligible.size())));
+  const auto n_dmg =
+      static_cast<std::size_t>(std::llround(f.damage_fraction * static_cast<double>(eligible.size())));
   for (std::size_t i = 0; i < n_dmg && i < rest.size(); ++i) {
     const std::size_t j = i + static_cast<std::size_t>(rng.uniform() * static_cast<double>(rest.size() - i));
     std::swap(rest[i], rest[std::min(j, rest.size() - 1)]);

@@ -22,10 +22,10 @@
 namespace bpm2d {
 
 struct FlawSettings {
-  double open_fraction = 0.0;    ///< fraction of eligible bonds made open cracks, [0, 1)
-  double aperture_max = 1e-6;    ///< m, apertures uniform in [0, aperture_max]
-  double normal_deg = 0.0;       ///< preferred crack normal, degrees from the loading (y) axis
-  double concentration = 0.0;    ///< weight exponent on |cos|; 0 = isotropic
+  double open_fraction = 0.0;  ///< fraction of eligible bonds made open cracks, [0, 1)
+  double aperture_max = 1e-6;  ///< m, apertures uniform in [0, aperture_max]
+  double normal_deg = 0.0;     ///< preferred crack normal, degrees from the loading (y) axis
+  double concentration = 0.0;  ///< weight exponent on |cos|; 0 = isotropic
   /// true: two conjugate sets, normals about +normal_deg and -normal_deg (weight the larger of the
   /// two |cos|), symmetric about the loading axis; false: one set about normal_deg. The same for
   /// normal_deg 0 and 90.

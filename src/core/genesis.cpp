@@ -1,12 +1,11 @@
 #include "core/genesis.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
-
-#include <Eigen/Dense>
 
 #include "core/clump_growth.h"
 #include "core/joint_planes.h"
@@ -44,13 +43,11 @@ Box box_now(const World& w) {
 }
 
 void scale_radii(World& w, double factor) {
-  for (std::size_t i = 0; i < w.p.size(); ++i)
-    w.set_radius(static_cast<std::int32_t>(i), w.p.r[i] * factor);
+  for (std::size_t i = 0; i < w.p.size(); ++i) w.set_radius(static_cast<std::int32_t>(i), w.p.r[i] * factor);
 }
 
 /// Random non-overlapping placement at radius scale `s` with a bucket grid for the overlap test.
-void place_particles(World& w, const std::vector<double>& radii, const Box& box, double s,
-                     Random& rng) {
+void place_particles(World& w, const std::vector<double>& radii, const Box& box, double s, Random& rng) {
   const double rmax = *std::max_element(radii.begin(), radii.end()) * s;
   const double cell = 2.0 * rmax;
   const int nx = std::max(1, static_cast<int>(box.w / cell) + 1);
@@ -118,8 +115,10 @@ bool tangent_disk(const Vec2 c[3], const double rr[3], Vec2& centre, double& rad
     const double s = std::sqrt(disc);
     const double r1 = (-qb - s) / (2.0 * qa), r2 = (-qb + s) / (2.0 * qa);
     // the smallest positive root is the disk in the pore between the three
-    if (r1 > 0.0 && (r2 <= 0.0 || r1 < r2)) r = r1;
-    else if (r2 > 0.0) r = r2;
+    if (r1 > 0.0 && (r2 <= 0.0 || r1 < r2))
+      r = r1;
+    else if (r2 > 0.0)
+      r = r2;
   }
   if (r <= 0.0) return false;
   centre = p + q * r;
@@ -203,8 +202,7 @@ std::vector<int> intact_bond_counts(const World& w) {
 
 std::size_t estimate_particle_count(const SpecimenSettings& g) {
   const Box box = box_of(g);
-  return static_cast<std::size_t>(
-      std::llround((1.0 - g.porosity) * box.w * box.h / (kPi * mean_r2(g))));
+  return static_cast<std::size_t>(std::llround((1.0 - g.porosity) * box.w * box.h / (kPi * mean_r2(g))));
 }
 
 std::int64_t cycle_to_equilibrium(World& world, EquilibriumMeasure measure, double ratio,
@@ -249,9 +247,8 @@ std::size_t remove_protruding_loose_grains(World& world) {
   return removed;
 }
 
-GenesisReport generate_specimen(World& world, const SpecimenSettings& g,
-                                const MaterialSettings& material, const SolverSettings& step,
-                                const WallSettings& wall, std::uint64_t seed,
+GenesisReport generate_specimen(World& world, const SpecimenSettings& g, const MaterialSettings& material,
+                                const SolverSettings& step, const WallSettings& wall, std::uint64_t seed,
                                 const ProgressFn& progress) {
   PairRules rules;
   rules.materials = {material};
@@ -259,14 +256,15 @@ GenesisReport generate_specimen(World& world, const SpecimenSettings& g,
 }
 
 namespace {
-GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRules& rules, const SolverSettings& step,
-                           const WallSettings& wall, std::uint64_t seed, const GenesisCursor* from,
-                           const ProgressFn& progress, const GenesisCheckpoint& checkpoint);
+GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRules& rules,
+                           const SolverSettings& step, const WallSettings& wall, std::uint64_t seed,
+                           const GenesisCursor* from, const ProgressFn& progress,
+                           const GenesisCheckpoint& checkpoint);
 }  // namespace
 
 GenesisReport generate_specimen(World& world, const SpecimenSettings& g, const PairRules& rules,
-                                const SolverSettings& step, const WallSettings& wall,
-                                std::uint64_t seed, const ProgressFn& progress, const GenesisCheckpoint& checkpoint) {
+                                const SolverSettings& step, const WallSettings& wall, std::uint64_t seed,
+                                const ProgressFn& progress, const GenesisCheckpoint& checkpoint) {
   return genesis_from(world, g, rules, step, wall, seed, nullptr, progress, checkpoint);
 }
 
@@ -278,9 +276,10 @@ GenesisReport resume_specimen(World& world, const SpecimenSettings& g, const Pai
 }
 
 namespace {
-GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRules& rules, const SolverSettings& step,
-                           const WallSettings& wall, std::uint64_t seed, const GenesisCursor* from,
-                           const ProgressFn& progress, const GenesisCheckpoint& checkpoint) {
+GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRules& rules,
+                           const SolverSettings& step, const WallSettings& wall, std::uint64_t seed,
+                           const GenesisCursor* from, const ProgressFn& progress,
+                           const GenesisCheckpoint& checkpoint) {
   if (rules.materials.empty() || (rules.clumps.content > 0.0 && rules.materials.size() < 2))
     throw std::invalid_argument("genesis: the pair rules need a matrix (and a clump) material");
   const MaterialSettings& material = rules.materials[0];
@@ -302,34 +301,34 @@ GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRu
   // Resumed: the World's bytes hold everything up to the cursor (walls, settings, packing).
   const int first_stage = !from ? 1 : from->stage == 1 ? from->index + 1 : stages + 1;
   if (!from) {
-  world.rules = rules;
-  world.set_step_settings(step);
-  // Genesis packs and relaxes with the bodies' true inertia: the specimen is the same with and
-  // without per-body density scaling, which applies from the test's World::update_dt on.
-  world.set_body_scaling(false);
-  world.set_wall_settings(wall);
-  const double kw = wall_kn(wall, material);
-  world.add_wall({Vec2(0, 0), Vec2(0, 1), Vec2(0, 0), kw});        // 0 bottom
-  world.add_wall({Vec2(0, box.h), Vec2(0, -1), Vec2(0, 0), kw});   // 1 top
-  world.add_wall({Vec2(0, 0), Vec2(1, 0), Vec2(0, 0), kw});        // 2 left
-  world.add_wall({Vec2(box.w, 0), Vec2(-1, 0), Vec2(0, 0), kw});   // 3 right
+    world.rules = rules;
+    world.set_step_settings(step);
+    // Genesis packs and relaxes with the bodies' true inertia: the specimen is the same with and
+    // without per-body density scaling, which applies from the test's World::update_dt on.
+    world.set_body_scaling(false);
+    world.set_wall_settings(wall);
+    const double kw = wall_kn(wall, material);
+    world.add_wall({Vec2(0, 0), Vec2(0, 1), Vec2(0, 0), kw});       // 0 bottom
+    world.add_wall({Vec2(0, box.h), Vec2(0, -1), Vec2(0, 0), kw});  // 1 top
+    world.add_wall({Vec2(0, 0), Vec2(1, 0), Vec2(0, 0), kw});       // 2 left
+    world.add_wall({Vec2(box.w, 0), Vec2(-1, 0), Vec2(0, 0), kw});  // 3 right
 
-  // 1. Radii uniform in [Rmin, Rmax], scaled so the solid area is exactly (1 - n) of the box.
-  Random rng(seed);
-  const std::size_t n = estimate_particle_count(g);
-  std::vector<double> radii(n);
-  double area = 0.0;
-  for (auto& r : radii) {
-    r = rng.uniform(g.rmin, g.rmin * g.rmax_over_rmin);
-    area += kPi * r * r;
-  }
-  const double fit = std::sqrt((1.0 - g.porosity) * box.w * box.h / area);
-  for (auto& r : radii) r *= fit;
-  report_progress("placing particles", 0.0);
-  place_particles(world, radii, box, 0.5, rng);
-  world.sort_spatially();
-  // 2. (below) frictionless, so the packing gets dense and isotropic.
-  world.set_friction_override(0.0);
+    // 1. Radii uniform in [Rmin, Rmax], scaled so the solid area is exactly (1 - n) of the box.
+    Random rng(seed);
+    const std::size_t n = estimate_particle_count(g);
+    std::vector<double> radii(n);
+    double area = 0.0;
+    for (auto& r : radii) {
+      r = rng.uniform(g.rmin, g.rmin * g.rmax_over_rmin);
+      area += kPi * r * r;
+    }
+    const double fit = std::sqrt((1.0 - g.porosity) * box.w * box.h / area);
+    for (auto& r : radii) r *= fit;
+    report_progress("placing particles", 0.0);
+    place_particles(world, radii, box, 0.5, rng);
+    world.sort_spatially();
+    // 2. (below) frictionless, so the packing gets dense and isotropic.
+    world.set_friction_override(0.0);
   }
 
   // 2. Expansion in stages.
@@ -377,8 +376,8 @@ GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRu
   rep.isotropic_stress = wall_stress(world, box_now(world));
   {
     const auto counts = world.contact_counts();
-    rep.floaters = static_cast<std::size_t>(std::count_if(
-        counts.begin(), counts.end(), [&](int c) { return c < g.min_contacts; }));
+    rep.floaters = static_cast<std::size_t>(
+        std::count_if(counts.begin(), counts.end(), [&](int c) { return c < g.min_contacts; }));
   }
   double solid = 0.0;
   for (double r : world.p.r) solid += kPi * r * r;

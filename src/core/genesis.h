@@ -22,32 +22,33 @@ namespace bpm2d {
 struct GenesisReport {
   std::size_t particles = 0;
   std::size_t bonds = 0;
-  std::size_t floaters = 0;            ///< particles still below min_contacts after elimination
-  std::size_t loose_removed = 0;       ///< unbonded grains that stood out of the top or bottom, removed
-  double isotropic_stress = 0.0;       ///< Pa, measured before bonding
-  double porosity = 0.0;               ///< of the box before bonding (overlaps not subtracted)
-  std::int64_t steps_expansion = 0;    ///< cycles spent in radius expansion
-  std::int64_t steps_isotropic = 0;    ///< in installing the isotropic stress
-  std::int64_t steps_relaxation = 0;   ///< in the relaxation after bonding (and after flaws)
+  std::size_t floaters = 0;           ///< particles still below min_contacts after elimination
+  std::size_t loose_removed = 0;      ///< unbonded grains that stood out of the top or bottom, removed
+  double isotropic_stress = 0.0;      ///< Pa, measured before bonding
+  double porosity = 0.0;              ///< of the box before bonding (overlaps not subtracted)
+  std::int64_t steps_expansion = 0;   ///< cycles spent in radius expansion
+  std::int64_t steps_isotropic = 0;   ///< in installing the isotropic stress
+  std::int64_t steps_relaxation = 0;  ///< in the relaxation after bonding (and after flaws)
   /// Cycles spent in genesis, all stages.
   std::int64_t steps() const { return steps_expansion + steps_isotropic + steps_relaxation; }
   /// Bonds that broke in the final relaxation (after bonding, before the test): not in the test's
   /// crack log, which starts empty; `bonds` counts the intact ones after it.
   std::size_t relaxation_breaks = 0;
-  double clumped_fraction = 0.0;       ///< of the solid area
+  double clumped_fraction = 0.0;  ///< of the solid area
   std::size_t clumps = 0;
   std::size_t joint_planes = 0;
-  std::size_t open_flaws = 0;          ///< bonds made open cracks (flaws.h), 0 without [flaws]
-  std::size_t damaged_flaws = 0;       ///< bonds broken as random damage
-  double mean_aperture = 0.0;          ///< m, of the open cracks
-  std::size_t flat_joints = 0;         ///< bonds made flat joints (flat_joint.h), 0 without [flat_joint]
+  std::size_t open_flaws = 0;     ///< bonds made open cracks (flaws.h), 0 without [flaws]
+  std::size_t damaged_flaws = 0;  ///< bonds broken as random damage
+  double mean_aperture = 0.0;     ///< m, of the open cracks
+  std::size_t flat_joints = 0;    ///< bonds made flat joints (flat_joint.h), 0 without [flat_joint]
 };
 
 /// Called with a stage name and a fraction in [0, 1] of genesis done.
 using ProgressFn = std::function<void(std::string_view stage, double fraction)>;
 
 /// Removes the grains with no intact bond and no clump that stand above or below the bonded ones,
-/// where the platens go (genesis does this last). Returns how many went; a specimen without any is left untouched.
+/// where the platens go (genesis does this last). Returns how many went; a specimen without any is left
+/// untouched.
 std::size_t remove_protruding_loose_grains(World& world);
 
 /// Estimated particle count for a box of the given area.
@@ -70,18 +71,16 @@ using GenesisCheckpoint = std::function<void(const World&, const GenesisCursor&)
 /// the joint planes cut the specimen (genesis steps 5a-5b: clumps grown and planes placed after
 /// floater elimination, before bonding, so every bond gets the properties of what it joins).
 GenesisReport generate_specimen(World& world, const SpecimenSettings& g, const PairRules& rules,
-                                const SolverSettings& step, const WallSettings& wall,
-                                std::uint64_t seed, const ProgressFn& progress = {},
-                                const GenesisCheckpoint& checkpoint = {});
+                                const SolverSettings& step, const WallSettings& wall, std::uint64_t seed,
+                                const ProgressFn& progress = {}, const GenesisCheckpoint& checkpoint = {});
 /// Goes on with a genesis from a cursor it gave its checkpoint callback, in the World restored
 /// from that point's bytes (rules set as for generate_specimen): the same specimen bit for bit.
 GenesisReport resume_specimen(World& world, const SpecimenSettings& g, const PairRules& rules,
                               const SolverSettings& step, std::uint64_t seed, const GenesisCursor& from,
                               const ProgressFn& progress = {}, const GenesisCheckpoint& checkpoint = {});
 /// A plain bonded assembly of one material.
-GenesisReport generate_specimen(World& world, const SpecimenSettings& g,
-                                const MaterialSettings& material, const SolverSettings& step,
-                                const WallSettings& wall, std::uint64_t seed,
+GenesisReport generate_specimen(World& world, const SpecimenSettings& g, const MaterialSettings& material,
+                                const SolverSettings& step, const WallSettings& wall, std::uint64_t seed,
                                 const ProgressFn& progress = {});
 
 /// The specimen's last touches after generate_specimen or resume_specimen: flaws (flaws.h; open

@@ -19,8 +19,8 @@ std::size_t assign_joint_layers(World& w, const JointSettings& js, Random& rng) 
   double d = smin + rng.uniform() * js.spacing;
   while (d < smax) {
     w.joint_planes.push_back({n, d});
-    d += std::max(0.1 * js.spacing, rng.uniform(js.spacing - js.spacing_spread,
-                                                 js.spacing + js.spacing_spread));
+    d += std::max(0.1 * js.spacing,
+                  rng.uniform(js.spacing - js.spacing_spread, js.spacing + js.spacing_spread));
   }
   for (std::size_t i = 0; i < w.p.size(); ++i) {
     const double s = n.dot(w.p.x[i]);

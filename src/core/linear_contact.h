@@ -27,8 +27,7 @@ inline double series_stiffness(double ka, double kb) {
 
 /// One step of the law. fs is the stored shear force on B along t; it is reset when the disks
 /// separate (the contact ceases to exist). fn_out receives the normal force (compression positive).
-inline PairForce linear_contact(const LinearContact& c, double& fs, const PairKinematics& k,
-                                double& fn_out) {
+inline PairForce linear_contact(const LinearContact& c, double& fs, const PairKinematics& k, double& fn_out) {
   PairForce out;
   const double u = k.overlap - c.gap;
   if (u <= 0.0) {

@@ -1,18 +1,18 @@
 #include "core/neighbor_grid.h"
 
-#include "core/blowup.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
+#include "core/blowup.h"
+
 namespace bpm2d {
 
-void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<double>& r,
-                              double rmax, double skin, std::vector<std::int32_t>& a,
-                              std::vector<std::int32_t>& b, int threads) {
+void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<double>& r, double rmax,
+                              double skin, std::vector<std::int32_t>& a, std::vector<std::int32_t>& b,
+                              int threads) {
   a.clear();
   b.clear();
   const std::int32_t n = static_cast<std::int32_t>(x.size());
@@ -32,12 +32,12 @@ void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<doub
   // An assembly whose extent is not finite, or that would need over 1e8 cells, has blown up (a
   // time step above the stability limit of its laws): say so instead of exhausting memory.
   const double cells_x = (xmax - xmin) / cell, cells_y = (ymax - ymin) / cell;
-  if (!finite || !std::isfinite(cells_x) || !std::isfinite(cells_y) || (cells_x + 1.0) * (cells_y + 1.0) > 1e8)
-    throw AssemblyBlewUp("the assembly blew up: its " + std::to_string(n) +
-                             " particles spread over " + std::to_string(xmax - xmin) + " x " +
-                             std::to_string(ymax - ymin) +
-                             " m; the time step is above the stability limit of these laws "
-                             "(try a smaller solver.dt_safety, or solver.body_scaling = false)");
+  if (!finite || !std::isfinite(cells_x) || !std::isfinite(cells_y) ||
+      (cells_x + 1.0) * (cells_y + 1.0) > 1e8)
+    throw AssemblyBlewUp("the assembly blew up: its " + std::to_string(n) + " particles spread over " +
+                         std::to_string(xmax - xmin) + " x " + std::to_string(ymax - ymin) +
+                         " m; the time step is above the stability limit of these laws "
+                         "(try a smaller solver.dt_safety, or solver.body_scaling = false)");
   const auto nx = static_cast<std::int32_t>(std::max(1.0, std::floor((xmax - xmin) / cell) + 1));
   const auto ny = static_cast<std::int32_t>(std::max(1.0, std::floor((ymax - ymin) / cell) + 1));
   const std::size_t ncell = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
@@ -58,7 +58,8 @@ void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<doub
 
   // Particle i's partners j > i, ascending, appended to (pa, pb): particles in order give the
   // list sorted by (i, j).
-  auto search = [&](std::int32_t i0, std::int32_t i1, std::vector<std::int32_t>& pa, std::vector<std::int32_t>& pb) {
+  auto search = [&](std::int32_t i0, std::int32_t i1, std::vector<std::int32_t>& pa,
+                    std::vector<std::int32_t>& pb) {
     std::vector<std::int32_t> found;
     for (std::int32_t i = i0; i < i1; ++i) {
       found.clear();

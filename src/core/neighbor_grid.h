@@ -14,9 +14,8 @@ class NeighborGrid {
   /// Storage is kept between calls, so rebuilding allocates only when the assembly grows. With
   /// threads > 1 the particles are searched in that many contiguous ranges at once and the
   /// ranges' pairs joined in order: the same lists, bit for bit, for any thread count.
-  void find_pairs(const std::vector<Vec2>& x, const std::vector<double>& r, double rmax,
-                  double skin, std::vector<std::int32_t>& a, std::vector<std::int32_t>& b,
-                  int threads = 1);
+  void find_pairs(const std::vector<Vec2>& x, const std::vector<double>& r, double rmax, double skin,
+                  std::vector<std::int32_t>& a, std::vector<std::int32_t>& b, int threads = 1);
 
  private:
   std::vector<std::int32_t> cell_start_, cell_items_, cell_of_;

@@ -29,9 +29,8 @@ struct PairForce {
 
 /// Velocities are those of the last half step, so v dt is exactly the motion from the previous
 /// positions to the current ones (central difference).
-inline PairKinematics pair_kinematics(const Vec2& xa, const Vec2& xb, double ra, double rb,
-                                      const Vec2& va, const Vec2& vb, double wa, double wb,
-                                      double dt) {
+inline PairKinematics pair_kinematics(const Vec2& xa, const Vec2& xb, double ra, double rb, const Vec2& va,
+                                      const Vec2& vb, double wa, double wb, double dt) {
   PairKinematics k;
   const Vec2 dx = xb - xa;
   const double d = std::sqrt(dx.squaredNorm());

@@ -1,10 +1,10 @@
 #include "core/pair_lanes.h"
 
-#include "core/avx2.h"
-
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
+
+#include "core/avx2.h"
 
 namespace bpm2d {
 
@@ -32,7 +32,8 @@ struct Kinematics4 {
   __m256d near, nx, ny, tx, ty, overlap, la, lb, dun, dus, dtheta;
 };
 
-BPM2D_AVX2 inline Kinematics4 kinematics4(const PairParticles& p, const std::int32_t* ia, const std::int32_t* ib) {
+BPM2D_AVX2 inline Kinematics4 kinematics4(const PairParticles& p, const std::int32_t* ia,
+                                          const std::int32_t* ib) {
   const Vec2 *x = p.x, *v = p.v;
   const double *w = p.w, *r = p.r;
   const __m256d zero = _mm256_setzero_pd();
@@ -101,8 +102,8 @@ BPM2D_AVX2 inline Contact4 contact4(const LinearContact* law, const double* stor
 }
 
 /// Slots: B gets (force_b, moment_b), A (-force_b, moment_a); the fourth double is padding.
-BPM2D_AVX2 inline void scatter4(const std::int32_t* so, ForceSlot* slot_base, __m256d fx, __m256d fy, __m256d ma,
-                                __m256d mb) {
+BPM2D_AVX2 inline void scatter4(const std::int32_t* so, ForceSlot* slot_base, __m256d fx, __m256d fy,
+                                __m256d ma, __m256d mb) {
   __m256d b0 = fx, b1 = fy, b2 = mb, b3 = ma;
   transpose4(b0, b1, b2, b3);
   __m256d a0 = neg(fx), a1 = neg(fy), a2 = ma, a3 = mb;
@@ -131,8 +132,8 @@ BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t k) {
     const __m256d dx = _mm256_sub_pd(xb, xa), dy = _mm256_sub_pd(yb, ya);
     const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
     const __m256d near = _mm256_cmp_pd(d2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ);
-    const __m256i stored =
-        _mm256_or_si256(_mm256_castpd_si256(_mm256_loadu_pd(s.fn + k)), _mm256_castpd_si256(_mm256_loadu_pd(s.fs + k)));
+    const __m256i stored = _mm256_or_si256(_mm256_castpd_si256(_mm256_loadu_pd(s.fn + k)),
+                                           _mm256_castpd_si256(_mm256_loadu_pd(s.fs + k)));
     if (_mm256_movemask_pd(near) == 0 && _mm256_testz_si256(stored, stored) != 0) return;
   }
   const Kinematics4 kin = kinematics4(s.p, s.a + k, s.b + k);
@@ -165,7 +166,8 @@ BPM2D_AVX2 inline Kinematics4 unpack(const StoredKinematics4& st) {
 
 /// The bonded pairs k .. k+3 from their kinematics: the linear contact and, where intact, the
 /// brittle parallel bond; false (nothing written) when a bond breaks or softens.
-BPM2D_AVX2 inline bool parallel_bonds_law4(const ParallelBondArrays& s, std::int64_t k, const Kinematics4& kin) {
+BPM2D_AVX2 inline bool parallel_bonds_law4(const ParallelBondArrays& s, std::int64_t k,
+                                           const Kinematics4& kin) {
   const __m256d zero = _mm256_setzero_pd();
   // Which lanes hold an intact bond (all bits set), and whether an intact one softens.
   std::uint32_t intact4;
@@ -193,7 +195,8 @@ BPM2D_AVX2 inline bool parallel_bonds_law4(const ParallelBondArrays& s, std::int
   const __m256d shear = _mm256_cmp_pd(_mm256_div_pd(abs(bfs), area), tau_c, _CMP_GE_OQ);
   if (_mm256_movemask_pd(_mm256_and_pd(intact, _mm256_or_pd(tension, shear))) != 0) return false;
   // Nothing can hand the group back now. The contact (no distance test before a bonded pair's).
-  const Contact4 c = contact4(s.contact + k, s.contact_fs + k, kin, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+  const Contact4 c =
+      contact4(s.contact + k, s.contact_fs + k, kin, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
   _mm256_storeu_pd(s.contact_fs + k, c.fs);
   _mm256_storeu_pd(s.contact_fn + k, c.fn);
   // bond_force: force_b = -fn n + fs perp(n); moment_b = -lb fs + m; moment_a = -la fs - m
@@ -228,7 +231,8 @@ BPM2D_AVX2 std::uint32_t parallel_bonds_avx2(const ParallelBondArrays& s, std::i
   for (int g = 0; g < groups; ++g) {
     const std::int64_t k = k0 + 4 * g;
     const Kinematics4 full = kinematics4(s.p, s.a + k, s.b + k);
-    kin[g] = StoredKinematics4{full.nx, full.ny, full.overlap, full.la, full.lb, full.dun, full.dus, full.dtheta};
+    kin[g] =
+        StoredKinematics4{full.nx, full.ny, full.overlap, full.la, full.lb, full.dun, full.dus, full.dtheta};
   }
   std::uint32_t handed = 0;
   for (int g = 0; g < groups; ++g)

@@ -21,7 +21,7 @@ namespace bpm2d {
 /// The particle attributes a pair rule reads.
 struct PairEnds {
   double ra = 0.0, rb = 0.0;
-  std::int32_t mat_a = 0, mat_b = 0;      ///< material index: 0 matrix, 1 clump
+  std::int32_t mat_a = 0, mat_b = 0;  ///< material index: 0 matrix, 1 clump
   std::int32_t clump_a = -1, clump_b = -1;
   std::int32_t layer_a = -1, layer_b = -1;
 };

@@ -26,27 +26,27 @@ namespace bpm2d {
 
 /// Properties of one bond, fixed when the bond is created.
 struct ParallelBond {
-  double kn = 0.0;       ///< Pa/m, normal stiffness per unit area
-  double ks = 0.0;       ///< Pa/m
-  double radius = 0.0;   ///< m, R_bar
-  double area = 0.0;     ///< m^2 (per metre thickness: 2 R_bar)
-  double inertia = 0.0;  ///< m^4 (per metre thickness: (2 R_bar)^3 / 12)
-  double sigma_c = 0.0;  ///< Pa, tensile strength
-  double tau_c = 0.0;    ///< Pa, shear strength
-  double softening = 0.0;///< zeta: softening opening over the elastic opening at strength; 0 = brittle
+  double kn = 0.0;         ///< Pa/m, normal stiffness per unit area
+  double ks = 0.0;         ///< Pa/m
+  double radius = 0.0;     ///< m, R_bar
+  double area = 0.0;       ///< m^2 (per metre thickness: 2 R_bar)
+  double inertia = 0.0;    ///< m^4 (per metre thickness: (2 R_bar)^3 / 12)
+  double sigma_c = 0.0;    ///< Pa, tensile strength
+  double tau_c = 0.0;      ///< Pa, shear strength
+  double softening = 0.0;  ///< zeta: softening opening over the elastic opening at strength; 0 = brittle
 };
 
 /// The bond's stored forces, zero at creation.
 struct ParallelBondState {
-  double fn = 0.0;  ///< N, normal force, positive in tension
-  double fs = 0.0;  ///< N, shear force on B along t
-  double m = 0.0;   ///< N m, moment on B
+  double fn = 0.0;      ///< N, normal force, positive in tension
+  double fs = 0.0;      ///< N, shear force on B along t
+  double m = 0.0;       ///< N m, moment on B
   double damage = 0.0;  ///< m, opening beyond the strength (delta; softening bonds only)
 };
 
 /// A bond of the paper's eq. 2-3 between disks of radii ra and rb.
-inline ParallelBond make_parallel_bond(double ra, double rb, double pb_Ec, double pb_kn_ks,
-                                       double lambda, double sigma_c, double tau_c) {
+inline ParallelBond make_parallel_bond(double ra, double rb, double pb_Ec, double pb_kn_ks, double lambda,
+                                       double sigma_c, double tau_c) {
   ParallelBond b;
   b.radius = lambda * (ra < rb ? ra : rb);
   b.area = 2.0 * b.radius;

@@ -19,13 +19,13 @@ struct StrengthSettings {
 
 /// Micro-properties of one material (the paper's eq. 1 sets: grain + cement).
 struct MaterialSettings {
-  double density = 3210.0;     ///< kg/m^3
-  double Ec = 16.9e9;          ///< Pa, particle (contact) modulus; kn_p = 2 t Ec
-  double kn_ks = 2.5;          ///< contact normal/shear stiffness ratio
-  double mu = 0.1;             ///< contact friction coefficient
-  double pb_Ec = 16.9e9;       ///< Pa, parallel-bond modulus; kn_bar = pb_Ec / (RA + RB)
-  double pb_kn_ks = 2.5;       ///< bond normal/shear stiffness ratio
-  double pb_lambda = 1.0;      ///< bond radius multiplier, R_bar = lambda min(RA, RB)
+  double density = 3210.0;                 ///< kg/m^3
+  double Ec = 16.9e9;                      ///< Pa, particle (contact) modulus; kn_p = 2 t Ec
+  double kn_ks = 2.5;                      ///< contact normal/shear stiffness ratio
+  double mu = 0.1;                         ///< contact friction coefficient
+  double pb_Ec = 16.9e9;                   ///< Pa, parallel-bond modulus; kn_bar = pb_Ec / (RA + RB)
+  double pb_kn_ks = 2.5;                   ///< bond normal/shear stiffness ratio
+  double pb_lambda = 1.0;                  ///< bond radius multiplier, R_bar = lambda min(RA, RB)
   StrengthSettings pb_tensile{30e6, 8e6};  ///< sigma_c
   StrengthSettings pb_shear{30e6, 8e6};    ///< tau_c
   /// Pa/m; when > 0 the bond normal stiffness is this value, not pb_Ec / (RA + RB) (the paper
@@ -47,9 +47,9 @@ enum class InterfaceRule : std::uint8_t {
 
 /// Clumps: rigid groups of particles for stiff grains (quartz), paper section 2.1.
 struct ClumpSettings {
-  double content = 0.0;          ///< target clumped fraction of the solid area, in [0, 1); 0 = none
-  double radius = 0.64e-3;       ///< m, mean clump radius
-  double radius_spread = 0.32e-3;///< m, radius drawn uniform in [radius - spread, radius + spread]
+  double content = 0.0;            ///< target clumped fraction of the solid area, in [0, 1); 0 = none
+  double radius = 0.64e-3;         ///< m, mean clump radius
+  double radius_spread = 0.32e-3;  ///< m, radius drawn uniform in [radius - spread, radius + spread]
   /// Stiffness rule at clump-matrix pairs (contact and bond); strengths follow interface_strength.
   InterfaceRule interface_stiffness = InterfaceRule::Series;
   /// Strength (and friction) rule at clump-matrix pairs. Weaker by default: the cement between a
@@ -102,16 +102,16 @@ enum class EquilibriumMeasure : std::uint8_t { Bodies, Particles };
 /// Specimen genesis (Potyondy & Cundall 2004, section 3.1).
 struct SpecimenSettings {
   SpecimenShape shape = SpecimenShape::Rectangle;
-  double width = 0.050;            ///< m (rectangle)
-  double height = 0.100;           ///< m (rectangle)
-  double diameter = 0.050;         ///< m (disk)
-  double rmin = 0.45e-3;           ///< m
-  double rmax_over_rmin = 1.66;    ///< -
-  double porosity = 0.16;          ///< 2D porosity of the initial packing, in (0, 1)
-  double isotropic_stress = 0.1e6; ///< Pa, installed before bonding
-  double isotropic_tolerance = 0.5;///< relative tolerance on the installed isotropic stress
-  double bond_gap_ratio = 1e-3;    ///< bond pairs whose gap < ratio * min(RA, RB)
-  int min_contacts = 3;            ///< floater elimination threshold
+  double width = 0.050;              ///< m (rectangle)
+  double height = 0.100;             ///< m (rectangle)
+  double diameter = 0.050;           ///< m (disk)
+  double rmin = 0.45e-3;             ///< m
+  double rmax_over_rmin = 1.66;      ///< -
+  double porosity = 0.16;            ///< 2D porosity of the initial packing, in (0, 1)
+  double isotropic_stress = 0.1e6;   ///< Pa, installed before bonding
+  double isotropic_tolerance = 0.5;  ///< relative tolerance on the installed isotropic stress
+  double bond_gap_ratio = 1e-3;      ///< bond pairs whose gap < ratio * min(RA, RB)
+  int min_contacts = 3;              ///< floater elimination threshold
   /// Remove the unbonded grains left standing above or below the specimen, where the platens go
   /// (remove_protruding_loose_grains, genesis.h). Off by default for now: the committed loop and
   /// several study results were made without it; it is on in the calibrated DanBa files and the
@@ -124,10 +124,10 @@ struct SpecimenSettings {
 
 /// Time stepping.
 struct SolverSettings {
-  double damping = 0.7;       ///< local non-viscous damping alpha, in [0, 1)
-  double dt_safety = 0.8;     ///< dt = safety * dt_crit, in (0, 1]
-  double dt = 0.0;            ///< s; 0 = automatic (safety * critical)
-  double mass_scale = 1.0;    ///< density scaling for quasi-static runs (>= 1; 1 = off)
+  double damping = 0.7;     ///< local non-viscous damping alpha, in [0, 1)
+  double dt_safety = 0.8;   ///< dt = safety * dt_crit, in (0, 1]
+  double dt = 0.0;          ///< s; 0 = automatic (safety * critical)
+  double mass_scale = 1.0;  ///< density scaling for quasi-static runs (>= 1; 1 = off)
   /// Per-body density scaling (PFC's quasi-static practice): every body, a particle or a clump,
   /// gets its own translational and rotational inertial mass, raised where needed so that its
   /// critical step is at least the smallest translational critical step of an unclumped particle;

@@ -37,8 +37,10 @@ inline PairForce smooth_joint(const ParallelBond& b, double mu, ParallelBondStat
   broke = CrackMode::None;
   if (bonded) {
     s.fn = -b.kn * b.area * s.m;
-    if (s.fn / b.area >= b.sigma_c) broke = CrackMode::Tension;
-    else if (std::fabs(s.fs) / b.area >= b.tau_c) broke = CrackMode::Shear;
+    if (s.fn / b.area >= b.sigma_c)
+      broke = CrackMode::Tension;
+    else if (std::fabs(s.fs) / b.area >= b.tau_c)
+      broke = CrackMode::Shear;
   }
   if (!bonded || broke != CrackMode::None) {
     if (k.overlap <= 0.0) {

@@ -1,7 +1,5 @@
 #include "core/world.h"
 
-#include "core/smooth_joint.h"
-
 #include <omp.h>
 
 #include <algorithm>
@@ -10,6 +8,7 @@
 #include <numbers>
 
 #include "core/random.h"
+#include "core/smooth_joint.h"
 
 namespace bpm2d {
 
@@ -100,19 +99,32 @@ BondedPair World::bonded_pair(BondRef r) const {
   const std::int32_t k = r.k;
   switch (r.law) {
     case BondLaw::Parallel:
-      q = {bonds.a[k], bonds.b[k], bonds.kind[k], bonds.intact[k] != 0,
-           bonds.intact[k] ? bonds.state[k].fn : 0.0, bonds.contact_fn[k], slot_force(bond_slot_, k)};
+      q = {bonds.a[k],
+           bonds.b[k],
+           bonds.kind[k],
+           bonds.intact[k] != 0,
+           bonds.intact[k] ? bonds.state[k].fn : 0.0,
+           bonds.contact_fn[k],
+           slot_force(bond_slot_, k)};
       break;
     case BondLaw::Smooth:
       // fn = -kn A U_n carries both signs: its compression is contact_fn, so tension is its
       // positive part only.
-      q = {smooth_joints.a[k], smooth_joints.b[k], ContactKind::Joint, smooth_joints.intact[k] != 0,
+      q = {smooth_joints.a[k],
+           smooth_joints.b[k],
+           ContactKind::Joint,
+           smooth_joints.intact[k] != 0,
            smooth_joints.intact[k] ? std::max(smooth_joints.state[k].fn, 0.0) : 0.0,
-           smooth_joints.contact_fn[k], slot_force(smooth_slot_, k)};
+           smooth_joints.contact_fn[k],
+           slot_force(smooth_slot_, k)};
       break;
     case BondLaw::Flat:
-      q = {flat_joints.a[k], flat_joints.b[k], flat_joints.kind[k], flat_joints.intact[k] != 0,
-           flat_joints.intact[k] ? flat_joints.net[k].fn : 0.0, flat_joints.contact_fn[k],
+      q = {flat_joints.a[k],
+           flat_joints.b[k],
+           flat_joints.kind[k],
+           flat_joints.intact[k] != 0,
+           flat_joints.intact[k] ? flat_joints.net[k].fn : 0.0,
+           flat_joints.contact_fn[k],
            slot_force(flat_slot_, k)};
       break;
   }
@@ -135,7 +147,9 @@ PairForce World::slot_force(const std::vector<std::int32_t>& slot_of, std::size_
   return PairForce{sb.f, sa.m, sb.m};
 }
 
-PairForce World::bond_force(BondRef r) const { return slot_force(slots_of(r.law), static_cast<std::size_t>(r.k)); }
+PairForce World::bond_force(BondRef r) const {
+  return slot_force(slots_of(r.law), static_cast<std::size_t>(r.k));
+}
 
 void World::set_bond_force(BondRef r, const PairForce& f) {
   const std::vector<std::int32_t>& slot_of = slots_of(r.law);
@@ -166,8 +180,7 @@ void World::order_bonds() {
   bond_adj_dirty_ = true;
 }
 
-void Adjacency::build(std::size_t n, const std::vector<std::int32_t>& a,
-                      const std::vector<std::int32_t>& b) {
+void Adjacency::build(std::size_t n, const std::vector<std::int32_t>& a, const std::vector<std::int32_t>& b) {
   offset.assign(n + 1, 0);
   for (std::size_t k = 0; k < a.size(); ++k) {
     ++offset[a[k] + 1];
@@ -224,8 +237,7 @@ std::int32_t World::add_particle(const Vec2& x, double r, std::int32_t material)
 }
 
 void World::set_radius(std::int32_t i, double r) {
-  const double rho =
-      rules.materials[static_cast<std::size_t>(p.material[i])].density * step_.mass_scale;
+  const double rho = rules.materials[static_cast<std::size_t>(p.material[i])].density * step_.mass_scale;
   p.r[i] = r;
   p.mass[i] = rho * kPi * r * r * kThickness;
   p.inertia[i] = 0.5 * p.mass[i] * r * r;
@@ -345,9 +357,25 @@ void World::permute(const std::vector<std::int32_t>& order) {
     for (std::size_t k = 0; k < order.size(); ++k) out[k] = vec[order[k]];
     vec = std::move(out);
   };
-  pick(p.x); pick(p.v); pick(p.f); pick(p.w); pick(p.moment); pick(p.rot); pick(p.r);
-  pick(p.mass); pick(p.inertia); pick(p.scale_t); pick(p.scale_r); pick(p.kn); pick(p.ks); pick(p.mu); pick(p.material); pick(p.fixed);
-  pick(p.x_ref); pick(p.clump); pick(p.layer);
+  pick(p.x);
+  pick(p.v);
+  pick(p.f);
+  pick(p.w);
+  pick(p.moment);
+  pick(p.rot);
+  pick(p.r);
+  pick(p.mass);
+  pick(p.inertia);
+  pick(p.scale_t);
+  pick(p.scale_r);
+  pick(p.kn);
+  pick(p.ks);
+  pick(p.mu);
+  pick(p.material);
+  pick(p.fixed);
+  pick(p.x_ref);
+  pick(p.clump);
+  pick(p.layer);
   // Bonded pairs keep their state; renumbered pairs are re-sorted by (a, b) with a < b.
   {
     const PairRenumber r = renumber_pairs(bonds.a, bonds.b, remap);
@@ -527,7 +555,8 @@ std::size_t World::install_flat_joints(const FlatJointSettings& s) {
     fj.a.push_back(a);
     fj.b.push_back(b);
     fj.joint.push_back(f);
-    fj.state.push_back(flat_joint_state_from(f, st.fn - fc, st.fs + (u > 0.0 ? bonds.contact_fs[k] : 0.0), st.m));
+    fj.state.push_back(
+        flat_joint_state_from(f, st.fn - fc, st.fs + (u > 0.0 ? bonds.contact_fs[k] : 0.0), st.m));
     fj.broke.emplace_back();
     fj.intact.push_back(1);
     fj.kind.push_back(kind);
@@ -567,8 +596,8 @@ void World::rebuild_neighbours() {
     const std::size_t nbond = bond_order_.size();
     for (std::size_t k = 0; k < pair_a_.size(); ++k) {
       const std::int32_t a = pair_a_[k], b = pair_b_[k];
-      while (q < nbond && (bond_a(bond_order_[q]) < a ||
-                           (bond_a(bond_order_[q]) == a && bond_b(bond_order_[q]) < b)))
+      while (q < nbond &&
+             (bond_a(bond_order_[q]) < a || (bond_a(bond_order_[q]) == a && bond_b(bond_order_[q]) < b)))
         ++q;
       if (q < nbond && bond_a(bond_order_[q]) == a && bond_b(bond_order_[q]) == b) continue;
       if (p.clump[a] >= 0 && p.clump[a] == p.clump[b]) continue;  // members of one rigid clump
@@ -583,9 +612,7 @@ void World::rebuild_neighbours() {
   std::size_t o = 0;
   for (std::size_t k = 0; k < m; ++k) {
     const std::int32_t a = next.a[k], b = next.b[k];
-    while (o < contacts.size() &&
-           (contacts.a[o] < a || (contacts.a[o] == a && contacts.b[o] < b)))
-      ++o;
+    while (o < contacts.size() && (contacts.a[o] < a || (contacts.a[o] == a && contacts.b[o] < b))) ++o;
     if (o < contacts.size() && contacts.a[o] == a && contacts.b[o] == b) {
       next.fs[k] = contacts.fs[o];
       next.fn[k] = contacts.fn[o];
@@ -706,7 +733,8 @@ void World::build_slots() {
   // report between a rebuild and the next step reads it; a contact of the new list starts at zero.
   contact_skip_ = ContactSkip::Unknown;
   std::vector<Slot> old_slots = std::move(slots_);
-  std::vector<std::int32_t> old_of[3] = {std::move(bond_slot_), std::move(smooth_slot_), std::move(flat_slot_)};
+  std::vector<std::int32_t> old_of[3] = {std::move(bond_slot_), std::move(smooth_slot_),
+                                         std::move(flat_slot_)};
   const std::size_t n = p.size();
   slot_offset_.assign(n + 1, 0);
   contact_slot_.assign(2 * contacts.size(), 0);
@@ -774,9 +802,7 @@ void World::compute_body_scaling() {
     }
   // Scale s = (ref / own step)^2 = ref^2 k / m where above 1, so that sqrt(s m / k) = ref.
   const double ref2 = any ? ref * ref : 0.0;
-  auto scale = [ref2](double inertia, double k) {
-    return k > 0.0 ? std::max(1.0, ref2 * k / inertia) : 1.0;
-  };
+  auto scale = [ref2](double inertia, double k) { return k > 0.0 ? std::max(1.0, ref2 * k / inertia) : 1.0; };
   for (std::size_t i = 0; i < p.size(); ++i) {
     p.scale_t[i] = p.clump[i] < 0 ? scale(p.mass[i], ktran[i]) : 1.0;
     p.scale_r[i] = p.clump[i] < 0 ? scale(p.inertia[i], krot[i]) : 1.0;
@@ -845,7 +871,8 @@ void World::step() {
   const double dmax = std::sqrt(max_disp2_);
   // Every displacement was below skin / 2 when the step began (else it rebuilt): beyond that by
   // half the smallest radius, some particle moved that far in this one step.
-  if (blowup_guard_ && (nonfinite != 0 || dmax > 0.5 * skin_ + 0.5 * rmin_)) throw_blowup(nonfinite != 0, dmax);
+  if (blowup_guard_ && (nonfinite != 0 || dmax > 0.5 * skin_ + 0.5 * rmin_))
+    throw_blowup(nonfinite != 0, dmax);
   double wmax = 0.0;
   for (std::size_t w = 0; w < walls.size(); ++w)
     wmax = std::max(wmax, (walls[w].point - wall_build_[w]).norm());
@@ -888,7 +915,6 @@ void World::build_bodies() {
   bodies_dirty_ = false;
 }
 
-
 void World::scatter(const std::int32_t* slot_of, std::int64_t k, const PairForce& f) {
   Slot& sa = slots_[slot_of[2 * k]];
   sa.f = -f.force_b;
@@ -910,9 +936,9 @@ void World::sweep_interactions(std::int64_t& breaks) {
     throw std::logic_error("smooth joints without a joint plane: their normal is undefined");
   const Vec2 nj0 = joint_planes.empty() ? Vec2(0.0, 1.0) : joint_planes.front().normal;
   const PairParticles particles{x, v, w, r, dt, slots_.data()};
-  const ContactArrays contact_lanes{particles,        contacts.a.data(),  contacts.b.data(), contacts.law.data(),
-                                    contacts.fs.data(), contacts.fn.data(), contact_slot_.data(),
-                                    contact_skip_ == ContactSkip::Yes};
+  const ContactArrays contact_lanes{
+      particles,          contacts.a.data(),  contacts.b.data(),    contacts.law.data(),
+      contacts.fs.data(), contacts.fn.data(), contact_slot_.data(), contact_skip_ == ContactSkip::Yes};
   const LinearContactsX4 contacts_x4 = contacts_x4_;
   const std::int64_t contact_groups = contacts_x4 != nullptr ? nc / 4 : 0;
 #pragma omp for schedule(static) nowait
@@ -943,8 +969,8 @@ void World::sweep_interactions(std::int64_t& breaks) {
     const Vec2 nj = sj.side[k] > 0 ? nj0 : Vec2(-nj0);
     // The contact point's relative displacement, rotations included (pair_kinematics.h).
     const Vec2 du = kin.dun * kin.n + kin.dus * perp(kin.n);
-    const PairForce f = smooth_joint(sj.law[k], sj.contact[k].mu, sj.state[k], sj.intact[k] != 0, nj, du,
-                                     kin, sj.broke[k]);
+    const PairForce f =
+        smooth_joint(sj.law[k], sj.contact[k].mu, sj.state[k], sj.intact[k] != 0, nj, du, kin, sj.broke[k]);
     sj.contact_fn[k] = std::max(-sj.state[k].fn, 0.0);
     if (sj.broke[k] != CrackMode::None) ++breaks;
     scatter(smooth_slot_.data(), k, f);
@@ -966,10 +992,10 @@ void World::sweep_interactions(std::int64_t& breaks) {
   // Bonded pairs four at a time: the lanes when they can (pair_lanes.h), else one by one.
   // A bond's broke flag is None between steps (collect_breaks clears it), so the lanes, which
   // never break one, leave it as it is.
-  const ParallelBondArrays lanes{particles,          bonds.a.data(),          bonds.b.data(),
-                                 bonds.law.data(),   bonds.state.data(),      bonds.contact.data(),
-                                 bonds.contact_fs.data(), bonds.contact_fn.data(), bonds.intact.data(),
-                                 bond_slot_.data()};
+  const ParallelBondArrays lanes{
+      particles,           bonds.a.data(),       bonds.b.data(),          bonds.law.data(),
+      bonds.state.data(),  bonds.contact.data(), bonds.contact_fs.data(), bonds.contact_fn.data(),
+      bonds.intact.data(), bond_slot_.data()};
   const ParallelBondsX4 x4 = bonds_x4_;
   // Blocks of kParallelBondBlock groups of four; a group the lanes hand back, and the last
   // pairs that do not fill a group, go through the scalar laws. Every pair writes only its own
@@ -1069,9 +1095,9 @@ struct BodyArrays {
 }  // namespace
 
 void World::sweep_bodies(double& maxd2, int& nonfinite) {
-  const BodyArrays a{p.x.data(),       p.v.data(),       p.f.data(),       p.w.data(),
-                     p.moment.data(),  p.rot.data(),     p.mass.data(),    p.inertia.data(),
-                     p.scale_t.data(), p.scale_r.data(), p.fixed.data(),   wall_mask_.data(),
+  const BodyArrays a{p.x.data(),       p.v.data(),          p.f.data(),     p.w.data(),
+                     p.moment.data(),  p.rot.data(),        p.mass.data(),  p.inertia.data(),
+                     p.scale_t.data(), p.scale_r.data(),    p.fixed.data(), wall_mask_.data(),
                      x_build_.data(),  slot_offset_.data(), slots_.data()};
   const double dt = dt_;
   const double alpha = step_.damping;
@@ -1122,9 +1148,9 @@ void World::sweep_bodies(double& maxd2, int& nonfinite) {
     disp.add((xi - a.x_build[i]).squaredNorm());
   };
   // Four at a time: the lanes when they can (body_lanes.h), else one by one.
-  const FreeParticleArrays lanes{a.x,       a.v,       a.f,         a.w,         a.moment, a.rot,
-                                 a.mass,    a.inertia, a.scale_t,   a.scale_r,   a.fixed,  a.wall_mask,
-                                 a.x_build, a.slot_offset, a.slots, dt,          alpha};
+  const FreeParticleArrays lanes{a.x,       a.v,           a.f,       a.w,       a.moment, a.rot,
+                                 a.mass,    a.inertia,     a.scale_t, a.scale_r, a.fixed,  a.wall_mask,
+                                 a.x_build, a.slot_offset, a.slots,   dt,        alpha};
   const FreeParticlesX4 x4 = fix_rotation ? nullptr : free_x4_;
   const std::int64_t groups = (nfree + 3) / 4;
 #pragma omp for schedule(static) nowait

@@ -37,14 +37,14 @@
 #include <vector>
 
 #include "core/blowup.h"
+#include "core/body_lanes.h"
 #include "core/flat_joint.h"
 #include "core/kinds.h"
 #include "core/linear_contact.h"
 #include "core/neighbor_grid.h"
+#include "core/pair_lanes.h"
 #include "core/pair_properties.h"
 #include "core/parallel_bond.h"
-#include "core/body_lanes.h"
-#include "core/pair_lanes.h"
 #include "core/settings.h"
 #include "core/thread_governor.h"
 #include "core/vec2.h"
@@ -59,11 +59,11 @@ struct Wall {
   Vec2 point{0.0, 0.0};
   Vec2 normal{0.0, 1.0};
   Vec2 velocity{0.0, 0.0};
-  double kn = 0.0;        ///< N/m
+  double kn = 0.0;  ///< N/m
   bool active = true;
-  double force = 0.0;     ///< N, normal reaction summed over its contacts in the last step (>= 0)
-  double ks = 0.0;        ///< N/m, shear stiffness (used only when mu > 0)
-  double mu = 0.0;        ///< Coulomb friction coefficient against particles
+  double force = 0.0;  ///< N, normal reaction summed over its contacts in the last step (>= 0)
+  double ks = 0.0;     ///< N/m, shear stiffness (used only when mu > 0)
+  double mu = 0.0;     ///< Coulomb friction coefficient against particles
   /// m; 0: a flat wall through `point`. > 0: a concave circular jaw (ISRM's Brazilian jaws) of this
   /// radius, its deepest point at `point` and its centre at point + radius normal: a particle
   /// inside the circle is pushed toward the centre where it reaches past the circle. The whole
@@ -95,14 +95,15 @@ class UnstableTimeStep : public std::runtime_error {
   UnstableTimeStep(double dt, double critical)
       : std::runtime_error("fixed time step " + std::to_string(dt) + " s is above the critical step " +
                            std::to_string(critical) + " s of this assembly"),
-        dt(dt), critical(critical) {}
+        dt(dt),
+        critical(critical) {}
   double dt, critical;
 };
 
 /// A broken bond, as appended to the crack log.
 struct CrackEvent {
   std::int64_t step = 0;
-  double time = 0.0;      ///< s
+  double time = 0.0;  ///< s
   std::int32_t a = 0, b = 0;
   Vec2 position{0.0, 0.0};  ///< contact point
   Vec2 normal{1.0, 0.0};    ///< bond normal (A to B)
@@ -120,23 +121,23 @@ struct Particles {
   /// Per-body density scaling (SolverSettings::body_scaling) of the translational and rotational
   /// inertia in the equations of motion: 1 = none. Set by World::update_dt.
   std::vector<double> scale_t, scale_r;
-  std::vector<double> kn, ks, mu;        ///< particle stiffnesses kn_p = 2 t Ec, ks_p, friction
-  std::vector<std::int32_t> material;    ///< index into World::rules.materials
+  std::vector<double> kn, ks, mu;      ///< particle stiffnesses kn_p = 2 t Ec, ks_p, friction
+  std::vector<std::int32_t> material;  ///< index into World::rules.materials
   /// Degrees of freedom whose velocity is prescribed (PFC's "fix"): bit 0 x, bit 1 y, bit 2 rotation.
   std::vector<std::uint8_t> fixed;
   // bookkeeping
-  std::vector<Vec2> x_ref;               ///< reference position for displacement output
-  std::vector<std::int32_t> clump;       ///< clump (rigid grain) id, -1 = unclumped
-  std::vector<std::int32_t> layer;       ///< index of the band between joint planes, -1 = none
+  std::vector<Vec2> x_ref;          ///< reference position for displacement output
+  std::vector<std::int32_t> clump;  ///< clump (rigid grain) id, -1 = unclumped
+  std::vector<std::int32_t> layer;  ///< index of the band between joint planes, -1 = none
   std::size_t size() const { return x.size(); }
 };
 
 /// Unbonded contacts: pairs within the neighbour skin that have no entry in Bonds.
 struct Contacts {
-  std::vector<std::int32_t> a, b;       ///< a < b, sorted by (a, b)
+  std::vector<std::int32_t> a, b;  ///< a < b, sorted by (a, b)
   std::vector<LinearContact> law;
-  std::vector<double> fs;               ///< stored shear force
-  std::vector<double> fn;               ///< last normal force (output)
+  std::vector<double> fs;  ///< stored shear force
+  std::vector<double> fn;  ///< last normal force (output)
   std::size_t size() const { return a.size(); }
 };
 
@@ -153,10 +154,10 @@ struct BondRef {
 struct BondedPair {
   std::int32_t a = 0, b = 0;
   ContactKind kind = ContactKind::Matrix;
-  bool intact = false;      ///< bonded (a flat joint: any element bonded)
-  double tension = 0.0;     ///< N, bond force along the normal, tension positive (0 when unbonded)
-  double compression = 0.0; ///< N, normal force of the pair's contact, compression positive
-  PairForce force;          ///< the pair's total force in the last step
+  bool intact = false;       ///< bonded (a flat joint: any element bonded)
+  double tension = 0.0;      ///< N, bond force along the normal, tension positive (0 when unbonded)
+  double compression = 0.0;  ///< N, normal force of the pair's contact, compression positive
+  PairForce force;           ///< the pair's total force in the last step
 };
 
 /// Bonded contacts, PFC's linear parallel-bond model: each entry is a pair that was bonded at
@@ -164,15 +165,15 @@ struct BondedPair {
 /// it breaks). The pair keeps its entry after the bond breaks, as a plain contact; the contact
 /// list holds only pairs that were never bonded, so no pair is swept twice.
 struct Bonds {
-  std::vector<std::int32_t> a, b;       ///< a < b, sorted by (a, b)
+  std::vector<std::int32_t> a, b;  ///< a < b, sorted by (a, b)
   std::vector<ParallelBond> law;
   std::vector<ParallelBondState> state;
-  std::vector<LinearContact> contact;   ///< the pair's linear contact
-  std::vector<double> contact_fs;       ///< its stored shear force
-  std::vector<double> contact_fn;       ///< its last normal force (output)
+  std::vector<LinearContact> contact;  ///< the pair's linear contact
+  std::vector<double> contact_fs;      ///< its stored shear force
+  std::vector<double> contact_fn;      ///< its last normal force (output)
   std::vector<std::uint8_t> intact;
   std::vector<ContactKind> kind;
-  std::vector<CrackMode> broke;         ///< set in the step in which the bond broke
+  std::vector<CrackMode> broke;  ///< set in the step in which the bond broke
   std::size_t size() const { return a.size(); }
   std::size_t count_intact() const;
 };
@@ -180,13 +181,13 @@ struct Bonds {
 /// Smooth joints (smooth_joint.h): the pairs across a joint plane when joint.smooth is on. The
 /// pair rule routes them here at genesis (World::install_bonds); their kind is Joint.
 struct SmoothJoints {
-  std::vector<std::int32_t> a, b;       ///< a < b, sorted by (a, b)
-  std::vector<ParallelBond> law;        ///< the joint set's bond stiffnesses, area and strengths
+  std::vector<std::int32_t> a, b;  ///< a < b, sorted by (a, b)
+  std::vector<ParallelBond> law;   ///< the joint set's bond stiffnesses, area and strengths
   /// The pair's linear contact: its mu is the joint's friction; its kn and ks enter only the
   /// critical-step estimate (the joint's own springs act in its place), its gap only the flaws.
   std::vector<LinearContact> contact;
-  std::vector<ParallelBondState> state; ///< fn, fs; m holds the normal overlap U_n
-  std::vector<double> contact_fn;       ///< compression in the last step (output)
+  std::vector<ParallelBondState> state;  ///< fn, fs; m holds the normal overlap U_n
+  std::vector<double> contact_fn;        ///< compression in the last step (output)
   std::vector<std::uint8_t> intact;
   /// +1 when B's band lies above A's along the planes' normal, -1 below: the joint's normal
   /// points from A's side to B's.
@@ -198,10 +199,10 @@ struct SmoothJoints {
 /// Flat joints (flat_joint.h; World::install_flat_joints): bonded pairs whose bond and contact
 /// were replaced by one flat-joint interface. `intact` is set while any element is bonded.
 struct FlatJoints {
-  std::vector<std::int32_t> a, b;       ///< a < b, sorted by (a, b)
+  std::vector<std::int32_t> a, b;  ///< a < b, sorted by (a, b)
   std::vector<FlatJoint> joint;
   std::vector<FlatJointState> state;
-  std::vector<FlatJointBreaks> broke;   ///< elements broken in the last step
+  std::vector<FlatJointBreaks> broke;  ///< elements broken in the last step
   std::vector<std::uint8_t> intact;
   std::vector<ContactKind> kind;
   /// Net tension (fn >= 0), shear and moment, and net compression, of the last step (outputs).
@@ -217,14 +218,14 @@ struct FlatJoints {
 /// M = sum m_j, c = centroid, I = sum (I_j + m_j |r_j|^2); overlap between members is ignored in
 /// the mass. Members are placed from the body's pose each step: x_j = c + R(q) r_j0.
 struct Clumps {
-  std::vector<Vec2> x, v;               ///< centroid and its velocity
-  std::vector<double> w;                ///< angular velocity
-  std::vector<Vec2> q;                  ///< orientation as (cos, sin), updated without library trig
+  std::vector<Vec2> x, v;  ///< centroid and its velocity
+  std::vector<double> w;   ///< angular velocity
+  std::vector<Vec2> q;     ///< orientation as (cos, sin), updated without library trig
   std::vector<double> mass, inertia;
   std::vector<double> scale_t, scale_r;  ///< per-body density scaling, as Particles::scale_t
-  std::vector<std::int32_t> offset;     ///< members of clump c: members[offset[c] .. offset[c+1])
+  std::vector<std::int32_t> offset;      ///< members of clump c: members[offset[c] .. offset[c+1])
   std::vector<std::int32_t> members;
-  std::vector<Vec2> rel0;               ///< member offsets from the centroid at creation
+  std::vector<Vec2> rel0;  ///< member offsets from the centroid at creation
   std::size_t size() const { return x.size(); }
 };
 
@@ -288,7 +289,8 @@ class World {
     step_.adapt_threads = adapt;
   }
   /// Whether the contact, bonded-pair, free-particle and clump sweeps may use the CPU's vector lanes
-  /// (pair_lanes.h, body_lanes.h; on by default where the CPU has them). Results are the same bit for bit either way.
+  /// (pair_lanes.h, body_lanes.h; on by default where the CPU has them). Results are the same bit for bit
+  /// either way.
   void set_vector_kernels(bool on) {
     bonds_x4_ = on ? parallel_bonds_x4() : nullptr;
     contacts_x4_ = on ? linear_contacts_x4() : nullptr;
@@ -396,8 +398,7 @@ class World {
   void build_bodies();
   void update_clump_mass();
   PairEnds ends(std::int32_t a, std::int32_t b) const {
-    return {p.r[a], p.r[b], p.material[a], p.material[b], p.clump[a], p.clump[b], p.layer[a],
-            p.layer[b]};
+    return {p.r[a], p.r[b], p.material[a], p.material[b], p.clump[a], p.clump[b], p.layer[a], p.layer[b]};
   }
   void collect_breaks();
   /// One crack event of bonded pair (a, b) at the current positions (mode and length unset).
@@ -425,7 +426,7 @@ class World {
   double friction_override_ = -1.0;
   bool need_rebuild_ = true;
   bool breaks_pending_ = false;  ///< a bond broke in the last sweep
-  double max_disp2_ = 0.0;  ///< largest squared particle displacement since the last build
+  double max_disp2_ = 0.0;       ///< largest squared particle displacement since the last build
   std::vector<Vec2> x_build_;
   std::vector<Vec2> wall_build_;
   NeighborGrid grid_;
@@ -468,9 +469,9 @@ class World {
   bool bond_adj_dirty_ = true;
   // per wall: candidate particles and the force each received in the last step
   std::vector<std::vector<std::int32_t>> wall_candidates_;
-  std::vector<std::uint8_t> wall_mask_;   ///< per particle: bit w set if near wall w
-  std::vector<double> wall_fn_;           ///< [w * N + i]
-  std::vector<double> wall_fs_;           ///< [w * N + i], shear force along perp(normal); kept across rebuilds
+  std::vector<std::uint8_t> wall_mask_;  ///< per particle: bit w set if near wall w
+  std::vector<double> wall_fn_;          ///< [w * N + i]
+  std::vector<double> wall_fs_;  ///< [w * N + i], shear force along perp(normal); kept across rebuilds
 };
 
 }  // namespace bpm2d

@@ -24,8 +24,7 @@ std::string kind_of(std::filesystem::file_type t) {
 
 }  // namespace
 
-std::string read_input_file(const std::filesystem::path& path, std::string_view what,
-                            std::size_t max_bytes) {
+std::string read_input_file(const std::filesystem::path& path, std::string_view what, std::size_t max_bytes) {
   const std::string name = std::string(what) + " '" + path.string() + "'";
   std::error_code ec;
   const std::filesystem::file_status st = std::filesystem::status(path, ec);

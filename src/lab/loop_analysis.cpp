@@ -12,7 +12,6 @@
 namespace bpm2d {
 namespace {
 
-
 std::string mpa(double pa) { return significant(pa / 1e6, 3) + " MPa"; }
 
 double clamp01(double x) { return std::isfinite(x) ? std::clamp(x, 0.0, 1.0) : 0.0; }
@@ -21,8 +20,7 @@ double clamp01(double x) { return std::isfinite(x) ? std::clamp(x, 0.0, 1.0) : 0
 struct Line {
   double slope = 0.0, intercept = 0.0;
 };
-Line fit_line(const std::vector<double>& x, const std::vector<double>& y, std::size_t a,
-              std::size_t b) {
+Line fit_line(const std::vector<double>& x, const std::vector<double>& y, std::size_t a, std::size_t b) {
   const double n = static_cast<double>(b - a + 1);
   double sx = 0, sy = 0;
   for (std::size_t i = a; i <= b; ++i) sx += x[i], sy += y[i];
@@ -179,8 +177,7 @@ MartinRegions martin_regions(const MeasuredCurve& curve) {
   R.crack_damage_stress = sig[jcd];
   R.crack_damage_strain = ea[jcd];
   R.notes.push_back(R.volumetric_reversal
-                        ? "crack damage: volumetric strain (axial + 2 lateral) reverses at " +
-                              mpa(sig[jcd])
+                        ? "crack damage: volumetric strain (axial + 2 lateral) reverses at " + mpa(sig[jcd])
                         : "no volumetric reversal before the peak: crack damage set at the peak");
 
   // 5. Crack initiation: where the crack volumetric strain leaves its plateau (hinge fit).
@@ -256,8 +253,9 @@ CurveError curve_error(const MeasuredCurve& measured, const MeasuredCurve& simul
   e.peak_is_lower_bound = unloaded_without_failure(measured);
   if (e.peak_is_lower_bound) {
     e.peak_error_pct = std::min(0.0, e.peak_error_pct);
-    e.notes.push_back("the measured record unloads without failing: its maximum is a lower bound on "
-                      "the strength, and the peak error counts only a simulated peak below it");
+    e.notes.push_back(
+        "the measured record unloads without failing: its maximum is a lower bound on "
+        "the strength, and the peak error counts only a simulated peak below it");
   }
   const double ep = e.measured_peak_strain;
   double sa = 0, sl = 0;
@@ -267,8 +265,8 @@ CurveError curve_error(const MeasuredCurve& measured, const MeasuredCurve& simul
       ++e.levels_skipped;
       continue;
     }
-    const double ra = interpolate(bs.stress_Pa, bs.axial_strain, lev) -
-                      interpolate(bm.stress_Pa, bm.axial_strain, lev);
+    const double ra =
+        interpolate(bs.stress_Pa, bs.axial_strain, lev) - interpolate(bm.stress_Pa, bm.axial_strain, lev);
     const double rl = e.has_lateral ? interpolate(bs.stress_Pa, bs.lateral_strain, lev) -
                                           interpolate(bm.stress_Pa, bm.lateral_strain, lev)
                                     : 0.0;
@@ -283,9 +281,10 @@ CurveError curve_error(const MeasuredCurve& measured, const MeasuredCurve& simul
     e.axial_rms_pct = 100.0 * std::sqrt(sa / n) / std::abs(ep);
     e.lateral_rms_pct = 100.0 * std::sqrt(sl / n) / std::abs(ep);
   }
-  e.error_pct = e.has_lateral ? std::sqrt(0.5 * (e.axial_rms_pct * e.axial_rms_pct +
-                                                 e.lateral_rms_pct * e.lateral_rms_pct))
-                              : e.axial_rms_pct;
+  e.error_pct =
+      e.has_lateral
+          ? std::sqrt(0.5 * (e.axial_rms_pct * e.axial_rms_pct + e.lateral_rms_pct * e.lateral_rms_pct))
+          : e.axial_rms_pct;
   if (!e.has_lateral)
     e.notes.push_back("no lateral strain in the " +
                       std::string(measured.has_lateral ? "simulated" : "measured") +
@@ -314,8 +313,7 @@ CurveError curve_error(const MeasuredCurve& measured, const MeasuredCurve& simul
     e.has_post_peak = true;
   } else {
     e.notes.push_back(std::string("no post-peak comparison: the ") +
-                      (pm.size() > 1 ? "simulated" : "measured") +
-                      " curve has no post-peak branch");
+                      (pm.size() > 1 ? "simulated" : "measured") + " curve has no post-peak branch");
   }
   return e;
 }
@@ -358,8 +356,7 @@ CurveError curve_error(const MeasuredCurve& measured, const std::vector<Sample>&
 // by min(1, error_pct / 2); when nothing is significant every candidate but none is scaled by half
 // the significance ratio, so none ranks first.
 
-ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R,
-                           const CurveError& e) {
+ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R, const CurveError& e) {
   ResidualDiagnosis d;
   const double peak = e.measured_peak, ep = e.measured_peak_strain;
   const double sig_ratio = std::max(e.error_pct / 1.0, std::abs(e.peak_error_pct) / 2.0);
@@ -425,10 +422,8 @@ ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R
   const double l2 = e.has_lateral ? e.lateral_rms_pct * e.lateral_rms_pct : 0.0;
   const double wa = a2 + l2 > 0 ? a2 / (a2 + l2) : 1.0, wl = 1.0 - wa;
   const double pre = std::min(1.0, e.error_pct / 2.0);
-  const double concavity =
-      R.max_modulus > 0 ? clamp01((1.0 - R.initial_modulus / R.max_modulus) / 0.5) : 0.0;
-  const double pk_neg = clamp01(-e.peak_error_pct / 10.0),
-               pk_pos = clamp01(e.peak_error_pct / 10.0);
+  const double concavity = R.max_modulus > 0 ? clamp01((1.0 - R.initial_modulus / R.max_modulus) / 0.5) : 0.0;
+  const double pk_neg = clamp01(-e.peak_error_pct / 10.0), pk_pos = clamp01(e.peak_error_pct / 10.0);
   auto pct = [](double x) { return significant(100.0 * x, 3) + " %"; };
 
   std::vector<Candidate> c;
@@ -482,8 +477,8 @@ ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R
   } else {
     for (auto& x : c) x.score *= 0.5 * sig_ratio;
     c.push_back({"none", 1.0,
-                 "no significant residual (error " + significant(e.error_pct, 3) + " % <= 1 %, |peak error| " +
-                     significant(std::abs(e.peak_error_pct), 3) + " % <= 2 %)"});
+                 "no significant residual (error " + significant(e.error_pct, 3) +
+                     " % <= 1 %, |peak error| " + significant(std::abs(e.peak_error_pct), 3) + " % <= 2 %)"});
   }
   std::stable_sort(c.begin(), c.end(),
                    [](const Candidate& x, const Candidate& y) { return x.score > y.score; });
@@ -502,22 +497,20 @@ ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R
   if (e.error_pct <= 1.0) {
     d.component = "peak strength";
     d.region = "peak strength";
-    d.shape = "the pre-peak strains match (error " + significant(e.error_pct, 3) + " %); the peak is off by " +
-              significant(e.peak_error_pct, 3) + " %";
+    d.shape = "the pre-peak strains match (error " + significant(e.error_pct, 3) +
+              " %); the peak is off by " + significant(e.peak_error_pct, 3) + " %";
     return d;
   }
   const bool lateral_main = e.has_lateral && e.lateral_rms_pct > e.axial_rms_pct;
-  const double ratio = lateral_main
-                           ? e.axial_rms_pct / e.lateral_rms_pct
-                           : (e.axial_rms_pct > 0 ? e.lateral_rms_pct / e.axial_rms_pct : 0);
+  const double ratio = lateral_main ? e.axial_rms_pct / e.lateral_rms_pct
+                                    : (e.axial_rms_pct > 0 ? e.lateral_rms_pct / e.axial_rms_pct : 0);
   d.component = lateral_main ? "lateral" : "axial";
   if (e.has_lateral && ratio > 0.8) d.component = "axial and lateral";
   const std::vector<double>& r = lateral_main ? rl : ra;
   const bool has_ci = std::isfinite(R.crack_initiation_stress);
-  const char* names[4] = {"closure", "linear elastic",
-                          has_ci ? "stable crack growth" : "crack growth", "unstable crack growth"};
-  const double bounds[3] = {s_cc,
-                            has_ci ? R.crack_initiation_stress / peak : R.linear_end_stress / peak,
+  const char* names[4] = {"closure", "linear elastic", has_ci ? "stable crack growth" : "crack growth",
+                          "unstable crack growth"};
+  const double bounds[3] = {s_cc, has_ci ? R.crack_initiation_stress / peak : R.linear_end_stress / peak,
                             has_ci ? R.crack_damage_stress / peak : 2.0};
   double tv[4] = {0, 0, 0, 0};
   double prev_s = 0.0, prev_r = 0.0;
@@ -549,8 +542,7 @@ ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R
   const std::string more = lateral_main ? "lateral expansion too small" : "axial strain too large";
   if (dom == 1) {
     o << (cj < 0 ? less : more) << " at low stress: the difference builds up below about "
-      << mpa(R.closure_stress) << " ("
-      << (cj < 0 && !lateral_main ? "measured curve concave-up, " : "")
+      << mpa(R.closure_stress) << " (" << (cj < 0 && !lateral_main ? "measured curve concave-up, " : "")
       << "closure-shaped) and stays a constant offset of " << pct(cj)
       << " of the peak strain above it, its slope vanishing there";
   } else if (dom == 0) {
@@ -650,8 +642,8 @@ KeyTargets key_targets(const std::vector<KeyValue>& pairs, const std::string& so
         std::string known;
         for (int u = 0; u < key.nu; ++u)
           known += std::string(known.empty() ? "" : ", ") + key.base + key.units[u].suffix;
-        throw std::runtime_error(where(kv) + "key '" + kv.key + "': " +
-                                 (rest.empty() ? "needs a unit suffix" : "unknown unit suffix") +
+        throw std::runtime_error(where(kv) + "key '" + kv.key +
+                                 "': " + (rest.empty() ? "needs a unit suffix" : "unknown unit suffix") +
                                  " (known: " + known + ")");
       }
       break;
@@ -666,8 +658,7 @@ KeyTargets key_targets(const std::vector<KeyValue>& pairs, const std::string& so
                                " must be a positive finite number");
     double& f = t.*(found->field);
     if (std::isfinite(f))
-      throw std::runtime_error(where(kv) + "key '" + kv.key + "': " + found->base +
-                               " is given twice");
+      throw std::runtime_error(where(kv) + "key '" + kv.key + "': " + found->base + " is given twice");
     f = kv.value * unit->scale;
     t.notes.push_back(kv.key + " = " + significant(kv.value, 6) + " (" + unit->text + ")");
   }
@@ -698,8 +689,8 @@ TargetError target_error(const KeyTargets& t, const std::vector<Sample>& simulat
     term.key = r.key;
     term.target = r.target;
     term.simulated = r.sim;
-    term.relative_error_pct = r.target != 0.0 ? 100.0 * (r.sim - r.target) / std::abs(r.target)
-                                              : 100.0 * (r.sim - r.target);
+    term.relative_error_pct =
+        r.target != 0.0 ? 100.0 * (r.sim - r.target) / std::abs(r.target) : 100.0 * (r.sim - r.target);
     sum += std::abs(term.relative_error_pct);
     out.terms.push_back(term);
   }

@@ -103,10 +103,10 @@ struct Candidate {
 /// "pre_existing_random_damage", "platen_end_friction", "loading_rate",
 /// "model_too_compliant", "crack_growth_before_peak", "none".
 struct ResidualDiagnosis {
-  bool significant = false;  ///< error_pct > 1 % or |peak_error_pct| > 2 % (the threshold)
-  std::string region;        ///< Martin region where the residual changes most, or "peak strength"
-  std::string component;     ///< "axial", "lateral", "axial and lateral", "peak strength", "none"
-  std::string shape;         ///< one or two sentences on the residual's shape
+  bool significant = false;        ///< error_pct > 1 % or |peak_error_pct| > 2 % (the threshold)
+  std::string region;              ///< Martin region where the residual changes most, or "peak strength"
+  std::string component;           ///< "axial", "lateral", "axial and lateral", "peak strength", "none"
+  std::string shape;               ///< one or two sentences on the residual's shape
   std::vector<Candidate> ranking;  ///< best first
   /// The decomposition behind the scores: residual / measured peak strain fitted on the normalised
   /// stress s = sigma / peak with the terms L = s (proportional), H = 1 - exp(-s / tau), tau =

@@ -22,7 +22,6 @@ std::string trim(const std::string& s) {
   return s.substr(a, b - a);
 }
 
-
 [[noreturn]] void fail(const std::string& source, int line, const std::string& what) {
   throw InputError(source + ":" + std::to_string(line) + ": " + what);
 }
@@ -130,8 +129,7 @@ MeasuredCurve build_curve(const Table& t, const ColumnSpec& spec) {
     c.line.push_back(ln);
   }
   if (c.size() < 5)
-    fail(t.source, t.lines.back(),
-         "only " + std::to_string(c.size()) + " data rows; at least 5 are needed");
+    fail(t.source, t.lines.back(), "only " + std::to_string(c.size()) + " data rows; at least 5 are needed");
   return c;
 }
 
@@ -188,9 +186,9 @@ void check_monotonic(const MeasuredCurve& c) {
       if (c.axial_strain[i] < c.axial_strain[run_max] - de)
         fail(c.source, ln(i),
              "axial strain goes backwards while the stress rises: " + significant(c.axial_strain[run_max]) +
-                 " at line " + std::to_string(ln(run_max)) + " (" +
-                 significant(c.stress_Pa[run_max] / 1e6) + " MPa), " + significant(c.axial_strain[i]) + " here (" +
-                 significant(c.stress_Pa[i] / 1e6) + " MPa); not a loading curve");
+                 " at line " + std::to_string(ln(run_max)) + " (" + significant(c.stress_Pa[run_max] / 1e6) +
+                 " MPa), " + significant(c.axial_strain[i]) + " here (" + significant(c.stress_Pa[i] / 1e6) +
+                 " MPa); not a loading curve");
       a = i;
     } else if (d <= -ds) {
       rising = false;
@@ -210,16 +208,18 @@ void check_loading_curve(MeasuredCurve& c) {
   auto ln = [&](std::size_t i) { return c.line.empty() ? static_cast<int>(i + 1) : c.line[i]; };
   const std::size_t p = c.peak_index();
   if (!(c.stress_Pa[p] > 0.0))
-    fail(c.source, ln(p), "no positive axial stress (the largest is " + significant(c.stress_Pa[p] / 1e6) +
-                              " MPa): a loading curve is compression-positive and rises to a peak");
+    fail(c.source, ln(p),
+         "no positive axial stress (the largest is " + significant(c.stress_Pa[p] / 1e6) +
+             " MPa): a loading curve is compression-positive and rises to a peak");
   if (p + 1 < kMinLoadingPoints)
-    fail(c.source, ln(p), "the loading branch (first row to the peak, " + significant(c.stress_Pa[p] / 1e6) +
-                              " MPa here) has " + std::to_string(p + 1) + " rows; at least " +
-                              std::to_string(kMinLoadingPoints) +
-                              " are needed (a flat or unloading-only curve has none)");
+    fail(c.source, ln(p),
+         "the loading branch (first row to the peak, " + significant(c.stress_Pa[p] / 1e6) +
+             " MPa here) has " + std::to_string(p + 1) + " rows; at least " +
+             std::to_string(kMinLoadingPoints) + " are needed (a flat or unloading-only curve has none)");
   if (!(c.axial_strain[p] > c.axial_strain[0]))
-    fail(c.source, ln(p), "the axial strain does not grow from the first row (" + significant(c.axial_strain[0]) +
-                              ") to the peak (" + significant(c.axial_strain[p]) + "): no loading branch");
+    fail(c.source, ln(p),
+         "the axial strain does not grow from the first row (" + significant(c.axial_strain[0]) +
+             ") to the peak (" + significant(c.axial_strain[p]) + "): no loading branch");
   if (c.stress_Pa[p] > 5e9)
     c.notes.push_back("warning: the peak is " + significant(c.stress_Pa[p] / 1e6) +
                       " MPa, beyond any rock's strength: is the stress column in Pa or kPa?");
@@ -296,8 +296,7 @@ MeasuredCurve read_measured_csv(const std::filesystem::path& path) {
   MeasuredCurve c = build_curve(t, spec);
   c.columns = columns;
   for (const auto& s : columns) c.notes.push_back("read " + s);
-  if (!c.has_lateral)
-    c.notes.push_back("no lateral_strain column: lateral terms are left out (axial only)");
+  if (!c.has_lateral) c.notes.push_back("no lateral_strain column: lateral terms are left out (axial only)");
   if (!ignored.empty()) {
     std::string s;
     for (const auto& g : ignored) s += (s.empty() ? "" : ", ") + g;
@@ -319,12 +318,11 @@ MeasuredCurve read_shared_dataset(const std::filesystem::path& path) {
     bool contact;  // apply zero_at_contact
   };
   const Layout layouts[] = {
-      {"Mancos shale derived SI (UT Austin, SOURCES.md)", "axial_stress_mpa", "axial_strain",
-       "radial_strain", true, false},
-      {"GGG granite, English headers (Griffiths, SOURCES.md)", "axial_stress_mpa(",
-       "axial_strain_gauge(", "radial_strain_gauge(", false, false},
-      {"GGG granite, French headers (Griffiths, SOURCES.md)", "sigv(mpa)", "defax", "defrad", true,
-       false},
+      {"Mancos shale derived SI (UT Austin, SOURCES.md)", "axial_stress_mpa", "axial_strain", "radial_strain",
+       true, false},
+      {"GGG granite, English headers (Griffiths, SOURCES.md)", "axial_stress_mpa(", "axial_strain_gauge(",
+       "radial_strain_gauge(", false, false},
+      {"GGG granite, French headers (Griffiths, SOURCES.md)", "sigv(mpa)", "defax", "defrad", true, false},
       {"UCL uniaxial reduced (Zondervan, SOURCES.md)", "axial_stress_mpa", "axial_strain(",
        "circumferential_strain(", false, true},
   };
@@ -351,8 +349,7 @@ MeasuredCurve read_shared_dataset(const std::filesystem::path& path) {
     return c;
   }
   MeasuredCurve c = read_measured_csv(path);
-  c.notes.insert(c.notes.begin(),
-                 "layout: the loop's generic format (no shared/data layout matched)");
+  c.notes.insert(c.notes.begin(), "layout: the loop's generic format (no shared/data layout matched)");
   return c;
 }
 
@@ -404,8 +401,7 @@ MeasuredCurve loading_branch(const MeasuredCurve& c, std::string* note) {
     if (loops.empty()) {
       o << "; no unload-reload loop (no drop of 5 % of peak before it)";
     } else {
-      o << "; " << loops.size() << " unload-reload loop" << (loops.size() > 1 ? "s" : "")
-        << " removed: ";
+      o << "; " << loops.size() << " unload-reload loop" << (loops.size() > 1 ? "s" : "") << " removed: ";
       for (std::size_t k = 0; k < loops.size(); ++k) o << (k ? "; " : "") << loops[k];
     }
     const MeasuredCurve post = post_peak_branch(c);

@@ -24,8 +24,8 @@ struct Table {
   std::vector<int> lines;
 };
 
-/// Throws InputError (lab/input_file.h; a std::runtime_error) "FILE:LINE: ..." for an unreadable file, no header, or (when
-/// rows_required) no data rows.
+/// Throws InputError (lab/input_file.h; a std::runtime_error) "FILE:LINE: ..." for an unreadable file, no
+/// header, or (when rows_required) no data rows.
 Table read_table(const std::filesystem::path& path, bool rows_required = true);
 
 /// A whole cell as a number (a leading '+' allowed); false when any of it is not.

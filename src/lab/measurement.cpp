@@ -22,7 +22,8 @@ PlaneStress measurement_circle_stress(const World& w, const Vec2& centre, double
     yx += fb.y() * l.x();
     ++s.pairs;
   };
-  for (std::size_t k = 0; k < w.contacts.size(); ++k) add(w.contacts.a[k], w.contacts.b[k], w.contact_force(k).force_b);
+  for (std::size_t k = 0; k < w.contacts.size(); ++k)
+    add(w.contacts.a[k], w.contacts.b[k], w.contact_force(k).force_b);
   w.for_each_bond([&](const BondedPair& bp) { add(bp.a, bp.b, bp.force.force_b); });
   const double area = std::numbers::pi * radius * radius;
   s.xx = -xx / area;

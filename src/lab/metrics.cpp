@@ -1,11 +1,10 @@
 #include "lab/metrics.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
-
-#include <Eigen/Dense>
 
 namespace bpm2d {
 
@@ -27,7 +26,8 @@ struct SuffixSums {
   std::vector<double> c0, c1, c2, t0, t1;
   explicit SuffixSums(const std::vector<double>& x, const std::vector<double>& y) {
     const std::size_t n = x.size();
-    c0.assign(n + 1, 0.0), c1.assign(n + 1, 0.0), c2.assign(n + 1, 0.0), t0.assign(n + 1, 0.0), t1.assign(n + 1, 0.0);
+    c0.assign(n + 1, 0.0), c1.assign(n + 1, 0.0), c2.assign(n + 1, 0.0), t0.assign(n + 1, 0.0),
+        t1.assign(n + 1, 0.0);
     for (std::size_t j = n; j-- > 0;) {
       c0[j] = c0[j + 1] + 1.0;
       c1[j] = c1[j + 1] + x[j];
@@ -75,9 +75,8 @@ Eigen::Matrix<double, H + 2, 1> hinged_fit(const SuffixSums& u, const std::vecto
 bool fit_points(const std::vector<Sample>& s, std::size_t first, std::size_t last, std::size_t points,
                 std::vector<std::size_t>& idx, std::vector<double>& x, std::vector<double>& y) {
   idx = fit_grid(first, last, points);
-  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
-    return s[a].axial_strain < s[b].axial_strain;
-  });
+  std::stable_sort(idx.begin(), idx.end(),
+                   [&](std::size_t a, std::size_t b) { return s[a].axial_strain < s[b].axial_strain; });
   const double e0 = s[idx.front()].axial_strain;
   const double de = s[idx.back()].axial_strain - e0;
   const double n0 = static_cast<double>(s[idx.front()].cracks());
@@ -108,8 +107,7 @@ double rate_rise_z(const std::vector<Sample>& s, std::size_t i0, std::size_t i1,
 
 }  // namespace
 
-std::size_t crack_acceleration_index(const std::vector<Sample>& s, std::size_t first,
-                                     std::size_t last) {
+std::size_t crack_acceleration_index(const std::vector<Sample>& s, std::size_t first, std::size_t last) {
   if (last <= first + 3) return last;
   const std::vector<std::size_t> idx = fit_grid(first, last);
   double best = std::numeric_limits<double>::max();
@@ -140,8 +138,7 @@ std::size_t crack_acceleration_index(const std::vector<Sample>& s, std::size_t f
   return best_i;
 }
 
-ThreeSegmentFit crack_three_segment_fit(const std::vector<Sample>& s, std::size_t first,
-                                        std::size_t last) {
+ThreeSegmentFit crack_three_segment_fit(const std::vector<Sample>& s, std::size_t first, std::size_t last) {
   ThreeSegmentFit f;
   f.first_hinge = f.second_hinge = last;
   if (last <= first + 4) return f;
@@ -283,8 +280,11 @@ CrackDamageSpread crack_damage_spread(const std::vector<Sample>& s, const Metric
     else if (f3.found)
       dispersion = crack_dispersion<2>(series, ci, pk, 400, {f3.first_hinge, f3.second_hinge});
     out.onset[0][k] = significant_onset(series, ci, pk, {mk.damage_two_segment_index}, dispersion);
-    if (f3.found) out.onset[1][k] = significant_onset(series, ci, pk, {f3.first_hinge, f3.second_hinge}, dispersion);
-    if (f4.found) out.onset[2][k] = significant_onset(series, ci, pk, {f4.hinges[0], f4.hinges[1], f4.hinges[2]}, dispersion);
+    if (f3.found)
+      out.onset[1][k] = significant_onset(series, ci, pk, {f3.first_hinge, f3.second_hinge}, dispersion);
+    if (f4.found)
+      out.onset[2][k] =
+          significant_onset(series, ci, pk, {f4.hinges[0], f4.hinges[1], f4.hinges[2]}, dispersion);
     if (k == 0) out.dispersion = dispersion;
   }
   for (const auto& row : out.stress)
@@ -303,7 +303,8 @@ CrackDamageSpread crack_damage_spread(const std::vector<Sample>& s, const Metric
   out.before_onset_rise_z = rate_rise_z(s, ci, mid, at) / std::sqrt(out.dispersion);
   // The three- and four-segment onsets within the tolerance of each other.
   const double four = out.onset[2][0];
-  out.single_onset = std::isfinite(four) && std::fabs(onset - four) <= kSingleOnsetTolerance * m.peak_stress &&
+  out.single_onset = std::isfinite(four) &&
+                     std::fabs(onset - four) <= kSingleOnsetTolerance * m.peak_stress &&
                      out.before_onset_rise_z < kConstantRateZ;
   if (out.single_onset) out.onset_stress = onset;
   return out;

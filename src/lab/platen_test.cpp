@@ -50,16 +50,14 @@ struct LateralGauge {
 
 }  // namespace
 
-PlatenTestResult run_platen_test(World& world, const TestSettings& test,
-                                 const SampleObserver& observer) {
+PlatenTestResult run_platen_test(World& world, const TestSettings& test, const SampleObserver& observer) {
   if (!observer) return run_platen_test(world, test, ControlObserver{});
-  return run_platen_test(world, test,
-                         [&observer](const World& w, const Sample& s, PlatenControl& c) {
-                           if (!observer(w, s)) {
-                             c.stop = true;
-                             c.stop_reason = "stopped by observer";
-                           }
-                         });
+  return run_platen_test(world, test, [&observer](const World& w, const Sample& s, PlatenControl& c) {
+    if (!observer(w, s)) {
+      c.stop = true;
+      c.stop_reason = "stopped by observer";
+    }
+  });
 }
 
 namespace {
@@ -69,7 +67,8 @@ double scaled_kinetic_energy(const World& w) {
   const Particles& p = w.p;
   double e = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
-    e += 0.5 * p.mass[i] * p.scale_t[i] * p.v[i].squaredNorm() + 0.5 * p.inertia[i] * p.scale_r[i] * p.w[i] * p.w[i];
+    e += 0.5 * p.mass[i] * p.scale_t[i] * p.v[i].squaredNorm() +
+         0.5 * p.inertia[i] * p.scale_r[i] * p.w[i] * p.w[i];
   return e;
 }
 
@@ -107,13 +106,15 @@ PlatenTestState begin_platen_test(World& world, const TestSettings& test) {
   const bool jaws = test.kind == TestKind::Brazilian && test.jaw_radius_ratio > 0.0;
   const bool arcs = test.kind == TestKind::Brazilian && test.loading_arc_deg > 0.0;
   if (jaws && arcs)
-    throw std::invalid_argument("test.jaw_radius_ratio and test.loading_arc_deg both set: a Brazilian disk is "
-                                "loaded by jaws or by arcs, not both");
+    throw std::invalid_argument(
+        "test.jaw_radius_ratio and test.loading_arc_deg both set: a Brazilian disk is "
+        "loaded by jaws or by arcs, not both");
   Vec2 bottom_point(0, ymin), top_point(0, ymax);
   const Vec2 centre = res.centre;
   if (jaws) {
     double disk_r = 0.0;
-    for (std::size_t i = 0; i < n; ++i) disk_r = std::max(disk_r, (world.p.x[i] - centre).norm() + world.p.r[i]);
+    for (std::size_t i = 0; i < n; ++i)
+      disk_r = std::max(disk_r, (world.p.x[i] - centre).norm() + world.p.r[i]);
     const double jaw_r = test.jaw_radius_ratio * disk_r;
     // Particle i touches a jaw whose centre is h along the axis from it when h = sqrt((jaw_r -
     // r_i)^2 - dx_i^2): the top jaw's centre can come down to the highest of y_i - h, the bottom's
@@ -127,7 +128,7 @@ PlatenTestState begin_platen_test(World& world, const TestSettings& test) {
     }
     top_point = Vec2(centre.x(), top_c + jaw_r);
     bottom_point = Vec2(centre.x(), bottom_c - jaw_r);
-    res.width = 2.0 * disk_r;  // the disk's diameter
+    res.width = 2.0 * disk_r;                       // the disk's diameter
     res.height = top_point.y() - bottom_point.y();  // the jaws' gap
   }
   if (arcs) {
@@ -144,17 +145,20 @@ PlatenTestState begin_platen_test(World& world, const TestSettings& test) {
       for (std::size_t i = 0; i < n; ++i)
         if (in_sector(i, top)) far = std::max(far, (world.p.x[i] - centre).norm() + world.p.r[i]);
       for (std::size_t i = 0; i < n; ++i) {
-        if (!in_sector(i, top) || (world.p.x[i] - centre).norm() + world.p.r[i] < far - world.rmax()) continue;
+        if (!in_sector(i, top) || (world.p.x[i] - centre).norm() + world.p.r[i] < far - world.rmax())
+          continue;
         if (world.p.clump[i] >= 0)
-          throw std::invalid_argument("test.loading_arc_deg = " + significant(test.loading_arc_deg) +
-                                      ": a loading arc would hold a member of a clump (a rigid grain moves as "
-                                      "one body): load this disk with platens or jaws");
+          throw std::invalid_argument(
+              "test.loading_arc_deg = " + significant(test.loading_arc_deg) +
+              ": a loading arc would hold a member of a clump (a rigid grain moves as "
+              "one body): load this disk with platens or jaws");
         (top ? st.arc_top : st.arc_bottom).push_back(static_cast<std::int32_t>(i));
       }
     }
     if (st.arc_top.empty() || st.arc_bottom.empty())
-      throw std::invalid_argument("test.loading_arc_deg = " + significant(test.loading_arc_deg) +
-                                  ": no rim particle within half that angle of the loaded diameter: widen the arc");
+      throw std::invalid_argument(
+          "test.loading_arc_deg = " + significant(test.loading_arc_deg) +
+          ": no rim particle within half that angle of the loaded diameter: widen the arc");
     for (const auto* arc : {&st.arc_bottom, &st.arc_top})
       for (const auto i : *arc) {
         world.p.fixed[i] = 7;  // x, y and rotation prescribed
@@ -190,7 +194,8 @@ PlatenTestState begin_platen_test(World& world, const TestSettings& test) {
   st.gauge_width0 = gauge.width0;
   st.h0 = res.height;
   st.ramp_time = test.ramp_strain * st.h0 / (2.0 * test.platen_velocity);
-  st.force_to_stress = test.kind == TestKind::Uniaxial ? 1.0 / res.width : 2.0 / (std::numbers::pi * res.width);
+  st.force_to_stress =
+      test.kind == TestKind::Uniaxial ? 1.0 / res.width : 2.0 / (std::numbers::pi * res.width);
   st.control.platen_velocity = test.platen_velocity;
   res.start_step = world.step_count();
   res.start_time = world.time();
@@ -247,12 +252,17 @@ bool advance_platen_test(World& world, PlatenTestState& st, const TestSettings& 
   s.cracks_shear = st.shear;
   // Impossible measurements end the test here, before the sample joins the series.
   if (!std::isfinite(s.axial_stress) || !std::isfinite(s.axial_strain) || !std::isfinite(s.lateral_strain))
-    fail_test(world, res, "at test step " + std::to_string(s.step) +
-         ": the measured stress or strain is no longer a number: the assembly blew up (a smaller solver.dt_safety, or check solver.mass_scale and the stiffnesses)");
+    fail_test(world, res,
+              "at test step " + std::to_string(s.step) +
+                  ": the measured stress or strain is no longer a number: the assembly blew up (a smaller "
+                  "solver.dt_safety, or check solver.mass_scale and the stiffnesses)");
   if (gap <= 0.0)
-    fail_test(world, res, "at test step " + std::to_string(s.step) + ": the platens passed each other (axial strain " + significant(100.0 * s.axial_strain) +
-         " %): each sample's platen travel outran the specimen (check solver.mass_scale, solver.dt_s and "
-         "test.platen_velocity_m_s)");
+    fail_test(
+        world, res,
+        "at test step " + std::to_string(s.step) + ": the platens passed each other (axial strain " +
+            significant(100.0 * s.axial_strain) +
+            " %): each sample's platen travel outran the specimen (check solver.mass_scale, solver.dt_s and "
+            "test.platen_velocity_m_s)");
   res.series.push_back(s);
   if (res.series.size() % 10 == 1) {
     track_critical_step(world, res);
@@ -285,10 +295,12 @@ bool advance_platen_test(World& world, PlatenTestState& st, const TestSettings& 
     return false;
   }
   if (s.step >= test.max_steps)
-    fail_test(world, res, "the test reached test.max_steps = " + std::to_string(test.max_steps) +
-         " steps without its stop (post-peak or test.max_axial_strain; axial strain " +
-         significant(100.0 * s.axial_strain) + " %): raise test.max_steps, or check "
-         "test.platen_velocity_m_s and the stop keys");
+    fail_test(world, res,
+              "the test reached test.max_steps = " + std::to_string(test.max_steps) +
+                  " steps without its stop (post-peak or test.max_axial_strain; axial strain " +
+                  significant(100.0 * s.axial_strain) +
+                  " %): raise test.max_steps, or check "
+                  "test.platen_velocity_m_s and the stop keys");
   return true;
 }
 
@@ -298,7 +310,8 @@ void check_platen_test_wall_time(const World& world, PlatenTestState& st, const 
   const Sample& s = st.res.series.back();
   fail_test(world, st.res,
             "the test ran longer than test.max_wall_s = " + significant(test.max_wall_seconds) +
-                " s at test step " + std::to_string(s.step) + " (axial strain " + significant(100.0 * s.axial_strain) +
+                " s at test step " + std::to_string(s.step) + " (axial strain " +
+                significant(100.0 * s.axial_strain) +
                 " %): raise test.max_wall_s, or check test.platen_velocity_m_s and the stop keys");
 }
 
@@ -315,8 +328,8 @@ PlatenTestResult finish_platen_test(const World& world, PlatenTestState& st) {
   }
   res.tensile_strength = res.kind == TestKind::Brazilian ? res.metrics.peak_stress : 0.0;
   if (res.kind == TestKind::Brazilian && !res.series.empty())
-    res.split = brazilian_split(world.cracks, res.start_step + res.series[res.metrics.peak_index].step, res.centre,
-                                res.width);
+    res.split = brazilian_split(world.cracks, res.start_step + res.series[res.metrics.peak_index].step,
+                                res.centre, res.width);
   return res;
 }
 
@@ -334,7 +347,8 @@ BrazilianSplit brazilian_split(const std::vector<CrackEvent>& cracks, std::int64
     (d.y() < -sixth ? s.band_bottom : d.y() > sixth ? s.band_top : s.band_centre)++;
   }
   s.band_fraction = s.cracks > 0 ? static_cast<double>(band) / static_cast<double>(s.cracks) : 0.0;
-  s.through_centre = s.cracks > 0 && 2 * band >= s.cracks && s.band_bottom > 0 && s.band_centre > 0 && s.band_top > 0;
+  s.through_centre =
+      s.cracks > 0 && 2 * band >= s.cracks && s.band_bottom > 0 && s.band_centre > 0 && s.band_top > 0;
   return s;
 }
 
@@ -382,7 +396,8 @@ std::vector<Sample> deserialize_series(std::string_view bytes) {
   ByteReader in{bytes};
   io(in, series);
   if (in.pos != bytes.size())
-    throw CheckpointError("a series' bytes have " + std::to_string(bytes.size() - in.pos) + " bytes left over");
+    throw CheckpointError("a series' bytes have " + std::to_string(bytes.size() - in.pos) +
+                          " bytes left over");
   return series;
 }
 
@@ -397,17 +412,17 @@ PlatenTestState deserialize_platen_test(std::string_view bytes) {
   ByteReader in{bytes};
   io_state(in, st);
   if (in.pos != bytes.size())
-    throw CheckpointError("a platen test's bytes have " + std::to_string(bytes.size() - in.pos) + " bytes left over");
+    throw CheckpointError("a platen test's bytes have " + std::to_string(bytes.size() - in.pos) +
+                          " bytes left over");
   return st;
 }
 
-PlatenTestResult run_platen_test(World& world, const TestSettings& test,
-                                 const ControlObserver& observer) {
+PlatenTestResult run_platen_test(World& world, const TestSettings& test, const ControlObserver& observer) {
   PlatenTestState st = begin_platen_test(world, test);
   const auto wall0 = std::chrono::steady_clock::now();
   while (advance_platen_test(world, st, test, observer))
-    check_platen_test_wall_time(world, st, test,
-                                std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
+    check_platen_test_wall_time(
+        world, st, test, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
   return finish_platen_test(world, st);
 }
 

@@ -22,8 +22,8 @@ namespace bpm2d {
 /// least half of them lie in the band and each third holds at least one: a crack that runs the
 /// loaded diameter, not a disk crushed at one support.
 struct BrazilianSplit {
-  std::int64_t cracks = 0;                 ///< cracks after the peak sample
-  double band_fraction = 0.0;              ///< of those, within D / 6 of the loaded diameter
+  std::int64_t cracks = 0;     ///< cracks after the peak sample
+  double band_fraction = 0.0;  ///< of those, within D / 6 of the loaded diameter
   std::int64_t band_bottom = 0, band_centre = 0, band_top = 0;  ///< band cracks by third (of D)
   bool through_centre = false;
 };
@@ -37,12 +37,12 @@ struct PlatenTestResult {
   TestKind kind = TestKind::Uniaxial;
   std::vector<Sample> series;
   Metrics metrics;
-  double width = 0.0;            ///< m, specimen extent across the loading direction at the start
-  double height = 0.0;           ///< m, initial platen gap
-  Vec2 centre{0.0, 0.0};         ///< m, the middle of the specimen's extent at the start
-  BrazilianSplit split;          ///< Brazilian: where the disk failed (computed at the end)
-  double tensile_strength = 0.0; ///< Pa, Brazilian: 2 F_peak / (pi D t)
-  double dt = 0.0;               ///< s, time step used
+  double width = 0.0;             ///< m, specimen extent across the loading direction at the start
+  double height = 0.0;            ///< m, initial platen gap
+  Vec2 centre{0.0, 0.0};          ///< m, the middle of the specimen's extent at the start
+  BrazilianSplit split;           ///< Brazilian: where the disk failed (computed at the end)
+  double tensile_strength = 0.0;  ///< Pa, Brazilian: 2 F_peak / (pi D t)
+  double dt = 0.0;                ///< s, time step used
   /// The largest dt / critical_dt_now() met during loading (every tenth sample and the last):
   /// the step is set once, when loading starts, at dt_safety times the critical step; contacts
   /// that join the neighbour list later can lower the critical step, and this says by how much.
@@ -55,8 +55,8 @@ struct PlatenTestResult {
   std::vector<std::pair<std::int64_t, double>> kinetic_energy_ratio;
   double kinetic_energy_ratio_max = 0.0;
   std::int64_t steps = 0;
-  std::int64_t start_step = 0;   ///< the world's step count when the test began (Sample::step counts from it)
-  double start_time = 0.0;       ///< s, the world's time when the test began (Sample::time counts from it)
+  std::int64_t start_step = 0;  ///< the world's step count when the test began (Sample::step counts from it)
+  double start_time = 0.0;      ///< s, the world's time when the test began (Sample::time counts from it)
   std::string stop_reason;
 };
 
@@ -92,20 +92,20 @@ using ControlObserver = std::function<void(const World&, const Sample&, PlatenCo
 /// A platen test in progress: everything the loop carries from one sample to the next, so that a
 /// test saved with its World (core/checkpoint.h) after any sample goes on bit for bit.
 struct PlatenTestState {
-  PlatenTestResult res;                   ///< the samples so far and what the test set up
-  std::int32_t bottom = 0, top = 0;       ///< the platens' indices in World::walls
+  PlatenTestResult res;                               ///< the samples so far and what the test set up
+  std::int32_t bottom = 0, top = 0;                   ///< the platens' indices in World::walls
   std::vector<std::int32_t> gauge_left, gauge_right;  ///< lateral gauge particles
   /// Brazilian loading arcs (TestSettings::loading_arc_deg): the held rim particles, empty when
   /// platens load the specimen. With arcs the two walls are inactive and move with the arcs, so
   /// their gap is still the axial measure.
   std::vector<std::int32_t> arc_bottom, arc_top;
-  double gauge_width0 = 0.0;              ///< m, the gauges' initial distance
-  double h0 = 0.0;                        ///< m, initial platen gap
-  double ramp_time = 0.0;                 ///< s, of the platens' start-up ramp
-  double force_to_stress = 0.0;           ///< 1/m
+  double gauge_width0 = 0.0;     ///< m, the gauges' initial distance
+  double h0 = 0.0;               ///< m, initial platen gap
+  double ramp_time = 0.0;        ///< s, of the platens' start-up ramp
+  double force_to_stress = 0.0;  ///< 1/m
   PlatenControl control;
-  double peak = 0.0, peak_strain = 0.0;   ///< Pa and strain of the highest sample so far
-  std::size_t counted = 0;                ///< crack-log entries counted into the samples
+  double peak = 0.0, peak_strain = 0.0;  ///< Pa and strain of the highest sample so far
+  std::size_t counted = 0;               ///< crack-log entries counted into the samples
   std::int64_t tension = 0, shear = 0;
 };
 
@@ -135,11 +135,9 @@ PlatenTestState deserialize_platen_test(std::string_view bytes);
 /// Places platens on the specimen's top and bottom, moves them towards each other at the loading
 /// velocity (ramped up over ramp_strain), records a sample every record_every steps and stops at the
 /// post-peak fraction or the strain limit. The World must come from genesis (walls inactive).
-PlatenTestResult run_platen_test(World& world, const TestSettings& test,
-                                 const SampleObserver& observer = {});
+PlatenTestResult run_platen_test(World& world, const TestSettings& test, const SampleObserver& observer = {});
 /// The same loop, steered by a ControlObserver. The automatic post-peak stop applies only while
 /// the platens close (velocity > 0): a test held or unloaded on purpose is not ended by it.
-PlatenTestResult run_platen_test(World& world, const TestSettings& test,
-                                 const ControlObserver& observer);
+PlatenTestResult run_platen_test(World& world, const TestSettings& test, const ControlObserver& observer);
 
 }  // namespace bpm2d

@@ -10,8 +10,7 @@
 
 namespace bpm2d {
 
-ImGuiLayer::ImGuiLayer(const std::filesystem::path& shader_dir, const std::string& font_path,
-                       float font_px)
+ImGuiLayer::ImGuiLayer(const std::filesystem::path& shader_dir, const std::string& font_path, float font_px)
     : font_px_(font_px) {
   program_ = gl::load_program(shader_dir, "imgui");
   u_viewport_ = glGetUniformLocation(program_, "u_viewport");
@@ -155,11 +154,9 @@ void ImGuiLayer::render(int w, int h) {
   const GLenum idx_type = sizeof(ImDrawIdx) == 2 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_INT;
   for (int n = 0; n < dd->CmdListsCount; ++n) {
     const ImDrawList* list = dd->CmdLists[n];
-    glBufferData(GL_ARRAY_BUFFER,
-                 static_cast<GLsizeiptr>(list->VtxBuffer.Size) * sizeof(ImDrawVert),
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(list->VtxBuffer.Size) * sizeof(ImDrawVert),
                  list->VtxBuffer.Data, GL_STREAM_DRAW);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
-                 static_cast<GLsizeiptr>(list->IdxBuffer.Size) * sizeof(ImDrawIdx),
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(list->IdxBuffer.Size) * sizeof(ImDrawIdx),
                  list->IdxBuffer.Data, GL_STREAM_DRAW);
     for (int c = 0; c < list->CmdBuffer.Size; ++c) {
       const ImDrawCmd& cmd = list->CmdBuffer[c];
@@ -170,8 +167,7 @@ void ImGuiLayer::render(int w, int h) {
       // Rows run top-down in our framebuffer (see gl::Context::read_rgb), so no y flip.
       glScissor(static_cast<GLint>(x0), static_cast<GLint>(y0), static_cast<GLsizei>(x1 - x0),
                 static_cast<GLsizei>(y1 - y0));
-      glBindTexture(GL_TEXTURE_2D,
-                    static_cast<GLuint>(reinterpret_cast<std::uintptr_t>(cmd.GetTexID())));
+      glBindTexture(GL_TEXTURE_2D, static_cast<GLuint>(reinterpret_cast<std::uintptr_t>(cmd.GetTexID())));
       glDrawElementsBaseVertex(
           GL_TRIANGLES, static_cast<GLsizei>(cmd.ElemCount), idx_type,
           reinterpret_cast<void*>(static_cast<std::uintptr_t>(cmd.IdxOffset) * sizeof(ImDrawIdx)),

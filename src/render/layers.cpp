@@ -21,9 +21,8 @@ std::string valid_names() {
 }  // namespace
 
 const std::array<Layer, 8>& all_layers() {
-  static const std::array<Layer, 8> layers{kLayerClumps, kLayerForces,       kLayerJoints,
-                                           kLayerCracks, kLayerDisplacement, kLayerFragments,
-                                           kLayerStress, kLayerWalls};
+  static const std::array<Layer, 8> layers{kLayerClumps,       kLayerForces,    kLayerJoints, kLayerCracks,
+                                           kLayerDisplacement, kLayerFragments, kLayerStress, kLayerWalls};
   return layers;
 }
 

@@ -30,8 +30,7 @@ void on_png_warning(png_structp, png_const_charp) {}
 // Only trivially destructible locals live across setjmp here, so the longjmp skips no destructor.
 // Returns false with err->message filled on failure.
 bool encode(std::FILE* fp, const std::uint8_t* rgb, int w, int h, PngError* err) {
-  png_structp png =
-      png_create_write_struct(PNG_LIBPNG_VER_STRING, err, on_png_error, on_png_warning);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, err, on_png_error, on_png_warning);
   if (!png) {
     std::snprintf(err->message, sizeof(err->message), "png_create_write_struct failed");
     return false;
@@ -47,9 +46,8 @@ bool encode(std::FILE* fp, const std::uint8_t* rgb, int w, int h, PngError* err)
     return false;
   }
   png_init_io(png, fp);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h), 8, PNG_COLOR_TYPE_RGB,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   // Speed over size: level 1 + SUB + RLE is ~8x faster than the defaults on rendered frames
   // (large flat areas) for files ~1.5x larger.
   png_set_compression_level(png, 1);
@@ -69,15 +67,14 @@ bool encode(std::FILE* fp, const std::uint8_t* rgb, int w, int h, PngError* err)
 
 void write_png(const std::filesystem::path& path, const std::uint8_t* rgb, int w, int h) {
   if (w <= 0 || h <= 0 || rgb == nullptr) {
-    throw std::invalid_argument("write_png: " + path.string() + ": empty image (" +
-                                std::to_string(w) + "x" + std::to_string(h) + ")");
+    throw std::invalid_argument("write_png: " + path.string() + ": empty image (" + std::to_string(w) + "x" +
+                                std::to_string(h) + ")");
   }
   std::filesystem::path tmp = path;
   tmp += ".tmp";
   std::FILE* fp = std::fopen(tmp.c_str(), "wb");
   if (!fp) {
-    throw std::runtime_error("write_png: cannot open " + tmp.string() + ": " +
-                             std::strerror(errno));
+    throw std::runtime_error("write_png: cannot open " + tmp.string() + ": " + std::strerror(errno));
   }
   PngError err;
   bool ok = encode(fp, rgb, w, h, &err);
@@ -96,8 +93,8 @@ void write_png(const std::filesystem::path& path, const std::uint8_t* rgb, int w
   if (ec) {
     const std::string why = ec.message();
     std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("write_png: cannot rename " + tmp.string() + " to " + path.string() +
-                             ": " + why);
+    throw std::runtime_error("write_png: cannot rename " + tmp.string() + " to " + path.string() + ": " +
+                             why);
   }
 }
 

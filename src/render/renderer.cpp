@@ -89,8 +89,8 @@ struct Bounds {
 };
 
 Bounds snapshot_bounds(const Snapshot& s) {
-  if (std::isfinite(s.xmin) && std::isfinite(s.xmax) && std::isfinite(s.ymin) &&
-      std::isfinite(s.ymax) && s.xmax > s.xmin && s.ymax > s.ymin) {
+  if (std::isfinite(s.xmin) && std::isfinite(s.xmax) && std::isfinite(s.ymin) && std::isfinite(s.ymax) &&
+      s.xmax > s.xmin && s.ymax > s.ymin) {
     return Bounds{s.xmin, s.xmax, s.ymin, s.ymax};
   }
   // No usable bounds: fit the particles instead.
@@ -182,9 +182,9 @@ struct Renderer::Impl {
   void draw_colour_bars(ImDrawList* dl);
   float draw_legend(const Snapshot& s, ImDrawList* dl);
   void draw_inset(const Snapshot& s, ImDrawList* dl, float top);
-  void draw_plot(ImDrawList* dl, const Rect& r, const std::vector<float>& xs,
-                 const std::vector<float>& ys, float xscale, float yscale, float cur_x, float cur_y,
-                 const char* title, bool x_label, Rgb colour);
+  void draw_plot(ImDrawList* dl, const Rect& r, const std::vector<float>& xs, const std::vector<float>& ys,
+                 float xscale, float yscale, float cur_x, float cur_y, const char* title, bool x_label,
+                 Rgb colour);
   void draw_panel(const Snapshot& s);
 
   Rgb particle_colour(const SnapshotParticle& p) const;
@@ -208,18 +208,12 @@ Rgb Renderer::Impl::particle_colour(const SnapshotParticle& p) const {
     return pal.clumps[static_cast<std::size_t>(id) % pal.clumps.size()];
   };
   switch (mode) {
-    case ParticleMode::Stress:
-      return colormap::diverging(stress_range > 0 ? p.stress / stress_range : 0);
-    case ParticleMode::Displacement:
-      return colormap::sequential(disp_range > 0 ? p.disp / disp_range : 0);
-    case ParticleMode::Fragments:
-      return categorical(p.fragment, pal.no_fragment);
-    case ParticleMode::Clumps:
-      return categorical(p.clump, pal.unclumped);
-    case ParticleMode::JointLayers:
-      return categorical(p.layer, pal.particle_plain);
-    case ParticleMode::Plain:
-      break;
+    case ParticleMode::Stress: return colormap::diverging(stress_range > 0 ? p.stress / stress_range : 0);
+    case ParticleMode::Displacement: return colormap::sequential(disp_range > 0 ? p.disp / disp_range : 0);
+    case ParticleMode::Fragments: return categorical(p.fragment, pal.no_fragment);
+    case ParticleMode::Clumps: return categorical(p.clump, pal.unclumped);
+    case ParticleMode::JointLayers: return categorical(p.layer, pal.particle_plain);
+    case ParticleMode::Plain: break;
   }
   return pal.particle_plain;
 }
@@ -311,8 +305,7 @@ void Renderer::Impl::build_scene(const Snapshot& s) {
   if (L & kLayerJoints) {
     for (const SnapshotPlane& plane : s.planes) {
       float e[4];
-      if (clip_plane(plane, bounds, e))
-        push_segment(e[0], e[1], e[2], e[3], joint_width(), pal.joint);
+      if (clip_plane(plane, bounds, e)) push_segment(e[0], e[1], e[2], e[3], joint_width(), pal.joint);
     }
   }
   if ((L & kLayerForces) && force_scale > 0) {
@@ -333,8 +326,8 @@ void Renderer::Impl::build_scene(const Snapshot& s) {
       Rgb col = c.mode == CrackMode::Shear ? pal.crack_shear : pal.crack_tension;
       if (st.crack_by_kind) col = pal.crack_kind[static_cast<std::size_t>(c.kind) & 3u];
       // A background-coloured halo keeps a crack visible on particles of a similar colour.
-      push_segment(c.x - tx * h, c.y - ty * h, c.x + tx * h, c.y + ty * h, crack_width() + 2,
-                   pal.background, 200);
+      push_segment(c.x - tx * h, c.y - ty * h, c.x + tx * h, c.y + ty * h, crack_width() + 2, pal.background,
+                   200);
       push_segment(c.x - tx * h, c.y - ty * h, c.x + tx * h, c.y + ty * h, crack_width(), col);
     }
   }
@@ -384,8 +377,8 @@ void Renderer::Impl::draw_scene() {
     glUniform1f(disk_outline, settings.particle_outline ? std::max(0.6f, f / 20) : 0.0f);
     glBindVertexArray(disk_vao);
     glBindBuffer(GL_ARRAY_BUFFER, disk_vbo);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(disks.size() * sizeof(DiskInstance)),
-                 disks.data(), GL_STREAM_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(disks.size() * sizeof(DiskInstance)), disks.data(),
+                 GL_STREAM_DRAW);
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(disks.size()));
   }
   if (!segments.empty()) {
@@ -394,8 +387,7 @@ void Renderer::Impl::draw_scene() {
     glUniform2f(seg_viewport, W, H);
     glBindVertexArray(seg_vao);
     glBindBuffer(GL_ARRAY_BUFFER, seg_vbo);
-    glBufferData(GL_ARRAY_BUFFER,
-                 static_cast<GLsizeiptr>(segments.size() * sizeof(SegmentInstance)),
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(segments.size() * sizeof(SegmentInstance)),
                  segments.data(), GL_STREAM_DRAW);
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(segments.size()));
   }
@@ -408,8 +400,8 @@ void Renderer::Impl::draw_title(const Snapshot& s, ImDrawList* dl) {
   std::string text = settings.title_prefix;
   if (!s.title.empty()) text += s.title + "   ";
   if (!s.test.empty()) text += s.test + "   ";
-  text += format("step %lld   axial strain %.3f %%   axial stress %.2f MPa",
-                 static_cast<long long>(s.step), s.axial_strain * 100.0, s.axial_stress / 1e6);
+  text += format("step %lld   axial strain %.3f %%   axial stress %.2f MPa", static_cast<long long>(s.step),
+                 s.axial_strain * 100.0, s.axial_stress / 1e6);
   dl->AddText(ImVec2(0.6f * f, 0.45f * f), im(settings.palette.text), text.c_str());
 }
 
@@ -445,8 +437,7 @@ void Renderer::Impl::draw_colour_bars(ImDrawList* dl) {
     if (y1 - y0 < 2 * f) continue;
     constexpr int kSteps = 32;  // piecewise-linear gradient, close enough to the shader's map
     for (int k = 0; k < kSteps; ++k) {
-      const float ta = 1 - static_cast<float>(k) / kSteps,
-                  tb = 1 - static_cast<float>(k + 1) / kSteps;
+      const float ta = 1 - static_cast<float>(k) / kSteps, tb = 1 - static_cast<float>(k + 1) / kSteps;
       const Rgb ca = b.diverging ? colormap::diverging(2 * ta - 1) : colormap::sequential(ta);
       const Rgb cb = b.diverging ? colormap::diverging(2 * tb - 1) : colormap::sequential(tb);
       const float ya = y0 + (y1 - y0) * static_cast<float>(k) / kSteps;
@@ -492,10 +483,8 @@ float Renderer::Impl::draw_legend(const Snapshot& s, ImDrawList* dl) {
     entries.push_back({LegendEntry::kDots, first_colours(3), 0, format("fragments (%zu)", n)});
   }
   if (L & kLayerJoints) {
-    entries.push_back({LegendEntry::kLine,
-                       {pal.joint},
-                       joint_width(),
-                       format("joint planes (%zu)", s.planes.size())});
+    entries.push_back(
+        {LegendEntry::kLine, {pal.joint}, joint_width(), format("joint planes (%zu)", s.planes.size())});
     if (mode == ParticleMode::JointLayers) {
       entries.push_back({LegendEntry::kDots, first_colours(3), 0, "joint layers"});
     }
@@ -505,10 +494,8 @@ float Renderer::Impl::draw_legend(const Snapshot& s, ImDrawList* dl) {
     entries.push_back({LegendEntry::kLine, {pal.compression}, w, "compression"});
     entries.push_back({LegendEntry::kLine, {pal.tension}, w, "tension"});
     // Scale entry: the line width that force_scale gets.
-    entries.push_back({LegendEntry::kLine,
-                       {pal.compression},
-                       st.force_width_max_px,
-                       "|F| = " + format_force(force_scale)});
+    entries.push_back(
+        {LegendEntry::kLine, {pal.compression}, st.force_width_max_px, "|F| = " + format_force(force_scale)});
   }
   if (L & kLayerCracks) {
     std::size_t by_mode[2] = {0, 0}, by_kind[4] = {0, 0, 0, 0};
@@ -530,10 +517,8 @@ float Renderer::Impl::draw_legend(const Snapshot& s, ImDrawList* dl) {
                          {pal.crack_tension},
                          crack_width(),
                          format("tension cracks (%zu)", by_mode[0])});
-      entries.push_back({LegendEntry::kLine,
-                         {pal.crack_shear},
-                         crack_width(),
-                         format("shear cracks (%zu)", by_mode[1])});
+      entries.push_back(
+          {LegendEntry::kLine, {pal.crack_shear}, crack_width(), format("shear cracks (%zu)", by_mode[1])});
     }
   }
   if (L & kLayerWalls) {
@@ -551,8 +536,7 @@ float Renderer::Impl::draw_legend(const Snapshot& s, ImDrawList* dl) {
     } else {
       const float r = 0.32f * f;
       for (std::size_t i = 0; i < e.colours.size(); ++i) {
-        dl->AddCircleFilled(ImVec2(x0 + r + static_cast<float>(i) * 2.2f * r, cy), r,
-                            im(e.colours[i]), 16);
+        dl->AddCircleFilled(ImVec2(x0 + r + static_cast<float>(i) * 2.2f * r, cy), r, im(e.colours[i]), 16);
       }
     }
     dl->AddText(ImVec2(x0 + 2.4f * f, cy - 0.55f * f), text, e.text.c_str());
@@ -562,9 +546,8 @@ float Renderer::Impl::draw_legend(const Snapshot& s, ImDrawList* dl) {
 }
 
 void Renderer::Impl::draw_plot(ImDrawList* dl, const Rect& r, const std::vector<float>& xs,
-                               const std::vector<float>& ys, float xscale, float yscale,
-                               float cur_x, float cur_y, const char* title, bool x_label,
-                               Rgb colour) {
+                               const std::vector<float>& ys, float xscale, float yscale, float cur_x,
+                               float cur_y, const char* title, bool x_label, Rgb colour) {
   const ImU32 text = im(settings.palette.text);
   const std::size_t n = std::min(xs.size(), ys.size());
   double xmax = cur_x * xscale, ymin = 0, ymax = cur_y * yscale;
@@ -579,8 +562,7 @@ void Renderer::Impl::draw_plot(ImDrawList* dl, const Rect& r, const std::vector<
   if (!(ymax > ymin)) ymax = ymin + 1;
   ymax += 0.05 * (ymax - ymin);
 
-  const Rect a{r.x0 + 3.4f * f, r.y0 + 1.3f * f, r.x1 - 1.5f * f,
-               r.y1 - (x_label ? 2.5f : 1.3f) * f};
+  const Rect a{r.x0 + 3.4f * f, r.y0 + 1.3f * f, r.x1 - 1.5f * f, r.y1 - (x_label ? 2.5f : 1.3f) * f};
   dl->AddText(ImVec2(r.x0 + 0.2f * f, r.y0), text, title);
   if (a.w() < 2 * f || a.h() < f) return;
   auto px = [&](double x, double y) {
@@ -599,8 +581,7 @@ void Renderer::Impl::draw_plot(ImDrawList* dl, const Rect& r, const std::vector<
   for (double v = std::ceil(ymin / ys_step - 1e-9) * ys_step; v <= ymax; v += ys_step) {
     const ImVec2 p = px(0, v);
     dl->AddLine(p, ImVec2(p.x - 0.25f * f, p.y), text, 1);
-    const std::string label =
-        format("%.*f", decimals_for(ys_step), std::abs(v) < ys_step * 1e-6 ? 0.0 : v);
+    const std::string label = format("%.*f", decimals_for(ys_step), std::abs(v) < ys_step * 1e-6 ? 0.0 : v);
     const float tw = ImGui::CalcTextSize(label.c_str()).x;
     dl->AddText(ImVec2(p.x - 0.35f * f - tw, p.y - 0.5f * f), text, label.c_str());
   }
@@ -641,8 +622,7 @@ void Renderer::Impl::draw_plot(ImDrawList* dl, const Rect& r, const std::vector<
   }
   dl->PushClipRect(ImVec2(a.x0, a.y0), ImVec2(a.x1 + 1, a.y1 + 1), true);
   if (pts.size() >= 2) {
-    dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), im(colour), 0,
-                    std::max(1.5f, 0.12f * f));
+    dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), im(colour), 0, std::max(1.5f, 0.12f * f));
   }
   const ImVec2 cur = px(cur_x * xscale, cur_y * yscale);
   dl->AddCircleFilled(cur, 0.32f * f, IM_COL32(220, 0, 0, 255), 16);
@@ -664,8 +644,7 @@ void Renderer::Impl::draw_inset(const Snapshot& s, ImDrawList* dl, float top) {
 }
 
 void Renderer::Impl::draw_panel(const Snapshot& s) {
-  ImGui::SetNextWindowPos(ImVec2(view_rect.x0 + 0.3f * f, view_rect.y0 + 0.3f * f),
-                          ImGuiCond_Always);
+  ImGui::SetNextWindowPos(ImVec2(view_rect.x0 + 0.3f * f, view_rect.y0 + 0.3f * f), ImGuiCond_Always);
   const ImGuiWindowFlags flags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
                                  ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoMove |
                                  ImGuiWindowFlags_NoNav | ImGuiWindowFlags_NoFocusOnAppearing;
@@ -674,8 +653,7 @@ void Renderer::Impl::draw_panel(const Snapshot& s) {
   for (const SnapshotLink& l : s.links) bonded += l.bonded ? 1 : 0;
   for (const SnapshotCrack& c : s.cracks) shear += c.mode == CrackMode::Shear ? 1 : 0;
   ImGui::Text("particles %zu   links %zu (bonded %zu)", s.particles.size(), s.links.size(), bonded);
-  ImGui::Text("cracks %zu (tension %zu, shear %zu)", s.cracks.size(), s.cracks.size() - shear,
-              shear);
+  ImGui::Text("cracks %zu (tension %zu, shear %zu)", s.cracks.size(), s.cracks.size() - shear, shear);
   ImGui::Text("t = %.4g s   max |F| = %s", s.time, format_force(force_scale).c_str());
   int i = 0;
   for (Layer layer : all_layers()) {
@@ -705,8 +683,7 @@ Renderer::Renderer(const RenderSettings& settings) : impl_(std::make_unique<Impl
   Impl& m = *impl_;
   m.settings = settings;
   const int w = settings.width, h = settings.height;
-  if (w < kMinSize || h < kMinSize || w > kMaxSide || h > kMaxSide ||
-      static_cast<long>(w) * h > kMaxPixels) {
+  if (w < kMinSize || h < kMinSize || w > kMaxSide || h > kMaxSide || static_cast<long>(w) * h > kMaxPixels) {
     throw std::invalid_argument("Renderer: size " + std::to_string(w) + "x" + std::to_string(h) +
                                 " out of range (" + std::to_string(kMinSize) + " .. 3840x2160)");
   }
@@ -715,8 +692,7 @@ Renderer::Renderer(const RenderSettings& settings) : impl_(std::make_unique<Impl
   m.ctx = std::make_unique<gl::Context>(w, h);
   const std::filesystem::path dir = shader_dir();
   std::string font = settings.font_path;
-  if (font.empty() && std::filesystem::is_regular_file(BPM2D_DEFAULT_FONT))
-    font = BPM2D_DEFAULT_FONT;
+  if (font.empty() && std::filesystem::is_regular_file(BPM2D_DEFAULT_FONT)) font = BPM2D_DEFAULT_FONT;
   try {
     m.disk_prog = gl::load_program(dir, "disk");
     m.seg_prog = gl::load_program(dir, "segment");

@@ -78,11 +78,11 @@ struct Palette {
 struct RenderSettings {
   int width = 1280, height = 720;  ///< pixels, 16 .. 3840 x 2160
   unsigned layers = kDefaultLayers;
-  bool overlay_inset = true;   ///< stress-strain and crack-count-strain plots, current point marked
-  bool overlay_panel = false;  ///< parameter/state panel with one button per layer
-  bool legend = true;          ///< legend, colour bars, scale bar
-  bool title = true;           ///< title line: test, step, axial strain %, stress MPa
-  bool crack_by_kind = false;  ///< colour cracks by ContactKind instead of tension/shear
+  bool overlay_inset = true;          ///< stress-strain and crack-count-strain plots, current point marked
+  bool overlay_panel = false;         ///< parameter/state panel with one button per layer
+  bool legend = true;                 ///< legend, colour bars, scale bar
+  bool title = true;                  ///< title line: test, step, axial strain %, stress MPa
+  bool crack_by_kind = false;         ///< colour cracks by ContactKind instead of tension/shear
   bool joints_colour_layers = false;  ///< with kLayerJoints: also colour particles by layer index
   bool displacement_arrows = false;   ///< with kLayerDisplacement: arrows instead of colouring
   bool particle_outline = true;       ///< thin darker rim so equal colours stay distinguishable
@@ -97,7 +97,7 @@ struct RenderSettings {
   float margin = 0.05f;          ///< view margin around the snapshot bounds, fraction of size
   float font_px = 0;             ///< 0 = chosen from the image height
   std::string title_prefix;      ///< prepended to the title line
-  std::string font_path;  ///< TTF; empty = DejaVuSans if installed, else ImGui's built-in font
+  std::string font_path;         ///< TTF; empty = DejaVuSans if installed, else ImGui's built-in font
   Palette palette;
 };
 

@@ -50,12 +50,12 @@ struct SnapshotPlane {
 };
 
 struct Snapshot {
-  std::string title;        ///< e.g. "biotite_ucs"
-  std::string test;         ///< "UCS", "Brazilian"
+  std::string title;  ///< e.g. "biotite_ucs"
+  std::string test;   ///< "UCS", "Brazilian"
   std::int64_t step = 0;
-  double time = 0;          ///< s
-  double axial_strain = 0;  ///< -
-  double axial_stress = 0;  ///< Pa
+  double time = 0;                               ///< s
+  double axial_strain = 0;                       ///< -
+  double axial_stress = 0;                       ///< Pa
   float xmin = 0, xmax = 0, ymin = 0, ymax = 0;  ///< specimen bounds for the view
   std::vector<SnapshotParticle> particles;
   std::vector<SnapshotLink> links;

@@ -91,9 +91,8 @@ VideoWriter::VideoWriter(const std::filesystem::path& path, int w, int h, int fp
   m.h = h;
   m.fps = fps;
   if (w <= 0 || h <= 0 || (w % 2) || (h % 2)) {
-    throw std::invalid_argument("VideoWriter: " + path.string() + ": frame size " +
-                                std::to_string(w) + "x" + std::to_string(h) +
-                                " must be positive and even (yuv420p)");
+    throw std::invalid_argument("VideoWriter: " + path.string() + ": frame size " + std::to_string(w) + "x" +
+                                std::to_string(h) + " must be positive and even (yuv420p)");
   }
   if (fps <= 0) {
     throw std::invalid_argument("VideoWriter: " + path.string() + ": fps must be positive");
@@ -148,8 +147,8 @@ VideoWriter::VideoWriter(const std::filesystem::path& path, int w, int h, int fp
     rc = av_frame_get_buffer(m.frame, 0);
     if (rc < 0) m.fail("cannot allocate a frame", rc);
 
-    m.sws = sws_getContext(w, h, AV_PIX_FMT_RGB24, w, h, AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr,
-                           nullptr, nullptr);
+    m.sws = sws_getContext(w, h, AV_PIX_FMT_RGB24, w, h, AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr,
+                           nullptr);
     if (!m.sws) m.fail("cannot create the RGB -> yuv420p converter", 0);
     // Full-range RGB in, BT.709 limited-range YUV out, matching the stream's colour tags.
     const int* bt709 = sws_getCoefficients(SWS_CS_ITU709);
@@ -219,8 +218,8 @@ void VideoWriter::close() {
   if (ec) {
     const std::string why = ec.message();
     std::filesystem::remove(m.tmp, ec);
-    throw std::runtime_error("VideoWriter: cannot rename " + m.tmp.string() + " to " +
-                             m.path.string() + ": " + why);
+    throw std::runtime_error("VideoWriter: cannot rename " + m.tmp.string() + " to " + m.path.string() +
+                             ": " + why);
   }
 }
 

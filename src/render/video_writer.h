@@ -21,8 +21,7 @@ struct VideoOptions {
 /// std::runtime_error (std::invalid_argument for bad sizes) naming the path.
 class VideoWriter {
  public:
-  VideoWriter(const std::filesystem::path& path, int w, int h, int fps,
-              const VideoOptions& options = {});
+  VideoWriter(const std::filesystem::path& path, int w, int h, int fps, const VideoOptions& options = {});
   /// Finishes the file if close() was not called (errors are swallowed there; call close() to
   /// see them).
   ~VideoWriter();

@@ -14,8 +14,8 @@ void set_mesa_env() {
 std::string ImageDiff::describe() const {
   if (!same_size) return "image sizes differ";
   char buf[160];
-  std::snprintf(buf, sizeof(buf), "%zu pixels differ (%.4f%%), max channel difference %d",
-                differing, 100.0 * fraction, max_channel_diff);
+  std::snprintf(buf, sizeof(buf), "%zu pixels differ (%.4f%%), max channel difference %d", differing,
+                100.0 * fraction, max_channel_diff);
   return buf;
 }
 

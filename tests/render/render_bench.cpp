@@ -86,8 +86,7 @@ int main(int argc, char** argv) {
     std::printf("render_bench: %zu particles, %zu links, %zu cracks, %zu planes, 1920x1080\n",
                 snap.particles.size(), snap.links.size(), snap.cracks.size(), snap.planes.size());
     std::printf("  %-34s %9.1f ms\n", "renderer creation", create_ms);
-    std::printf("  %-34s %9.1f ms/frame (%d frames)\n", "render (all layers + overlays)", render_ms,
-                frames);
+    std::printf("  %-34s %9.1f ms/frame (%d frames)\n", "render (all layers + overlays)", render_ms, frames);
     std::printf("  %-34s %9.1f ms (%ju KiB)\n", "PNG encode + write", png_ms,
                 static_cast<std::uintmax_t>(png_kb));
     for (const char* preset : {"ultrafast", "veryfast"}) {

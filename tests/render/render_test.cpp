@@ -132,8 +132,7 @@ TEST(Video, FrameCountAndDurationReadBack) {
   EXPECT_EQ(st->nb_frames, kFrames);
   const double stream_s = static_cast<double>(st->duration) * av_q2d(st->time_base);
   EXPECT_NEAR(stream_s, static_cast<double>(kFrames) / kFps, 1e-3);
-  EXPECT_NEAR(static_cast<double>(fmt->duration) / AV_TIME_BASE,
-              static_cast<double>(kFrames) / kFps, 2e-3);
+  EXPECT_NEAR(static_cast<double>(fmt->duration) / AV_TIME_BASE, static_cast<double>(kFrames) / kFps, 2e-3);
   avformat_close_input(&fmt);
 }
 
@@ -155,8 +154,7 @@ TEST(Shaders, CompileErrorNamesFileAndGlslLog) {
   const fs::path dir = out_dir() / "broken_shaders";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  for (const auto& e : fs::directory_iterator(good))
-    fs::copy_file(e.path(), dir / e.path().filename());
+  for (const auto& e : fs::directory_iterator(good)) fs::copy_file(e.path(), dir / e.path().filename());
   std::ofstream(dir / "disk.frag", std::ios::trunc)
       << "#version 330 core\nout vec4 o_color;\nvoid main() {\n  o_color = "
          "vec4(undefined_name);\n}\n";

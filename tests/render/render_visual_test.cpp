@@ -31,9 +31,7 @@ bool updating() {
   return v && std::string(v) == "1";
 }
 
-fs::path golden_path(const std::string& name) {
-  return fs::path(BPM2D_GOLDEN_DIR) / (name + ".png");
-}
+fs::path golden_path(const std::string& name) { return fs::path(BPM2D_GOLDEN_DIR) / (name + ".png"); }
 
 RenderSettings small(unsigned layers) {
   RenderSettings s;
@@ -64,16 +62,14 @@ void expect_golden(const std::string& name, const RgbImage& actual) {
     std::printf("updated golden %s\n", golden.c_str());
     return;
   }
-  ASSERT_TRUE(fs::exists(golden))
-      << "missing golden " << golden
-      << "; create it with BPM2D_UPDATE_GOLDENS=1 ctest -L visual and review it";
+  ASSERT_TRUE(fs::exists(golden)) << "missing golden " << golden
+                                  << "; create it with BPM2D_UPDATE_GOLDENS=1 ctest -L visual and review it";
   const RgbImage expected = read_png(golden);
   const ImageDiff d = compare_images(expected, actual, kChannelTol, kMaxFraction);
   if (!d.match) {
     const fs::path out(BPM2D_TEST_OUTPUT_DIR);
     write_png(out / (name + ".actual.png"), actual);
-    if (d.same_size)
-      write_png(out / (name + ".diff.png"), diff_image(expected, actual, kChannelTol));
+    if (d.same_size) write_png(out / (name + ".diff.png"), diff_image(expected, actual, kChannelTol));
     ADD_FAILURE() << name << " differs from " << golden << ": " << d.describe()
                   << "; actual and diff images in " << out;
   }
@@ -91,8 +87,7 @@ TEST(Golden, ForcesJointsWalls) {
 }
 
 TEST(Golden, StressCracks) {
-  expect_golden("stress_cracks",
-                render(small(kLayerStress | kLayerCracks | kLayerWalls), make_synthetic()));
+  expect_golden("stress_cracks", render(small(kLayerStress | kLayerCracks | kLayerWalls), make_synthetic()));
 }
 
 TEST(Golden, Displacement) {

@@ -89,8 +89,7 @@ Snapshot make_synthetic(const SyntheticOptions& o) {
     l.b = b;
     const float my = 0.5f * (pa.y + pb.y);
     // Mostly compression with chain-like modulation, ~15% tension.
-    const float mag =
-        2e4f * (0.15f + 0.85f * std::abs(std::sin(7.0f * my / height + 3.0f * pa.x / width)));
+    const float mag = 2e4f * (0.15f + 0.85f * std::abs(std::sin(7.0f * my / height + 3.0f * pa.x / width)));
     l.force = unit(key + 1) < 0.15f ? 0.4f * mag : -mag;
     l.bonded = unit(key + 2) < 0.9f;
     if (pa.layer != pb.layer) {
