@@ -138,22 +138,13 @@ TEST(Study, TypedOverridesEqualTheScenarioFileWithThoseValues) {
   EXPECT_EQ(number_in_scenario(typed, "solver.body_scaling"), 0.0);
   // Refused as a file would be: a value out of range, a key that is none, a text key, and the
   // whole-scenario checks (a specimen narrower than its particles).
-  EXPECT_NE(error_of([&] {
-              with_overrides(base, {{"specimen.porosity", 1.5}}, "t");
-            }).find("specimen.porosity"),
-            std::string::npos);
-  EXPECT_NE(error_of([&] {
-              with_overrides(base, {{"specimen.widht_mm", 7}}, "t");
-            }).find("unknown key"),
-            std::string::npos);
-  EXPECT_NE(error_of([&] {
-              with_overrides(base, {{"test.kind", 1}}, "t");
-            }).find("takes text"),
-            std::string::npos);
-  EXPECT_NE(error_of([&] {
-              with_overrides(base, {{"specimen.width_mm", 0.5}}, "t");
-            }).find("t: "),
-            std::string::npos);
+  const auto refusal = [&](const std::vector<std::pair<std::string, double>>& set) {
+    return error_of([&] { with_overrides(base, set, "t"); });
+  };
+  EXPECT_NE(refusal({{"specimen.porosity", 1.5}}).find("specimen.porosity"), std::string::npos);
+  EXPECT_NE(refusal({{"specimen.widht_mm", 7}}).find("unknown key"), std::string::npos);
+  EXPECT_NE(refusal({{"test.kind", 1}}).find("takes text"), std::string::npos);
+  EXPECT_NE(refusal({{"specimen.width_mm", 0.5}}).find("t: "), std::string::npos);
   EXPECT_THROW(number_in_scenario(base, "test.kind"), ScenarioError);
 }
 

@@ -33,11 +33,12 @@ SourcePlace first_given(const ScenarioKeysRead& r, std::initializer_list<const c
 
 bool is_given(const ScenarioKeysRead& r, const char* key) { return r.given.count(key) != 0; }
 
-/// Checks across keys: specimen size against particle size, particle count, test against shape.
 /// More joint planes than this across a specimen is a spacing written in the wrong unit.
 constexpr double kMaxJointPlanes = 1000.0;
 
-void check_whole(ScenarioKeysRead& r) {
+}  // namespace
+
+void check_whole_scenario(ScenarioKeysRead& r) {
   const Scenario& s = r.scenario;
   const SpecimenSettings& g = s.specimen;
   const double rmax = g.rmin * g.rmax_over_rmin;
@@ -173,8 +174,6 @@ void check_whole(ScenarioKeysRead& r) {
   }
 }
 
-}  // namespace
-
 namespace {
 /// Throws ScenarioError listing the issues (at most kMaxScenarioIssuesShown) of `source_name`.
 [[noreturn]] void refuse(const std::vector<ScenarioIssue>& issues, const std::string& source_name) {
@@ -190,24 +189,24 @@ namespace {
 }
 }  // namespace
 
-Scenario load_scenario_string(const std::string& text, const std::string& source_name) {
-  ScenarioKeysRead r = read_scenario_keys(text, source_name);
-  if (r.issues.empty()) check_whole(r);  // cross-field checks only on values that passed their own
+Scenario checked_scenario(ScenarioKeysRead r, const std::string& source_name) {
+  if (r.issues.empty()) check_whole_scenario(r);  // cross-field checks only on values that passed their own
   if (!r.issues.empty()) refuse(r.issues, source_name);
   r.scenario.source = source_name;
-  for (const auto& [key, place] : r.given) r.scenario.key_lines[key] = place.line;
   return std::move(r.scenario);
+}
+
+Scenario load_scenario_string(const std::string& text, const std::string& source_name) {
+  ScenarioKeysRead r = read_scenario_keys(text, source_name);
+  for (const auto& [key, place] : r.given) r.scenario.key_lines[key] = place.line;
+  return checked_scenario(std::move(r), source_name);
 }
 
 Scenario with_overrides(const Scenario& base, const std::vector<std::pair<std::string, double>>& set,
                         const std::string& source_name) {
-  ScenarioKeysRead r;
-  r.scenario = base;
+  ScenarioKeysRead r = keys_read_from(base);
   r.issues = set_scenario_numbers(r.scenario, set);
-  if (r.issues.empty()) check_whole(r);
-  if (!r.issues.empty()) refuse(r.issues, source_name);
-  r.scenario.source = source_name;
-  return std::move(r.scenario);
+  return checked_scenario(std::move(r), source_name);
 }
 
 Scenario load_scenario_file(const std::filesystem::path& file) {

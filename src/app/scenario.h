@@ -62,6 +62,14 @@ class ScenarioError : public std::runtime_error {
 
 /// Parse and validate. Throws ScenarioError; never returns a half-read scenario.
 Scenario load_scenario_file(const std::filesystem::path& file);
+struct ScenarioKeysRead;
+/// The whole-scenario checks (specimen size against the radii, the test against the shape, ...)
+/// on keys that passed their own: adds an issue for each failure, placed at a key given.
+void check_whole_scenario(ScenarioKeysRead& r);
+/// The whole-scenario checks (specimen size, test against shape, ...) on keys read or set
+/// (scenario_schema.h), after their own: throws ScenarioError listing every issue with
+/// `source_name`; else the scenario, its source `source_name`.
+Scenario checked_scenario(ScenarioKeysRead r, const std::string& source_name);
 /// The scenario with keys set to numbers in the keys' units (scenario_schema.h set_scenario_numbers:
 /// each checked as a file's value would be), then the whole-scenario checks; its source is
 /// `source_name`. Throws ScenarioError naming the source and the key refused.

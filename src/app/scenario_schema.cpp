@@ -32,6 +32,7 @@
 #include <variant>
 
 #include "app/timeline_schema.h"
+#include "app/toml_file.h"
 #include "lab/format.h"
 
 namespace bpm2d {
@@ -649,21 +650,6 @@ bool before(const SourcePlace& a, const SourcePlace& b) {
   return a.line != b.line ? a.line < b.line : a.column < b.column;
 }
 
-std::string type_name(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::table: return "table";
-    case toml::node_type::array: return "array";
-    case toml::node_type::string: return "string";
-    case toml::node_type::integer: return "integer";
-    case toml::node_type::floating_point: return "float";
-    case toml::node_type::boolean: return "boolean";
-    case toml::node_type::date: return "date";
-    case toml::node_type::time: return "time";
-    case toml::node_type::date_time: return "date-time";
-    default: return "nothing";
-  }
-}
-
 std::string in_quotes(const std::string& s) { return "\"" + s + "\""; }
 
 struct Occurrence {
@@ -688,7 +674,7 @@ class Reader {
           read_section(name, *sec);
         } else {
           issue(place_of(key.source()),
-                "key '" + name + "' must be a table (a [" + name + "] section), got " + type_name(node));
+                "key '" + name + "' must be a table (a [" + name + "] section), got " + toml_type_name(node));
         }
       } else if (!is_render_root(name)) {  // [render] and [[timeline]]: timeline_schema.cpp
         unknown("", name, key);
@@ -756,7 +742,7 @@ class Reader {
     const SourcePlace at_value = place_of(node.source());
     occurrences_[spec.path].push_back({at_key, std::string(key.str()), entry.alias != nullptr});
     const std::string what = "key '" + written_path + "'";
-    const std::string got = ", got " + type_name(node);
+    const std::string got = ", got " + toml_type_name(node);
     Value value;
     switch (spec.kind) {
       case Kind::Real: {
@@ -894,8 +880,10 @@ std::string markdown_cell(std::string s) {
 // ---------------------------------------------------------------------------------------------
 // Public
 
-ScenarioKeysRead read_scenario_keys(const std::string& text, const std::string& source_name) {
+ScenarioKeysRead read_scenario_keys(const std::string& text, const std::string& source_name,
+                                    const Scenario& start) {
   Reader reader;
+  reader.result = keys_read_from(start);
   toml::table root;
   try {
     root = toml::parse(text, source_name);
@@ -905,6 +893,13 @@ ScenarioKeysRead read_scenario_keys(const std::string& text, const std::string& 
   }
   reader.read_table(root);
   return std::move(reader.result);
+}
+
+ScenarioKeysRead keys_read_from(const Scenario& start) {
+  ScenarioKeysRead r;
+  r.scenario = start;
+  for (const auto& [key, line] : start.key_lines) r.given.emplace(key, SourcePlace{});
+  return r;
 }
 
 namespace {
@@ -919,11 +914,6 @@ const Entry* entry_of(const std::string& path) {
   return it == sec->second.end() ? nullptr : &it->second;
 }
 }  // namespace
-
-std::string canonical_scenario_key(const std::string& path) {
-  const Entry* e = entry_of(path);
-  return e ? e->spec->path : "";
-}
 
 std::vector<ScenarioIssue> set_scenario_numbers(Scenario& s,
                                                 const std::vector<std::pair<std::string, double>>& set) {

@@ -39,17 +39,20 @@ struct ScenarioKeysRead {
 };
 
 /// Parse TOML text and apply every key through the schema (types, ranges, enums, aliases,
-/// duplicates, unknown keys with near-miss suggestions). Never throws for bad input; the
-/// whole-scenario checks (specimen size, particle count) are made by load_scenario_string.
-ScenarioKeysRead read_scenario_keys(const std::string& text, const std::string& source_name);
+/// duplicates, unknown keys with near-miss suggestions) onto `start` (the defaults, for a file;
+/// a scenario, for keys set on it). Never throws for bad input; the whole-scenario checks
+/// (specimen size, particle count) are checked_scenario's (scenario.h).
+ScenarioKeysRead read_scenario_keys(const std::string& text, const std::string& source_name,
+                                    const Scenario& start = Scenario{});
 
-/// The canonical path of a key as written ("material.emod" -> "material.Ec_GPa"); "" if none.
-std::string canonical_scenario_key(const std::string& path);
+/// A scenario as keys read so far, to read or set more onto: the keys its file gave
+/// (Scenario::key_lines) count as given, with no place (they are not in what is read next).
+ScenarioKeysRead keys_read_from(const Scenario& start);
 
 /// Sets keys (canonical or alias paths) to numbers in the key's units, through the same checks as
 /// a file's value (type, range, scale): a boolean key takes v != 0, an integer key v rounded. The
 /// keys refused come back as issues (no place: they name the key); the whole-scenario checks are
-/// check_scenario's (scenario.h). The typed path of studies, calibrations and loops.
+/// checked_scenario's (scenario.h). The typed path of studies, calibrations and loops.
 std::vector<ScenarioIssue> set_scenario_numbers(Scenario& s,
                                                 const std::vector<std::pair<std::string, double>>& set);
 

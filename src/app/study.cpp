@@ -47,17 +47,6 @@ void set_path(toml::table& t, const std::string& path, const toml::node& value) 
   t[sec].as_table()->insert_or_assign(key, value);
 }
 
-/// Sets a swept value with the type the base scenario's key has there (bool, integer or float).
-void set_number(toml::table& t, const std::string& path, double v) {
-  const toml::node* old = t.at_path(path).node();
-  if (old && old->is_boolean())
-    set_path(t, path, toml::value<bool>(v != 0.0));
-  else if (old && old->is_integer())
-    set_path(t, path, toml::value<std::int64_t>(std::llround(v)));
-  else
-    set_path(t, path, toml::value<double>(v));
-}
-
 }  // namespace
 
 Scenario load_base_scenario(const std::filesystem::path& referring_file, const std::string& base) {
@@ -233,36 +222,22 @@ Scenario with_assignments(const Scenario& s, const std::vector<std::string>& ass
     text += key + " = " + literal + "\n";
     what += (what.empty() ? "" : ", ") + a;
   }
-  // The assignments are read alone first, so a refused one is named by its argument rather than
-  // by a line of the regenerated scenario.
-  const ScenarioKeysRead alone = read_scenario_keys(text, "--set");
-  if (!alone.issues.empty()) {
+  // Read onto the scenario as a file's keys are read onto the defaults: line i is assignment i,
+  // so a refused one is named by its argument (a PFC alias sets its canonical key).
+  ScenarioKeysRead r = read_scenario_keys(text, "--set", s);
+  if (r.issues.empty()) check_whole_scenario(r);
+  if (!r.issues.empty()) {
     std::string message;
-    for (const ScenarioIssue& issue : alone.issues) {
-      const std::size_t at = issue.place.line >= 1 ? issue.place.line - 1 : 0;
+    for (const ScenarioIssue& issue : r.issues) {
+      // Line i is assignment i; an issue at no place (a key of the scenario's file) names them all.
+      const std::size_t at = issue.place.line >= 1 ? issue.place.line - 1 : assignments.size();
       if (!message.empty()) message += "\n";
       message += "--set '" + (at < assignments.size() ? assignments[at] : what) + "': " + issue.message;
     }
     throw ScenarioError(message);
   }
-  toml::table t = toml::parse(scenario_to_toml(s));
-  const toml::table given = toml::parse(text);
-  for (const auto& a : assignments) {
-    const std::string key = a.substr(0, a.find('='));
-    // A PFC alias replaces the canonical key the base holds (both would be the key given twice).
-    const std::string canonical = canonical_scenario_key(key);
-    if (!canonical.empty() && canonical != key) {
-      const auto dot = canonical.find('.');
-      if (dot == std::string::npos)
-        t.erase(canonical);
-      else if (toml::table* sec = t[canonical.substr(0, dot)].as_table())
-        sec->erase(canonical.substr(dot + 1));
-    }
-    set_path(t, key, *given.at_path(key).node());
-  }
-  std::ostringstream merged;
-  merged << t;
-  return load_scenario_string(merged.str(), s.source + " with --set " + what);
+  r.scenario.source = s.source + " with --set " + what;
+  return std::move(r.scenario);
 }
 
 Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::string, double>>& set,

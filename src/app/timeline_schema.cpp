@@ -18,6 +18,7 @@
 #include <variant>
 
 #include "app/scenario_schema.h"
+#include "app/toml_file.h"
 #include "lab/format.h"
 #include "render/renderer.h"
 
@@ -109,21 +110,6 @@ SourcePlace place_of(const toml::source_region& r) {
   return {static_cast<std::uint32_t>(r.begin.line), static_cast<std::uint32_t>(r.begin.column)};
 }
 
-std::string type_name(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::table: return "table";
-    case toml::node_type::array: return "array";
-    case toml::node_type::string: return "string";
-    case toml::node_type::integer: return "integer";
-    case toml::node_type::floating_point: return "float";
-    case toml::node_type::boolean: return "boolean";
-    case toml::node_type::date: return "date";
-    case toml::node_type::time: return "time";
-    case toml::node_type::date_time: return "date-time";
-    default: return "nothing";
-  }
-}
-
 std::vector<std::string> layer_names() {
   std::vector<std::string> v;
   for (Layer l : all_layers()) v.emplace_back(layer_name(l));
@@ -174,7 +160,7 @@ Range even_in(double lo, double hi) { return {lo, hi, false, false, true}; }
 /// `what` is "key 'render.width'".
 std::string read_value(Kind kind, const Range& range, const std::vector<std::string>& choices,
                        const std::string& what, const toml::node& node, Value& out) {
-  const std::string got = ", got " + type_name(node);
+  const std::string got = ", got " + toml_type_name(node);
   switch (kind) {
     case Kind::Integer: {
       const auto* i = node.as_integer();
@@ -227,7 +213,7 @@ std::string read_value(Kind kind, const Range& range, const std::vector<std::str
       std::vector<std::string> names;
       for (const toml::node& el : *a) {
         const auto* s = el.as_string();
-        if (!s) return what + " must hold only strings (layer names), got " + type_name(el);
+        if (!s) return what + " must hold only strings (layer names), got " + toml_type_name(el);
         names.push_back(s->get());
       }
       if (const std::string problem = check_layer_names(names); !problem.empty()) return what + " " + problem;
@@ -540,7 +526,7 @@ class TimelineReader {
     const toml::table* t = node.as_table();
     if (!t)
       return issue(place_of(key.source()),
-                   "key 'render' must be a table (a [render] section), got " + type_name(node));
+                   "key 'render' must be a table (a [render] section), got " + toml_type_name(node));
     std::vector<std::string> names;
     for (const RenderKey& k : render_keys()) names.push_back("render." + k.name);
     for (const auto& [k, v] : *t) {
@@ -569,14 +555,14 @@ class TimelineReader {
     if (!a)
       return issue(
           place_of(key.source()),
-          "key 'timeline' must be an array of tables ([[timeline]] sections), got " + type_name(node));
+          "key 'timeline' must be an array of tables ([[timeline]] sections), got " + toml_type_name(node));
     std::size_t i = 0;
     for (const toml::node& el : *a) {
       ++i;
       const toml::table* t = el.as_table();
       if (!t) {
         issue(place_of(el.source()),
-              "timeline[" + std::to_string(i) + "] must be a table, got " + type_name(el));
+              "timeline[" + std::to_string(i) + "] must be a table, got " + toml_type_name(el));
         continue;
       }
       read_event(i, *t);

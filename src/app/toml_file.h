@@ -6,11 +6,15 @@
 #include <toml++/toml.h>
 
 #include <filesystem>
+#include <string>
 #include <string_view>
 
 namespace bpm2d {
 
 /// The table of `file`; `what` names the kind of file in the messages ("study file").
 toml::table parse_toml_file(const std::filesystem::path& file, std::string_view what);
+
+/// A node's TOML type in the words of an error message ("float", "table", ...; "nothing" for none).
+std::string toml_type_name(const toml::node& n);
 
 }  // namespace bpm2d
