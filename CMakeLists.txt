@@ -29,7 +29,7 @@ target_link_libraries(bpm2d_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 # --- lab: laboratory procedures and what is measured ---
 file(GLOB LAB_SOURCES CONFIGURE_DEPENDS src/lab/*.cpp)
 add_library(bpm2d_lab STATIC ${LAB_SOURCES})
-target_link_libraries(bpm2d_lab PUBLIC bpm2d_core)
+target_link_libraries(bpm2d_lab PUBLIC bpm2d_core nlohmann_json::nlohmann_json)
 
 # --- render: off-screen drawing of snapshots ---
 add_subdirectory(src/render)

@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <numbers>
 
-#include "app/model.h"
 #include "app/run.h"
 #include "core/world.h"
 #include "lab/measurement.h"

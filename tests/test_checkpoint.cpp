@@ -14,7 +14,6 @@
 #include <string>
 
 #include "app/checkpoint_file.h"
-#include "app/model.h"
 #include "app/run.h"
 #include "core/checkpoint.h"
 #include "core/state_hash.h"

@@ -16,9 +16,10 @@
 #include "app/scenario.h"
 #include "app/scenario_schema.h"
 #include "app/study.h"
-#include "app/summary_metrics.h"
 #include "core/world.h"
 #include "lab/platen_test.h"
+#include "lab/summary.h"
+#include "lab/summary_metrics.h"
 
 namespace bpm2d {
 namespace {
@@ -71,8 +72,9 @@ TEST(Study, EveryMetricIsReadFromTheSummaryARunWrites) {
     const bool brazilian =
         m.name.find("brazilian") != std::string_view::npos || m.name == "tensile_strength_MPa";
     EXPECT_EQ(std::isfinite(m.of(j)), !brazilian);
-    if (j.contains(std::string(m.name)) && j[std::string(m.name)].is_number())
+    if (j.contains(std::string(m.name)) && j[std::string(m.name)].is_number()) {
       EXPECT_EQ(m.of(j), j[std::string(m.name)].get<double>());
+    }
   }
   const double t = j["cracks_tension"].get<double>(), sh = j["cracks_shear"].get<double>();
   ASSERT_GT(t + sh, 0.0);

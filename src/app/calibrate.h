@@ -1,11 +1,7 @@
-// `bpm2d calibrate FILE`: the paper's calibration sequence (section 4.3), automatic.
-//   1. Young's modulus with the strengths set high, by scaling the moduli; then Poisson's ratio by
-//      the stiffness ratios; repeated until both hold (they interact a little).
-//   2. Peak strength by scaling the mean strengths, with their standard deviations at zero.
-//   3. Crack initiation (as a fraction of peak) by the standard deviation of the unclumped
-//      strengths; 2 and 3 repeat, since a wider spread lowers the peak too.
-// Each evaluation is the mean over the file's seeds. It prints each step, stops when every target
-// is within its tolerance or the run budget is spent, and says which target it could not reach.
+// `bpm2d calibrate FILE`: the paper's calibration sequence (section 4.3; lab/calibration.h) on a
+// scenario, each evaluation the mean over the file's seeds, run side by side and kept so that a
+// stopped calibration goes on where it stopped. Writes calibration.json (each step) and
+// calibrated.toml (the scenario with the parameters found).
 #pragma once
 
 #include <filesystem>
@@ -14,16 +10,14 @@
 #include <vector>
 
 #include "app/scenario.h"
+#include "lab/calibration.h"
 
 namespace bpm2d {
 
-struct CalibrationSpec {
+struct CalibrationSpec : CalibrationPlan {
   std::string name, source;
   Scenario base;  ///< the base scenario
-  int seeds = 3, jobs = 2, max_runs = 60, iterations = 3;
-  double elastic_strain = 1e-3;  ///< axial strain the elastic step loads to (no peak with high strengths)
-  std::vector<std::string> modulus_keys, ratio_keys, strength_keys, std_keys;
-  std::map<std::string, double> targets, tolerance;  ///< by summary key
+  int jobs = 2;   ///< runs at a time
   /// Each finished run is kept in OUT/kept_runs (kept_runs.h); true: runs kept there by an
   /// earlier, stopped calibration of the same scenarios are taken instead of run again.
   bool resume = false;

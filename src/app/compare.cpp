@@ -29,8 +29,7 @@ LoopReport run_compare(const CompareOptions& opt) {
                           : opt.out_dir;
   check_output_folder(out);  // before the run, not after it
   World world;
-  build_specimen(world, s);
-  const PlatenTestResult sim = run_platen_test(world, s.test);
+  const PlatenTestResult sim = run_experiment(world, s).test;
   const LoopReport rep = loop_report(measured, sim.series);
 
   nlohmann::json j;

@@ -17,10 +17,10 @@
 #include "app/run.h"
 #include "app/scenario_schema.h"
 #include "app/study.h"
-#include "app/summary_metrics.h"
 #include "app/timeline_schema.h"
 #include "core/bytes.h"
 #include "lab/input_file.h"
+#include "lab/summary_metrics.h"
 
 namespace {
 
@@ -375,7 +375,8 @@ int main(int argc, char** argv) {
                                             ? std::filesystem::path(a) / "series.csv"
                                             : std::filesystem::path(a);
         const std::vector<Sample> s = read_series_csv(p);
-        Row r{analyze(s)};
+        Row r;
+        r.m = analyze(s);
         r.spread = crack_damage_spread(s, r.m);
         const ThreeSegmentFit& f = r.m.crack_fit;
         if (f.found) {

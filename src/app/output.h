@@ -29,7 +29,4 @@ std::vector<Sample> read_series_csv(const std::filesystem::path& path);
 /// crack carries the axial strain and stress of the first sample that counts it.
 std::string cracks_csv(const World& w, const PlatenTestResult& r);
 
-/// summary.json: the keys the engine issue defines (particles, youngs_modulus_GPa, ...).
-nlohmann::json summary_json(const World& w, const PlatenTestResult& r);
-
 }  // namespace bpm2d

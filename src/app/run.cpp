@@ -11,7 +11,6 @@
 #include "app/checkpoint_file.h"
 #include "app/interrupt.h"
 #include "app/live.h"
-#include "app/model.h"
 #include "app/output.h"
 #include "app/plot.h"
 #include "app/progress.h"
@@ -37,16 +36,6 @@ Scenario resolve_scenario(const std::string& arg) {
   if (arg.find('/') == std::string::npos && arg.find(".toml") == std::string::npos)
     return builtin_scenario(arg);
   throw ScenarioError("cannot open scenario file '" + arg + "'");
-}
-
-GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& progress,
-                             const GenesisCheckpoint& checkpoint, const GenesisCursor* from) {
-  GenesisReport rep =
-      from ? resume_specimen(world, s.specimen, pair_rules(s), s.solver, s.seed, *from, progress, checkpoint)
-           : generate_specimen(world, s.specimen, pair_rules(s), s.solver, s.wall, s.seed, progress,
-                               checkpoint);
-  finish_specimen(world, s.specimen, s.flaws, s.flat_joint, s.seed, progress, rep);
-  return rep;
 }
 
 namespace {
@@ -110,55 +99,6 @@ bool same_series(const std::vector<Sample>& a, const std::vector<Sample>& b) {
 namespace {
 RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt);
 }  // namespace
-
-nlohmann::json run_summary(const World& world, const Scenario& s, const GenesisReport& genesis,
-                           const PlatenTestResult& test, bool complete) {
-  nlohmann::json summary = summary_json(world, test);
-  // false: the run was interrupted and the test ends where it stopped (interrupt.h).
-  summary["complete"] = complete;
-  summary["scenario"] = s.name;
-  // Against the values the scenario gives as references ([reference]): laboratory and paper.
-  const ReferenceValues& ref = s.reference;
-  const Metrics& m = test.metrics;
-  nlohmann::json compared = nlohmann::json::object();
-  auto compare = [&](const char* key, double reference, double model, const char* model_key) {
-    if (reference > 0.0)
-      compared[key] = {{"reference", reference}, {model_key, model}, {"difference", model - reference}};
-  };
-  compare("laboratory_peak_MPa", ref.lab_peak / 1e6, m.peak_stress / 1e6, "peak_strength_MPa");
-  compare("laboratory_crack_initiation_over_peak", ref.lab_crack_initiation_over_peak,
-          m.over_peak(m.crack_initiation), "crack_initiation_over_peak");
-  compare("laboratory_crack_damage_over_peak", ref.lab_crack_damage_over_peak,
-          m.over_peak(m.crack_damage_volumetric_2d), "volumetric_reversal_over_peak");
-  compare("paper_crack_initiation_over_peak", ref.paper_crack_initiation_over_peak,
-          m.over_peak(m.crack_initiation), "crack_initiation_over_peak");
-  compare("paper_crack_damage_over_peak", ref.paper_crack_damage_over_peak, m.over_peak(m.crack_damage),
-          "crack_damage_over_peak");
-  if (!compared.empty()) summary["compared_with_reference"] = compared;
-  summary["seed"] = s.seed;
-  summary["genesis"] = {{"particles", genesis.particles},
-                        {"bonds", genesis.bonds},
-                        {"bonds_broken_in_relaxation", genesis.relaxation_breaks},
-                        {"floaters", genesis.floaters},
-                        {"loose_removed", genesis.loose_removed},
-                        {"isotropic_stress_MPa", genesis.isotropic_stress / 1e6},
-                        {"porosity", genesis.porosity},
-                        {"steps", genesis.steps()},
-                        {"steps_by_stage",
-                         {{"expansion", genesis.steps_expansion},
-                          {"isotropic", genesis.steps_isotropic},
-                          {"relaxation", genesis.steps_relaxation}}}};
-  if (s.flaws.any())
-    summary["genesis"]["flaws"] = {{"open_cracks", genesis.open_flaws},
-                                   {"damaged_bonds", genesis.damaged_flaws},
-                                   {"mean_aperture_um", genesis.mean_aperture * 1e6},
-                                   {"bridged_normal_ratio", s.flaws.bridged_normal_ratio},
-                                   {"conjugate", s.flaws.conjugate}};
-  if (s.flat_joint.scope != FlatJointScope::None)
-    summary["genesis"]["flat_joints"] = {{"interfaces", genesis.flat_joints},
-                                         {"elements", s.flat_joint.elements}};
-  return summary;
-}
 
 void write_run_files(const std::filesystem::path& dir, const World& world, const Scenario& s,
                      const nlohmann::json& summary, const PlatenTestResult& test) {
@@ -623,7 +563,7 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
         "the simulation is deterministic); the retrospective captures would be wrong");
 
   nlohmann::json summary =
-      run_summary(world, s, rep.genesis, rep.test, rep.interrupt_signal == 0 && rep.failure.empty());
+      experiment_summary(world, s, rep.genesis, rep.test, rep.interrupt_signal == 0 && rep.failure.empty());
   if (!rep.failure.empty()) summary["failure"] = rep.failure;
   warn_about(summary);
   write_run_files(rep.out_dir, world, s, summary, rep.test);

@@ -71,15 +71,6 @@ void check_timeline_for_mode(const Scenario& s, bool live);
 /// A path to a scenario file, or the name of a built-in one (empty: danba_calibrated_sample1_ucs).
 Scenario resolve_scenario(const std::string& arg);
 
-/// Builds the specimen of a scenario (genesis, flaws, flat joints), from the start or, with
-/// `from`, from a checkpoint inside genesis (core/genesis.h resume_specimen).
-GenesisReport build_specimen(World& world, const Scenario& s, const ProgressFn& progress = {},
-                             const GenesisCheckpoint& checkpoint = {}, const GenesisCursor* from = nullptr);
-
-/// summary.json of a run: summary_json plus the scenario's name and seed and the genesis report.
-nlohmann::json run_summary(const World& world, const Scenario& s, const GenesisReport& genesis,
-                           const PlatenTestResult& test, bool complete = true);
-
 /// The folder a run writes into: RunOptions::out_dir, else the scenario's output.dir, else
 /// captures/<name>.
 std::filesystem::path run_folder(const Scenario& s, const RunOptions& opt);

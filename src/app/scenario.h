@@ -1,4 +1,5 @@
-// A scenario: everything one run needs, read from a TOML file by the schema in scenario_schema.cpp.
+// A scenario file as read: an experiment and how its run is shown and kept, read from a TOML file by
+// the schema in scenario_schema.cpp.
 #pragma once
 
 #include <cstdint>
@@ -9,9 +10,7 @@
 #include <vector>
 
 #include "app/timeline.h"
-#include "core/flaws.h"
-#include "core/settings.h"
-#include "lab/settings.h"
+#include "lab/experiment.h"
 
 namespace bpm2d {
 
@@ -19,33 +18,10 @@ struct OutputSettings {
   std::string dir;  ///< empty = captures/<name>
 };
 
-/// [reference]: values measured elsewhere that summary.json compares the run with (0: not given).
-struct ReferenceValues {
-  double lab_peak = 0.0;                        ///< Pa, the laboratory's peak strength
-  double lab_crack_initiation_over_peak = 0.0;  ///< the laboratory's crack initiation / peak
-  double lab_crack_damage_over_peak =
-      0.0;  ///< the laboratory's crack damage / peak (volumetric strain reversal)
-  double paper_crack_initiation_over_peak = 0.0;  ///< the paper's PFC2D crack initiation / peak
-  double paper_crack_damage_over_peak = 0.0;      ///< the paper's PFC2D crack damage / peak (crack count)
-};
-
-struct Scenario {
-  std::string name = "scenario";
-  std::string description;
-  std::uint64_t seed = 1;
-  MaterialSettings material;        ///< [material]: the unclumped (matrix, mica) set
-  MaterialSettings clump_material;  ///< [clump_material]: the clumped (quartz, clp_) set
-  MaterialSettings joint_material;  ///< [joint_material]: the joint-plane (j_) set
-  ClumpSettings clumps;             ///< [clump]
-  JointSettings joints;             ///< [joint]
-  FlawSettings flaws;               ///< [flaws]: pre-existing open cracks and damage (issue #5)
-  FlatJointSettings flat_joint;  ///< [flat_joint]: flat-joint interfaces instead of bonds (not in the paper)
-  SpecimenSettings specimen;     ///< [specimen]
-  SolverSettings solver;         ///< [solver]
-  WallSettings wall;             ///< [wall]
-  TestSettings test;             ///< [test]
+/// A scenario: an experiment (lab/experiment.h: the specimen, materials, solver and test) and how
+/// its run is shown and kept: the output folder, the pictures and the timeline.
+struct Scenario : Experiment {
   OutputSettings output;
-  ReferenceValues reference;            ///< [reference]
   RenderScenario render;                ///< [render] (timeline_schema.cpp)
   std::vector<TimelineEvent> timeline;  ///< [[timeline]], in file order
   std::string source;                   ///< file the scenario came from ("<embedded:...>" for built-ins)

@@ -70,14 +70,6 @@ std::string scenario_keys_markdown();
 /// that load_scenario_string(scenario_to_toml(s), ...) gives back s field by field.
 std::string scenario_to_toml(const Scenario& scenario);
 
-/// Case-insensitive edit distance (optimal string alignment): the measure behind every "did you
-/// mean" suggestion, in scenario keys, enum values and timeline keys alike.
-std::size_t edit_distance(std::string_view a, std::string_view b);
-
-/// The name of `names` nearest to `bad` by edit_distance, or "" when none is near: within
-/// max(2, |bad| / 3) edits and fewer than the longer name's length (a did-you-mean's rule).
-std::string nearest_name(std::string_view bad, const std::vector<std::string>& names);
-
 /// A TOML basic string, quoted and escaped (scenario and timeline writers share it).
 std::string toml_string(const std::string& s);
 

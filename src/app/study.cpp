@@ -21,9 +21,9 @@
 #include "app/progress.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
-#include "app/summary_metrics.h"
 #include "app/toml_file.h"
 #include "lab/format.h"
+#include "lab/summary_metrics.h"
 
 namespace bpm2d {
 
@@ -188,7 +188,7 @@ StudySpec load_study(const std::filesystem::path& file) {
   std::ostringstream text;
   text << t;
   spec.base = load_scenario_string(text.str(), spec.source + " (base with [set])");
-  // Every metric must be one a summary gives (app/summary_metrics.h).
+  // Every metric must be one a summary gives (lab/summary_metrics.h).
   for (const auto& m : spec.metrics)
     if (find_summary_metric(m) == nullptr)
       fail(where(spec.source, st->get("metrics")->source()) + unknown_summary_metric(m));
@@ -250,9 +250,7 @@ Scenario study_variant(const StudySpec& spec, const std::vector<std::pair<std::s
 
 namespace {
 
-struct RunRow {
-  std::size_t series = 0, x = 0;
-  std::uint64_t seed = 0;
+struct RunRow : StudyRun {
   nlohmann::json summary;
   /// keep_runs: up to the peak, (stress / peak, cracks / cracks at peak); and the points of crack
   /// initiation and crack damage on that curve, and the two-segment reading of crack damage.
@@ -426,18 +424,10 @@ void run_parallel(std::size_t n, int jobs, const std::function<void(std::size_t)
 
 namespace {
 
-/// Every (series, x, seed) combination of a study, in the order runs.csv lists them.
-std::vector<RunRow> study_rows(const StudySpec& spec, std::size_t n_series) {
+/// Every run of a study, in the order runs.csv lists them.
+std::vector<RunRow> study_rows(const StudySpec& spec) {
   std::vector<RunRow> rows;
-  for (std::size_t si = 0; si < n_series; ++si)
-    for (std::size_t xi = 0; xi < spec.x_values.size(); ++xi)
-      for (int k = 0; k < spec.seeds; ++k) {
-        RunRow row;
-        row.series = si;
-        row.x = xi;
-        row.seed = spec.first_seed + k;
-        rows.push_back(std::move(row));
-      }
+  for (const StudyRun& r : study_runs(spec)) rows.push_back({r, {}, {}, {}, {}, {}});
   return rows;
 }
 
@@ -446,10 +436,6 @@ void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows,
 
 std::filesystem::path study_out(const StudySpec& spec, const std::filesystem::path& out_arg) {
   return out_arg.empty() ? std::filesystem::path("captures") / spec.name : out_arg;
-}
-
-std::vector<double> study_series(const StudySpec& spec) {
-  return spec.series_values.empty() ? std::vector<double>{0.0} : spec.series_values;
 }
 
 }  // namespace
@@ -516,7 +502,7 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
   const std::filesystem::path out = study_out(spec, out_arg);
   check_output_folder(out);  // refused before the first run, not after the last
   const std::vector<double> series = study_series(spec);
-  std::vector<RunRow> rows = study_rows(spec, series.size());
+  std::vector<RunRow> rows = study_rows(spec);
 
   ProgressLine line(progress && stderr_is_terminal());
   std::string error;
@@ -528,12 +514,7 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
         rows.size(), std::min(spec.jobs, std::max(1, omp_get_num_procs())),
         [&](std::size_t i) {
           RunRow& row = rows[i];
-          std::vector<std::pair<std::string, double>> set;
-          for (std::size_t k = 0; k < spec.x_keys.size(); ++k)
-            set.emplace_back(spec.x_keys[k], spec.x_value(row.x, k));
-          if (!spec.series_values.empty())
-            for (const auto& k : spec.series_keys) set.emplace_back(k, series[row.series]);
-          const Scenario s = study_variant(spec, set, row.seed);
+          const Scenario s = study_variant(spec, study_overrides(spec, row), row.seed);
           const std::filesystem::path kept = out / "runs" / run_tag(spec, series, row);
           if (resume && spec.keep_runs && kept_run_is_current(kept, s)) {
             read_kept_run(spec, kept, row);
@@ -542,13 +523,14 @@ std::filesystem::path run_study(const StudySpec& spec, const std::filesystem::pa
           }
           // A signal stops the run where it is: a study keeps only finished runs.
           World world;
-          const GenesisReport genesis = build_specimen(
-              world, s, [](std::string_view, double) { throw_if_interrupted("in a study run"); });
-          const PlatenTestResult r = run_platen_test(world, s.test, [](const World&, const Sample&) {
-            throw_if_interrupted("in a study run");
-            return true;
-          });
-          row.summary = run_summary(world, s, genesis, r);
+          const ExperimentResult done = run_experiment(
+              world, s, [](std::string_view, double) { throw_if_interrupted("in a study run"); },
+              [](const World&, const Sample&) {
+                throw_if_interrupted("in a study run");
+                return true;
+              });
+          const PlatenTestResult& r = done.test;
+          row.summary = experiment_summary(world, s, done.genesis, r);
           if (spec.keep_runs) {
             write_run_files(kept, world, s, row.summary, r);
             write_file_atomic(kept / "build_id", build_id() + "\n");  // written last: the run is whole
@@ -584,7 +566,7 @@ std::filesystem::path replot_study(const StudySpec& spec, const std::filesystem:
     throw ScenarioError(
         spec.source + ": --replot needs the kept runs: set 'study.keep_runs = true' and run the study once");
   const std::vector<double> series = study_series(spec);
-  std::vector<RunRow> rows = study_rows(spec, series.size());
+  std::vector<RunRow> rows = study_rows(spec);
   for (RunRow& row : rows) {
     const std::filesystem::path dir = out / "runs" / run_tag(spec, series, row);
     read_kept_run(spec, dir, row);
@@ -613,27 +595,21 @@ void write_study_outputs(const StudySpec& spec, const std::vector<RunRow>& rows,
     for (const auto& m : spec.metrics) runs << ',' << metric_of(r.summary, m);
     runs << '\n';
   }
-  std::map<std::pair<std::size_t, std::size_t>, std::vector<const RunRow*>> groups;
-  for (const auto& r : rows) groups[{r.series, r.x}].push_back(&r);
+  const std::vector<StudyRun> runs_of(rows.begin(), rows.end());
+  const std::vector<StudyPointStats> stats = study_statistics(
+      spec, runs_of,
+      [&](std::size_t i, std::size_t m) { return metric_of(rows[i].summary, spec.metrics[m]); });
   std::ostringstream dat;  // for the figures: one block per series
-  for (std::size_t si = 0; si < series.size(); ++si) {
-    for (std::size_t xi = 0; xi < spec.x_values.size(); ++xi) {
-      const auto& g = groups[{si, xi}];
-      sum << series[si] << ',' << spec.x_values[xi] << ',' << g.size();
-      dat << spec.x_values[xi];
-      for (const auto& m : spec.metrics) {
-        double mean = 0.0, var = 0.0;
-        for (auto* r : g) mean += metric_of(r->summary, m);
-        mean /= static_cast<double>(g.size());
-        for (auto* r : g) var += std::pow(metric_of(r->summary, m) - mean, 2);
-        const double sd = g.size() > 1 ? std::sqrt(var / static_cast<double>(g.size() - 1)) : 0.0;
-        sum << ',' << mean << ',' << sd;
-        dat << ' ' << mean << ' ' << sd;
-      }
-      sum << '\n';
-      dat << '\n';
+  for (const StudyPointStats& p : stats) {
+    sum << series[p.series] << ',' << spec.x_values[p.x] << ',' << p.runs;
+    dat << spec.x_values[p.x];
+    for (std::size_t m = 0; m < spec.metrics.size(); ++m) {
+      sum << ',' << p.mean[m] << ',' << p.sd[m];
+      dat << ' ' << p.mean[m] << ' ' << p.sd[m];
     }
-    dat << "\n\n";
+    sum << '\n';
+    dat << '\n';
+    if (p.x + 1 == spec.x_values.size()) dat << "\n\n";
   }
   if (spec.keep_runs) {
     failed += plot_crack_curves(spec, rows, series, out / "runs");

@@ -1,12 +1,7 @@
-// `bpm2d study FILE`: a parametric study, repeated over seeds (the paper's section 2 studies and
-// its "each simulation was conducted ten times ... and the results were averaged").
-//
-// A study file names a base scenario, fixed overrides, one swept parameter (x) and optionally a
-// second one that makes one curve per value (series); each value may set several keys at once
-// (e.g. a joint strength sets both pb_tensile_MPa and pb_shear_MPa), or x_rows give each point one
-// value per key. Every combination runs for
-// every seed; the study writes runs.csv (one row per run), summary.csv (mean and standard
-// deviation per combination) and one PNG per metric into captures/<name>/ (or --out).
+// `bpm2d study FILE`: a parametric study (lab/study.h) read from a study file: a base scenario,
+// fixed overrides, the swept keys and their values. Every combination runs for every seed, side by
+// side; the study writes runs.csv (one row per run), summary.csv (mean and standard deviation per
+// combination) and one PNG per metric into captures/<name>/ (or --out).
 #pragma once
 
 #include <filesystem>
@@ -15,28 +10,16 @@
 #include <vector>
 
 #include "app/scenario.h"
+#include "lab/study.h"
 
 namespace bpm2d {
 
-struct StudySpec {
+struct StudySpec : StudyPlan {
   std::string name;
   std::string source;  ///< the study file
   Scenario base;       ///< with the [set] overrides applied
-  int seeds = 10;
-  std::uint64_t first_seed = 1;
-  int jobs = 2;                      ///< runs at a time, one thread each (at most the cores)
-  std::vector<std::string> metrics;  ///< summary.json keys
-  std::vector<std::string> x_keys;
-  std::vector<double> x_values;  ///< the x axis: one value per point (x_rows: their first column)
-  /// `x_rows`: per point, one value for each x key (a point that sets keys to different values,
-  /// e.g. a softening factor with the strength that keeps the peak); empty: every key takes x_values.
-  std::vector<std::vector<double>> x_rows;
-  double x_value(std::size_t point, std::size_t key) const {
-    return x_rows.empty() ? x_values[point] : x_rows[point][key];
-  }
+  int jobs = 2;        ///< runs at a time, one thread each (at most the cores)
   std::string x_label;
-  std::vector<std::string> series_keys;
-  std::vector<double> series_values;  ///< empty: a single curve
   std::string series_label;
   /// Keep every run's series.csv, cracks.csv, scenario.toml and summary.json under <out>/runs/, and draw each
   /// point's crack curves (all seeds) with their crack initiation and crack damage marked.

@@ -1,6 +1,7 @@
 // The number formatters of bpm2d's messages and files: printf's conversions for one double, and
 // the shortest text that reads back as the same double (plain, or as a TOML float); and the one
-// case folding of names read from files (ASCII, whatever the locale).
+// case folding of names read from files (ASCII, whatever the locale), and the one nearness of names
+// behind every "did you mean".
 #pragma once
 
 #include <charconv>
@@ -8,6 +9,7 @@
 #include <cstdio>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace bpm2d {
 
@@ -49,5 +51,13 @@ inline std::string lower(std::string_view s) {
     if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
   return out;
 }
+
+/// Case-insensitive edit distance (optimal string alignment): the measure behind every "did you
+/// mean" suggestion, in scenario keys, enum values and timeline keys alike.
+std::size_t edit_distance(std::string_view a, std::string_view b);
+
+/// The name of `names` nearest to `bad` by edit_distance, or "" when none is near: within
+/// max(2, |bad| / 3) edits and fewer than the longer name's length (a did-you-mean's rule).
+std::string nearest_name(std::string_view bad, const std::vector<std::string>& names);
 
 }  // namespace bpm2d

@@ -1,4 +1,4 @@
-#include "app/summary_metrics.h"
+#include "lab/summary_metrics.h"
 
 #include <array>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "app/scenario_schema.h"
+#include "lab/format.h"
 
 namespace bpm2d {
 
