@@ -170,6 +170,9 @@ struct Renderer::Impl {
   View view;
   Bounds bounds;
   ParticleMode mode = ParticleMode::Plain;
+  /// Categorical particle colours (clumps, fragments, joint layers) under the crack layer are
+  /// muted, so that the cracks, in the same hues, are seen first (as the paper's Figs. 21, 23).
+  bool muted = false;
   std::vector<ColourBar> bars;
   float force_scale = 0, stress_range = 0, disp_range = 0;
 
@@ -196,6 +199,14 @@ struct Renderer::Impl {
   }
   float joint_width() const { return std::max(1.5f, 0.1f * f); }
 
+  /// A categorical colour as drawn: muted under the crack layer, three quarters of the way to a
+  /// light grey (the hue stays, its weight goes).
+  Rgb categorical_shown(Rgb c) const {
+    if (!muted) return c;
+    const auto towards = [](std::uint8_t v) { return static_cast<std::uint8_t>((v + 3 * 232 + 2) / 4); };
+    return Rgb{towards(c.r), towards(c.g), towards(c.b)};
+  }
+
   void push_segment(float x0, float y0, float x1, float y1, float w, Rgb c, std::uint8_t a = 255) {
     segments.push_back(SegmentInstance{x0, y0, x1, y1, w, {c.r, c.g, c.b, a}});
   }
@@ -207,12 +218,13 @@ Rgb Renderer::Impl::particle_colour(const SnapshotParticle& p) const {
     if (id < 0 || pal.clumps.empty()) return none;
     return pal.clumps[static_cast<std::size_t>(id) % pal.clumps.size()];
   };
+  const auto mute = [this](Rgb c) { return categorical_shown(c); };
   switch (mode) {
     case ParticleMode::Stress: return colormap::diverging(stress_range > 0 ? p.stress / stress_range : 0);
     case ParticleMode::Displacement: return colormap::sequential(disp_range > 0 ? p.disp / disp_range : 0);
-    case ParticleMode::Fragments: return categorical(p.fragment, pal.no_fragment);
-    case ParticleMode::Clumps: return categorical(p.clump, pal.unclumped);
-    case ParticleMode::JointLayers: return categorical(p.layer, pal.particle_plain);
+    case ParticleMode::Fragments: return mute(categorical(p.fragment, pal.no_fragment));
+    case ParticleMode::Clumps: return mute(categorical(p.clump, pal.unclumped));
+    case ParticleMode::JointLayers: return mute(categorical(p.layer, pal.particle_plain));
     case ParticleMode::Plain: break;
   }
   return pal.particle_plain;
@@ -237,6 +249,8 @@ void Renderer::Impl::layout(const Snapshot& s) {
   } else {
     mode = ParticleMode::Plain;
   }
+  muted = (L & kLayerCracks) && (mode == ParticleMode::Clumps || mode == ParticleMode::Fragments ||
+                                 mode == ParticleMode::JointLayers);
 
   force_scale = st.force_scale;
   if (!(force_scale > 0)) {
@@ -470,11 +484,12 @@ float Renderer::Impl::draw_legend(const Snapshot& s, ImDrawList* dl) {
   };
   auto first_colours = [&](std::size_t k) {
     std::vector<Rgb> c;
-    for (std::size_t i = 0; i < std::min(k, pal.clumps.size()); ++i) c.push_back(pal.clumps[i]);
+    for (std::size_t i = 0; i < std::min(k, pal.clumps.size()); ++i)
+      c.push_back(categorical_shown(pal.clumps[i]));
     return c;
   };
   if (mode == ParticleMode::Clumps) {
-    entries.push_back({LegendEntry::kDots, {pal.unclumped}, 0, "unclumped"});
+    entries.push_back({LegendEntry::kDots, {categorical_shown(pal.unclumped)}, 0, "unclumped"});
     const std::size_t n = distinct([](const SnapshotParticle& p) { return p.clump; });
     entries.push_back({LegendEntry::kDots, first_colours(3), 0, format("clumps (%zu)", n)});
   }

@@ -124,7 +124,9 @@ TEST(Golden, ChangedClumpColourIsReportedAsMismatch) {
   ASSERT_TRUE(compare_to_golden("clumps_cracks_walls", render(small(kDefaultLayers), snap)).match)
       << "the unaltered render must match (positive control)";
   RenderSettings s = small(kDefaultLayers);
-  s.palette.unclumped = Rgb{31, 150, 180};  // a modest shift of the unclumped blue
+  // A shift of the unclumped blue, which under the crack layer is drawn muted at a quarter of its
+  // weight (renderer.cpp categorical_shown): 120 in the blue channel is 30 on the screen.
+  s.palette.unclumped = Rgb{31, 119, 60};
   const ImageDiff d = compare_to_golden("clumps_cracks_walls", render(s, snap));
   EXPECT_FALSE(d.match) << d.describe();
   EXPECT_GT(d.fraction, 0.05);
