@@ -119,20 +119,21 @@ TEST(LoopUndeclared, AddsNothingWhenThereIsNothingToAdd) {
   EXPECT_EQ(r["error_after"], r["error_before"]);
 }
 
+/// `f` must throw, naming `where` (a file, and its line where it has one).
+void expect_refused_at(const std::function<void()>& f, const std::string& where, const char* what) {
+  try {
+    f();
+    ADD_FAILURE() << what << " was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
+  }
+}
+
 TEST(Loop, RefusesBadInputNamingFileAndLine) {
   LoopOptions opt;
   opt.progress = false;
   EXPECT_THROW(run_loop(opt), ScenarioError);  // neither --data nor --targets
   // Each refusal must name the file and line.
-  const auto expect_refused_at = [](const std::function<void()>& f, const std::string& where,
-                                    const char* what) {
-    try {
-      f();
-      ADD_FAILURE() << what << " was accepted";
-    } catch (const std::exception& e) {
-      EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
-    }
-  };
   const fs::path t = temp_dir() / "bad_targets.toml";
   std::ofstream(t) << "name = \"x\"\npeak_strength_MPa = 26\ncrack_initation_MPa = 10\n";
   expect_refused_at([&] { read_key_targets(t); }, "bad_targets.toml:3", "a misspelt key");
@@ -200,6 +201,35 @@ TEST(LoopResume, AStoppedLoopGoesOnFromItsKeptRunsToTheSameReport) {
   opt.resume = false;
   const KeptRuns fresh(kept, false);
   EXPECT_TRUE(fs::is_empty(kept));
+}
+
+TEST(LoopReplot, RedrawsTheFigureFromTheFolderAndRefusesWhatIsMissing) {
+  const Synthetic syn("replot", "open_fraction = 0.15\naperture_max_um = 1.0\n");
+  LoopOptions opt;
+  opt.data = syn.data;
+  opt.scenario = syn.base.string();
+  opt.out_dir = temp_dir() / "out_replot";
+  opt.seeds = 2;
+  opt.max_runs = 8;
+  opt.fit_iterations = 1;
+  opt.before_iterations = 1;
+  opt.width_mm = 8;
+  opt.height_mm = 16;
+  opt.progress = false;
+  run_loop(opt);
+  const fs::path png = opt.out_dir / "loop.png";
+  ASSERT_TRUE(fs::exists(png)) << "the loop drew no figure";
+  fs::remove(png);
+  replot_loop(opt.out_dir);
+  ASSERT_TRUE(fs::exists(png));
+  EXPECT_EQ(test::slurp(png).substr(1, 3), "PNG");
+  expect_refused_at([&] { replot_loop(temp_dir() / "no_such_loop"); }, "loop-report.json",
+                    "a folder with no report");
+  {  // a curve cut short
+    std::ofstream(opt.out_dir / "after_seed1.csv")
+        << "axial_strain,lateral_strain,axial_stress_MPa\n0.001,x\n";
+  }
+  expect_refused_at([&] { replot_loop(opt.out_dir); }, "after_seed1.csv:2", "a malformed curve");
 }
 
 }  // namespace

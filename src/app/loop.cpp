@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <sstream>
 
@@ -446,6 +447,59 @@ nlohmann::json run_loop(const LoopOptions& opt) {
         before.error, es.after.error, es.effect_added.c_str(), before.peak_error, es.after.peak_error,
         runner.runs(), runner.taken() + cal_taken, wall, (st.out / "loop-report.json").string().c_str());
   return rep;
+}
+
+namespace {
+
+/// A curve the loop wrote (write_curve_csv) read back as samples.
+std::vector<Sample> read_curve_csv(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw ScenarioError("loop --replot: cannot open '" + file.string() + "'");
+  std::string line;
+  std::getline(in, line);
+  if (line != "axial_strain,lateral_strain,axial_stress_MPa")
+    throw ScenarioError(file.string() +
+                        ":1: not a loop curve (axial_strain,lateral_strain,axial_stress_MPa)");
+  std::vector<Sample> out;
+  for (int n = 2; std::getline(in, line); ++n) {
+    Sample x;
+    double mpa = 0.0;
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf", &x.axial_strain, &x.lateral_strain, &mpa) != 3)
+      throw ScenarioError(file.string() + ":" + std::to_string(n) + ": expected three numbers");
+    x.axial_stress = mpa * 1e6;
+    out.push_back(x);
+  }
+  if (out.size() < 3) throw ScenarioError(file.string() + ": fewer than three rows");
+  return out;
+}
+
+}  // namespace
+
+void replot_loop(const std::filesystem::path& dir) {
+  const std::filesystem::path report = dir / "loop-report.json";
+  std::ifstream in(report);
+  if (!in) throw ScenarioError("loop --replot: no loop report at '" + report.string() + "'");
+  nlohmann::json rep;
+  try {
+    rep = nlohmann::json::parse(in);
+    const std::filesystem::path input = rep.at("input").get<std::string>();
+    const bool curve_mode = rep.at("mode").get<std::string>() == "measured curve";
+    const LoopData data =
+        curve_mode ? loop_data(read_shared_dataset(input)) : loop_data(read_key_targets(input));
+    const LoopEval before = score_evaluation(data, "before", {}, {read_curve_csv(dir / "before_seed1.csv")});
+    const LoopEval after = score_evaluation(data, "after", {}, {read_curve_csv(dir / "after_seed1.csv")});
+    const std::string added = rep.at("effect_added").get<std::string>();
+    bool rejected = false;  // the figure's "after" is the best rejected fit
+    for (const auto& t : rep.at("effects_tried")) rejected = rejected || !t.at("accepted").get<bool>();
+    const std::string title =
+        input.filename().string() + ": error " + format_number("%.1f", rep.at("error_before").get<double>()) +
+        " % -> " + format_number("%.1f", rep.at("error_after").get<double>()) + " % (" + added +
+        "), peak error " + format_number("%+.1f", rep.at("peak_error_before").get<double>()) + " -> " +
+        format_number("%+.1f", rep.at("peak_error_after").get<double>()) + " %";
+    write_loop_figure(data, before, after, added != "none" || !rejected, dir, title);
+  } catch (const nlohmann::json::exception& e) {
+    throw ScenarioError(report.string() + ": " + e.what());
+  }
 }
 
 }  // namespace bpm2d

@@ -50,6 +50,11 @@ KeyTargets read_key_targets(const std::filesystem::path& file, std::string* scen
 /// Runs the loop; returns the report (also written to DIR/loop-report.json).
 nlohmann::json run_loop(const LoopOptions& opt);
 
+/// Draws DIR/loop.png again from what a finished loop wrote there (loop-report.json, the input
+/// it names, before_seed1.csv and after_seed1.csv) without running anything: the residual panel is
+/// computed again from the CSVs (10 significant digits). Throws ScenarioError naming a missing or
+/// malformed file.
+void replot_loop(const std::filesystem::path& dir);
 /// Writes a series as the loop's CSV format (axial_strain, lateral_strain, axial_stress_MPa), for
 /// tests that make "measured" curves from the model itself.
 void write_curve_csv(const std::filesystem::path& file, const std::vector<Sample>& series);

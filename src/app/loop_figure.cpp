@@ -60,10 +60,13 @@ void write_loop_figure(const LoopData& data, const LoopEval& before, const LoopE
     << "set termoption noenhanced\nset multiplot layout 2,2 title \"" << title
     << "\"\nset grid\nset key right bottom\n"
     << "set xlabel 'strain (%)'\nset ylabel 'axial stress (MPa)'\n"
-    << "set title 'axial (right) and lateral (left) strain'\n";
+    << "set title 'axial (right) and lateral (left) strain"
+    << (data.curve_mode ? ", over the range of the measured loading branch" : "") << "'\n";
   std::string meas_ax, meas_lat, meas_vol;
-  // The strain axes span the measured curve and the simulated pre-peak branches (plus a quarter):
-  // a simulated post-peak that widens without bound would otherwise squash the part compared.
+  // The strain axes span the measured loading branch (plus a quarter): the pre-peak fit is what the
+  // loop is about, and a simulated (or measured) post-peak that widens without bound would squash
+  // it. Curves beyond are clipped at the frame; without measured lateral strain the simulated
+  // loading branches set the lateral end.
   std::string vol_range = "set xrange [*:*]\n";
   if (data.curve_mode) {
     double slo = 0, shi = 0, vlo = 0, vhi = 0;
@@ -77,8 +80,9 @@ void write_loop_figure(const LoopData& data, const LoopEval& before, const LoopE
       for (std::size_t i = 0; i < c.size(); ++i)
         span(c.axial_strain[i], c.lateral_strain[i], c.volumetric(i));
     };
-    span_all(data.measured);
-    for (const auto* e : {&before, &after}) span_all(loading_branch(from_samples(e->series.front())));
+    span_all(loading_branch(data.measured));
+    if (!data.measured.has_lateral)
+      for (const auto* e : {&before, &after}) span_all(loading_branch(from_samples(e->series.front())));
     const double ds = 0.25 * (shi - slo), dv = 0.25 * (vhi - vlo);
     if (ds > 0) g << "set xrange [" << (slo - ds) * 100 << ":" << (shi + ds) * 100 << "]\n";
     if (dv > 0)

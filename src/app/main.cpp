@@ -225,6 +225,11 @@ int main(int argc, char** argv) {
                                     "Key-value targets (TOML: peak_strength_MPa, crack_initiation_MPa, "
                                     "crack_damage_MPa, closure_strain_pct, ...)");
   ldata->excludes(ltargets);
+  std::string loop_replot;
+  loop->add_option("--replot", loop_replot,
+                   "Draw DIR/loop.png again from a finished loop's report and curves, running nothing")
+      ->excludes(ldata)
+      ->excludes(ltargets);
   loop->add_option("--scenario", lopt.scenario,
                    "Scenario file or built-in name (default: the targets file's, else biotite_ucs)");
   loop->add_option("--out", lopt.out_dir, "Output folder (default: captures/loop_<input stem>)");
@@ -359,6 +364,11 @@ int main(int argc, char** argv) {
       for (const auto& c : r.ranking)
         std::printf("  %-28s %.2f  %s\n", c.effect.c_str(), c.score, c.reason.c_str());
     } else if (*loop) {
+      if (!loop_replot.empty()) {
+        replot_loop(loop_replot);
+        std::printf("loop: %s redrawn\n", (std::filesystem::path(loop_replot) / "loop.png").string().c_str());
+        return 0;
+      }
       lopt.calibrate = !no_calibrate;
       const nlohmann::json r = run_loop(lopt);
       return 0;
