@@ -20,10 +20,6 @@ namespace bpm2d {
 
 namespace {
 
-std::string where(const std::string& file, const toml::source_region& r) {
-  return file + ":" + std::to_string(r.begin.line) + ":" + std::to_string(r.begin.column) + ": ";
-}
-
 /// Mean over seeds of the summaries' numbers, runs side by side on `jobs` threads.
 std::map<std::string, double> evaluate(const CalibrationSpec& spec, const Overrides& set,
                                        const KeptRuns& kept) {
@@ -70,7 +66,7 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
   const std::vector<std::string> keys = scenario_keys();
   for (auto&& [k, v] : root)
     if (k.str() != "calibrate" && k.str() != "targets" && k.str() != "tolerance")
-      throw ScenarioError(where(spec.source, v.source()) + "unknown section '" + std::string(k.str()) +
+      throw ScenarioError(toml_place(spec.source, v.source()) + "unknown section '" + std::string(k.str()) +
                           "' (a calibration file has [calibrate], [targets] and [tolerance])");
   const toml::table* c = root["calibrate"].as_table();
   if (!c) throw ScenarioError(spec.source + ": missing [calibrate] section");
@@ -79,36 +75,37 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
       "elastic_strain", "modulus_keys", "ratio_keys", "strength_keys", "std_keys"};
   for (auto&& [k, v] : *c)
     if (std::find(allowed.begin(), allowed.end(), std::string(k.str())) == allowed.end())
-      throw ScenarioError(where(spec.source, v.source()) + "unknown key 'calibrate." + std::string(k.str()) +
-                          "'");
+      throw ScenarioError(toml_place(spec.source, v.source()) + "unknown key 'calibrate." +
+                          std::string(k.str()) + "'");
   auto str = [&](const char* k) -> std::string {
     const toml::node* n = c->get(k);
     if (!n || !n->is_string())
-      throw ScenarioError(where(spec.source, c->source()) + "[calibrate] needs a string '" + k + "'");
+      throw ScenarioError(toml_place(spec.source, c->source()) + "[calibrate] needs a string '" + k + "'");
     return **n->as_string();
   };
   auto integer = [&](const char* k, int dflt) {
     const toml::node* n = c->get(k);
     if (!n) return dflt;
     if (!n->is_integer() || **n->as_integer() < 1)
-      throw ScenarioError(where(spec.source, n->source()) + "key 'calibrate." + k +
+      throw ScenarioError(toml_place(spec.source, n->source()) + "key 'calibrate." + k +
                           "' must be a positive integer");
     return static_cast<int>(**n->as_integer());
   };
   auto list = [&](const char* k) {
     std::vector<std::string> out;
     const toml::node* n = c->get(k);
-    if (!n) throw ScenarioError(where(spec.source, c->source()) + "[calibrate] needs '" + k + "'");
+    if (!n) throw ScenarioError(toml_place(spec.source, c->source()) + "[calibrate] needs '" + k + "'");
     const toml::array* a = n->as_array();
     if (!a)
-      throw ScenarioError(where(spec.source, n->source()) + "key 'calibrate." + k +
+      throw ScenarioError(toml_place(spec.source, n->source()) + "key 'calibrate." + k +
                           "' must be an array of keys");
     for (const auto& e : *a) {
       if (!e.is_string())
-        throw ScenarioError(where(spec.source, e.source()) + "key 'calibrate." + k + "' must hold strings");
+        throw ScenarioError(toml_place(spec.source, e.source()) + "key 'calibrate." + k +
+                            "' must hold strings");
       const std::string key = **e.as_string();
       if (std::find(keys.begin(), keys.end(), key) == keys.end())
-        throw ScenarioError(where(spec.source, e.source()) + "'" + key +
+        throw ScenarioError(toml_place(spec.source, e.source()) + "'" + key +
                             "' is not a scenario key (see `bpm2d keys`)");
       out.push_back(key);
     }
@@ -123,7 +120,7 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
   if (const toml::node* n = c->get("elastic_strain")) {
     const auto v = n->value<double>();
     if (!v || *v <= 0.0 || *v > 0.05)
-      throw ScenarioError(where(spec.source, n->source()) +
+      throw ScenarioError(toml_place(spec.source, n->source()) +
                           "key 'calibrate.elastic_strain' must be in (0, 0.05]");
     spec.elastic_strain = *v;
   }
@@ -132,7 +129,7 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
   spec.strength_keys = list("strength_keys");
   spec.std_keys = list("std_keys");
   if (spec.std_keys.size() > spec.strength_keys.size())
-    throw ScenarioError(where(spec.source, c->get("std_keys")->source()) +
+    throw ScenarioError(toml_place(spec.source, c->get("std_keys")->source()) +
                         "each std key pairs with the strength key in the same place: list at most as many");
   const toml::table* t = root["targets"].as_table();
   if (!t || t->empty()) throw ScenarioError(spec.source + ": missing [targets]");
@@ -142,10 +139,11 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
     if (std::find(calibration_targets().begin(), calibration_targets().end(), key) ==
         calibration_targets().end())
       throw ScenarioError(
-          where(spec.source, v.source()) + "unknown target '" + key +
+          toml_place(spec.source, v.source()) + "unknown target '" + key +
           "' (youngs_modulus_GPa, poisson_ratio, peak_strength_MPa, crack_initiation_over_peak)");
     const auto val = v.value<double>();
-    if (!val) throw ScenarioError(where(spec.source, v.source()) + "target '" + key + "' must be a number");
+    if (!val)
+      throw ScenarioError(toml_place(spec.source, v.source()) + "target '" + key + "' must be a number");
     spec.targets[key] = *val;
     const double dflt = key == "poisson_ratio" ? 0.02 : key == "crack_initiation_over_peak" ? 0.04 : 0.05;
     spec.tolerance[key] = dflt;
@@ -153,7 +151,7 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
       if (const toml::node* n = tol->get(key)) {
         const auto tv = n->value<double>();
         if (!tv || *tv <= 0.0)
-          throw ScenarioError(where(spec.source, n->source()) + "tolerance '" + key + "' must be > 0");
+          throw ScenarioError(toml_place(spec.source, n->source()) + "tolerance '" + key + "' must be > 0");
         spec.tolerance[key] = *tv;
       }
   }

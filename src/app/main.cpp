@@ -90,122 +90,237 @@ const CLI::Validator kPositive(
     },
     "NUMBER > 0", "positive");
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{
-      "bpm2d: a 2D bonded-particle simulator of rock (Potyondy & Cundall 2004 in the line of PFC2D)"};
-  app.require_subcommand(1);
-
-  auto* run =
-      app.add_subcommand("run", "Run a scenario: genesis, the laboratory test, its measurements and outputs");
-  std::string scenario_arg, out_dir;
+/// The options of `bpm2d run`, `live` and `resume` (they share most).
+struct RunArgs {
+  std::string scenario, out_dir, resume_dir;
   int threads = -1;
   long long seed = -1;
-  bool quiet = false, no_figures = false, no_captures = false;
-  std::vector<std::string> assignments;
-  run->add_option("scenario", scenario_arg,
-                  "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
-  run->add_option("--out", out_dir, "Output folder (default: captures/<scenario name>)");
-  run->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")
-      ->check(kNotNegative);
-  run->add_option("--seed", seed, "Override the scenario's seed")->check(kNotNegative);
-  run->add_option("--set", assignments,
-                  "Set a scenario key, KEY=VALUE (repeatable; `bpm2d keys` lists them)");
-  run->add_flag("--quiet", quiet, "No progress line");
-  run->add_flag("--no-figures", no_figures, "Skip the PNG figure");
-  run->add_flag("--no-captures", no_captures,
-                "Skip the timeline's captures, videos and VTK files (its loading control still applies)");
+  bool quiet = false, no_figures = false, no_captures = false, no_checkpoints = false;
   double checkpoint_every = RunOptions{}.checkpoint_every_s;
-  bool no_checkpoints = false;
-  run->add_option("--checkpoint-every", checkpoint_every,
+  std::vector<std::string> assignments;
+};
+
+enum class RunMode { Run, Live, Resume };
+
+CLI::App* add_run(CLI::App& app, RunArgs& a) {
+  auto* run =
+      app.add_subcommand("run", "Run a scenario: genesis, the laboratory test, its measurements and outputs");
+  run->add_option("scenario", a.scenario,
+                  "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
+  run->add_option("--out", a.out_dir, "Output folder (default: captures/<scenario name>)");
+  run->add_option("--threads", a.threads, "OpenMP threads (default: the scenario's, 0 = all cores)")
+      ->check(kNotNegative);
+  run->add_option("--seed", a.seed, "Override the scenario's seed")->check(kNotNegative);
+  run->add_option("--set", a.assignments,
+                  "Set a scenario key, KEY=VALUE (repeatable; `bpm2d keys` lists them)");
+  run->add_flag("--quiet", a.quiet, "No progress line");
+  run->add_flag("--no-figures", a.no_figures, "Skip the PNG figure");
+  run->add_flag("--no-captures", a.no_captures,
+                "Skip the timeline's captures, videos and VTK files (its loading control still applies)");
+  run->add_option("--checkpoint-every", a.checkpoint_every,
                   "Seconds of wall time between checkpoints (OUT/checkpoint.bpm2d; 0: at every sample; "
                   "one is also written when the test begins, past the peak and on Ctrl-C)")
       ->check(kNotNegative);
-  run->add_flag("--no-checkpoints", no_checkpoints, "Write no checkpoint (`bpm2d resume` cannot go on)");
+  run->add_flag("--no-checkpoints", a.no_checkpoints, "Write no checkpoint (`bpm2d resume` cannot go on)");
+  return run;
+}
 
+CLI::App* add_resume(CLI::App& app, RunArgs& a) {
   auto* resume = app.add_subcommand(
       "resume", "Go on with an interrupted or killed run from the checkpoint in its output folder");
-  std::string resume_dir;
-  resume->add_option("dir", resume_dir, "The run's output folder (holding checkpoint.bpm2d)")->required();
+  resume->add_option("dir", a.resume_dir, "The run's output folder (holding checkpoint.bpm2d)")->required();
   resume
-      ->add_option("--threads", threads,
+      ->add_option("--threads", a.threads,
                    "OpenMP threads (default: the scenario's; results do not depend on it)")
       ->check(kNotNegative);
-  resume->add_option("--checkpoint-every", checkpoint_every, "Seconds of wall time between checkpoints")
+  resume->add_option("--checkpoint-every", a.checkpoint_every, "Seconds of wall time between checkpoints")
       ->check(kNotNegative);
-  resume->add_flag("--quiet", quiet, "No progress line");
-  resume->add_flag("--no-figures", no_figures, "Skip the PNG figure");
-  resume->add_flag("--no-captures", no_captures, "Skip the timeline's captures and videos from here on");
+  resume->add_flag("--quiet", a.quiet, "No progress line");
+  resume->add_flag("--no-figures", a.no_figures, "Skip the PNG figure");
+  resume->add_flag("--no-captures", a.no_captures, "Skip the timeline's captures and videos from here on");
   resume->footer(
       "series.csv, cracks.csv and summary.json come out bit for bit as from a run never stopped; "
       "a video open at the checkpoint goes on in FILE.from-step-N.mp4.");
+  return resume;
+}
 
+CLI::App* add_live(CLI::App& app, RunArgs& a) {
   auto* live = app.add_subcommand(
       "live", "Run a scenario while commands on stdin steer it; DIR/live.png shows the latest frame");
-  live->add_option("scenario", scenario_arg,
+  live->add_option("scenario", a.scenario,
                    "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
-  live->add_option("--out", out_dir, "Output folder (default: captures/<scenario name>)");
-  live->add_option("--threads", threads, "OpenMP threads (default: the scenario's, 0 = all cores)")
+  live->add_option("--out", a.out_dir, "Output folder (default: captures/<scenario name>)");
+  live->add_option("--threads", a.threads, "OpenMP threads (default: the scenario's, 0 = all cores)")
       ->check(kNotNegative);
-  live->add_option("--seed", seed, "Override the scenario's seed")->check(kNotNegative);
+  live->add_option("--seed", a.seed, "Override the scenario's seed")->check(kNotNegative);
   live->footer(
       "Commands, one per line, applied at the next sample: pause, resume, step N, layer NAME on|off,\n"
       "capture FILE.png, vtk FILE.vtp, video_start FILE.mp4, video_stop [FILE], set_velocity V,\n"
       "print TEXT, click BUTTON, quit. End of input: the run goes on to its end.");
+  return live;
+}
 
+int run_command(const RunArgs& a, RunMode mode) {
+  RunOptions opt;
+  opt.out_dir = a.out_dir;
+  opt.progress = !a.quiet;
+  opt.figures = !a.no_figures;
+  opt.captures = !a.no_captures;
+  opt.live = mode == RunMode::Live;
+  opt.checkpoints = !a.no_checkpoints;
+  opt.checkpoint_every_s = a.checkpoint_every;
+  RunReport r;
+  if (mode == RunMode::Resume) {
+    install_interrupt_handlers();
+    std::printf("bpm2d resume %s\n", a.resume_dir.c_str());
+    std::fflush(stdout);
+    r = resume_run(a.resume_dir, opt, a.threads);
+    std::printf("resumed at test step %lld\n", static_cast<long long>(r.resumed_from_step));
+  } else {
+    Scenario s = with_assignments(resolve_scenario(a.scenario), a.assignments);
+    if (a.threads >= 0) s.solver.threads = a.threads;
+    if (a.seed >= 0) s.seed = static_cast<std::uint64_t>(a.seed);
+    check_timeline_for_mode(s, opt.live);  // refused before anything runs or is written
+    install_interrupt_handlers();          // Ctrl-C keeps the test so far (interrupt.h)
+    std::printf("bpm2d %s %s (%s)\n", opt.live ? "live" : "run", s.name.c_str(), s.source.c_str());
+    std::fflush(stdout);
+    r = run_scenario(s, opt);
+  }
+  print_report(r);
+  if (!r.failure.empty()) {
+    std::fprintf(stderr,
+                 "bpm2d: error: %s\nthe test up to its last good sample is in %s (summary.json "
+                 "\"complete\": false)\n",
+                 r.failure.c_str(), r.out_dir.string().c_str());
+    return kTestFailed;
+  }
+  if (r.interrupt_signal != 0) {
+    std::fprintf(stderr,
+                 "bpm2d: interrupted by %s: the test so far is in %s (summary.json \"complete\": "
+                 "false, PARTIAL says where it stopped).\n%s",
+                 signal_name(r.interrupt_signal).c_str(), r.out_dir.string().c_str(), r.resume_hint.c_str());
+    return interrupted_exit_status(r.interrupt_signal);
+  }
+  if (!r.figure_note.empty()) {
+    // The results are complete; a figure the user asked for is not, and a script must see it.
+    std::fprintf(stderr,
+                 "bpm2d: error: figure not drawn: %s (the results are written; --no-figures "
+                 "skips the figures)\n",
+                 r.figure_note.c_str());
+    return kFigureFailed;
+  }
+  return 0;
+}
+
+struct BenchArgs {
+  BenchOptions opt;
+  bool no_load = false, no_limits = false, no_scaling = false;
+  CLI::App* cmd = nullptr;
+};
+
+CLI::App* add_bench(CLI::App& app, BenchArgs& a) {
   auto* bench =
       app.add_subcommand("bench", "Benchmark: ns per particle-step on the DanBa and biotite UCS specimens");
-  BenchOptions bopt;
-  bench->add_option("--steps", bopt.steps, "Timed steps per case")->check(kPositive);
-  bench->add_option("--rmin-mm", bopt.rmin_mm, "Biotite specimen Rmin values (mm)");
-  bench->add_option("--threads", bopt.threads, "Thread counts to time (default: 1 2)");
-  bool no_load = false, no_limits = false, no_scaling = false;
-  bench->add_flag("--no-scaling", no_scaling, "Skip the scaling table (1,000 to 1,000,000 particles)");
-  bench->add_flag("--no-load", no_load, "Skip the rows timed beside a competing busy process");
-  bench->add_flag("--no-limits", no_limits, "Skip the memory-bandwidth and flop-rate comparison");
-  bench->add_option("--scenario", bopt.scenarios,
+  bench->add_option("--steps", a.opt.steps, "Timed steps per case")->check(kPositive);
+  bench->add_option("--rmin-mm", a.opt.rmin_mm, "Biotite specimen Rmin values (mm)");
+  bench->add_option("--threads", a.opt.threads, "Thread counts to time (default: 1 2)");
+  bench->add_flag("--no-scaling", a.no_scaling, "Skip the scaling table (1,000 to 1,000,000 particles)");
+  bench->add_flag("--no-load", a.no_load, "Skip the rows timed beside a competing busy process");
+  bench->add_flag("--no-limits", a.no_limits, "Skip the memory-bandwidth and flop-rate comparison");
+  bench->add_option("--scenario", a.opt.scenarios,
                     "Scenarios timed at their own size (default: danba_calibrated_sample1_ucs)");
 
+  a.cmd = bench;
+  return bench;
+}
+
+int bench_command(BenchArgs& a) {
+  // Scenarios named alone: time only those.
+  if (a.cmd->count("--scenario") > 0 && a.cmd->count("--rmin-mm") == 0) a.opt.rmin_mm.clear();
+  a.opt.under_load = !a.no_load;
+  a.opt.limits = !a.no_limits;
+  a.opt.scaling = !a.no_scaling;
+  return run_bench(a.opt);
+}
+
+CLI::App* add_render_bench(CLI::App& app, RenderBenchOptions& ropt) {
   auto* rbench = app.add_subcommand(
       "render-bench", "Benchmark: snapshot, render, PNG and video frame times on a real specimen");
-  RenderBenchOptions ropt;
   rbench->add_option("--rmin-mm", ropt.rmin_mm, "Specimen Rmin (mm); 0.25 gives about 12,000 particles")
       ->check(kPositive);
   rbench->add_option("--frames", ropt.frames, "Timed frames")->check(kPositive);
   rbench->add_option("--width", ropt.width, "Frame width (px)")->check(CLI::Range(16, 3840));
   rbench->add_option("--height", ropt.height, "Frame height (px)")->check(CLI::Range(16, 2160));
+  return rbench;
+}
 
+struct StudyArgs {
+  std::string file, out;
+  int seeds = 0;
+  bool resume = false, replot = false;
+};
+
+CLI::App* add_study(CLI::App& app, StudyArgs& a) {
   auto* study = app.add_subcommand(
       "study", "A parametric study over seeds (assets/studies/*.toml): CSV and PNG per metric");
-  std::string study_file, study_out;
-  study->add_option("file", study_file, "Study file")->required();
-  study->add_option("--out", study_out, "Output folder (default: captures/<study name>)");
-  int study_seeds = 0;
-  study->add_option("--seeds", study_seeds, "Override the number of seeds")->check(kPositive);
-  bool study_resume = false;
-  study->add_flag("--resume", study_resume,
+  study->add_option("file", a.file, "Study file")->required();
+  study->add_option("--out", a.out, "Output folder (default: captures/<study name>)");
+  study->add_option("--seeds", a.seeds, "Override the number of seeds")->check(kPositive);
+  study->add_flag("--resume", a.resume,
                   "Take each finished kept run (study.keep_runs) of the same scenario and build instead of "
                   "running it again: a stopped study goes on where it stopped");
-  bool study_replot = false;
-  study->add_flag("--replot", study_replot,
+  study->add_flag("--replot", a.replot,
                   "Run nothing: write the CSVs and figures again from the kept runs (keep_runs = true)");
+  return study;
+}
 
+int study_command(const StudyArgs& a) {
+  StudySpec spec = load_study(a.file);
+  if (a.seeds > 0) spec.seeds = a.seeds;
+  install_interrupt_handlers();  // Ctrl-C keeps the finished runs (study.h: resume)
+  const auto dir = a.replot ? replot_study(spec, a.out) : run_study(spec, a.out, true, a.resume);
+  std::printf("study %s: %zu runs%s, results in %s\n", spec.name.c_str(),
+              spec.x_values.size() * std::max<std::size_t>(1, spec.series_values.size()) *
+                  static_cast<std::size_t>(spec.seeds),
+              a.replot ? " replotted" : "", dir.string().c_str());
+  return 0;
+}
+
+struct CalibrateArgs {
+  std::string file, out;
+  bool resume = false;
+};
+
+CLI::App* add_calibrate(CLI::App& app, CalibrateArgs& a) {
   auto* calibrate =
       app.add_subcommand("calibrate", "The paper's calibration sequence (section 4.3) to targets in a file");
-  std::string calib_file, calib_out;
-  calibrate->add_option("file", calib_file, "Calibration file ([calibrate], [targets], [tolerance])")
-      ->required();
-  calibrate->add_option("--out", calib_out, "Output folder (default: captures/<name>)");
-  bool calib_resume = false;
+  calibrate->add_option("file", a.file, "Calibration file ([calibrate], [targets], [tolerance])")->required();
+  calibrate->add_option("--out", a.out, "Output folder (default: captures/<name>)");
   calibrate->add_flag(
-      "--resume", calib_resume,
+      "--resume", a.resume,
       "Take the runs a stopped calibration kept in OUT/kept_runs instead of running them again");
+  return calibrate;
+}
 
+int calibrate_command(const CalibrateArgs& a) {
+  CalibrationSpec spec = load_calibration(a.file);
+  spec.resume = a.resume;
+  const std::filesystem::path dir =
+      a.out.empty() ? std::filesystem::path("captures") / spec.name : std::filesystem::path(a.out);
+  const CalibrationResult r = run_calibration(spec, dir);
+  std::printf("calibration %s: %s after %d runs (%d taken from the kept runs); results in %s\n",
+              spec.name.c_str(), r.reached ? "every target reached" : "NOT every target reached", r.runs,
+              r.taken, dir.string().c_str());
+  for (const auto& k : r.unreached)
+    std::printf("  not reached: %s (got %.4g, target %.4g)\n", k.c_str(), r.achieved.at(k),
+                spec.targets.at(k));
+  return r.reached ? 0 : 3;
+}
+
+CLI::App* add_compare(CLI::App& app, CompareOptions& copt) {
   auto* compare = app.add_subcommand("compare",
                                      "Residual of a scenario against a measured curve: the loop's error "
                                      "metric, Martin regions, candidate effects");
-  CompareOptions copt;
   compare
       ->add_option(
           "--data", copt.data,
@@ -213,219 +328,155 @@ int main(int argc, char** argv) {
       ->required();
   compare->add_option("--scenario", copt.scenario, "Scenario file or built-in name (default: biotite_ucs)");
   compare->add_option("--out", copt.out_dir, "Output folder (default: captures/compare_<data file stem>)");
+  return compare;
+}
 
+int compare_command(const CompareOptions& copt) {
+  const LoopReport r = run_compare(copt);
+  for (const auto& c : r.columns) std::printf("read: %s\n", c.c_str());
+  for (const auto& n : r.notes) std::printf("note: %s\n", n.c_str());
+  std::printf("error %.2f %% (axial %.2f, lateral %.2f), peak error %+.2f %%\n", r.error_before_pct,
+              r.error.axial_rms_pct, r.error.lateral_rms_pct, r.peak_error_pct);
+  std::printf("measured regions: closure to %.2f MPa, crack initiation %.2f, crack damage %.2f, peak %.2f\n",
+              r.regions.closure_stress / 1e6, r.regions.crack_initiation_stress / 1e6,
+              r.regions.crack_damage_stress / 1e6, r.regions.peak_stress / 1e6);
+  std::printf("residual: %s, %s: %s\n", r.residual_region.c_str(), r.residual_component.c_str(),
+              r.residual_signature.c_str());
+  for (const auto& c : r.ranking)
+    std::printf("  %-28s %.2f  %s\n", c.effect.c_str(), c.score, c.reason.c_str());
+  return 0;
+}
+
+struct LoopArgs {
+  LoopOptions opt;
+  std::string replot;
+  bool no_calibrate = false;
+};
+
+CLI::App* add_loop(CLI::App& app, LoopArgs& a) {
   auto* loop = app.add_subcommand("loop",
                                   "Close the loop with measured data: calibrate, residual, the missing "
                                   "effect added and fitted, error before and after");
-  LoopOptions lopt;
-  auto* ldata = loop->add_option("--data", lopt.data,
+  auto* ldata = loop->add_option("--data", a.opt.data,
                                  "Measured curve (CSV: axial_strain, lateral_strain, axial_stress_MPa, unit "
                                  "suffixes allowed; or a ../shared/data file)");
-  auto* ltargets = loop->add_option("--targets", lopt.targets,
+  auto* ltargets = loop->add_option("--targets", a.opt.targets,
                                     "Key-value targets (TOML: peak_strength_MPa, crack_initiation_MPa, "
                                     "crack_damage_MPa, closure_strain_pct, ...)");
   ldata->excludes(ltargets);
-  std::string loop_replot;
-  loop->add_option("--replot", loop_replot,
+  loop->add_option("--replot", a.replot,
                    "Draw DIR/loop.png again from a finished loop's report and curves, running nothing")
       ->excludes(ldata)
       ->excludes(ltargets);
-  loop->add_option("--scenario", lopt.scenario,
+  loop->add_option("--scenario", a.opt.scenario,
                    "Scenario file or built-in name (default: the targets file's, else biotite_ucs)");
-  loop->add_option("--out", lopt.out_dir, "Output folder (default: captures/loop_<input stem>)");
-  loop->add_option("--seeds", lopt.seeds, "Seeds per evaluation")->check(CLI::Range(1, 20));
-  loop->add_option("--max-runs", lopt.max_runs, "Run budget of the whole loop")->check(CLI::Range(4, 2000));
-  loop->add_option("--fit-iterations", lopt.fit_iterations, "Evaluations per candidate effect")
+  loop->add_option("--out", a.opt.out_dir, "Output folder (default: captures/loop_<input stem>)");
+  loop->add_option("--seeds", a.opt.seeds, "Seeds per evaluation")->check(CLI::Range(1, 20));
+  loop->add_option("--max-runs", a.opt.max_runs, "Run budget of the whole loop")->check(CLI::Range(4, 2000));
+  loop->add_option("--fit-iterations", a.opt.fit_iterations, "Evaluations per candidate effect")
       ->check(CLI::Range(1, 50));
-  loop->add_option("--width-mm", lopt.width_mm, "Loop specimen width, mm (0: the scenario's)")
+  loop->add_option("--width-mm", a.opt.width_mm, "Loop specimen width, mm (0: the scenario's)")
       ->check(kNotNegative);
-  loop->add_option("--height-mm", lopt.height_mm, "Loop specimen height, mm (0: the scenario's)")
+  loop->add_option("--height-mm", a.opt.height_mm, "Loop specimen height, mm (0: the scenario's)")
       ->check(kNotNegative);
-  bool no_calibrate = false;
-  loop->add_flag("--no-calibrate", no_calibrate, "Skip step 1 (start from the scenario as it is)");
+  loop->add_flag("--no-calibrate", a.no_calibrate, "Skip step 1 (start from the scenario as it is)");
   loop->add_flag(
-      "--resume", lopt.resume,
+      "--resume", a.opt.resume,
       "Take the runs a stopped loop kept in OUT/kept_runs instead of running them again: it goes on "
       "where it stopped and ends with the same report");
+  return loop;
+}
 
+int loop_command(LoopArgs& a) {
+  if (!a.replot.empty()) {
+    replot_loop(a.replot);
+    std::printf("loop: %s redrawn\n", (std::filesystem::path(a.replot) / "loop.png").string().c_str());
+    return 0;
+  }
+  a.opt.calibrate = !a.no_calibrate;
+  run_loop(a.opt);
+  return 0;
+}
+
+CLI::App* add_analyze(CLI::App& app, std::vector<std::string>& analyze_paths) {
   auto* analyze_cmd = app.add_subcommand(
       "analyze",
       "Measure kept runs again with the current definitions: one CSV row per run folder or series.csv");
-  std::vector<std::string> analyze_paths;
   analyze_cmd->add_option("runs", analyze_paths, "Run folders (with series.csv) or series.csv files")
       ->required();
+  return analyze_cmd;
+}
 
-  auto* keys = app.add_subcommand("keys", "Print every scenario key (Markdown)");
-  auto* list = app.add_subcommand("scenarios", "List the built-in scenarios");
-  auto* metrics_cmd = app.add_subcommand("metrics", "Print every metric a study can average (Markdown)");
-
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // --help and --version exit 0; every refused argument is bad input, exit status 2 as a bad
-    // scenario's (CLI11's own codes run from 100 up).
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  try {
-    if (*run || *live || *resume) {
-      RunOptions opt;
-      opt.out_dir = out_dir;
-      opt.progress = !quiet;
-      opt.figures = !no_figures;
-      opt.captures = !no_captures;
-      opt.live = static_cast<bool>(*live);
-      opt.checkpoints = !no_checkpoints;
-      opt.checkpoint_every_s = checkpoint_every;
-      RunReport r;
-      if (*resume) {
-        install_interrupt_handlers();
-        std::printf("bpm2d resume %s\n", resume_dir.c_str());
-        std::fflush(stdout);
-        r = resume_run(resume_dir, opt, threads);
-        std::printf("resumed at test step %lld\n", static_cast<long long>(r.resumed_from_step));
-      } else {
-        Scenario s = with_assignments(resolve_scenario(scenario_arg), assignments);
-        if (threads >= 0) s.solver.threads = threads;
-        if (seed >= 0) s.seed = static_cast<std::uint64_t>(seed);
-        check_timeline_for_mode(s, opt.live);  // refused before anything runs or is written
-        install_interrupt_handlers();          // Ctrl-C keeps the test so far (interrupt.h)
-        std::printf("bpm2d %s %s (%s)\n", opt.live ? "live" : "run", s.name.c_str(), s.source.c_str());
-        std::fflush(stdout);
-        r = run_scenario(s, opt);
-      }
-      print_report(r);
-      if (!r.failure.empty()) {
-        std::fprintf(stderr,
-                     "bpm2d: error: %s\nthe test up to its last good sample is in %s (summary.json "
-                     "\"complete\": false)\n",
-                     r.failure.c_str(), r.out_dir.string().c_str());
-        return kTestFailed;
-      }
-      if (r.interrupt_signal != 0) {
-        std::fprintf(stderr,
-                     "bpm2d: interrupted by %s: the test so far is in %s (summary.json \"complete\": "
-                     "false, PARTIAL says where it stopped).\n%s",
-                     signal_name(r.interrupt_signal).c_str(), r.out_dir.string().c_str(),
-                     r.resume_hint.c_str());
-        return interrupted_exit_status(r.interrupt_signal);
-      }
-      if (!r.figure_note.empty()) {
-        // The results are complete; a figure the user asked for is not, and a script must see it.
-        std::fprintf(stderr,
-                     "bpm2d: error: figure not drawn: %s (the results are written; --no-figures "
-                     "skips the figures)\n",
-                     r.figure_note.c_str());
-        return kFigureFailed;
-      }
-    } else if (*bench) {
-      // Scenarios named alone: time only those.
-      if (bench->count("--scenario") > 0 && bench->count("--rmin-mm") == 0) bopt.rmin_mm.clear();
-      bopt.under_load = !no_load;
-      bopt.limits = !no_limits;
-      bopt.scaling = !no_scaling;
-      return run_bench(bopt);
-    } else if (*rbench) {
-      return run_render_bench(ropt);
-    } else if (*study) {
-      StudySpec spec = load_study(study_file);
-      if (study_seeds > 0) spec.seeds = study_seeds;
-      install_interrupt_handlers();  // Ctrl-C keeps the finished runs (study.h: resume)
-      const auto dir =
-          study_replot ? replot_study(spec, study_out) : run_study(spec, study_out, true, study_resume);
-      std::printf("study %s: %zu runs%s, results in %s\n", spec.name.c_str(),
-                  spec.x_values.size() * std::max<std::size_t>(1, spec.series_values.size()) *
-                      static_cast<std::size_t>(spec.seeds),
-                  study_replot ? " replotted" : "", dir.string().c_str());
-    } else if (*calibrate) {
-      CalibrationSpec spec = load_calibration(calib_file);
-      spec.resume = calib_resume;
-      const std::filesystem::path dir = calib_out.empty() ? std::filesystem::path("captures") / spec.name
-                                                          : std::filesystem::path(calib_out);
-      const CalibrationResult r = run_calibration(spec, dir);
-      std::printf("calibration %s: %s after %d runs (%d taken from the kept runs); results in %s\n",
-                  spec.name.c_str(), r.reached ? "every target reached" : "NOT every target reached", r.runs,
-                  r.taken, dir.string().c_str());
-      for (const auto& k : r.unreached)
-        std::printf("  not reached: %s (got %.4g, target %.4g)\n", k.c_str(), r.achieved.at(k),
-                    spec.targets.at(k));
-      return r.reached ? 0 : 3;
-    } else if (*compare) {
-      const LoopReport r = run_compare(copt);
-      for (const auto& c : r.columns) std::printf("read: %s\n", c.c_str());
-      for (const auto& n : r.notes) std::printf("note: %s\n", n.c_str());
-      std::printf("error %.2f %% (axial %.2f, lateral %.2f), peak error %+.2f %%\n", r.error_before_pct,
-                  r.error.axial_rms_pct, r.error.lateral_rms_pct, r.peak_error_pct);
-      std::printf(
-          "measured regions: closure to %.2f MPa, crack initiation %.2f, crack damage %.2f, peak %.2f\n",
-          r.regions.closure_stress / 1e6, r.regions.crack_initiation_stress / 1e6,
-          r.regions.crack_damage_stress / 1e6, r.regions.peak_stress / 1e6);
-      std::printf("residual: %s, %s: %s\n", r.residual_region.c_str(), r.residual_component.c_str(),
-                  r.residual_signature.c_str());
-      for (const auto& c : r.ranking)
-        std::printf("  %-28s %.2f  %s\n", c.effect.c_str(), c.score, c.reason.c_str());
-    } else if (*loop) {
-      if (!loop_replot.empty()) {
-        replot_loop(loop_replot);
-        std::printf("loop: %s redrawn\n", (std::filesystem::path(loop_replot) / "loop.png").string().c_str());
-        return 0;
-      }
-      lopt.calibrate = !no_calibrate;
-      const nlohmann::json r = run_loop(lopt);
-      return 0;
-    } else if (*analyze_cmd) {
-      // Read every file before printing, so a malformed one leaves no half table.
-      struct Row {
-        Metrics m;
-        double first_bend = 0.0, second_bend = 0.0, rise_z = 0.0;  // of the three-segment fit, if found
-        CrackDamageSpread spread;
-      };
-      std::vector<Row> rows;
-      for (const std::string& a : analyze_paths) {
-        const std::filesystem::path p = std::filesystem::is_directory(a)
-                                            ? std::filesystem::path(a) / "series.csv"
-                                            : std::filesystem::path(a);
-        const std::vector<Sample> s = read_series_csv(p);
-        Row r;
-        r.m = analyze(s);
-        r.spread = crack_damage_spread(s, r.m);
-        const ThreeSegmentFit& f = r.m.crack_fit;
-        if (f.found) {
-          r.first_bend = r.m.over_peak(s[f.first_hinge].axial_stress);
-          r.second_bend = r.m.over_peak(s[f.second_hinge].axial_stress);
-          r.rise_z = f.first_rise_z;
-        }
-        rows.push_back(r);
-      }
-      std::printf(
-          "run,peak_strength_MPa,youngs_modulus_GPa,poisson_ratio,crack_initiation_over_peak,"
-          "crack_damage_over_peak,crack_damage_two_segment_over_peak,crack_damage_volumetric_over_peak,"
-          "first_bend_over_peak,second_bend_over_peak,first_bend_rise_z,"
-          "crack_damage_estimator_low_over_peak,crack_damage_estimator_high_over_peak,"
-          "four_segment_first_bend_over_peak,crack_count_dispersion,crack_damage_single_onset,"
-          "crack_damage_onset_over_peak\n");
-      for (std::size_t i = 0; i < rows.size(); ++i) {
-        const Metrics& m = rows[i].m;
-        const CrackDamageSpread& c = rows[i].spread;
-        std::printf("%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3g,%.6g,%.6g,%.6g,%.3g,%d,%.6g\n",
-                    analyze_paths[i].c_str(), m.peak_stress / 1e6, m.youngs_modulus / 1e9, m.poisson_ratio,
-                    m.over_peak(m.crack_initiation), m.over_peak(m.crack_damage),
-                    m.over_peak(m.crack_damage_two_segment), m.over_peak(m.crack_damage_volumetric_2d),
-                    rows[i].first_bend, rows[i].second_bend, rows[i].rise_z, m.over_peak(c.low),
-                    m.over_peak(c.high), m.over_peak(c.stress[2][0]), c.dispersion, c.single_onset ? 1 : 0,
-                    c.single_onset ? m.over_peak(c.onset_stress) : std::nan(""));
-      }
-    } else if (*keys) {
-      std::cout << scenario_keys_markdown() << render_and_timeline_keys_markdown();
-    } else if (*metrics_cmd) {
-      std::printf("| metric | unit | definition |\n|---|---|---|\n");
-      for (const SummaryMetric& m : summary_metrics())
-        std::printf("| `%.*s` | %.*s | %.*s |\n", static_cast<int>(m.name.size()), m.name.data(),
-                    static_cast<int>(m.unit.size()), m.unit.data(), static_cast<int>(m.what.size()),
-                    m.what.data());
-    } else if (*list) {
-      for (const auto& [name, text] : embedded_scenarios())
-        std::printf("%.*s\n", static_cast<int>(name.size()), name.data());
+/// `bpm2d analyze`: the runs measured again, one CSV row each.
+int analyze_command(const std::vector<std::string>& analyze_paths) {
+  // Read every file before printing, so a malformed one leaves no half table.
+  struct Row {
+    Metrics m;
+    double first_bend = 0.0, second_bend = 0.0, rise_z = 0.0;  // of the three-segment fit, if found
+    CrackDamageSpread spread;
+  };
+  std::vector<Row> rows;
+  for (const std::string& a : analyze_paths) {
+    const std::filesystem::path p =
+        std::filesystem::is_directory(a) ? std::filesystem::path(a) / "series.csv" : std::filesystem::path(a);
+    const std::vector<Sample> s = read_series_csv(p);
+    Row r;
+    r.m = analyze(s);
+    r.spread = crack_damage_spread(s, r.m);
+    const ThreeSegmentFit& f = r.m.crack_fit;
+    if (f.found) {
+      r.first_bend = r.m.over_peak(s[f.first_hinge].axial_stress);
+      r.second_bend = r.m.over_peak(s[f.second_hinge].axial_stress);
+      r.rise_z = f.first_rise_z;
     }
+    rows.push_back(r);
+  }
+  std::printf(
+      "run,peak_strength_MPa,youngs_modulus_GPa,poisson_ratio,crack_initiation_over_peak,"
+      "crack_damage_over_peak,crack_damage_two_segment_over_peak,crack_damage_volumetric_over_peak,"
+      "first_bend_over_peak,second_bend_over_peak,first_bend_rise_z,"
+      "crack_damage_estimator_low_over_peak,crack_damage_estimator_high_over_peak,"
+      "four_segment_first_bend_over_peak,crack_count_dispersion,crack_damage_single_onset,"
+      "crack_damage_onset_over_peak\n");
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Metrics& m = rows[i].m;
+    const CrackDamageSpread& c = rows[i].spread;
+    std::printf("%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3g,%.6g,%.6g,%.6g,%.3g,%d,%.6g\n",
+                analyze_paths[i].c_str(), m.peak_stress / 1e6, m.youngs_modulus / 1e9, m.poisson_ratio,
+                m.over_peak(m.crack_initiation), m.over_peak(m.crack_damage),
+                m.over_peak(m.crack_damage_two_segment), m.over_peak(m.crack_damage_volumetric_2d),
+                rows[i].first_bend, rows[i].second_bend, rows[i].rise_z, m.over_peak(c.low),
+                m.over_peak(c.high), m.over_peak(c.stress[2][0]), c.dispersion, c.single_onset ? 1 : 0,
+                c.single_onset ? m.over_peak(c.onset_stress) : std::nan(""));
+  }
+  return 0;
+}
+
+int keys_command() {
+  std::cout << scenario_keys_markdown() << render_and_timeline_keys_markdown();
+  return 0;
+}
+
+int metrics_command() {
+  std::printf("| metric | unit | definition |\n|---|---|---|\n");
+  for (const SummaryMetric& m : summary_metrics())
+    std::printf("| `%.*s` | %.*s | %.*s |\n", static_cast<int>(m.name.size()), m.name.data(),
+                static_cast<int>(m.unit.size()), m.unit.data(), static_cast<int>(m.what.size()),
+                m.what.data());
+  return 0;
+}
+
+int scenarios_command() {
+  for (const auto& [name, text] : embedded_scenarios())
+    std::printf("%.*s\n", static_cast<int>(name.size()), name.data());
+  return 0;
+}
+
+/// Runs a command, mapping what it throws to the exit status and a message on stderr: 2 for bad
+/// input, 5 (kTestFailed) for a specimen that blew up, 128 + the signal for an interrupt.
+int guarded(const std::function<int()>& command) {
+  try {
+    return command();
   } catch (const Interrupted& e) {
     std::fprintf(stderr, "bpm2d: %s\n", e.what());
     return interrupted_exit_status(e.signal);
@@ -448,5 +499,46 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bpm2d: error: %s\n", e.what());
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "bpm2d: a 2D bonded-particle simulator of rock (Potyondy & Cundall 2004 in the line of PFC2D)"};
+  app.require_subcommand(1);
+  RunArgs run_args;
+  BenchArgs bench_args;
+  RenderBenchOptions render_bench_opt;
+  StudyArgs study_args;
+  CalibrateArgs calibrate_args;
+  CompareOptions compare_opt;
+  LoopArgs loop_args;
+  std::vector<std::string> analyze_paths;
+  // In the order `bpm2d --help` lists them.
+  const std::vector<std::pair<CLI::App*, std::function<int()>>> commands = {
+      {add_run(app, run_args), [&] { return run_command(run_args, RunMode::Run); }},
+      {add_resume(app, run_args), [&] { return run_command(run_args, RunMode::Resume); }},
+      {add_live(app, run_args), [&] { return run_command(run_args, RunMode::Live); }},
+      {add_bench(app, bench_args), [&] { return bench_command(bench_args); }},
+      {add_render_bench(app, render_bench_opt), [&] { return run_render_bench(render_bench_opt); }},
+      {add_study(app, study_args), [&] { return study_command(study_args); }},
+      {add_calibrate(app, calibrate_args), [&] { return calibrate_command(calibrate_args); }},
+      {add_compare(app, compare_opt), [&] { return compare_command(compare_opt); }},
+      {add_loop(app, loop_args), [&] { return loop_command(loop_args); }},
+      {add_analyze(app, analyze_paths), [&] { return analyze_command(analyze_paths); }},
+      {app.add_subcommand("keys", "Print every scenario key (Markdown)"), keys_command},
+      {app.add_subcommand("scenarios", "List the built-in scenarios"), scenarios_command},
+      {app.add_subcommand("metrics", "Print every metric a study can average (Markdown)"), metrics_command},
+  };
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every refused argument is bad input, exit status 2 as a bad
+    // scenario's (CLI11's own codes run from 100 up).
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  for (const auto& [cmd, command] : commands)
+    if (*cmd) return guarded(command);
   return 0;
 }

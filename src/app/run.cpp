@@ -444,6 +444,104 @@ std::string partial_note(const Scenario& s, const RunReport& rep, const std::str
   return {};
 }
 
+/// The run's checkpoints (run.h RunOptions::checkpoints): the whole state at a sample, and a note
+/// of the last one for the PARTIAL marker.
+struct Checkpoints {
+  bool enabled = false;
+  std::filesystem::path dir;
+  const Scenario& s;
+  const World& world;
+  const RunRecord& record;
+  std::string saved_note;  ///< empty until a checkpoint exists
+
+  void save(const PlatenTestState& state) {
+    if (!enabled) return;
+    write_checkpoint_file(checkpoint_path(dir), {build_id(), scenario_to_toml(s), serialize_world(world),
+                                                 serialize_platen_test(state), record_json(record).dump()});
+    saved_note = state.res.series.empty() ? std::string("its start")
+                                          : "step " + std::to_string(state.res.series.back().step);
+  }
+};
+
+/// The render thread a run's timeline (or `bpm2d live`) needs; none when it writes no files.
+std::unique_ptr<CaptureThread> start_capture(const Scenario& s, const RunOptions& opt, bool captures,
+                                             const std::filesystem::path& out_dir) {
+  if (!((captures && timeline_writes_files(s)) || opt.live)) return nullptr;
+  CaptureOptions co;
+  co.out_dir = out_dir;
+  co.render = s.render;
+  co.live_layers = layer_mask(s.render.layers);
+  co.live_width = s.render.width;
+  co.live_height = s.render.height;
+  return std::make_unique<CaptureThread>(co);
+}
+
+/// The test from where `st` stands to its stop, a signal or a failure: a checkpoint past the peak,
+/// every checkpoint_every_s and at a signal. Fills rep.test and, as they happen, rep's
+/// interrupt_signal and failure.
+void load_to_stop(World& world, PlatenTestState& st, const Scenario& s, const RunOptions& opt,
+                  const ControlObserver& observe, Checkpoints& checkpoints, RunReport& rep,
+                  std::chrono::steady_clock::time_point t0) {
+  try {
+    auto last_save = std::chrono::steady_clock::now();
+    bool post_peak_saved = false;
+    while (advance_platen_test(world, st, s.test, observe)) {
+      check_platen_test_wall_time(world, st, s.test, seconds_since(t0));
+      // A signal ends the test at this sample: a checkpoint first, then the test so far below.
+      if (const int sig = interrupt_signal()) {
+        checkpoints.save(st);
+        st.res.stop_reason = signal_name(sig);
+        rep.interrupt_signal = sig;
+        break;
+      }
+      const Sample& smp = st.res.series.back();
+      const bool past_peak = !post_peak_saved && smp.axial_stress < 0.9 * st.peak;  // the peak is passed
+      if (past_peak || seconds_since(last_save) >= opt.checkpoint_every_s) {
+        checkpoints.save(st);
+        last_save = std::chrono::steady_clock::now();
+        post_peak_saved = post_peak_saved || past_peak;
+      }
+    }
+    rep.test = finish_platen_test(world, st);
+  } catch (const TestFailed& e) {
+    // The test so far is kept, like an interrupted one; the exit status says it failed (main.cpp).
+    // The last checkpoint stays: it is the last good state.
+    rep.test = e.partial;
+    rep.failure = e.what();
+  }
+}
+
+/// Writes the run's results, timing and figures, removes a checkpoint nothing is left to resume
+/// from, lists the files in outputs.txt and leaves PARTIAL when the test did not end at its stop.
+void write_run_outcome(const Scenario& s, const RunOptions& opt, const World& world, const RunRecord& record,
+                       bool resumed, const Checkpoints& checkpoints,
+                       const std::vector<std::string>& earlier_files, RunReport& rep) {
+  const bool complete = rep.interrupt_signal == 0 && rep.failure.empty();
+  nlohmann::json summary = experiment_summary(world, s, rep.genesis, rep.test, complete);
+  if (!rep.failure.empty()) summary["failure"] = rep.failure;
+  warn_about(summary);
+  write_run_files(rep.out_dir, world, s, summary, rep.test);
+  write_file_atomic(rep.out_dir / "timing.json", timing_json(rep, world.p.size(), resumed).dump(2) + "\n");
+  if (opt.figures && record.figures) draw_run_figures(s, rep);
+  if (complete) std::filesystem::remove(checkpoint_path(rep.out_dir));  // nothing is left to resume
+  std::vector<std::string> written;
+  for (const char* f : kRunFiles)
+    if (std::filesystem::exists(rep.out_dir / f) || std::string(f) == "outputs.txt") written.emplace_back(f);
+  written.insert(written.end(), earlier_files.begin(), earlier_files.end());
+  for (const std::string& f : rep.captures)
+    if (std::find(written.begin(), written.end(), f) == written.end()) written.push_back(f);
+  const std::string resume_hint = "bpm2d resume " + rep.out_dir.string();
+  const std::string resume_line = checkpoints.enabled && !checkpoints.saved_note.empty() &&
+                                          std::filesystem::exists(checkpoint_path(rep.out_dir))
+                                      ? "`" + resume_hint + "` goes on from the checkpoint (" +
+                                            checkpoints.saved_note +
+                                            "), or run the same command again to start over.\n"
+                                      : "Run the same command again to start over.\n";
+  const std::string note = partial_note(s, rep, resume_line);
+  rep.resume_hint = rep.interrupt_signal != 0 ? resume_line : std::string();
+  finish_run_folder(rep.out_dir, written, note);
+}
+
 RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, PlatenTestState st,
                        RunRecord record, bool resumed, RunReport rep) {
   ProgressLine line(opt.progress && !opt.live && stderr_is_terminal());
@@ -453,18 +551,8 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
     std::printf("%s\n", text.c_str());
     std::fflush(stdout);
   };
-  const bool checkpoints = opt.checkpoints && !opt.live;
-  const std::string resume_hint = "bpm2d resume " + rep.out_dir.string();
-  std::string saved_note;  // empty until a checkpoint exists
-  const auto save = [&](const PlatenTestState& state) {
-    if (!checkpoints) return;
-    write_checkpoint_file(checkpoint_path(rep.out_dir),
-                          {build_id(), scenario_to_toml(s), serialize_world(world),
-                           serialize_platen_test(state), record_json(record).dump()});
-    saved_note = state.res.series.empty() ? std::string("its start")
-                                          : "step " + std::to_string(state.res.series.back().step);
-  };
-  if (!resumed) save(st);  // the specimen made and the test begun: genesis is not repeated
+  Checkpoints checkpoints{opt.checkpoints && !opt.live, rep.out_dir, s, world, record, {}};
+  if (!resumed) checkpoints.save(st);  // the specimen made and the test begun: genesis is not repeated
 
   auto t0 = std::chrono::steady_clock::now();
   double peak = 0.0;
@@ -479,26 +567,18 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
 
   std::vector<Sample> first_series;
   if (has_retrospective(s) && !record.resolved_known) {
-    first_series = first_pass(s, world, st, rep.out_dir, progress, saved_note, resume_hint);
+    first_series = first_pass(s, world, st, rep.out_dir, progress, checkpoints.saved_note,
+                              "bpm2d resume " + rep.out_dir.string());
     record.resolved = resolve_retrospective(s.timeline, first_series);
     record.resolved_known = true;
     record.first_pass_seconds = seconds_since(t0);
-    save(st);  // a resumed run need not repeat the first pass
+    checkpoints.save(st);  // a resumed run need not repeat the first pass
   }
   if (has_retrospective(s)) rep.passes = 2;
   rep.first_pass_seconds = record.first_pass_seconds;
 
-  std::unique_ptr<CaptureThread> capture;
   const bool captures = opt.captures && record.captures;
-  if ((captures && timeline_writes_files(s)) || opt.live) {
-    CaptureOptions co;
-    co.out_dir = rep.out_dir;
-    co.render = s.render;
-    co.live_layers = layer_mask(s.render.layers);
-    co.live_width = s.render.width;
-    co.live_height = s.render.height;
-    capture = std::make_unique<CaptureThread>(co);
-  }
+  std::unique_ptr<CaptureThread> capture = start_capture(s, opt, captures, rep.out_dir);
   TimelineHooks hooks;
   hooks.capture = captures || opt.live ? capture.get() : nullptr;
   hooks.print = say;
@@ -519,33 +599,7 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
     if (live) live->on_sample(w, smp, c);
     progress(rep.passes == 2 ? "pass 2/2  " : "", smp);
   };
-  try {
-    auto last_save = std::chrono::steady_clock::now();
-    bool post_peak_saved = false;
-    while (advance_platen_test(world, st, s.test, observe)) {
-      check_platen_test_wall_time(world, st, s.test, seconds_since(t0));
-      // A signal ends the test at this sample: a checkpoint first, then the test so far below.
-      if (const int sig = interrupt_signal()) {
-        save(st);
-        st.res.stop_reason = signal_name(sig);
-        rep.interrupt_signal = sig;
-        break;
-      }
-      const Sample& smp = st.res.series.back();
-      const bool past_peak = !post_peak_saved && smp.axial_stress < 0.9 * st.peak;  // the peak is passed
-      if (past_peak || seconds_since(last_save) >= opt.checkpoint_every_s) {
-        save(st);
-        last_save = std::chrono::steady_clock::now();
-        post_peak_saved = post_peak_saved || past_peak;
-      }
-    }
-    rep.test = finish_platen_test(world, st);
-  } catch (const TestFailed& e) {
-    // The test so far is kept, like an interrupted one; the exit status says it failed (main.cpp).
-    // The last checkpoint stays: it is the last good state.
-    rep.test = e.partial;
-    rep.failure = e.what();
-  }
+  load_to_stop(world, st, s, opt, observe, checkpoints, rep, t0);
   driver.finish(world);
   if (live) live->finish(world);
   if (capture) {
@@ -561,30 +615,7 @@ RunReport continue_run(const Scenario& s, const RunOptions& opt, World& world, P
     throw std::runtime_error(
         "the two passes of the timeline gave different tests (they must be identical: "
         "the simulation is deterministic); the retrospective captures would be wrong");
-
-  nlohmann::json summary =
-      experiment_summary(world, s, rep.genesis, rep.test, rep.interrupt_signal == 0 && rep.failure.empty());
-  if (!rep.failure.empty()) summary["failure"] = rep.failure;
-  warn_about(summary);
-  write_run_files(rep.out_dir, world, s, summary, rep.test);
-  write_file_atomic(rep.out_dir / "timing.json", timing_json(rep, world.p.size(), resumed).dump(2) + "\n");
-  if (opt.figures && record.figures) draw_run_figures(s, rep);
-  const bool complete = rep.interrupt_signal == 0 && rep.failure.empty();
-  if (complete) std::filesystem::remove(checkpoint_path(rep.out_dir));  // nothing is left to resume
-  std::vector<std::string> written;
-  for (const char* f : kRunFiles)
-    if (std::filesystem::exists(rep.out_dir / f) || std::string(f) == "outputs.txt") written.emplace_back(f);
-  written.insert(written.end(), earlier_files.begin(), earlier_files.end());
-  for (const std::string& f : rep.captures)
-    if (std::find(written.begin(), written.end(), f) == written.end()) written.push_back(f);
-  const std::string resume_line =
-      checkpoints && !saved_note.empty() && std::filesystem::exists(checkpoint_path(rep.out_dir))
-          ? "`" + resume_hint + "` goes on from the checkpoint (" + saved_note +
-                "), or run the same command again to start over.\n"
-          : "Run the same command again to start over.\n";
-  const std::string note = partial_note(s, rep, resume_line);
-  rep.resume_hint = rep.interrupt_signal != 0 ? resume_line : std::string();
-  finish_run_folder(rep.out_dir, written, note);
+  write_run_outcome(s, opt, world, record, resumed, checkpoints, earlier_files, rep);
   return rep;
 }
 }  // namespace

@@ -38,4 +38,8 @@ std::string toml_type_name(const toml::node& n) {
   }
 }
 
+std::string toml_place(const std::string& file, const toml::source_region& r) {
+  return file + ":" + std::to_string(r.begin.line) + ":" + std::to_string(r.begin.column) + ": ";
+}
+
 }  // namespace bpm2d

@@ -14,6 +14,9 @@ namespace bpm2d {
 /// The table of `file`; `what` names the kind of file in the messages ("study file").
 toml::table parse_toml_file(const std::filesystem::path& file, std::string_view what);
 
+/// "file:line:col: ", the prefix of a message about what `region` holds.
+std::string toml_place(const std::string& file, const toml::source_region& region);
+
 /// A node's TOML type in the words of an error message ("float", "table", ...; "nothing" for none).
 std::string toml_type_name(const toml::node& n);
 
