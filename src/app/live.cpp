@@ -27,8 +27,11 @@ double now_s() {
 
 std::string layer_list(unsigned mask) {
   std::string s;
-  for (Layer l : all_layers())
-    if (mask & l) s += (s.empty() ? "" : ",") + std::string(layer_name(l));
+  for (Layer l : all_layers()) {
+    if (!(mask & l)) continue;
+    if (!s.empty()) s += ',';
+    s += layer_name(l);
+  }
   return s.empty() ? "none" : s;
 }
 

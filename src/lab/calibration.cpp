@@ -138,7 +138,7 @@ CalibrationOutcome calibrate(const CalibrationPlan& plan, const std::map<std::st
   Scales sc{plan, start};
   if (!plan.std_keys.empty() && start.at(plan.strength_keys[0]) > 0.0)
     sc.std_fraction = start.at(plan.std_keys[0]) / start.at(plan.strength_keys[0]);
-  Evaluations ev{plan, evaluate};
+  Evaluations ev{plan, evaluate, 0, {}};
   std::map<std::string, double> got;
   const auto record = [&](const char* step) {
     res.log.push_back({step, ev.runs, sc.e, sc.ratio, sc.strength, sc.std_fraction, got});

@@ -356,76 +356,87 @@ CurveError curve_error(const MeasuredCurve& measured, const std::vector<Sample>&
 // by min(1, error_pct / 2); when nothing is significant every candidate but none is scaled by half
 // the significance ratio, so none ranks first.
 
-ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R, const CurveError& e) {
-  ResidualDiagnosis d;
+namespace {
+
+/// The residual's stress levels (over the measured peak), its axial and lateral parts (over the
+/// measured peak strain), and the three shapes it is fitted with: linear, closure-shaped
+/// (saturating below the closure stress) and quadratic above crack initiation.
+struct ResidualBasis {
+  std::size_t n = 0;
+  std::vector<double> s, ra, rl;
+  std::vector<std::vector<double>> B;
+  double s_cc = 0.0, s_ci = 0.5;
+};
+
+ResidualBasis residual_basis(const MartinRegions& R, const CurveError& e) {
+  ResidualBasis b;
   const double peak = e.measured_peak, ep = e.measured_peak_strain;
-  const double sig_ratio = std::max(e.error_pct / 1.0, std::abs(e.peak_error_pct) / 2.0);
-  d.significant = sig_ratio > 1.0;
-  const std::size_t n = e.levels.size();
-  if (n < 3 || peak <= 0 || ep == 0) {
-    d.region = "none";
-    d.component = "none";
-    d.shape = "too few stress levels to judge the residual";
-    d.ranking.push_back({"none", 1.0, "no residual could be formed"});
-    return d;
-  }
-  std::vector<double> s(n), ra(n), rl(n);
+  const std::size_t n = b.n = e.levels.size();
+  b.s.resize(n);
+  b.ra.resize(n);
+  b.rl.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    s[k] = e.levels[k] / peak;
-    ra[k] = e.axial_residual[k] / ep;
-    rl[k] = e.lateral_residual[k] / ep;
+    b.s[k] = e.levels[k] / peak;
+    b.ra[k] = e.axial_residual[k] / ep;
+    b.rl[k] = e.lateral_residual[k] / ep;
   }
-  const double s_cc = std::clamp(R.closure_stress / peak, 0.0, 1.0);
-  const double tau = std::max(s_cc, 0.05) / 3.0;
+  b.s_cc = std::clamp(R.closure_stress / peak, 0.0, 1.0);
+  const double tau = std::max(b.s_cc, 0.05) / 3.0;
   double s_ci = std::isfinite(R.crack_initiation_stress) ? R.crack_initiation_stress / peak
                                                          : R.linear_end_stress / peak;
-  s_ci = std::isfinite(s_ci) ? std::clamp(s_ci, 0.1, 0.9) : 0.5;
-  std::vector<std::vector<double>> B(3, std::vector<double>(n));
+  b.s_ci = std::isfinite(s_ci) ? std::clamp(s_ci, 0.1, 0.9) : 0.5;
+  b.B.assign(3, std::vector<double>(n));
   for (std::size_t k = 0; k < n; ++k) {
-    B[0][k] = s[k];
-    B[1][k] = 1.0 - std::exp(-s[k] / tau);
-    const double q = std::max(0.0, (s[k] - s_ci) / (1.0 - s_ci));
-    B[2][k] = q * q;
+    b.B[0][k] = b.s[k];
+    b.B[1][k] = 1.0 - std::exp(-b.s[k] / tau);
+    const double q = std::max(0.0, (b.s[k] - b.s_ci) / (1.0 - b.s_ci));
+    b.B[2][k] = q * q;
   }
-  struct Terms {
-    double c[3] = {0, 0, 0};
-    double term[3] = {0, 0, 0};  // partial R^2 x share
-  };
-  auto decompose = [&](const std::vector<double>& y) {
-    Terms t;
-    std::vector<double> c;
-    const double floor = 1e-12 * static_cast<double>(n);
-    const double sse = lsq(B, y, &c);
-    double energy[3], total = 0;
-    for (int j = 0; j < 3; ++j) {
-      t.c[j] = c[j];
-      energy[j] = 0;
-      for (std::size_t k = 0; k < n; ++k) energy[j] += c[j] * B[j][k] * c[j] * B[j][k];
-      total += energy[j];
-    }
-    for (int j = 0; j < 3; ++j) {
-      std::vector<std::vector<double>> others;
-      for (int i = 0; i < 3; ++i)
-        if (i != j) others.push_back(B[i]);
-      const double sse_wo = lsq(others, y, nullptr);
-      const double partial = clamp01((sse_wo - sse) / (sse_wo + floor));
-      t.term[j] = total > floor ? partial * energy[j] / total : 0.0;
-    }
-    return t;
-  };
-  const Terms A = decompose(ra);
-  const Terms Lt = e.has_lateral ? decompose(rl) : Terms{};
-  d.axial_L = A.c[0], d.axial_H = A.c[1], d.axial_Q = A.c[2];
-  d.lateral_L = Lt.c[0], d.lateral_H = Lt.c[1], d.lateral_Q = Lt.c[2];
+  return b;
+}
 
+/// A residual part fitted with the basis: each shape's coefficient and its term (partial R^2 times
+/// its share of the fitted energy).
+struct Terms {
+  double c[3] = {0, 0, 0};
+  double term[3] = {0, 0, 0};
+};
+
+Terms decompose(const ResidualBasis& b, const std::vector<double>& y) {
+  Terms t;
+  std::vector<double> c;
+  const double floor = 1e-12 * static_cast<double>(b.n);
+  const double sse = lsq(b.B, y, &c);
+  double energy[3], total = 0;
+  for (int j = 0; j < 3; ++j) {
+    t.c[j] = c[j];
+    energy[j] = 0;
+    for (std::size_t k = 0; k < b.n; ++k) energy[j] += c[j] * b.B[j][k] * c[j] * b.B[j][k];
+    total += energy[j];
+  }
+  for (int j = 0; j < 3; ++j) {
+    std::vector<std::vector<double>> others;
+    for (int i = 0; i < 3; ++i)
+      if (i != j) others.push_back(b.B[i]);
+    const double sse_wo = lsq(others, y, nullptr);
+    const double partial = clamp01((sse_wo - sse) / (sse_wo + floor));
+    t.term[j] = total > floor ? partial * energy[j] / total : 0.0;
+  }
+  return t;
+}
+
+std::string pct(double x) { return significant(100.0 * x, 3) + " %"; }
+
+/// Each candidate effect scored by how well its signature fits the residual (unsorted).
+std::vector<Candidate> score_candidates(const MartinRegions& R, const CurveError& e, const ResidualBasis& b,
+                                        const Terms& A, const Terms& Lt) {
+  const double peak = e.measured_peak, s_ci = b.s_ci;
   const double a2 = e.axial_rms_pct * e.axial_rms_pct;
   const double l2 = e.has_lateral ? e.lateral_rms_pct * e.lateral_rms_pct : 0.0;
   const double wa = a2 + l2 > 0 ? a2 / (a2 + l2) : 1.0, wl = 1.0 - wa;
   const double pre = std::min(1.0, e.error_pct / 2.0);
   const double concavity = R.max_modulus > 0 ? clamp01((1.0 - R.initial_modulus / R.max_modulus) / 0.5) : 0.0;
   const double pk_neg = clamp01(-e.peak_error_pct / 10.0), pk_pos = clamp01(e.peak_error_pct / 10.0);
-  auto pct = [](double x) { return significant(100.0 * x, 3) + " %"; };
-
   std::vector<Candidate> c;
   {
     const double sc = A.term[1] * (A.c[1] < 0 ? 1.0 : 0.0) * (0.5 + 0.5 * concavity) * wa * pre;
@@ -470,43 +481,18 @@ ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R
                      " % against a pre-peak strain error of " + significant(e.error_pct, 3) +
                      " % (higher peak, elastic part unchanged counts)"});
   }
-  if (d.significant) {
-    c.push_back({"none", 0.0,
-                 "the residual is significant (error " + significant(e.error_pct, 3) +
-                     " % > 1 % or |peak error| " + significant(std::abs(e.peak_error_pct), 3) + " % > 2 %)"});
-  } else {
-    for (auto& x : c) x.score *= 0.5 * sig_ratio;
-    c.push_back({"none", 1.0,
-                 "no significant residual (error " + significant(e.error_pct, 3) +
-                     " % <= 1 %, |peak error| " + significant(std::abs(e.peak_error_pct), 3) + " % <= 2 %)"});
-  }
-  std::stable_sort(c.begin(), c.end(),
-                   [](const Candidate& x, const Candidate& y) { return x.score > y.score; });
-  d.ranking = c;
+  return c;
+}
 
-  // Component and region: the component with the larger RMS; the region where it changes most
-  // (total variation of the residual from 0 at zero stress, each interval in the region of its
-  // midpoint stress, by the measured curve's Martin boundaries).
-  if (!d.significant) {
-    d.component = "none";
-    d.region = "none";
-    d.shape = "no significant residual: error " + significant(e.error_pct, 3) + " %, peak error " +
-              significant(e.peak_error_pct, 3) + " %";
-    return d;
-  }
-  if (e.error_pct <= 1.0) {
-    d.component = "peak strength";
-    d.region = "peak strength";
-    d.shape = "the pre-peak strains match (error " + significant(e.error_pct, 3) +
-              " %); the peak is off by " + significant(e.peak_error_pct, 3) + " %";
-    return d;
-  }
-  const bool lateral_main = e.has_lateral && e.lateral_rms_pct > e.axial_rms_pct;
-  const double ratio = lateral_main ? e.axial_rms_pct / e.lateral_rms_pct
-                                    : (e.axial_rms_pct > 0 ? e.lateral_rms_pct / e.axial_rms_pct : 0);
-  d.component = lateral_main ? "lateral" : "axial";
-  if (e.has_lateral && ratio > 0.8) d.component = "axial and lateral";
-  const std::vector<double>& r = lateral_main ? rl : ra;
+/// The region where the main component's residual changes most (total variation from 0 at zero
+/// stress, each interval in the region of its midpoint stress, by the measured curve's Martin
+/// boundaries); `lateral_main` says which component that is.
+std::string residual_region(const MartinRegions& R, const CurveError& e, const ResidualBasis& b,
+                            bool lateral_main) {
+  const double peak = e.measured_peak, s_cc = b.s_cc;
+  const std::vector<double>& r = lateral_main ? b.rl : b.ra;
+  const std::vector<double>& s = b.s;
+  const std::size_t n = b.n;
   const bool has_ci = std::isfinite(R.crack_initiation_stress);
   const char* names[4] = {"closure", "linear elastic", has_ci ? "stable crack growth" : "crack growth",
                           "unstable crack growth"};
@@ -523,9 +509,17 @@ ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R
     prev_r = r[k];
   }
   const int reg = static_cast<int>(std::max_element(tv, tv + 4) - tv);
-  d.region = names[reg];
+  return names[reg];
+}
 
-  // Shape: the dominant term of the main component, in words, and the residual at three levels.
+/// The dominant term of the main component, in words, and the residual at three levels.
+std::string residual_shape(const MartinRegions& R, const CurveError& e, const ResidualBasis& b,
+                           const Terms& A, const Terms& Lt, bool lateral_main) {
+  const double peak = e.measured_peak, s_ci = b.s_ci;
+  const std::vector<double>& r = lateral_main ? b.rl : b.ra;
+  const std::vector<double>& s = b.s;
+  const std::size_t n = b.n;
+  const auto& B = b.B;
   const Terms& T = lateral_main ? Lt : A;
   int dom = 0;
   double best = -1;
@@ -568,7 +562,67 @@ ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R
   if (e.has_post_peak)
     o << "; post-peak stress misfit " << significant(e.post_peak_rms_pct, 3) << " % of peak";
   o << ".";
-  d.shape = o.str();
+  return o.str();
+}
+
+}  // namespace
+
+ResidualDiagnosis diagnose(const MeasuredCurve& measured, const MartinRegions& R, const CurveError& e) {
+  ResidualDiagnosis d;
+  const double peak = e.measured_peak, ep = e.measured_peak_strain;
+  const double sig_ratio = std::max(e.error_pct / 1.0, std::abs(e.peak_error_pct) / 2.0);
+  d.significant = sig_ratio > 1.0;
+  const std::size_t n = e.levels.size();
+  if (n < 3 || peak <= 0 || ep == 0) {
+    d.region = "none";
+    d.component = "none";
+    d.shape = "too few stress levels to judge the residual";
+    d.ranking.push_back({"none", 1.0, "no residual could be formed"});
+    return d;
+  }
+  const ResidualBasis b = residual_basis(R, e);
+  const Terms A = decompose(b, b.ra);
+  const Terms Lt = e.has_lateral ? decompose(b, b.rl) : Terms{};
+  d.axial_L = A.c[0], d.axial_H = A.c[1], d.axial_Q = A.c[2];
+  d.lateral_L = Lt.c[0], d.lateral_H = Lt.c[1], d.lateral_Q = Lt.c[2];
+
+  std::vector<Candidate> c = score_candidates(R, e, b, A, Lt);
+  if (d.significant) {
+    c.push_back({"none", 0.0,
+                 "the residual is significant (error " + significant(e.error_pct, 3) +
+                     " % > 1 % or |peak error| " + significant(std::abs(e.peak_error_pct), 3) + " % > 2 %)"});
+  } else {
+    for (auto& x : c) x.score *= 0.5 * sig_ratio;
+    c.push_back({"none", 1.0,
+                 "no significant residual (error " + significant(e.error_pct, 3) +
+                     " % <= 1 %, |peak error| " + significant(std::abs(e.peak_error_pct), 3) + " % <= 2 %)"});
+  }
+  std::stable_sort(c.begin(), c.end(),
+                   [](const Candidate& x, const Candidate& y) { return x.score > y.score; });
+  d.ranking = c;
+
+  // Component and region: the component with the larger RMS, and where it changes most.
+  if (!d.significant) {
+    d.component = "none";
+    d.region = "none";
+    d.shape = "no significant residual: error " + significant(e.error_pct, 3) + " %, peak error " +
+              significant(e.peak_error_pct, 3) + " %";
+    return d;
+  }
+  if (e.error_pct <= 1.0) {
+    d.component = "peak strength";
+    d.region = "peak strength";
+    d.shape = "the pre-peak strains match (error " + significant(e.error_pct, 3) +
+              " %); the peak is off by " + significant(e.peak_error_pct, 3) + " %";
+    return d;
+  }
+  const bool lateral_main = e.has_lateral && e.lateral_rms_pct > e.axial_rms_pct;
+  const double ratio = lateral_main ? e.axial_rms_pct / e.lateral_rms_pct
+                                    : (e.axial_rms_pct > 0 ? e.lateral_rms_pct / e.axial_rms_pct : 0);
+  d.component = lateral_main ? "lateral" : "axial";
+  if (e.has_lateral && ratio > 0.8) d.component = "axial and lateral";
+  d.region = residual_region(R, e, b, lateral_main);
+  d.shape = residual_shape(R, e, b, A, Lt, lateral_main);
   (void)measured;
   return d;
 }
