@@ -59,6 +59,99 @@ double lsq(const std::vector<std::vector<double>>& cols, const std::vector<doubl
 // Martin's regions
 // ---------------------------------------------------------------------------------------------
 
+namespace {
+
+/// A loading branch resampled at N stress levels from `lo` to the peak: axial, lateral and
+/// volumetric strain at each, the window of levels within +-h of it, and the tangent modulus by a
+/// local least-squares line over that window.
+struct Resampled {
+  static constexpr std::size_t N = 200;
+  double h = 0.0, eps = 0.0;
+  std::vector<double> sig, ea, el, ev, Et;
+  std::vector<std::size_t> wlo, whi;
+};
+
+Resampled resample(const MeasuredCurve& b, double lo, double peak) {
+  Resampled r;
+  constexpr std::size_t N = Resampled::N;
+  const double h = r.h = 0.05 * peak;
+  r.sig.resize(N);
+  r.ea.resize(N);
+  r.el.resize(N);
+  r.ev.resize(N);
+  for (std::size_t j = 0; j < N; ++j) {
+    r.sig[j] = lo + (peak - lo) * static_cast<double>(j) / static_cast<double>(N - 1);
+    r.ea[j] = interpolate(b.stress_Pa, b.axial_strain, r.sig[j]);
+    r.el[j] = interpolate(b.stress_Pa, b.lateral_strain, r.sig[j]);
+    r.ev[j] = r.ea[j] + 2.0 * r.el[j];
+  }
+  const double eps = r.eps = 1e-9 * peak;
+  r.wlo.resize(N);
+  r.whi.resize(N);
+  for (std::size_t j = 0; j < N; ++j) {
+    std::size_t a = j, c = j;
+    while (a > 0 && r.sig[a - 1] >= r.sig[j] - h - eps) --a;
+    while (c + 1 < N && r.sig[c + 1] <= r.sig[j] + h + eps) ++c;
+    r.wlo[j] = a;
+    r.whi[j] = c;
+  }
+  r.Et.assign(N, 0.0);
+  for (std::size_t j = 0; j < N; ++j) {
+    const double C = fit_line(r.sig, r.ea, r.wlo[j], r.whi[j]).slope;
+    r.Et[j] = C > 0 ? 1.0 / C : 0.0;  // a negative compliance (noise) counts as no stiffness
+  }
+  return r;
+}
+
+/// The level of the smoothed volumetric strain's maximum (the last level when it does not reverse
+/// before the peak; `reversal` says which).
+std::size_t volumetric_maximum(const Resampled& r, bool& reversal) {
+  constexpr std::size_t N = Resampled::N;
+  const std::vector<double>& ev = r.ev;
+  const std::vector<std::size_t>&wlo = r.wlo, &whi = r.whi;
+  std::vector<double> evs(N);
+  for (std::size_t j = 0; j < N; ++j) {
+    double s = 0;
+    for (std::size_t k = wlo[j]; k <= whi[j]; ++k) s += ev[k];
+    evs[j] = s / static_cast<double>(whi[j] - wlo[j] + 1);
+  }
+  std::size_t jcd = 0;
+  for (std::size_t j = 1; j < N; ++j)
+    if (evs[j] > evs[jcd]) jcd = j;
+  reversal = jcd + 1 < N && evs[N - 1] < evs[jcd];
+  if (!reversal) jcd = N - 1;
+  return jcd;
+}
+
+/// The hinge of cv = c0 + c2 s + c1 max(0, s - s_b)^p (s = sigma / peak, p in {1, 2}, c1 < 0:
+/// dilatant) with the least squares over levels [jf, jcd]; jcd when there is none.
+std::size_t dilatant_hinge(const std::vector<double>& cv, const std::vector<double>& sig, std::size_t jf,
+                           std::size_t jcd, double peak) {
+  double best = -1.0;
+  std::size_t best_j = jcd;
+  if (jcd > jf + 3) {
+    std::vector<double> y(cv.begin() + static_cast<std::ptrdiff_t>(jf),
+                          cv.begin() + static_cast<std::ptrdiff_t>(jcd) + 1);
+    std::vector<std::vector<double>> cols(3, std::vector<double>(y.size()));
+    for (std::size_t j = jf; j <= jcd; ++j) {
+      cols[0][j - jf] = 1.0;
+      cols[1][j - jf] = sig[j] / peak;
+    }
+    for (std::size_t hb = jf + 1; hb + 1 < jcd; ++hb)
+      for (int p = 1; p <= 2; ++p) {
+        for (std::size_t j = jf; j <= jcd; ++j)
+          cols[2][j - jf] = std::pow(std::max(0.0, (sig[j] - sig[hb]) / peak), p);
+        std::vector<double> coef;
+        const double sse = lsq(cols, y, &coef);
+        if (!(coef[2] < 0)) continue;
+        if (best < 0 || sse < best) best = sse, best_j = hb;
+      }
+  }
+  return best_j;
+}
+
+}  // namespace
+
 MartinRegions martin_regions(const MeasuredCurve& curve) {
   MartinRegions R;
   R.has_lateral = curve.has_lateral;
@@ -81,29 +174,10 @@ MartinRegions martin_regions(const MeasuredCurve& curve) {
   }
 
   // 1. Resample at N stress levels; tangent compliance by a local least-squares line (+-h).
-  const std::size_t N = 200;
-  const double h = 0.05 * peak;
-  std::vector<double> sig(N), ea(N), el(N), ev(N);
-  for (std::size_t j = 0; j < N; ++j) {
-    sig[j] = lo + (peak - lo) * static_cast<double>(j) / static_cast<double>(N - 1);
-    ea[j] = interpolate(b.stress_Pa, b.axial_strain, sig[j]);
-    el[j] = interpolate(b.stress_Pa, b.lateral_strain, sig[j]);
-    ev[j] = ea[j] + 2.0 * el[j];
-  }
-  const double eps = 1e-9 * peak;
-  std::vector<std::size_t> wlo(N), whi(N);
-  for (std::size_t j = 0; j < N; ++j) {
-    std::size_t a = j, c = j;
-    while (a > 0 && sig[a - 1] >= sig[j] - h - eps) --a;
-    while (c + 1 < N && sig[c + 1] <= sig[j] + h + eps) ++c;
-    wlo[j] = a;
-    whi[j] = c;
-  }
-  std::vector<double> Et(N, 0.0);
-  for (std::size_t j = 0; j < N; ++j) {
-    const double C = fit_line(sig, ea, wlo[j], whi[j]).slope;
-    Et[j] = C > 0 ? 1.0 / C : 0.0;  // a negative compliance (noise) counts as no stiffness
-  }
+  const Resampled rs = resample(b, lo, peak);
+  constexpr std::size_t N = Resampled::N;
+  const double h = rs.h, eps = rs.eps;
+  const std::vector<double>&sig = rs.sig, &ea = rs.ea, &el = rs.el, &ev = rs.ev, &Et = rs.Et;
   // 2. Closure end and axial-linear region.
   double Emax = 0.0;
   std::size_t jmax = 0;
@@ -163,17 +237,7 @@ MartinRegions martin_regions(const MeasuredCurve& curve) {
     return R;
   }
   // 4. Crack damage: maximum of the smoothed volumetric strain.
-  std::vector<double> evs(N);
-  for (std::size_t j = 0; j < N; ++j) {
-    double s = 0;
-    for (std::size_t k = wlo[j]; k <= whi[j]; ++k) s += ev[k];
-    evs[j] = s / static_cast<double>(whi[j] - wlo[j] + 1);
-  }
-  std::size_t jcd = 0;
-  for (std::size_t j = 1; j < N; ++j)
-    if (evs[j] > evs[jcd]) jcd = j;
-  R.volumetric_reversal = jcd + 1 < N && evs[N - 1] < evs[jcd];
-  if (!R.volumetric_reversal) jcd = N - 1;
+  std::size_t jcd = volumetric_maximum(rs, R.volumetric_reversal);
   R.crack_damage_stress = sig[jcd];
   R.crack_damage_strain = ea[jcd];
   R.notes.push_back(R.volumetric_reversal
@@ -192,26 +256,7 @@ MartinRegions martin_regions(const MeasuredCurve& curve) {
     // least squares over [closure, crack damage]. The free slope c2 absorbs a small error of
     // E and nu (and the tail of closure), so the hinge marks the departure from linearity of the
     // crack volumetric strain; the hinge s_b with the smallest residual is crack initiation.
-    double best = -1.0;
-    std::size_t best_j = jcd;
-    if (jcd > jf + 3) {
-      std::vector<double> y(cv.begin() + static_cast<std::ptrdiff_t>(jf),
-                            cv.begin() + static_cast<std::ptrdiff_t>(jcd) + 1);
-      std::vector<std::vector<double>> cols(3, std::vector<double>(y.size()));
-      for (std::size_t j = jf; j <= jcd; ++j) {
-        cols[0][j - jf] = 1.0;
-        cols[1][j - jf] = sig[j] / peak;
-      }
-      for (std::size_t hb = jf + 1; hb + 1 < jcd; ++hb)
-        for (int p = 1; p <= 2; ++p) {
-          for (std::size_t j = jf; j <= jcd; ++j)
-            cols[2][j - jf] = std::pow(std::max(0.0, (sig[j] - sig[hb]) / peak), p);
-          std::vector<double> coef;
-          const double sse = lsq(cols, y, &coef);
-          if (!(coef[2] < 0)) continue;
-          if (best < 0 || sse < best) best = sse, best_j = hb;
-        }
-    }
+    const std::size_t best_j = dilatant_hinge(cv, sig, jf, jcd, peak);
     jci = best_j;
     // Refit E and nu below crack initiation when it lies inside the window.
     if (jci < jt && jci >= jf + 2 && sig[jci] - sig[jf] >= 0.05 * peak) {
