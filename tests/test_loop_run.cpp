@@ -152,19 +152,25 @@ TEST(Loop, RefusesBadInputNamingFileAndLine) {
 namespace bpm2d {
 namespace {
 
-TEST(LoopResume, AStoppedLoopGoesOnFromItsKeptRunsToTheSameReport) {
-  const Synthetic syn("resume", "open_fraction = 0.15\naperture_max_um = 1.0\n");
+/// A loop of one evaluation per step on an 8 x 16 mm specimen, quiet, into temp_dir()/out.
+LoopOptions tiny_loop(const Synthetic& syn, const std::string& out, int max_runs) {
   LoopOptions opt;
   opt.data = syn.data;
   opt.scenario = syn.base.string();
-  opt.out_dir = temp_dir() / "out_resume";
+  opt.out_dir = temp_dir() / out;
   opt.seeds = 2;
-  opt.max_runs = 12;
+  opt.max_runs = max_runs;
   opt.fit_iterations = 1;
   opt.before_iterations = 1;
   opt.width_mm = 8;
   opt.height_mm = 16;
   opt.progress = false;
+  return opt;
+}
+
+TEST(LoopResume, AStoppedLoopGoesOnFromItsKeptRunsToTheSameReport) {
+  const Synthetic syn("resume", "open_fraction = 0.15\naperture_max_um = 1.0\n");
+  LoopOptions opt = tiny_loop(syn, "out_resume", 12);
   nlohmann::json first = run_loop(opt);
   // The loop's runs and its calibration's.
   const auto kept_files = [&] {
@@ -205,17 +211,7 @@ TEST(LoopResume, AStoppedLoopGoesOnFromItsKeptRunsToTheSameReport) {
 
 TEST(LoopReplot, RedrawsTheFigureFromTheFolderAndRefusesWhatIsMissing) {
   const Synthetic syn("replot", "open_fraction = 0.15\naperture_max_um = 1.0\n");
-  LoopOptions opt;
-  opt.data = syn.data;
-  opt.scenario = syn.base.string();
-  opt.out_dir = temp_dir() / "out_replot";
-  opt.seeds = 2;
-  opt.max_runs = 8;
-  opt.fit_iterations = 1;
-  opt.before_iterations = 1;
-  opt.width_mm = 8;
-  opt.height_mm = 16;
-  opt.progress = false;
+  const LoopOptions opt = tiny_loop(syn, "out_replot", 8);
   run_loop(opt);
   const fs::path png = opt.out_dir / "loop.png";
   ASSERT_TRUE(fs::exists(png)) << "the loop drew no figure";
