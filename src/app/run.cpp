@@ -20,24 +20,6 @@
 
 namespace bpm2d {
 
-Scenario builtin_scenario(const std::string& name) {
-  std::string names;
-  for (const auto& [n, text] : embedded_scenarios()) {
-    if (n == name) return load_scenario_string(std::string(text), "<builtin:" + name + ">");
-    names += (names.empty() ? "" : ", ") + std::string(n);
-  }
-  throw ScenarioError("no built-in scenario '" + name + "' (built-in: " + names + ")");
-}
-
-Scenario resolve_scenario(const std::string& arg) {
-  // With no scenario: the calibrated DanBa schist, sample 1 (the paper's own model).
-  if (arg.empty()) return builtin_scenario("danba_calibrated_sample1_ucs");
-  if (std::filesystem::exists(arg)) return load_scenario_file(arg);
-  if (arg.find('/') == std::string::npos && arg.find(".toml") == std::string::npos)
-    return builtin_scenario(arg);
-  throw ScenarioError("cannot open scenario file '" + arg + "'");
-}
-
 namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -99,75 +81,6 @@ bool same_series(const std::vector<Sample>& a, const std::vector<Sample>& b) {
 namespace {
 RunReport run_scenario_checked(const Scenario& s, const RunOptions& opt);
 }  // namespace
-
-void write_run_files(const std::filesystem::path& dir, const World& world, const Scenario& s,
-                     const nlohmann::json& summary, const PlatenTestResult& test) {
-  std::filesystem::create_directories(dir);
-  write_file_atomic(dir / "series.csv", series_csv(test));
-  write_file_atomic(dir / "cracks.csv", cracks_csv(world, test));
-  write_file_atomic(dir / "scenario.toml", scenario_to_toml(s));
-  // summary.json holds only what the scenario and seed determine (it is compared bit for bit);
-  // wall-clock times go to timing.json.
-  write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
-}
-
-namespace {
-// The result files of a run under fixed names (the timeline's captures are listed in outputs.txt).
-constexpr const char* kRunFiles[] = {"series.csv",  "cracks.csv",       "scenario.toml",   "summary.json",
-                                     "timing.json", "curves.png",       "crack_kinds.csv", "crack_kinds.png",
-                                     "live.png",    "checkpoint.bpm2d", "outputs.txt"};
-
-/// A name a run's writers leave behind when they are killed mid-write: "x.tmp" or "x.tmp.<pid>".
-bool is_temporary_name(const std::string& name) {
-  const auto at = name.rfind(".tmp");
-  if (at == std::string::npos || at == 0) return false;
-  const std::string rest = name.substr(at + 4);
-  if (rest.empty()) return true;
-  return rest[0] == '.' && rest.size() > 1 && rest.find_first_not_of("0123456789", 1) == std::string::npos;
-}
-}  // namespace
-
-void prepare_run_folder(const std::filesystem::path& dir, const std::string& started) {
-  namespace fs = std::filesystem;
-  fs::create_directories(dir);
-  std::vector<fs::path> old;
-  for (const char* f : kRunFiles) old.push_back(dir / f);
-  // The previous run's captures, as it listed them; only plain relative paths inside the folder.
-  if (std::ifstream list(dir / "outputs.txt"); list) {
-    for (std::string line; std::getline(list, line);) {
-      const fs::path rel(line);
-      if (line.empty() || rel.is_absolute() || line.find("..") != std::string::npos) continue;
-      old.push_back(dir / rel);
-    }
-  }
-  for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.is_regular_file() && is_temporary_name(entry.path().filename().string()))
-      old.push_back(entry.path());
-  std::error_code ec;
-  for (const auto& f : old) {
-    fs::remove(f, ec);
-    if (ec)
-      throw std::runtime_error("cannot remove the previous run's '" + f.string() + "': " + ec.message());
-  }
-  write_file_atomic(dir / "PARTIAL", started);
-}
-
-void finish_run_folder(const std::filesystem::path& dir, const std::vector<std::string>& written,
-                       const std::string& partial_note) {
-  std::string list;
-  for (const auto& f : written) list += f + "\n";
-  write_file_atomic(dir / "outputs.txt", list);
-  if (partial_note.empty())
-    std::filesystem::remove(dir / "PARTIAL");
-  else
-    write_file_atomic(dir / "PARTIAL", partial_note);
-}
-
-std::filesystem::path run_folder(const Scenario& s, const RunOptions& opt) {
-  return !opt.out_dir.empty()    ? opt.out_dir
-         : !s.output.dir.empty() ? std::filesystem::path(s.output.dir)
-                                 : std::filesystem::path("captures") / s.name;
-}
 
 RunReport run_scenario(const Scenario& s, const RunOptions& opt) {
   try {
@@ -525,7 +438,7 @@ void write_run_outcome(const Scenario& s, const RunOptions& opt, const World& wo
   if (opt.figures && record.figures) draw_run_figures(s, rep);
   if (complete) std::filesystem::remove(checkpoint_path(rep.out_dir));  // nothing is left to resume
   std::vector<std::string> written;
-  for (const char* f : kRunFiles)
+  for (const char* f : run_file_names())
     if (std::filesystem::exists(rep.out_dir / f) || std::string(f) == "outputs.txt") written.emplace_back(f);
   written.insert(written.end(), earlier_files.begin(), earlier_files.end());
   for (const std::string& f : rep.captures)
@@ -662,9 +575,7 @@ RunReport resume_run(const std::filesystem::path& dir, const RunOptions& opt, in
   }
   PlatenTestState st = deserialize_platen_test(c.test);
   // What a writer killed mid-write left behind; the finished files of the first part stay.
-  for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.is_regular_file() && is_temporary_name(entry.path().filename().string()))
-      fs::remove(entry.path());
+  remove_temporary_files(dir);
   RunReport rep;
   rep.out_dir = dir;
   rep.genesis = record.genesis;

@@ -6,6 +6,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -16,11 +17,6 @@
 #include "lab/platen_test.h"
 
 namespace bpm2d {
-
-/// The scenarios compiled into the binary (assets/scenarios/*.toml), by file stem.
-const std::vector<std::pair<std::string_view, std::string_view>>& embedded_scenarios();
-/// A built-in scenario by name; throws ScenarioError listing the names when there is none.
-Scenario builtin_scenario(const std::string& name);
 
 struct RunOptions {
   std::filesystem::path out_dir;  ///< empty: scenario's output.dir, else captures/<name>
@@ -68,12 +64,15 @@ struct RunReport {
 /// need `bpm2d live`; retrospective triggers need `bpm2d run` (two passes).
 void check_timeline_for_mode(const Scenario& s, bool live);
 
-/// A path to a scenario file, or the name of a built-in one (empty: danba_calibrated_sample1_ucs).
-Scenario resolve_scenario(const std::string& arg);
-
 /// The folder a run writes into: RunOptions::out_dir, else the scenario's output.dir, else
 /// captures/<name>.
 std::filesystem::path run_folder(const Scenario& s, const RunOptions& opt);
+
+/// A run's result files under fixed names (the timeline's captures are listed in outputs.txt).
+std::span<const char* const> run_file_names();
+
+/// Removes what a writer killed mid-write left in `dir`: "x.tmp" or "x.tmp.<pid>".
+void remove_temporary_files(const std::filesystem::path& dir);
 
 /// Makes `dir` ready for a new run (run_scenario calls it at the test's first sample, before any
 /// new file): removes the previous run's result files (the fixed names,

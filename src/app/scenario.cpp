@@ -227,4 +227,22 @@ Scenario load_scenario_file(const std::filesystem::path& file) {
   return s;
 }
 
+Scenario builtin_scenario(const std::string& name) {
+  std::string names;
+  for (const auto& [n, text] : embedded_scenarios()) {
+    if (n == name) return load_scenario_string(std::string(text), "<builtin:" + name + ">");
+    names += (names.empty() ? "" : ", ") + std::string(n);
+  }
+  throw ScenarioError("no built-in scenario '" + name + "' (built-in: " + names + ")");
+}
+
+Scenario resolve_scenario(const std::string& arg) {
+  // With no scenario: the calibrated DanBa schist, sample 1 (the paper's own model).
+  if (arg.empty()) return builtin_scenario("danba_calibrated_sample1_ucs");
+  if (std::filesystem::exists(arg)) return load_scenario_file(arg);
+  if (arg.find('/') == std::string::npos && arg.find(".toml") == std::string::npos)
+    return builtin_scenario(arg);
+  throw ScenarioError("cannot open scenario file '" + arg + "'");
+}
+
 }  // namespace bpm2d

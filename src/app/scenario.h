@@ -7,6 +7,8 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "app/timeline.h"
@@ -52,5 +54,13 @@ Scenario checked_scenario(ScenarioKeysRead r, const std::string& source_name);
 Scenario with_overrides(const Scenario& base, const std::vector<std::pair<std::string, double>>& set,
                         const std::string& source_name);
 Scenario load_scenario_string(const std::string& text, const std::string& source_name);
+
+/// The scenarios compiled into the binary (assets/scenarios/*.toml), by file stem.
+const std::vector<std::pair<std::string_view, std::string_view>>& embedded_scenarios();
+/// A built-in scenario by name; throws ScenarioError listing the names when there is none.
+Scenario builtin_scenario(const std::string& name);
+
+/// A path to a scenario file, or the name of a built-in one (empty: danba_calibrated_sample1_ucs).
+Scenario resolve_scenario(const std::string& arg);
 
 }  // namespace bpm2d
