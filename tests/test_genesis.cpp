@@ -74,11 +74,20 @@ TEST(Genesis, BondsBrokenInTheFinalRelaxationAreCountedNotLogged) {
   MaterialSettings m;
   m.pb_tensile = {2e4, 0.0};
   m.pb_shear = {2e4, 0.0};
-  const GenesisReport rep = generate_specimen(w, small_box(), m, st, WallSettings{}, 3);
+  SpecimenSettings g = small_box();
+  g.remove_loose_grains = false;  // every particle kept, so every broken bond stays to be counted
+  const GenesisReport rep = generate_specimen(w, g, m, st, WallSettings{}, 3);
   EXPECT_GT(rep.relaxation_breaks, 0u);
   EXPECT_EQ(rep.bonds, w.intact_bond_count());
   EXPECT_EQ(rep.bonds + rep.relaxation_breaks, w.bond_count());  // each break is one bond
   EXPECT_TRUE(w.cracks.empty());                                 // the test's log starts empty
+  // With the loose grains removed (the default) the breaks are still counted, though the grains
+  // that lost every bond take their broken bonds with them.
+  World wr;
+  const GenesisReport removed = generate_specimen(wr, small_box(), m, st, WallSettings{}, 3);
+  EXPECT_GT(removed.loose_removed, 0u);
+  EXPECT_EQ(removed.relaxation_breaks, rep.relaxation_breaks);
+  EXPECT_TRUE(wr.cracks.empty());
   // Strong bonds: none.
   World w2;
   EXPECT_EQ(generate_specimen(w2, small_box(), MaterialSettings{}, st, WallSettings{}, 3).relaxation_breaks,

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "app/calibrate.h"
+#include "app/loop.h"
 #include "app/output.h"
 #include "app/plot.h"
 #include "app/run.h"
@@ -410,4 +411,27 @@ TEST(Calibration, FileErrorsNameFileLineKey) {
 }
 
 }  // namespace
+// Every study, calibration and targets file in assets/ reads: its keys, metrics and base scenario
+// are checked as `bpm2d study`, `calibrate` and `loop` check them, before anything runs.
+TEST(AssetFiles, EveryStudyCalibrationAndTargetsFileReads) {
+  const std::filesystem::path assets = std::filesystem::path(BPM2D_SOURCE_DIR) / "assets";
+  std::size_t studies = 0, calibrations = 0, targets = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(assets / "studies")) {
+    if (e.path().extension() != ".toml") continue;
+    EXPECT_NO_THROW(load_study(e.path())) << e.path();
+    ++studies;
+  }
+  for (const auto& e : std::filesystem::directory_iterator(assets / "calibration")) {
+    EXPECT_NO_THROW(load_calibration(e.path())) << e.path();
+    ++calibrations;
+  }
+  for (const auto& e : std::filesystem::directory_iterator(assets / "targets")) {
+    EXPECT_NO_THROW(read_key_targets(e.path())) << e.path();
+    ++targets;
+  }
+  EXPECT_GE(studies, 30u);
+  EXPECT_GE(calibrations, 2u);
+  EXPECT_GE(targets, 2u);
+}
+
 }  // namespace bpm2d

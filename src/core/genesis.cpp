@@ -256,6 +256,89 @@ GenesisReport generate_specimen(World& world, const SpecimenSettings& g, const M
 }
 
 namespace {
+/// Stage 1: the walls of the box, and radii uniform in [Rmin, Rmax] scaled so the solid area is
+/// exactly (1 - n) of the box, placed at half size without overlap; frictionless for the expansion.
+void place_packing(World& world, const SpecimenSettings& g, const PairRules& rules,
+                   const SolverSettings& step, const WallSettings& wall, std::uint64_t seed, const Box& box,
+                   const std::function<void(std::string_view, double)>& report_progress) {
+  const MaterialSettings& material = rules.materials[0];
+  world.rules = rules;
+  world.set_step_settings(step);
+  // Genesis packs and relaxes with the bodies' true inertia: the specimen is the same with and
+  // without per-body density scaling, which applies from the test's World::update_dt on.
+  world.set_body_scaling(false);
+  world.set_wall_settings(wall);
+  const double kw = wall_kn(wall, material);
+  world.add_wall({Vec2(0, 0), Vec2(0, 1), Vec2(0, 0), kw});       // 0 bottom
+  world.add_wall({Vec2(0, box.h), Vec2(0, -1), Vec2(0, 0), kw});  // 1 top
+  world.add_wall({Vec2(0, 0), Vec2(1, 0), Vec2(0, 0), kw});       // 2 left
+  world.add_wall({Vec2(box.w, 0), Vec2(-1, 0), Vec2(0, 0), kw});  // 3 right
+
+  // 1. Radii uniform in [Rmin, Rmax], scaled so the solid area is exactly (1 - n) of the box.
+  Random rng(seed);
+  const std::size_t n = estimate_particle_count(g);
+  std::vector<double> radii(n);
+  double area = 0.0;
+  for (auto& r : radii) {
+    r = rng.uniform(g.rmin, g.rmin * g.rmax_over_rmin);
+    area += kPi * r * r;
+  }
+  const double fit = std::sqrt((1.0 - g.porosity) * box.w * box.h / area);
+  for (auto& r : radii) r *= fit;
+  report_progress("placing particles", 0.0);
+  place_particles(world, radii, box, 0.5, rng);
+  world.sort_spatially();
+  // 2. (below) frictionless, so the packing gets dense and isotropic.
+  world.set_friction_override(0.0);
+}
+
+/// Stage 4: floaters re-seated, then the packing's wall stress, floater count and porosity.
+void eliminate_floaters_and_measure(World& world, const SpecimenSettings& g, GenesisReport& rep,
+                                    const std::function<void(std::string_view, double)>& report_progress) {
+  // 4. Floater elimination. No cycling afterwards: at the installed stress the packing is so lightly
+  // loaded that any settling makes new floaters, and the re-seated disks carry almost no force.
+  for (int pass = 0; pass < 3; ++pass) {
+    world.rebuild_neighbours();
+    if (eliminate_floaters(world, g.min_contacts, 3.0 * world.rmax()) == 0) break;
+    report_progress("floater elimination", 0.7 + 0.03 * pass);
+  }
+  world.rebuild_neighbours();
+  world.run(1);  // wall forces of the final packing
+  rep.isotropic_stress = wall_stress(world, box_now(world));
+  {
+    const auto counts = world.contact_counts();
+    rep.floaters = static_cast<std::size_t>(
+        std::count_if(counts.begin(), counts.end(), [&](int c) { return c < g.min_contacts; }));
+  }
+  double solid = 0.0;
+  for (double r : world.p.r) solid += kPi * r * r;
+  const Box final_box = box_now(world);
+  rep.porosity = 1.0 - solid / (final_box.w * final_box.h);
+}
+
+/// Stage 6 for a disk: the specimen cut to the disk, and rim disks held by one bond removed.
+void carve_disk(World& world, const SpecimenSettings& g) {
+  const Vec2 c(0.5 * (world.walls[2].point.x() + world.walls[3].point.x()),
+               0.5 * (world.walls[0].point.y() + world.walls[1].point.y()));
+  std::vector<std::uint8_t> keep(world.p.size());
+  for (std::size_t i = 0; i < world.p.size(); ++i)
+    keep[i] = (world.p.x[i] - c).norm() + world.p.r[i] <= 0.5 * g.diameter ? 1 : 0;
+  world.compact(keep);
+  // Cutting leaves disks on the rim held by one bond: a platen would push them aside before it
+  // loads the specimen. Remove them (repeatedly: a removal can leave a neighbour with one bond).
+  for (int pass = 0; pass < 10; ++pass) {
+    const std::vector<int> nb = intact_bond_counts(world);  // all intact: just installed
+    std::vector<std::uint8_t> keep2(world.p.size());
+    bool any = false;
+    for (std::size_t i = 0; i < world.p.size(); ++i) {
+      keep2[i] = nb[i] >= 2 ? 1 : 0;
+      any = any || !keep2[i];
+    }
+    if (!any) break;
+    world.compact(keep2);
+  }
+}
+
 GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRules& rules,
                            const SolverSettings& step, const WallSettings& wall, std::uint64_t seed,
                            const GenesisCursor* from, const ProgressFn& progress,
@@ -301,34 +384,7 @@ GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRu
   // Resumed: the World's bytes hold everything up to the cursor (walls, settings, packing).
   const int first_stage = !from ? 1 : from->stage == 1 ? from->index + 1 : stages + 1;
   if (!from) {
-    world.rules = rules;
-    world.set_step_settings(step);
-    // Genesis packs and relaxes with the bodies' true inertia: the specimen is the same with and
-    // without per-body density scaling, which applies from the test's World::update_dt on.
-    world.set_body_scaling(false);
-    world.set_wall_settings(wall);
-    const double kw = wall_kn(wall, material);
-    world.add_wall({Vec2(0, 0), Vec2(0, 1), Vec2(0, 0), kw});       // 0 bottom
-    world.add_wall({Vec2(0, box.h), Vec2(0, -1), Vec2(0, 0), kw});  // 1 top
-    world.add_wall({Vec2(0, 0), Vec2(1, 0), Vec2(0, 0), kw});       // 2 left
-    world.add_wall({Vec2(box.w, 0), Vec2(-1, 0), Vec2(0, 0), kw});  // 3 right
-
-    // 1. Radii uniform in [Rmin, Rmax], scaled so the solid area is exactly (1 - n) of the box.
-    Random rng(seed);
-    const std::size_t n = estimate_particle_count(g);
-    std::vector<double> radii(n);
-    double area = 0.0;
-    for (auto& r : radii) {
-      r = rng.uniform(g.rmin, g.rmin * g.rmax_over_rmin);
-      area += kPi * r * r;
-    }
-    const double fit = std::sqrt((1.0 - g.porosity) * box.w * box.h / area);
-    for (auto& r : radii) r *= fit;
-    report_progress("placing particles", 0.0);
-    place_particles(world, radii, box, 0.5, rng);
-    world.sort_spatially();
-    // 2. (below) frictionless, so the packing gets dense and isotropic.
-    world.set_friction_override(0.0);
+    place_packing(world, g, rules, step, wall, seed, box, report_progress);
   }
 
   // 2. Expansion in stages.
@@ -364,25 +420,7 @@ GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRu
     if (checkpoint) checkpoint(world, GenesisCursor{2, it, modulus, sigma, rep});
   }
 
-  // 4. Floater elimination. No cycling afterwards: at the installed stress the packing is so lightly
-  // loaded that any settling makes new floaters, and the re-seated disks carry almost no force.
-  for (int pass = 0; pass < 3; ++pass) {
-    world.rebuild_neighbours();
-    if (eliminate_floaters(world, g.min_contacts, 3.0 * world.rmax()) == 0) break;
-    report_progress("floater elimination", 0.7 + 0.03 * pass);
-  }
-  world.rebuild_neighbours();
-  world.run(1);  // wall forces of the final packing
-  rep.isotropic_stress = wall_stress(world, box_now(world));
-  {
-    const auto counts = world.contact_counts();
-    rep.floaters = static_cast<std::size_t>(
-        std::count_if(counts.begin(), counts.end(), [&](int c) { return c < g.min_contacts; }));
-  }
-  double solid = 0.0;
-  for (double r : world.p.r) solid += kPi * r * r;
-  const Box final_box = box_now(world);
-  rep.porosity = 1.0 - solid / (final_box.w * final_box.h);
+  eliminate_floaters_and_measure(world, g, rep, report_progress);
   report_progress("bonding", 0.85);
 
   // Renumber along a space-filling curve before bonding: the step then walks memory in order.
@@ -405,25 +443,7 @@ GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRu
 
   // 6. Carve the disk, remove the walls, relax.
   if (g.shape == SpecimenShape::Disk) {
-    const Vec2 c(0.5 * (world.walls[2].point.x() + world.walls[3].point.x()),
-                 0.5 * (world.walls[0].point.y() + world.walls[1].point.y()));
-    std::vector<std::uint8_t> keep(world.p.size());
-    for (std::size_t i = 0; i < world.p.size(); ++i)
-      keep[i] = (world.p.x[i] - c).norm() + world.p.r[i] <= 0.5 * g.diameter ? 1 : 0;
-    world.compact(keep);
-    // Cutting leaves disks on the rim held by one bond: a platen would push them aside before it
-    // loads the specimen. Remove them (repeatedly: a removal can leave a neighbour with one bond).
-    for (int pass = 0; pass < 10; ++pass) {
-      const std::vector<int> nb = intact_bond_counts(world);  // all intact: just installed
-      std::vector<std::uint8_t> keep2(world.p.size());
-      bool any = false;
-      for (std::size_t i = 0; i < world.p.size(); ++i) {
-        keep2[i] = nb[i] >= 2 ? 1 : 0;
-        any = any || !keep2[i];
-      }
-      if (!any) break;
-      world.compact(keep2);
-    }
+    carve_disk(world, g);
   }
   // 7. Clumps become rigid bodies; the walls go; the specimen relaxes.
   if (rules.clumps.content > 0.0) {
@@ -437,11 +457,12 @@ GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRu
   rep.steps_relaxation += cycle_to_equilibrium(world, g.equilibrium, 1e-3, 20000, 200, tick);
   for (auto& v : world.p.v) v.setZero();
   for (auto& w : world.p.w) w = 0.0;
+  // Relaxation may break a few bonds: counted in the report (before a removal, which clears the
+  // log with the particles it renumbers), while the test starts with an empty log.
+  rep.relaxation_breaks = world.cracks.size();
   if (g.remove_loose_grains) rep.loose_removed = remove_protruding_loose_grains(world);
   rep.particles = world.p.size();
   rep.bonds = world.intact_bond_count();
-  // Relaxation may break a few bonds: counted in the report, while the test starts with an empty log.
-  rep.relaxation_breaks = world.cracks.size();
   world.cracks.clear();
   world.set_body_scaling(step.body_scaling);
   report_progress("genesis done", 1.0);

@@ -113,10 +113,9 @@ struct SpecimenSettings {
   double bond_gap_ratio = 1e-3;      ///< bond pairs whose gap < ratio * min(RA, RB)
   int min_contacts = 3;              ///< floater elimination threshold
   /// Remove the unbonded grains left standing above or below the specimen, where the platens go
-  /// (remove_protruding_loose_grains, genesis.h). Off by default for now: the committed loop and
-  /// several study results were made without it; it is on in the calibrated DanBa files and the
-  /// clump studies, where such grains put the platens on a gap.
-  bool remove_loose_grains = false;
+  /// (remove_protruding_loose_grains, genesis.h): a platen resting on one closes a gap before it
+  /// loads the specimen. A specimen without any is left exactly as it was.
+  bool remove_loose_grains = true;
   /// The equilibrium test of every cycling stage (EquilibriumMeasure). The same for specimens
   /// without clumps; with clumps, Particles reproduces the specimens made before bodies counted.
   EquilibriumMeasure equilibrium = EquilibriumMeasure::Bodies;
