@@ -102,15 +102,20 @@ struct RunArgs {
 
 enum class RunMode { Run, Live, Resume };
 
+/// The options `run` and `live` share: the scenario, the output folder, threads and seed.
+void add_scenario_options(CLI::App* cmd, RunArgs& a) {
+  cmd->add_option("scenario", a.scenario,
+                  "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
+  cmd->add_option("--out", a.out_dir, "Output folder (default: captures/<scenario name>)");
+  cmd->add_option("--threads", a.threads, "OpenMP threads (default: the scenario's, 0 = all cores)")
+      ->check(kNotNegative);
+  cmd->add_option("--seed", a.seed, "Override the scenario's seed")->check(kNotNegative);
+}
+
 CLI::App* add_run(CLI::App& app, RunArgs& a) {
   auto* run =
       app.add_subcommand("run", "Run a scenario: genesis, the laboratory test, its measurements and outputs");
-  run->add_option("scenario", a.scenario,
-                  "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
-  run->add_option("--out", a.out_dir, "Output folder (default: captures/<scenario name>)");
-  run->add_option("--threads", a.threads, "OpenMP threads (default: the scenario's, 0 = all cores)")
-      ->check(kNotNegative);
-  run->add_option("--seed", a.seed, "Override the scenario's seed")->check(kNotNegative);
+  add_scenario_options(run, a);
   run->add_option("--set", a.assignments,
                   "Set a scenario key, KEY=VALUE (repeatable; `bpm2d keys` lists them)");
   run->add_flag("--quiet", a.quiet, "No progress line");
@@ -147,12 +152,7 @@ CLI::App* add_resume(CLI::App& app, RunArgs& a) {
 CLI::App* add_live(CLI::App& app, RunArgs& a) {
   auto* live = app.add_subcommand(
       "live", "Run a scenario while commands on stdin steer it; DIR/live.png shows the latest frame");
-  live->add_option("scenario", a.scenario,
-                   "Scenario file, or a built-in name (default: danba_calibrated_sample1_ucs)");
-  live->add_option("--out", a.out_dir, "Output folder (default: captures/<scenario name>)");
-  live->add_option("--threads", a.threads, "OpenMP threads (default: the scenario's, 0 = all cores)")
-      ->check(kNotNegative);
-  live->add_option("--seed", a.seed, "Override the scenario's seed")->check(kNotNegative);
+  add_scenario_options(live, a);
   live->footer(
       "Commands, one per line, applied at the next sample: pause, resume, step N, layer NAME on|off,\n"
       "capture FILE.png, vtk FILE.vtp, video_start FILE.mp4, video_stop [FILE], set_velocity V,\n"
