@@ -4,7 +4,7 @@ include(GoogleTest)
 # Physics: closed-form checks of each law, energy and period, time step, genesis, determinism.
 add_executable(test_physics test_laws.cpp test_dynamics.cpp test_genesis.cpp test_metrics.cpp
                test_clumps.cpp test_loop.cpp test_flaws.cpp
-               test_flat_joint.cpp test_thread_governor.cpp)
+               test_flat_joint.cpp test_thread_governor.cpp test_envelope.cpp)
 target_link_libraries(test_physics PRIVATE bpm2d_lab GTest::gtest_main)
 # The measurement definitions on synthetic curves whose answers are known (crack initiation,
 # crack damage and its spread over estimators) are verification checks too.
@@ -20,7 +20,7 @@ gtest_discover_tests(test_checkpoint DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "uni
 
 # Closed-form checks in a World: stability limit, local damping, the lattice, the cantilever, and
 # the smooth joint (along the plane's normal, its strengths, friction and sliding, energy).
-add_executable(test_verification test_verification.cpp test_smooth_joint.cpp test_brazilian.cpp)
+add_executable(test_verification test_verification.cpp test_smooth_joint.cpp test_brazilian.cpp test_biaxial.cpp)
 target_link_libraries(test_verification PRIVATE bpm2d_app GTest::gtest_main)
 gtest_discover_tests(test_verification DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "verification")
 

@@ -185,6 +185,34 @@ TEST(Cli, UnstableFixedTimeStepIsRefusedWithLineAndKeyAndNothingIsWritten) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+TEST(Cli, EnvelopeFitsTheConfinedPeaksAndDrawsThem) {
+  const fs::path dir = fresh_dir("envelope");
+  std::string out;
+  const int rc =
+      run_cli("envelope small_ucs --confinement 0,5 --seeds 2 --out " + (dir / "env").string(), out);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("Mohr-Coulomb: UCS"), std::string::npos) << out;
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir / "env" / "envelope.json"));
+  EXPECT_EQ(j["runs"].get<int>(), 4);
+  // Confinement raises the peak: a positive friction angle, and sigma_ci near the unconfined peaks.
+  EXPECT_TRUE(j["mohr_coulomb"]["valid"].get<bool>()) << j.dump(1);
+  EXPECT_GT(j["mohr_coulomb"]["friction_angle_deg"].get<double>(), 0.0);
+  EXPECT_TRUE(fs::exists(dir / "env" / "envelope.png"));
+  EXPECT_TRUE(fs::exists(dir / "env" / "runs" / "x5_seed2" / "summary.json"));
+  // Every run was a biaxial test at its confinement.
+  const nlohmann::json r = nlohmann::json::parse(slurp(dir / "env" / "runs" / "x5_seed2" / "summary.json"));
+  EXPECT_EQ(r["test"].get<std::string>(), "biaxial");
+  EXPECT_EQ(r["confining_stress_MPa"].get<double>(), 5.0);
+  // held to about 1 % up to the peak (1.3 % here: each wall of this 474-particle specimen touches
+  // it at a dozen particles, so one crack near a wall moves its force by that much)
+  EXPECT_LT(r["confinement_error_max"].get<double>(), 0.02);
+  // A disk or a single confinement is refused before anything runs.
+  std::string bad;
+  EXPECT_EQ(run_cli("envelope small_ucs --confinement 5 --out " + (dir / "one").string(), bad), 2) << bad;
+  EXPECT_NE(bad.find("at least two distinct"), std::string::npos) << bad;
+  EXPECT_FALSE(fs::exists(dir / "one"));
+}
+
 TEST(Cli, CompareWritesTheResidualReportAndRefusesABadDataFile) {
   const fs::path dir = fresh_dir("compare");
   fs::create_directories(dir);

@@ -244,7 +244,8 @@ TEST(Scenario, PfcAliasesGiveTheSameValues) {
 
 TEST(Scenario, UnknownEnumValueIsRefused) {
   EXPECT_EQ(error_of("\n\n\n\n[test]\nkind = \"ucs\"\n"),
-            "x.toml:6:1: key 'test.kind' must be one of \"uniaxial\", \"brazilian\", got \"ucs\"");
+            "x.toml:6:1: key 'test.kind' must be one of \"uniaxial\", \"brazilian\", \"biaxial\", got "
+            "\"ucs\"");
   EXPECT_NE(error_of("[specimen]\nshape = \"disc\"\n").find("did you mean \"disk\"?"), std::string::npos);
   EXPECT_EQ(error_of("[flat_joint]\nscope = \"mica\"\n"),
             "x.toml:2:1: key 'flat_joint.scope' must be one of \"none\", \"matrix\", \"matrix_interface\", "

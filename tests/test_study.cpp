@@ -59,6 +59,11 @@ TEST(Study, BadKeysAreRefusedWithFileAndLine) {
   EXPECT_NE(error_of([&] { load_study(h); }).find("bad3.toml:4"), std::string::npos);
 }
 
+bool is_biaxial_metric(std::string_view name) {
+  return name == "confining_stress_MPa" || name == "confinement_error_max" ||
+         name == "peak_axial_stress_MPa" || name == "residual_strength_MPa";
+}
+
 TEST(Study, EveryMetricIsReadFromTheSummaryARunWrites) {
   // A small uniaxial run's summary.json gives every metric but the Brazilian ones a number; a
   // Brazilian disk's gives those too. The derived ones are what their definitions say.
@@ -72,7 +77,7 @@ TEST(Study, EveryMetricIsReadFromTheSummaryARunWrites) {
     EXPECT_FALSE(m.unit.empty());
     const bool brazilian =
         m.name.find("brazilian") != std::string_view::npos || m.name == "tensile_strength_MPa";
-    EXPECT_EQ(std::isfinite(m.of(j)), !brazilian);
+    EXPECT_EQ(std::isfinite(m.of(j)), !brazilian && !is_biaxial_metric(m.name));
     if (j.contains(std::string(m.name)) && j[std::string(m.name)].is_number()) {
       EXPECT_EQ(m.of(j), j[std::string(m.name)].get<double>());
     }
@@ -97,6 +102,22 @@ TEST(Study, EveryMetricIsReadFromTheSummaryARunWrites) {
   EXPECT_NE(unknown_summary_metric("peak_strength_mpa").find("did you mean 'peak_strength_MPa'?"),
             std::string::npos);
   EXPECT_NE(unknown_summary_metric("zzz").find("the metrics are youngs_modulus_GPa, "), std::string::npos);
+  // A biaxial run's summary gives its own metrics a number too: sigma_1 at the peak is the
+  // deviatoric peak plus sigma_3 there, and the confinement is the one asked for.
+  s.test.kind = TestKind::Biaxial;
+  s.test.confining_stress = 2e6;
+  World bw;
+  build_specimen(bw, s);
+  const nlohmann::json b = summary_json(bw, run_platen_test(bw, s.test));
+  for (const SummaryMetric& m : summary_metrics())
+    if (is_biaxial_metric(m.name)) {
+      EXPECT_TRUE(std::isfinite(m.of(b))) << m.name;
+    }
+  EXPECT_EQ(find_summary_metric("confining_stress_MPa")->of(b), 2.0);
+  EXPECT_NEAR(b["peak_axial_stress_MPa"].get<double>(),
+              b["peak_strength_MPa"].get<double>() + b["lateral_stress_at_peak_MPa"].get<double>(), 1e-9);
+  EXPECT_EQ(b["definitions"]["confinement_error_max"].get<std::string>(),
+            summary_metric_what("confinement_error_max"));
 }
 
 TEST(Study, OverridesKeepTheKeyTypeAndAreValidated) {

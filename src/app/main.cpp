@@ -9,6 +9,7 @@
 #include "app/bench.h"
 #include "app/calibrate.h"
 #include "app/compare.h"
+#include "app/envelope.h"
 #include "app/interrupt.h"
 #include "app/loop.h"
 #include "app/output.h"
@@ -286,6 +287,53 @@ int study_command(const StudyArgs& a) {
   return 0;
 }
 
+struct EnvelopeArgs {
+  std::string scenario, out;
+  std::vector<double> confinement;
+  int seeds = 3;
+  long long first_seed = 1;
+  int jobs = 2;
+  bool resume = false;
+  std::vector<std::string> assignments;
+};
+
+CLI::App* add_envelope(CLI::App& app, EnvelopeArgs& a) {
+  auto* env =
+      app.add_subcommand("envelope",
+                         "Biaxial tests at several confinements over seeds: Mohr-Coulomb and Hoek-Brown "
+                         "envelopes (CSV, JSON, PNG)");
+  env->add_option("scenario", a.scenario, "Scenario file, or a built-in name (a rectangle)")->required();
+  env->add_option("--confinement", a.confinement,
+                  "Confining stresses in MPa, comma-separated (e.g. 0,2,5,10)")
+      ->delimiter(',')
+      ->required()
+      ->check(kNotNegative);
+  env->add_option("--seeds", a.seeds, "Seeds per confinement (default 3)")->check(kPositive);
+  env->add_option("--first-seed", a.first_seed, "The first seed (default 1)")->check(kNotNegative);
+  env->add_option("--jobs", a.jobs, "Runs side by side, one thread each (default 2, at most the cores)")
+      ->check(kPositive);
+  env->add_option("--out", a.out, "Output folder (default: captures/envelope_<scenario name>)");
+  env->add_option("--set", a.assignments,
+                  "Set a scenario key, KEY=VALUE (repeatable; `bpm2d keys` lists them)");
+  env->add_flag("--resume", a.resume,
+                "Take each finished kept run of the same scenario and build instead of running it again");
+  return env;
+}
+
+int envelope_command(const EnvelopeArgs& a) {
+  EnvelopeSpec e;
+  e.base = with_assignments(resolve_scenario(a.scenario), a.assignments);
+  e.confinements = a.confinement;
+  e.seeds = a.seeds;
+  e.first_seed = static_cast<std::uint64_t>(a.first_seed);
+  e.jobs = a.jobs;
+  e.resume = a.resume;
+  install_interrupt_handlers();  // Ctrl-C keeps the finished runs (--resume goes on)
+  const auto dir = run_envelope(e, a.out);
+  std::printf("envelope %s: results in %s\n", e.base.name.c_str(), dir.string().c_str());
+  return 0;
+}
+
 struct CalibrateArgs {
   std::string file, out;
   bool resume = false;
@@ -512,6 +560,7 @@ int main(int argc, char** argv) {
   RenderBenchOptions render_bench_opt;
   StudyArgs study_args;
   CalibrateArgs calibrate_args;
+  EnvelopeArgs envelope_args;
   CompareOptions compare_opt;
   LoopArgs loop_args;
   std::vector<std::string> analyze_paths;
@@ -524,6 +573,7 @@ int main(int argc, char** argv) {
       {add_render_bench(app, render_bench_opt), [&] { return run_render_bench(render_bench_opt); }},
       {add_study(app, study_args), [&] { return study_command(study_args); }},
       {add_calibrate(app, calibrate_args), [&] { return calibrate_command(calibrate_args); }},
+      {add_envelope(app, envelope_args), [&] { return envelope_command(envelope_args); }},
       {add_compare(app, compare_opt), [&] { return compare_command(compare_opt); }},
       {add_loop(app, loop_args), [&] { return loop_command(loop_args); }},
       {add_analyze(app, analyze_paths), [&] { return analyze_command(analyze_paths); }},

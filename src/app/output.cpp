@@ -65,32 +65,41 @@ std::string series_csv(const PlatenTestResult& r) {
   std::ostringstream o;
   o << "# compression positive; lateral expansion negative; volumetric_2d = axial + lateral;"
        " volumetric_eq5 = axial + 2 lateral (paper eq. 5, cylinder form)\n";
+  // A biaxial test adds the lateral walls' stress; its axial_stress is the deviatoric sigma_1 - sigma_3.
+  const bool lateral = r.kind == TestKind::Biaxial && r.lateral_stress.size() == r.series.size();
+  if (lateral) o << "# biaxial: axial_stress_MPa is the deviatoric stress sigma_1 - sigma_3\n";
   o << "step,time_s,axial_strain,lateral_strain,volumetric_strain_2d,volumetric_strain_eq5,"
-       "axial_stress_MPa,platen_force_N_per_m,cracks_tension,cracks_shear,cracks_total\n";
-  for (const Sample& s : r.series) {
+       "axial_stress_MPa,platen_force_N_per_m,cracks_tension,cracks_shear,cracks_total"
+    << (lateral ? ",lateral_stress_MPa\n" : "\n");
+  for (std::size_t i = 0; i < r.series.size(); ++i) {
+    const Sample& s = r.series[i];
     o << s.step << ',' << format_number("%.9g", s.time) << ',' << format_number("%.9g", s.axial_strain) << ','
       << format_number("%.9g", s.lateral_strain) << ',' << format_number("%.9g", s.volumetric_2d()) << ','
       << format_number("%.9g", s.volumetric_eq5()) << ',' << format_number("%.9g", s.axial_stress / 1e6)
       << ',' << format_number("%.9g", s.platen_force) << ',' << s.cracks_tension << ',' << s.cracks_shear
-      << ',' << s.cracks() << '\n';
+      << ',' << s.cracks();
+    if (lateral) o << ',' << format_number("%.9g", r.lateral_stress[i] / 1e6);
+    o << '\n';
   }
   return o.str();
 }
 
 std::vector<Sample> read_series_csv(const std::filesystem::path& path) {
   const Table t = read_table(path);
-  if (t.header.size() != 11 || t.header[0] != "step")
+  const bool lateral = t.header.size() == 12 && t.header[11] == "lateral_stress_MPa";  // biaxial
+  if ((t.header.size() != 11 && !lateral) || t.header[0] != "step")
     throw std::runtime_error(path.string() + ":" + std::to_string(t.header_line) +
                              ": expected the series.csv header");
   std::vector<Sample> out;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     const auto& f = t.rows[r];
     double v[11];
-    bool ok = f.size() == 11;
+    bool ok = f.size() == t.header.size();
     for (std::size_t c = 0; ok && c < 11; ++c) ok = parse_number(f[c], v[c]);
     if (!ok)
-      throw std::runtime_error(path.string() + ":" + std::to_string(t.lines[r]) +
-                               ": expected 11 numbers (step, time_s, ..., cracks_total)");
+      throw std::runtime_error(path.string() + ":" + std::to_string(t.lines[r]) + ": expected " +
+                               std::to_string(t.header.size()) +
+                               " numbers (step, time_s, ..., cracks_total)");
     Sample s;
     s.step = static_cast<std::int64_t>(v[0]);
     s.time = v[1];

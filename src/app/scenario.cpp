@@ -147,10 +147,19 @@ void check_whole_scenario(ScenarioKeysRead& r) {
   const bool brazilian = s.test.kind == TestKind::Brazilian;
   if (brazilian != disk) {
     const SourcePlace at = first_given(r, {"test.kind", "specimen.shape"});
-    r.issues.push_back({at, std::string("key 'test.kind' = ") +
-                                (brazilian ? "\"brazilian\" needs specimen.shape = \"disk\""
-                                           : "\"uniaxial\" needs specimen.shape = \"rectangle\"") +
-                                ", got \"" + (disk ? "disk" : "rectangle") + "\""});
+    r.issues.push_back(
+        {at, std::string("key 'test.kind' = ") +
+                 (brazilian                          ? "\"brazilian\" needs specimen.shape = \"disk\""
+                  : s.test.kind == TestKind::Biaxial ? "\"biaxial\" needs specimen.shape = \"rectangle\""
+                                                     : "\"uniaxial\" needs specimen.shape = \"rectangle\"") +
+                 ", got \"" + (disk ? "disk" : "rectangle") + "\""});
+  }
+  const bool biaxial = s.test.kind == TestKind::Biaxial;
+  if (s.test.confining_stress > 0.0 && !biaxial) {
+    const SourcePlace at = first_given(r, {"test.confining_stress_MPa"});
+    r.issues.push_back(
+        {at, "key 'test.confining_stress_MPa' = " + significant(s.test.confining_stress / 1e6) +
+                 ": only a biaxial test (test.kind = \"biaxial\") has lateral walls to confine it"});
   }
   const double jaw = s.test.jaw_radius_ratio;
   if (jaw > 0.0 && (!brazilian || jaw <= 1.0)) {

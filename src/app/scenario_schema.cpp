@@ -468,9 +468,10 @@ std::vector<KeySpec> build_schema() {
                        "wall normal stiffness over the particle kn = 2 t Ec", BPM2D_FIELD(wall.kn_factor)));
 
   // [test]: the laboratory procedure.
-  t.push_back(choice_key<TestKind>("test.kind", "laboratory test",
-                                   {{"uniaxial", TestKind::Uniaxial}, {"brazilian", TestKind::Brazilian}},
-                                   BPM2D_FIELD(test.kind)));
+  t.push_back(choice_key<TestKind>(
+      "test.kind", "laboratory test",
+      {{"uniaxial", TestKind::Uniaxial}, {"brazilian", TestKind::Brazilian}, {"biaxial", TestKind::Biaxial}},
+      BPM2D_FIELD(test.kind)));
   t.push_back(real_key("test.platen_velocity_m_s", "m/s", 0, between('(', 0, 1, ']'),
                        "speed of each platen (closing speed is twice this)",
                        BPM2D_FIELD(test.platen_velocity)));
@@ -499,6 +500,17 @@ std::vector<KeySpec> build_schema() {
                "the loaded diameter are held and moved as loading arcs",
                BPM2D_FIELD(test.loading_arc_deg)));
   t.back().hint = "ISRM's jaws touch a disk over about 10 deg at failure; 0 loads it with platens or jaws";
+  t.push_back(real_key("test.confining_stress_MPa", "MPa", 6, between('[', 0, 1000, ']'),
+                       "biaxial test: the confining stress the lateral walls hold (servo)",
+                       BPM2D_FIELD(test.confining_stress)));
+  t.push_back(real_key("test.servo_gain", "-", 0, between('(', 0, 1, ')'),
+                       "biaxial test: the servo's share of the stress error corrected per step (PFC2D's "
+                       "alpha; stable below 1)",
+                       BPM2D_FIELD(test.servo_gain)));
+  t.push_back(real_key("test.stop_strain_over_peak", "-", 0, at_least(0),
+                       "also stop once the axial strain passes this many times the peak's with the stress "
+                       "below the peak (0: off; a confined specimen's residual plateau)",
+                       BPM2D_FIELD(test.stop_strain_over_peak)));
   t.push_back(integer_key("test.record_every", at_least(1), "steps between samples of the time series",
                           BPM2D_FIELD(test.record_every)));
   t.push_back(integer_key("test.max_steps", at_least(1),

@@ -80,6 +80,118 @@ void track_critical_step(const World& world, PlatenTestResult& res) {
     res.dt_over_critical_max_strain = res.series.empty() ? 0.0 : res.series.back().axial_strain;
   }
 }
+
+/// The share of a confining stress the servo must hold it within: during the installation before
+/// the loading (two samples in a row) and, measured, during the loading (the 1 %).
+constexpr double kConfinementTolerance = 0.01;
+
+/// The servo walls' speed limit over the platens' loading speed: the gain alone keeps the servo
+/// stable; the limit keeps the installation from a specimen that touches a wall at one particle
+/// (a large gain) quasi-static, and lets a dilating specimen push the walls back as fast as it
+/// fails (twice the platen speed held the stress within 4 % up to the peak but let it rise by
+/// half after it in small_ucs).
+constexpr double kServoSpeedOverPlaten = 10.0;
+
+/// Particles touching a wall now: each adds the wall's kn to what the wall pushes against.
+std::int32_t touching(const World& world, const Wall& wall) {
+  std::int32_t n = 0;
+  Vec2 dir;
+  for (std::size_t i = 0; i < world.p.size(); ++i)
+    if (wall.penetration(world.p.x[i], world.p.r[i], dir) > 0.0) ++n;
+  return n;
+}
+
+double platen_gap(const World& w, const PlatenTestState& st) {
+  return w.walls[static_cast<std::size_t>(st.top)].point.y() -
+         w.walls[static_cast<std::size_t>(st.bottom)].point.y();
+}
+double lateral_gap(const World& w, const PlatenTestState& st) {
+  return w.walls[static_cast<std::size_t>(st.right)].point.x() -
+         w.walls[static_cast<std::size_t>(st.left)].point.x();
+}
+
+/// PFC2D's servo for one wall: it moves towards the specimen at u = alpha A (target - sigma) / (k N
+/// dt), sigma its force over its length A now, k N the stiffness of its N contacts: one step then
+/// corrects alpha of the error (stable for alpha < 1), at most umax either way.
+double servo_speed(const World& world, std::int32_t wall, double length, std::int32_t contacts, double target,
+                   double alpha, double umax) {
+  const Wall& w = world.walls[static_cast<std::size_t>(wall)];
+  const double area = length * kThickness;
+  const double u = alpha * area * (target - w.force / area) / (w.kn * std::max(contacts, 1) * world.dt());
+  return std::clamp(u, -umax, umax);
+}
+
+/// The lateral walls (and, while the confinement is installed, the platens) follow the servo; the
+/// walls never move faster than kServoSpeedOverPlaten times the loading platens.
+void set_servo_velocities(World& world, const PlatenTestState& st, const TestSettings& test, bool platens) {
+  const double width = lateral_gap(world, st), height = platen_gap(world, st);
+  const double umax = kServoSpeedOverPlaten * test.platen_velocity, target = test.confining_stress,
+               a = test.servo_gain;
+  const auto& n = st.servo_contacts;
+  world.walls[static_cast<std::size_t>(st.left)].velocity =
+      Vec2(servo_speed(world, st.left, height, n[2], target, a, umax), 0);
+  world.walls[static_cast<std::size_t>(st.right)].velocity =
+      Vec2(-servo_speed(world, st.right, height, n[3], target, a, umax), 0);
+  if (!platens) return;
+  world.walls[static_cast<std::size_t>(st.bottom)].velocity =
+      Vec2(0, servo_speed(world, st.bottom, width, n[0], target, a, umax));
+  world.walls[static_cast<std::size_t>(st.top)].velocity =
+      Vec2(0, -servo_speed(world, st.top, width, n[1], target, a, umax));
+}
+
+void count_servo_contacts(const World& world, PlatenTestState& st) {
+  const std::int32_t walls[4] = {st.bottom, st.top, st.left, st.right};
+  for (int k = 0; k < 4; ++k)
+    st.servo_contacts[k] = touching(world, world.walls[static_cast<std::size_t>(walls[k])]);
+}
+
+/// The platens' and the lateral walls' mean stresses now (Pa): sigma_1 and sigma_3.
+std::pair<double, double> biaxial_stresses(const World& w, const PlatenTestState& st) {
+  const auto f = [&w](std::int32_t i) { return w.walls[static_cast<std::size_t>(i)].force; };
+  return {0.5 * (f(st.bottom) + f(st.top)) / (lateral_gap(w, st) * kThickness),
+          0.5 * (f(st.left) + f(st.right)) / (platen_gap(w, st) * kThickness)};
+}
+
+/// `steps` steps with the servo set before each (PFC2D's servo acts every cycle).
+void run_servoed(World& world, const PlatenTestState& st, const TestSettings& test, std::int64_t steps,
+                 bool platens) {
+  for (std::int64_t k = 0; k < steps; ++k) {
+    set_servo_velocities(world, st, test, platens);
+    world.step();
+  }
+}
+
+/// Biaxial: the four walls servo the specimen to the confining stress (isotropic) before the
+/// loading, until both mean stresses are within kConfinementTolerance of it at two samples in a
+/// row; then the platens stop. Throws TestFailed past test.max_steps or if the assembly blows up.
+void install_confinement(World& world, PlatenTestState& st, const TestSettings& test) {
+  const std::int64_t start = world.step_count();
+  const double target = test.confining_stress;
+  for (int within = 0; within < 2;) {
+    count_servo_contacts(world, st);
+    try {
+      run_servoed(world, st, test, test.record_every, true);
+    } catch (const AssemblyBlewUp& e) {
+      st.res.stop_reason = "failure";
+      throw TestFailed("while the confinement was installed: " + std::string(e.what()), st.res);
+    }
+    const auto [s1, s3] = biaxial_stresses(world, st);
+    const bool held = std::fabs(s1 - target) <= kConfinementTolerance * target &&
+                      std::fabs(s3 - target) <= kConfinementTolerance * target;
+    within = held ? within + 1 : 0;
+    if (world.step_count() - start >= test.max_steps) {
+      st.res.stop_reason = "failure";
+      throw TestFailed("the servo did not install test.confining_stress_MPa = " + significant(target / 1e6) +
+                           " within " + std::to_string(test.max_steps) + " steps (test.max_steps; sigma_1 " +
+                           significant(s1 / 1e6) + " MPa, sigma_3 " + significant(s3 / 1e6) +
+                           " MPa): check test.servo_gain and test.platen_velocity_m_s",
+                       st.res);
+    }
+  }
+  world.walls[static_cast<std::size_t>(st.bottom)].velocity = Vec2(0, 0);
+  world.walls[static_cast<std::size_t>(st.top)].velocity = Vec2(0, 0);
+  st.res.confinement_steps = world.step_count() - start;
+}
 }  // namespace
 
 PlatenTestState begin_platen_test(World& world, const TestSettings& test) {
@@ -181,9 +293,24 @@ PlatenTestState begin_platen_test(World& world, const TestSettings& test) {
     if (jaws) world.walls[w].radius = test.jaw_radius_ratio * 0.5 * res.width;
     if (arcs) world.walls[w].active = false;
   }
+  const bool biaxial = test.kind == TestKind::Biaxial;
+  if (biaxial) {  // lateral walls touching the specimen's sides
+    st.left = world.add_wall({Vec2(xmin, 0), Vec2(1, 0), Vec2(0, 0), kw});
+    st.right = world.add_wall({Vec2(xmax, 0), Vec2(-1, 0), Vec2(0, 0), kw});
+    res.confining_stress = test.confining_stress;
+  }
   world.invalidate_neighbours();
   world.update_dt();
   res.dt = world.dt();
+  if (biaxial && test.confining_stress > 0.0) {
+    install_confinement(world, st, test);
+    res.confinement_cracks = static_cast<std::int64_t>(world.cracks.size());
+    res.height = platen_gap(world, st);
+    res.width = lateral_gap(world, st);
+    ymin = world.walls[static_cast<std::size_t>(st.bottom)].point.y();
+    ymax = world.walls[static_cast<std::size_t>(st.top)].point.y();
+  }
+  if (biaxial) st.lateral_gap0 = lateral_gap(world, st);
   world.reset_reference_positions();
   world.cracks.clear();
 
@@ -224,8 +351,12 @@ bool advance_platen_test(World& world, PlatenTestState& st, const TestSettings& 
   world.walls[top].velocity = Vec2(0, -v);
   for (const auto i : st.arc_bottom) world.p.v[i] = Vec2(0, v);
   for (const auto i : st.arc_top) world.p.v[i] = Vec2(0, -v);
+  const bool biaxial = st.left >= 0;
   try {
-    world.run(test.record_every);
+    if (biaxial)
+      run_servoed(world, st, test, test.record_every, false);
+    else
+      world.run(test.record_every);
   } catch (const AssemblyBlewUp& e) {
     fail_test(world, res, "at test step " + std::to_string(world.step_count() - start) + ": " + e.what());
   }
@@ -245,6 +376,13 @@ bool advance_platen_test(World& world, PlatenTestState& st, const TestSettings& 
     s.platen_force = 0.5 * (up + down);
   }
   s.axial_stress = s.platen_force * st.force_to_stress;
+  if (biaxial) {  // the deviatoric stress over the present width; lateral strain from the walls
+    const auto [s1, s3] = biaxial_stresses(world, st);
+    s.axial_stress = s1 - s3;
+    res.lateral_stress.push_back(s3);
+    count_servo_contacts(world, st);
+    s.lateral_strain = LateralGauge::strain(world, st.gauge_left, st.gauge_right, st.gauge_width0);
+  }
   // The crack log only grows during the test: count the new entries since the last sample.
   for (; st.counted < world.cracks.size(); ++st.counted)
     (world.cracks[st.counted].mode == CrackMode::Tension ? st.tension : st.shear)++;
@@ -290,6 +428,12 @@ bool advance_platen_test(World& world, PlatenTestState& st, const TestSettings& 
     res.stop_reason = "post-peak";
     return false;
   }
+  // A residual plateau: past stop_strain_over_peak times the peak's strain, at least 5 % below it.
+  if (test.stop_strain_over_peak > 0.0 && st.control.platen_velocity > 0.0 && st.peak_strain > 0.0 &&
+      s.axial_strain > test.stop_strain_over_peak * st.peak_strain && s.axial_stress < 0.95 * st.peak) {
+    res.stop_reason = "past the peak's strain";
+    return false;
+  }
   if (s.axial_strain >= test.max_axial_strain) {
     res.stop_reason = "max axial strain";
     return false;
@@ -327,6 +471,13 @@ PlatenTestResult finish_platen_test(const World& world, PlatenTestState& st) {
     if (!(ratio <= res.kinetic_energy_ratio_max)) res.kinetic_energy_ratio_max = ratio;  // NaN: the first
   }
   res.tensile_strength = res.kind == TestKind::Brazilian ? res.metrics.peak_stress : 0.0;
+  if (res.kind == TestKind::Biaxial && res.confining_stress > 0.0)
+    for (std::size_t i = 0; i < res.lateral_stress.size(); ++i) {
+      const double e = std::fabs(res.lateral_stress[i] - res.confining_stress) / res.confining_stress;
+      double& worst =
+          i <= res.metrics.peak_index ? res.confinement_error_max : res.confinement_error_max_post_peak;
+      worst = std::max(worst, e);
+    }
   if (res.kind == TestKind::Brazilian && !res.series.empty())
     res.split = brazilian_split(world.cracks, res.start_step + res.series[res.metrics.peak_index].step,
                                 res.centre, res.width);
@@ -363,7 +514,7 @@ namespace {
 /// The one list of a platen test's state in its bytes (the metrics are computed at its end).
 template <class A>
 void io_state(A& a, PlatenTestState& st) {
-  constexpr std::uint32_t kVersion = 3;  // 2: kinetic_energy_ratio; 3: loading arcs
+  constexpr std::uint32_t kVersion = 4;  // 2: kinetic_energy_ratio; 3: loading arcs; 4: biaxial
   std::uint32_t version = kVersion;
   io(a, version);
   if (version != kVersion)
@@ -378,6 +529,9 @@ void io_state(A& a, PlatenTestState& st) {
   io(a, st.control.platen_velocity), io(a, st.control.stop), io(a, st.control.stop_reason);
   io(a, st.peak), io(a, st.peak_strain), io(a, st.counted), io(a, st.tension), io(a, st.shear);
   io(a, st.arc_bottom), io(a, st.arc_top), io(a, r.centre);
+  io(a, r.confining_stress), io(a, r.lateral_stress);
+  io(a, r.confinement_steps), io(a, r.confinement_cracks);
+  io(a, st.left), io(a, st.right), io(a, st.lateral_gap0), io(a, st.servo_contacts);
   for (const auto& [k, ratio] : r.kinetic_energy_ratio)
     if (k < 0 || static_cast<std::size_t>(k) >= r.series.size())
       throw CheckpointError("a platen test's bytes name sample " + std::to_string(k) + " of " +

@@ -1,7 +1,9 @@
 // Laboratory procedures that load a specimen between two rigid platens under velocity control:
-// uniaxial compression (UCS) and the Brazilian (indirect tension) test.
+// uniaxial compression (UCS), the Brazilian (indirect tension) test and the biaxial test (two
+// lateral walls held at a confining stress by a servo).
 #pragma once
 
+#include <array>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -54,6 +56,16 @@ struct PlatenTestResult {
   /// motion's, with the mass and body scaling they use. Bound kQuasiStaticRatio (a stated choice).
   std::vector<std::pair<std::int64_t, double>> kinetic_energy_ratio;
   double kinetic_energy_ratio_max = 0.0;
+  /// Biaxial: the confining stress asked for (Pa), the lateral walls' stress at each sample (Pa,
+  /// by sample; the samples' axial_stress is then the deviatoric sigma_1 - sigma_3), the largest
+  /// |sigma_3 - target| / target over the samples up to the peak and after it (0 at zero
+  /// confinement), the steps the servo took to install the confinement before the loading and the
+  /// cracks it made meanwhile. The lateral strain is the gauges' as in a uniaxial test.
+  double confining_stress = 0.0;
+  std::vector<double> lateral_stress;
+  double confinement_error_max = 0.0, confinement_error_max_post_peak = 0.0;
+  std::int64_t confinement_steps = 0;
+  std::int64_t confinement_cracks = 0;
   std::int64_t steps = 0;
   std::int64_t start_step = 0;  ///< the world's step count when the test began (Sample::step counts from it)
   double start_time = 0.0;      ///< s, the world's time when the test began (Sample::time counts from it)
@@ -99,10 +111,15 @@ struct PlatenTestState {
   /// platens load the specimen. With arcs the two walls are inactive and move with the arcs, so
   /// their gap is still the axial measure.
   std::vector<std::int32_t> arc_bottom, arc_top;
-  double gauge_width0 = 0.0;     ///< m, the gauges' initial distance
-  double h0 = 0.0;               ///< m, initial platen gap
-  double ramp_time = 0.0;        ///< s, of the platens' start-up ramp
-  double force_to_stress = 0.0;  ///< 1/m
+  /// Biaxial: the lateral walls' indices in World::walls (-1: none), their gap at the loading's
+  /// start, and each servo wall's particle contacts at the last sample (the servo's gain).
+  std::int32_t left = -1, right = -1;
+  double lateral_gap0 = 0.0;
+  std::array<std::int32_t, 4> servo_contacts{1, 1, 1, 1};  ///< bottom, top, left, right
+  double gauge_width0 = 0.0;                               ///< m, the gauges' initial distance
+  double h0 = 0.0;                                         ///< m, initial platen gap
+  double ramp_time = 0.0;                                  ///< s, of the platens' start-up ramp
+  double force_to_stress = 0.0;                            ///< 1/m
   PlatenControl control;
   double peak = 0.0, peak_strain = 0.0;  ///< Pa and strain of the highest sample so far
   std::size_t counted = 0;               ///< crack-log entries counted into the samples

@@ -5,9 +5,11 @@
 
 namespace bpm2d {
 
-enum class TestKind : std::uint8_t { Uniaxial, Brazilian };
+/// Biaxial: a rectangle between two platens and two lateral walls held at a confining stress by
+/// a servo (PFC2D's classic biaxial test, rigid walls), loaded axially by the platens.
+enum class TestKind : std::uint8_t { Uniaxial, Brazilian, Biaxial };
 
-/// Uniaxial compression (UCS) and Brazilian loading: both platens move towards each other.
+/// Uniaxial compression (UCS), Brazilian and biaxial loading: both platens move towards each other.
 struct TestSettings {
   TestKind kind = TestKind::Uniaxial;
   double platen_velocity = 0.02;   ///< m/s, each platen (closing speed is twice this)
@@ -27,6 +29,18 @@ struct TestSettings {
   /// disk, so the load enters over an arc of this angle and the disk has no rigid-body mode to
   /// drift in. The load is the force the disk exerts on each arc.
   double loading_arc_deg = 0.0;
+  /// Biaxial test only: the confining stress (Pa) the lateral walls hold. Before the axial loading
+  /// the platens and the lateral walls servo the specimen to it (isotropic), then the platens load
+  /// at platen_velocity while the lateral walls keep it.
+  double confining_stress = 0.0;
+  /// Biaxial test only: the servo's gain alpha (PFC2D's rule): a wall moves u = alpha A (sigma
+  /// target - sigma) / (k_wall N dt) per unit time, N its particle contacts, so one step corrects
+  /// alpha of the stress error (stable below 1), at most twice the platen velocity.
+  double servo_gain = 0.5;
+  /// Stop once the axial strain passes this many times the strain of the peak so far with the
+  /// stress below that peak (0: off): a confined specimen that no longer softens to stop_fraction
+  /// ends on its residual plateau instead of running to max_axial_strain.
+  double stop_strain_over_peak = 0.0;
   /// Limits that end a test which would otherwise run on (a loading far too slow, a stop that is
   /// never met): the test stops as failed (TestFailed) with what it has. Generous defaults: 100
   /// times the steps of the slowest committed test (420,550), a day of wall-clock time.

@@ -11,7 +11,9 @@ namespace bpm2d {
 nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   const Metrics& m = r.metrics;
   nlohmann::json j;
-  j["test"] = r.kind == TestKind::Uniaxial ? "uniaxial" : "brazilian";
+  j["test"] = r.kind == TestKind::Uniaxial    ? "uniaxial"
+              : r.kind == TestKind::Brazilian ? "brazilian"
+                                              : "biaxial";
   j["particles"] = w.p.size();
   j["bonds_at_start"] = w.bond_count();
   j["bonds_intact_at_end"] = w.intact_bond_count();
@@ -77,6 +79,19 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
         {"band_cracks_by_third", {r.split.band_bottom, r.split.band_centre, r.split.band_top}},
         {"through_centre", r.split.through_centre}};
   }
+  if (r.kind == TestKind::Biaxial) {
+    // sigma_1 at the peak: the deviatoric peak plus the lateral walls' stress at that sample
+    const bool lateral = r.lateral_stress.size() == r.series.size() && !r.series.empty();
+    const double s3_peak = lateral ? r.lateral_stress[m.peak_index] : 0.0;
+    j["confining_stress_MPa"] = r.confining_stress / 1e6;
+    j["confinement_error_max"] = r.confinement_error_max;
+    j["confinement_error_max_post_peak"] = r.confinement_error_max_post_peak;
+    j["confinement_steps"] = r.confinement_steps;
+    j["confinement_cracks"] = r.confinement_cracks;
+    j["lateral_stress_at_peak_MPa"] = s3_peak / 1e6;
+    j["peak_axial_stress_MPa"] = (m.peak_stress + s3_peak) / 1e6;
+    j["residual_strength_MPa"] = r.series.empty() ? 0.0 : r.series.back().axial_stress / 1e6;
+  }
   j["clumped_fraction"] = w.clumped_fraction();
   j["clumps"] = w.clumps.size();
   j["joint_planes"] = w.joint_planes.size();
@@ -112,6 +127,10 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
       {"crack_damage_spread",
        "each estimator at each sampling (null: no fit), the counts' dispersion (variance / "
        "mean), and the single onset's stress (null: none)"}};
+  if (r.kind == TestKind::Biaxial)
+    for (const char* key : {"peak_strength_MPa", "confining_stress_MPa", "confinement_error_max",
+                            "peak_axial_stress_MPa", "residual_strength_MPa"})
+      j["definitions"][key] = summary_metric_what(key);
   if (r.kind == TestKind::Brazilian)
     j["definitions"]["brazilian_split"] =
         "the cracks after the peak sample; the fraction of them within D/6 of the loaded diameter (the "

@@ -51,11 +51,12 @@ double split_band_fraction(const nlohmann::json& j, std::string_view) {
   return split != j.end() ? (*split)["band_fraction"].get<double>() : kNaN;
 }
 
-const std::array<SummaryMetric, 24> kMetrics{{
+const std::array<SummaryMetric, 28> kMetrics{{
     {"youngs_modulus_GPa", "GPa", "secant, first sample to first sample at 50 % of peak", &plain},
     {"poisson_ratio", "-", "-d(lateral)/d(axial) over the same range (2D, lateral gauges at mid-height)",
      &plain},
-    {"peak_strength_MPa", "MPa", "the largest axial stress of the test", &plain},
+    {"peak_strength_MPa", "MPa",
+     "the largest axial stress of the test (biaxial: of the deviatoric stress sigma_1 - sigma_3)", &plain},
     {"peak_axial_strain", "-", "the axial strain at the peak", &plain},
     {"crack_initiation_MPa", "MPa", "axial stress when the crack count reaches 2 % of the count at peak",
      &plain},
@@ -83,6 +84,15 @@ const std::array<SummaryMetric, 24> kMetrics{{
     {"cracks_shear", "-", "shear cracks logged in the test", &plain},
     {"tensile_strength_MPa", "MPa", "Brazilian: 2 F / (pi D t)", &plain},
     {"clumped_fraction", "-", "the share of the solid area in clumps", &plain},
+    {"confining_stress_MPa", "MPa", "biaxial: the confining stress the lateral walls' servo holds", &plain},
+    {"confinement_error_max", "-",
+     "biaxial: the largest |sigma_3 - confining stress| / confining stress over the samples up to the peak "
+     "(confinement_error_max_post_peak: after it)",
+     &plain},
+    {"peak_axial_stress_MPa", "MPa", "biaxial: sigma_1 at the peak, the deviatoric peak plus sigma_3 there",
+     &plain},
+    {"residual_strength_MPa", "MPa", "biaxial: the deviatoric stress at the test's last sample (its stop)",
+     &plain},
     {"tension_crack_fraction", "-", "cracks_tension over all cracks (0 without cracks)",
      &tension_crack_fraction},
     {"crack_damage_estimator_low_over_peak", "-",
