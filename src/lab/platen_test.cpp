@@ -412,6 +412,7 @@ bool advance_platen_test(World& world, PlatenTestState& st, const TestSettings& 
   if (s.axial_stress > st.peak) {
     st.peak = s.axial_stress;
     st.peak_strain = s.axial_strain;
+    st.peak_cracks = s.cracks();
   }
   if (observer) {
     observer(world, s, st.control);
@@ -428,8 +429,9 @@ bool advance_platen_test(World& world, PlatenTestState& st, const TestSettings& 
     res.stop_reason = "post-peak";
     return false;
   }
-  // A residual plateau: past stop_strain_over_peak times the peak's strain, at least 5 % below it.
-  if (test.stop_strain_over_peak > 0.0 && st.control.platen_velocity > 0.0 && st.peak_strain > 0.0 &&
+  // A residual plateau: past stop_strain_over_peak times the peak's strain, at least 5 % below it,
+  // the peak one the specimen cracked up to (not the stress the loading starts from).
+  if (test.stop_strain_over_peak > 0.0 && st.control.platen_velocity > 0.0 && st.peak_cracks > 0 &&
       s.axial_strain > test.stop_strain_over_peak * st.peak_strain && s.axial_stress < 0.95 * st.peak) {
     res.stop_reason = "past the peak's strain";
     return false;
@@ -531,7 +533,7 @@ void io_state(A& a, PlatenTestState& st) {
   io(a, st.arc_bottom), io(a, st.arc_top), io(a, r.centre);
   io(a, r.confining_stress), io(a, r.lateral_stress);
   io(a, r.confinement_steps), io(a, r.confinement_cracks);
-  io(a, st.left), io(a, st.right), io(a, st.lateral_gap0), io(a, st.servo_contacts);
+  io(a, st.left), io(a, st.right), io(a, st.lateral_gap0), io(a, st.servo_contacts), io(a, st.peak_cracks);
   for (const auto& [k, ratio] : r.kinetic_energy_ratio)
     if (k < 0 || static_cast<std::size_t>(k) >= r.series.size())
       throw CheckpointError("a platen test's bytes name sample " + std::to_string(k) + " of " +

@@ -122,6 +122,7 @@ struct PlatenTestState {
   double force_to_stress = 0.0;                            ///< 1/m
   PlatenControl control;
   double peak = 0.0, peak_strain = 0.0;  ///< Pa and strain of the highest sample so far
+  std::int64_t peak_cracks = 0;          ///< cracks logged up to that sample
   std::size_t counted = 0;               ///< crack-log entries counted into the samples
   std::int64_t tension = 0, shear = 0;
 };
