@@ -92,6 +92,10 @@ constexpr double kConfinementTolerance = 0.01;
 /// half after it in small_ucs).
 constexpr double kServoSpeedOverPlaten = 10.0;
 
+/// A wall by its index in World::walls (the test keeps them as std::int32_t, as the bytes do).
+Wall& wall_at(World& w, std::int32_t i) { return w.walls[static_cast<std::size_t>(i)]; }
+const Wall& wall_at(const World& w, std::int32_t i) { return w.walls[static_cast<std::size_t>(i)]; }
+
 /// Particles touching a wall now: each adds the wall's kn to what the wall pushes against.
 std::int32_t touching(const World& world, const Wall& wall) {
   std::int32_t n = 0;
@@ -102,12 +106,10 @@ std::int32_t touching(const World& world, const Wall& wall) {
 }
 
 double platen_gap(const World& w, const PlatenTestState& st) {
-  return w.walls[static_cast<std::size_t>(st.top)].point.y() -
-         w.walls[static_cast<std::size_t>(st.bottom)].point.y();
+  return wall_at(w, st.top).point.y() - wall_at(w, st.bottom).point.y();
 }
 double lateral_gap(const World& w, const PlatenTestState& st) {
-  return w.walls[static_cast<std::size_t>(st.right)].point.x() -
-         w.walls[static_cast<std::size_t>(st.left)].point.x();
+  return wall_at(w, st.right).point.x() - wall_at(w, st.left).point.x();
 }
 
 /// PFC2D's servo for one wall: it moves towards the specimen at u = alpha A (target - sigma) / (k N
@@ -115,7 +117,7 @@ double lateral_gap(const World& w, const PlatenTestState& st) {
 /// corrects alpha of the error (stable for alpha < 1), at most umax either way.
 double servo_speed(const World& world, std::int32_t wall, double length, std::int32_t contacts, double target,
                    double alpha, double umax) {
-  const Wall& w = world.walls[static_cast<std::size_t>(wall)];
+  const Wall& w = wall_at(world, wall);
   const double area = length * kThickness;
   const double u = alpha * area * (target - w.force / area) / (w.kn * std::max(contacts, 1) * world.dt());
   return std::clamp(u, -umax, umax);
@@ -128,26 +130,21 @@ void set_servo_velocities(World& world, const PlatenTestState& st, const TestSet
   const double umax = kServoSpeedOverPlaten * test.platen_velocity, target = test.confining_stress,
                a = test.servo_gain;
   const auto& n = st.servo_contacts;
-  world.walls[static_cast<std::size_t>(st.left)].velocity =
-      Vec2(servo_speed(world, st.left, height, n[2], target, a, umax), 0);
-  world.walls[static_cast<std::size_t>(st.right)].velocity =
-      Vec2(-servo_speed(world, st.right, height, n[3], target, a, umax), 0);
+  wall_at(world, st.left).velocity = Vec2(servo_speed(world, st.left, height, n[2], target, a, umax), 0);
+  wall_at(world, st.right).velocity = Vec2(-servo_speed(world, st.right, height, n[3], target, a, umax), 0);
   if (!platens) return;
-  world.walls[static_cast<std::size_t>(st.bottom)].velocity =
-      Vec2(0, servo_speed(world, st.bottom, width, n[0], target, a, umax));
-  world.walls[static_cast<std::size_t>(st.top)].velocity =
-      Vec2(0, -servo_speed(world, st.top, width, n[1], target, a, umax));
+  wall_at(world, st.bottom).velocity = Vec2(0, servo_speed(world, st.bottom, width, n[0], target, a, umax));
+  wall_at(world, st.top).velocity = Vec2(0, -servo_speed(world, st.top, width, n[1], target, a, umax));
 }
 
 void count_servo_contacts(const World& world, PlatenTestState& st) {
   const std::int32_t walls[4] = {st.bottom, st.top, st.left, st.right};
-  for (int k = 0; k < 4; ++k)
-    st.servo_contacts[k] = touching(world, world.walls[static_cast<std::size_t>(walls[k])]);
+  for (int k = 0; k < 4; ++k) st.servo_contacts[k] = touching(world, wall_at(world, walls[k]));
 }
 
 /// The platens' and the lateral walls' mean stresses now (Pa): sigma_1 and sigma_3.
 std::pair<double, double> biaxial_stresses(const World& w, const PlatenTestState& st) {
-  const auto f = [&w](std::int32_t i) { return w.walls[static_cast<std::size_t>(i)].force; };
+  const auto f = [&w](std::int32_t i) { return wall_at(w, i).force; };
   return {0.5 * (f(st.bottom) + f(st.top)) / (lateral_gap(w, st) * kThickness),
           0.5 * (f(st.left) + f(st.right)) / (platen_gap(w, st) * kThickness)};
 }
@@ -188,8 +185,8 @@ void install_confinement(World& world, PlatenTestState& st, const TestSettings& 
                        st.res);
     }
   }
-  world.walls[static_cast<std::size_t>(st.bottom)].velocity = Vec2(0, 0);
-  world.walls[static_cast<std::size_t>(st.top)].velocity = Vec2(0, 0);
+  wall_at(world, st.bottom).velocity = Vec2(0, 0);
+  wall_at(world, st.top).velocity = Vec2(0, 0);
   st.res.confinement_steps = world.step_count() - start;
 }
 }  // namespace
@@ -307,8 +304,8 @@ PlatenTestState begin_platen_test(World& world, const TestSettings& test) {
     res.confinement_cracks = static_cast<std::int64_t>(world.cracks.size());
     res.height = platen_gap(world, st);
     res.width = lateral_gap(world, st);
-    ymin = world.walls[static_cast<std::size_t>(st.bottom)].point.y();
-    ymax = world.walls[static_cast<std::size_t>(st.top)].point.y();
+    ymin = wall_at(world, st.bottom).point.y();
+    ymax = wall_at(world, st.top).point.y();
   }
   if (biaxial) st.lateral_gap0 = lateral_gap(world, st);
   world.reset_reference_positions();
