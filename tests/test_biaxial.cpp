@@ -97,6 +97,21 @@ TEST(Biaxial, ConfinementRaisesThePeakAndIsHeldUpToIt) {
   EXPECT_LT(b5.test.confinement_error_max, 0.01);
 }
 
+TEST(Biaxial, AHighlyConfinedRunStopsPastItsPeakNotWhereTheLoadingStarts) {
+  // The deviatoric stress starts from what the installation left, of either sign, and a highly
+  // confined specimen cracks a little at once: counted from there, a DanBa specimen at 20 MPa
+  // stopped as "post-peak" after 500 steps. Peak and stops count from the end of the ramp.
+  Scenario s = builtin_scenario("small_ucs");
+  s.test.kind = TestKind::Biaxial;
+  s.test.confining_stress = 20e6;
+  s.test.stop_strain_over_peak = 1.5;
+  World w;
+  const ExperimentResult b = run_experiment(w, s);
+  EXPECT_GT(b.test.metrics.peak_strain, s.test.ramp_strain);
+  EXPECT_GT(b.test.metrics.peak_stress, 20e6);
+  EXPECT_GT(b.test.series.back().axial_strain, b.test.metrics.peak_strain);
+}
+
 TEST(Biaxial, ScenarioRefusesAConfinementWithoutLateralWalls) {
   try {
     load_scenario_string("[test]\nconfining_stress_MPa = 5\n", "conf.toml");

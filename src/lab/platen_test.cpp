@@ -406,7 +406,10 @@ bool advance_platen_test(World& world, PlatenTestState& st, const TestSettings& 
       res.kinetic_energy_ratio.emplace_back(static_cast<std::int64_t>(res.series.size() - 1),
                                             scaled_kinetic_energy(world) / strain);
   }
-  if (s.axial_stress > st.peak) {
+  // A biaxial test's deviatoric stress starts from what the installation left (either sign, and
+  // a few cracks at high confinement): its peak and stops count from the end of the ramp.
+  const bool counting = !biaxial || s.axial_strain >= test.ramp_strain;
+  if (counting && s.axial_stress > st.peak) {
     st.peak = s.axial_stress;
     st.peak_strain = s.axial_strain;
     st.peak_cracks = s.cracks();
@@ -421,15 +424,16 @@ bool advance_platen_test(World& world, PlatenTestState& st, const TestSettings& 
   // Post-peak: below the fraction of peak, with cracks, and beyond the peak strain by a tenth of
   // it, so a brief local drop (a grain crushed at a platen) does not end the test. Only while the
   // platens close: a hold or an unload lowers the stress on purpose.
-  if (st.control.platen_velocity > 0.0 && s.cracks() > 0 && s.axial_strain > 1.1 * st.peak_strain &&
-      s.axial_stress < test.stop_fraction * st.peak) {
+  if (counting && st.control.platen_velocity > 0.0 && s.cracks() > 0 &&
+      s.axial_strain > 1.1 * st.peak_strain && s.axial_stress < test.stop_fraction * st.peak) {
     res.stop_reason = "post-peak";
     return false;
   }
   // A residual plateau: past stop_strain_over_peak times the peak's strain, at least 5 % below it,
   // the peak one the specimen cracked up to (not the stress the loading starts from).
-  if (test.stop_strain_over_peak > 0.0 && st.control.platen_velocity > 0.0 && st.peak_cracks > 0 &&
-      s.axial_strain > test.stop_strain_over_peak * st.peak_strain && s.axial_stress < 0.95 * st.peak) {
+  if (counting && test.stop_strain_over_peak > 0.0 && st.control.platen_velocity > 0.0 &&
+      st.peak_cracks > 0 && s.axial_strain > test.stop_strain_over_peak * st.peak_strain &&
+      s.axial_stress < 0.95 * st.peak) {
     res.stop_reason = "past the peak's strain";
     return false;
   }
