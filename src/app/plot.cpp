@@ -17,6 +17,7 @@
 extern char** environ;
 
 #include "app/output.h"
+#include "lab/format.h"
 #include "lab/measured_curve.h"
 
 namespace bpm2d {
@@ -171,7 +172,9 @@ bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& 
   }
   const Metrics& m = r.metrics;
   std::ostringstream g;
-  const bool ucs = r.kind == TestKind::Uniaxial;
+  const bool ucs = r.kind != TestKind::Brazilian;  // a biaxial test plots its deviatoric stress
+  const std::string stress_label =
+      r.kind == TestKind::Biaxial ? "{/Symbol s}_1 - {/Symbol s}_3 (MPa)" : "axial stress (MPa)";
   g << "set terminal pngcairo size 1600,640 font 'DejaVu Sans,12' enhanced\n"
     << "set output " << gp_quote(tmp) << "\n"
     << "set datafile separator ' '\n"
@@ -179,9 +182,12 @@ bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& 
     << "set grid lc rgb '#dddddd'\n"
     << "set key top left\n";
   if (ucs) {
-    g << "set xlabel 'strain (%)'\nset ylabel 'axial stress (MPa)'\n"
-      << "set title sprintf('E = %.1f GPa, {/Symbol n} = %.3f, peak %.1f MPa', " << m.youngs_modulus / 1e9
-      << ", " << m.poisson_ratio << ", " << m.peak_stress / 1e6 << ")\n"
+    g << "set xlabel 'strain (%)'\nset ylabel '" << stress_label << "'\n"
+      << "set title sprintf('"
+      << (r.kind == TestKind::Biaxial ? "{/Symbol s}_3 = " + significant(r.confining_stress / 1e6) + " MPa, "
+                                      : "")
+      << "E = %.1f GPa, {/Symbol n} = %.3f, peak %.1f MPa', " << m.youngs_modulus / 1e9 << ", "
+      << m.poisson_ratio << ", " << m.peak_stress / 1e6 << ")\n"
       << "plot " << gp_quote(data) << " u 1:5 w l lw 2 lc rgb '#000000' t 'axial', "
       << "'' u 2:5 w l lw 2 lc rgb '#1f77b4' t 'lateral', "
       << "'' u 3:5 w l lw 2 lc rgb '#2ca02c' t 'volumetric (2D: axial + lateral)', "
@@ -195,7 +201,7 @@ bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& 
     << " two-segment hinge %.0f %%)', " << m.crack_initiation / 1e6 << ", "
     << 100 * m.over_peak(m.crack_initiation) << ", " << m.crack_damage / 1e6 << ", "
     << 100 * m.over_peak(m.crack_damage) << ", " << 100 * m.over_peak(m.crack_damage_two_segment) << ")\n"
-    << "set xlabel 'axial strain (%)'\nset ylabel 'axial stress (MPa)'\nset y2label 'cracks'\n"
+    << "set xlabel 'axial strain (%)'\nset ylabel '" << stress_label << "'\nset y2label 'cracks'\n"
     << "set y2tics\nset ytics nomirror\nset key top left\n"
     << "plot " << gp_quote(data) << " u 1:5 w l lw 2 lc rgb '#000000' t 'axial stress', "
     << "'' u 1:6 axes x1y2 w l lw 2 lc rgb '#d62728' t 'cracks (all)', "

@@ -14,7 +14,7 @@
 namespace bpm2d {
 
 /// The frame at the last sample of `series_so_far` (its step, strain and stress head the title;
-/// the whole series feeds the inset). `test_name` is "UCS" or "Brazilian".
+/// the whole series feeds the inset). `test_name` is "UCS", "Brazilian" or "biaxial".
 ///  - fragments: connected components of the intact-bond graph (union-find), numbered by their
 ///    lowest particle index in increasing order, so the colours are stable from frame to frame;
 ///  - stress: per-particle mean stress, sigma = -(1 / (pi r^2)) sum (x_c - x_p) (x) f_c over the

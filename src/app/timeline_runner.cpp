@@ -6,7 +6,9 @@
 
 namespace bpm2d {
 
-const char* test_label(TestKind k) { return k == TestKind::Brazilian ? "Brazilian" : "UCS"; }
+const char* test_label(TestKind k) {
+  return k == TestKind::Brazilian ? "Brazilian" : k == TestKind::Biaxial ? "biaxial" : "UCS";
+}
 
 std::vector<std::int64_t> resolve_retrospective(const std::vector<TimelineEvent>& events,
                                                 const std::vector<Sample>& s) {

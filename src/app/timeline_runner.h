@@ -100,7 +100,7 @@ class TimelineDriver {
   void frame(Video& v, const World& w);
 };
 
-/// "UCS" or "Brazilian".
+/// "UCS", "Brazilian" or "biaxial".
 const char* test_label(TestKind k);
 
 }  // namespace bpm2d

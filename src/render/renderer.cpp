@@ -414,8 +414,9 @@ void Renderer::Impl::draw_title(const Snapshot& s, ImDrawList* dl) {
   std::string text = settings.title_prefix;
   if (!s.title.empty()) text += s.title + "   ";
   if (!s.test.empty()) text += s.test + "   ";
-  text += format("step %lld   axial strain %.3f %%   axial stress %.2f MPa", static_cast<long long>(s.step),
-                 s.axial_strain * 100.0, s.axial_stress / 1e6);
+  text += format("step %lld   axial strain %.3f %%   %s %.2f MPa", static_cast<long long>(s.step),
+                 s.axial_strain * 100.0, s.test == "biaxial" ? "deviatoric stress" : "axial stress",
+                 s.axial_stress / 1e6);
   dl->AddText(ImVec2(0.6f * f, 0.45f * f), im(settings.palette.text), text.c_str());
 }
 
@@ -653,7 +654,8 @@ void Renderer::Impl::draw_inset(const Snapshot& s, ImDrawList* dl, float top) {
   const Rect lower{area.x0, area.y0 + half, area.x1, area.y1};
   const float cur_strain = static_cast<float>(s.axial_strain);
   draw_plot(dl, upper, s.curve_strain, s.curve_stress, 100.0f, 1e-6f, cur_strain,
-            static_cast<float>(s.axial_stress), "axial stress (MPa)", false, Rgb{31, 119, 180});
+            static_cast<float>(s.axial_stress),
+            s.test == "biaxial" ? "deviatoric stress (MPa)" : "axial stress (MPa)", false, Rgb{31, 119, 180});
   draw_plot(dl, lower, s.curve_strain, s.curve_cracks, 100.0f, 1.0f, cur_strain,
             static_cast<float>(s.cracks.size()), "cracks", true, Rgb{255, 120, 0});
 }

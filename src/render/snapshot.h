@@ -51,7 +51,7 @@ struct SnapshotPlane {
 
 struct Snapshot {
   std::string title;  ///< e.g. "biotite_ucs"
-  std::string test;   ///< "UCS", "Brazilian"
+  std::string test;   ///< "UCS", "Brazilian", "biaxial"
   std::int64_t step = 0;
   double time = 0;                               ///< s
   double axial_strain = 0;                       ///< -
