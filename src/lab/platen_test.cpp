@@ -373,12 +373,11 @@ bool advance_platen_test(World& world, PlatenTestState& st, const TestSettings& 
     s.platen_force = 0.5 * (up + down);
   }
   s.axial_stress = s.platen_force * st.force_to_stress;
-  if (biaxial) {  // the deviatoric stress over the present width; lateral strain from the walls
+  if (biaxial) {  // the deviatoric stress over the present gaps; the lateral strain is the gauges'
     const auto [s1, s3] = biaxial_stresses(world, st);
     s.axial_stress = s1 - s3;
     res.lateral_stress.push_back(s3);
     count_servo_contacts(world, st);
-    s.lateral_strain = LateralGauge::strain(world, st.gauge_left, st.gauge_right, st.gauge_width0);
   }
   // The crack log only grows during the test: count the new entries since the last sample.
   for (; st.counted < world.cracks.size(); ++st.counted)
