@@ -339,5 +339,28 @@ TEST(Equilibrium, AClumpedSpecimenRelaxesToRestBeforeTheStepCap) {
   EXPECT_EQ(by_body.steps_isotropic, by_particle.steps_isotropic);
 }
 
+TEST(Equilibrium, RelaxingWithBodyScalingReachesRestInFewerStepsOnTheSamePacking) {
+  // The clumps' rotation sets the unscaled step; with per-body density scaling the relaxation
+  // after bonding reaches the same equilibrium ratio in fewer steps, on the same packing and bonds.
+  const PairRules r = half_clumped();
+  SpecimenSettings g = small_box();
+  World plain;
+  const GenesisReport a = generate_specimen(plain, g, r, SolverSettings{}, WallSettings{}, 5);
+  g.relax_with_body_scaling = true;
+  World scaled;
+  const GenesisReport b = generate_specimen(scaled, g, r, SolverSettings{}, WallSettings{}, 5);
+  ASSERT_GT(a.clumps, 10u);
+  EXPECT_LT(b.steps_relaxation, a.steps_relaxation);
+  EXPECT_EQ(b.steps_expansion, a.steps_expansion);
+  EXPECT_EQ(b.steps_isotropic, a.steps_isotropic);
+  EXPECT_EQ(b.bonds, a.bonds);
+  EXPECT_EQ(b.clumps, a.clumps);
+  EXPECT_LT(scaled.unbalanced_force_ratio(), 1e-3);
+  // Genesis hands the test the solver's own scaling (off here): every factor is 1 again once the
+  // test sets its step.
+  scaled.update_dt();
+  for (const double s : scaled.clumps.scale_r) EXPECT_EQ(s, 1.0);
+}
+
 }  // namespace
 }  // namespace bpm2d

@@ -430,6 +430,10 @@ std::vector<KeySpec> build_schema() {
                        "remove the unbonded grains left standing above or below the specimen, where the "
                        "platens go (they would otherwise close a gap before loading it)",
                        BPM2D_FIELD(specimen.remove_loose_grains)));
+  t.push_back(bool_key("specimen.relax_with_body_scaling",
+                       "the relaxation after bonding runs with per-body density scaling (fewer steps to "
+                       "rest; the same packing and bonds, another relaxed state)",
+                       BPM2D_FIELD(specimen.relax_with_body_scaling)));
   t.push_back(choice_key<EquilibriumMeasure>(
       "specimen.equilibrium",
       "what genesis's equilibrium test sums: \"bodies\" (a clump's net force as one rigid grain, "

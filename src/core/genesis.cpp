@@ -453,6 +453,7 @@ GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRu
   }
   for (auto& w : world.walls) w.active = false;
   world.invalidate_neighbours();
+  world.set_body_scaling(g.relax_with_body_scaling);
   world.update_dt();
   rep.steps_relaxation += cycle_to_equilibrium(world, g.equilibrium, 1e-3, 20000, 200, tick);
   for (auto& v : world.p.v) v.setZero();

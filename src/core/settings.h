@@ -119,6 +119,11 @@ struct SpecimenSettings {
   /// The equilibrium test of every cycling stage (EquilibriumMeasure). The same for specimens
   /// without clumps; with clumps, Particles reproduces the specimens made before bodies counted.
   EquilibriumMeasure equilibrium = EquilibriumMeasure::Bodies;
+  /// The relaxation after bonding runs with per-body density scaling (SolverSettings::body_scaling's
+  /// rule): it only has to reach rest, and the clumps' rotation no longer sets its time step. The
+  /// packing and the bonds are the same; the relaxed state is another one at rest. Off: the
+  /// specimens made before, bit for bit.
+  bool relax_with_body_scaling = false;
 };
 
 /// Time stepping.
