@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -14,6 +13,7 @@
 #include "lab/envelope.h"
 #include "lab/format.h"
 #include "lab/measured_curve.h"
+#include "lab/study.h"
 
 namespace bpm2d {
 
@@ -96,18 +96,20 @@ nlohmann::json fits_json(const MohrCoulombFit& mc, const HoekBrownFit& hb) {
 void write_envelope_files(const StudySpec& s, const std::vector<EnvelopePoint>& points,
                           const MohrCoulombFit& mc, const HoekBrownFit& hb,
                           const std::filesystem::path& out) {
-  // Per confinement: runs, mean and sample standard deviation of sigma_1, and both fits there.
-  std::map<double, std::vector<double>> by_s3;
-  for (const EnvelopePoint& p : points) by_s3[p.sigma3].push_back(p.sigma1);
+  // Per confinement: runs, mean and sample standard deviation of sigma_1 (the study's own
+  // statistics; the points are its runs, in runs.csv's order), and both fits there.
+  StudyPlan plan = s;
+  plan.metrics = {"peak_axial_stress_MPa"};
+  const std::vector<StudyRun> runs = study_runs(plan);
+  if (runs.size() != points.size())
+    throw std::runtime_error("bpm2d envelope: runs.csv holds " + std::to_string(points.size()) +
+                             " runs, not " + std::to_string(runs.size()));
   std::ostringstream csv, dat;
   csv << "sigma3_MPa,runs,sigma1_peak_mean_MPa,sigma1_peak_sd_MPa,mohr_coulomb_MPa,hoek_brown_MPa\n";
-  for (const auto& [s3, v] : by_s3) {
-    double mean = 0.0, var = 0.0;
-    for (double x : v) mean += x;
-    mean /= static_cast<double>(v.size());
-    for (double x : v) var += (x - mean) * (x - mean);
-    const double sd = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0;
-    csv << significant(s3 / 1e6, 6) << ',' << v.size() << ',' << significant(mean / 1e6, 6) << ','
+  for (const StudyPointStats& st :
+       study_statistics(plan, runs, [&](std::size_t i, std::size_t) { return points[i].sigma1; })) {
+    const double s3 = plan.x_values[st.x] * 1e6, mean = st.mean[0], sd = st.sd[0];
+    csv << significant(s3 / 1e6, 6) << ',' << st.runs << ',' << significant(mean / 1e6, 6) << ','
         << significant(sd / 1e6, 6) << ','
         << (mc.valid ? significant(mohr_coulomb_sigma1(mc, s3) / 1e6, 6) : std::string("nan")) << ','
         << (hb.valid ? significant(hoek_brown_sigma1(hb, s3) / 1e6, 6) : std::string("nan")) << '\n';
@@ -138,7 +140,7 @@ void write_envelope_files(const StudySpec& s, const std::vector<EnvelopePoint>& 
   write_file_atomic(out / "envelope.json", j.dump(2) + "\n");
 
   // The figure: every run, the means with their seed bars, both fitted envelopes.
-  const double top = by_s3.rbegin()->first / 1e6;
+  const double top = plan.x_values.back();
   std::ostringstream g;
   const std::filesystem::path png = out / "envelope.png";
   g << "set terminal pngcairo size 900,650 font 'DejaVu Sans,12' enhanced\n"

@@ -172,7 +172,7 @@ bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& 
   }
   const Metrics& m = r.metrics;
   std::ostringstream g;
-  const bool ucs = r.kind != TestKind::Brazilian;  // a biaxial test plots its deviatoric stress
+  const bool compression = r.kind != TestKind::Brazilian;  // biaxial: its deviatoric stress
   const std::string stress_label =
       r.kind == TestKind::Biaxial ? "{/Symbol s}_1 - {/Symbol s}_3 (MPa)" : "axial stress (MPa)";
   g << "set terminal pngcairo size 1600,640 font 'DejaVu Sans,12' enhanced\n"
@@ -181,7 +181,7 @@ bool plot_test_curves(const std::filesystem::path& png, const PlatenTestResult& 
     << "set multiplot layout 1,2 title \"" << title << "\" noenhanced\n"
     << "set grid lc rgb '#dddddd'\n"
     << "set key top left\n";
-  if (ucs) {
+  if (compression) {
     g << "set xlabel 'strain (%)'\nset ylabel '" << stress_label << "'\n"
       << "set title sprintf('"
       << (r.kind == TestKind::Biaxial ? "{/Symbol s}_3 = " + significant(r.confining_stress / 1e6) + " MPa, "

@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 
+#include "lab/least_squares.h"
+
 namespace bpm2d {
 
 namespace {
@@ -20,7 +22,7 @@ bool fittable(const std::vector<EnvelopePoint>& points) {
 
 double rms_of(const std::vector<EnvelopePoint>& points, const auto& sigma1) {
   double s = 0.0;
-  for (const EnvelopePoint& p : points) s += (sigma1(p.sigma3) - p.sigma1) * (sigma1(p.sigma3) - p.sigma1);
+  for (const EnvelopePoint& p : points) s += std::pow(sigma1(p.sigma3) - p.sigma1, 2);
   return std::sqrt(s / static_cast<double>(points.size()));
 }
 }  // namespace
@@ -29,18 +31,18 @@ LineFit fit_line_with_errors(const std::vector<double>& x, const std::vector<dou
   LineFit f;
   f.n = x.size();
   const double n = static_cast<double>(x.size());
-  double mx = 0.0, my = 0.0;
-  for (std::size_t i = 0; i < x.size(); ++i) mx += x[i], my += y[i];
-  mx /= n, my /= n;
-  double sxx = 0.0, sxy = 0.0;
-  for (std::size_t i = 0; i < x.size(); ++i)
-    sxx += (x[i] - mx) * (x[i] - mx), sxy += (x[i] - mx) * (y[i] - my);
+  double mx = 0.0;
+  for (const double v : x) mx += v;
+  mx /= n;
+  double sxx = 0.0;
+  for (const double v : x) sxx += (v - mx) * (v - mx);
   if (x.size() < 3 || !(sxx > 0.0)) {
     f.intercept = f.slope = f.se_intercept = f.se_slope = f.covariance = kNaN;
     return f;
   }
-  f.slope = sxy / sxx;
-  f.intercept = my - f.slope * mx;
+  const Line line = fit_line(x, y, 0, x.size() - 1);  // the curve analyses' least squares
+  f.slope = line.slope;
+  f.intercept = line.intercept;
   double ss = 0.0;
   for (std::size_t i = 0; i < x.size(); ++i) {
     const double r = y[i] - f.intercept - f.slope * x[i];

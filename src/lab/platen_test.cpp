@@ -81,8 +81,8 @@ void track_critical_step(const World& world, PlatenTestResult& res) {
   }
 }
 
-/// The share of a confining stress the servo must hold it within: during the installation before
-/// the loading (two samples in a row) and, measured, during the loading (the 1 %).
+/// The share of a confining stress the installation must reach, at two samples in a row, before
+/// the loading starts (during the loading the error is measured, not bounded: confinement_error_max).
 constexpr double kConfinementTolerance = 0.01;
 
 /// The servo walls' speed limit over the platens' loading speed: the gain alone keeps the servo
