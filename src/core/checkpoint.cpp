@@ -1,5 +1,6 @@
 #include "core/checkpoint.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <string>
@@ -176,6 +177,15 @@ struct WorldArchive {
                           p.ks.size(), p.mu.size(), p.material.size(), p.fixed.size(), p.x_ref.size(),
                           p.clump.size(), p.layer.size(), w.x_build_.size()})
       check_size(m, n, "particle values");
+    // Radii positive and the largest of them covered by rmax_: the neighbour search's cell and
+    // skin come from it, and a World with particles but no positive rmax_ would skip the rebuild
+    // and step on slot arrays the checks below leave to that rebuild (a fuzzed input did).
+    for (double r : p.r)
+      if (!(r > 0.0 && std::isfinite(r)))
+        throw CheckpointError("the World's bytes hold a particle of radius " + std::to_string(r));
+    if (n > 0 && !(std::isfinite(w.rmax_) && w.rmax_ >= *std::max_element(p.r.begin(), p.r.end())))
+      throw CheckpointError("the World's bytes hold a largest radius " + std::to_string(w.rmax_) +
+                            " below a particle's");
     // The rules come from the scenario, set before the bytes are read (checkpoint.h).
     check_indices(p.material, w.rules.materials.size(), "a particle's material (are the World's rules set?)");
     check_indices(w.contacts.a, n, "a contact's particle");
