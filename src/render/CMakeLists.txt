@@ -19,6 +19,7 @@ add_library(bpm2d_render STATIC
   layers.cpp
   png_io.cpp
   renderer.cpp
+  renderer_overlay.cpp
   video_writer.cpp)
 target_include_directories(bpm2d_render PUBLIC ${PROJECT_SOURCE_DIR}/src
                            ${CMAKE_CURRENT_SOURCE_DIR}/..)

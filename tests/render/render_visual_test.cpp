@@ -125,7 +125,7 @@ TEST(Golden, ChangedClumpColourIsReportedAsMismatch) {
       << "the unaltered render must match (positive control)";
   RenderSettings s = small(kDefaultLayers);
   // A shift of the unclumped blue, which under the crack layer is drawn muted at a quarter of its
-  // weight (renderer.cpp categorical_shown): 120 in the blue channel is 30 on the screen.
+  // weight (renderer_impl.h categorical_shown): 120 in the blue channel is 30 on the screen.
   s.palette.unclumped = Rgb{31, 119, 60};
   const ImageDiff d = compare_to_golden("clumps_cracks_walls", render(s, snap));
   EXPECT_FALSE(d.match) << d.describe();
