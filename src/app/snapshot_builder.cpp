@@ -69,7 +69,8 @@ std::vector<double> particle_mean_stress(const World& w) {
   for (std::size_t k = 0; k < w.contacts.size(); ++k)
     add_pair(w.contacts.a[k], w.contacts.b[k], w.contact_force(k));
   w.for_each_bond([&add_pair](const BondedPair& q) { add_pair(q.a, q.b, q.force); });
-  // Platens: the wall law (world_step.cpp, wall_forces) from the current positions; its contact point is on the wall.
+  // Platens: the wall law (world_step.cpp, wall_forces) from the current positions; its contact point is on
+  // the wall.
   for (const Wall& wall : w.walls) {
     if (!wall.active) continue;
     for (std::size_t i = 0; i < n; ++i) {
