@@ -47,3 +47,7 @@ endif()
 # The house style: clang-format over src/ and tests/ changes nothing (tests/check_format.sh).
 add_test(NAME Format.TheTreeIsInTheHouseStyle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
 set_tests_properties(Format.TheTreeIsInTheHouseStyle PROPERTIES LABELS "unit")
+# The house's sizes: no file over 600 lines, no function over 120, schema tables aside
+# (tests/check_sizes.sh, which also prints src/app's share of the source).
+add_test(NAME House.NoFileOrFunctionOverItsSize COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_sizes.sh)
+set_tests_properties(House.NoFileOrFunctionOverItsSize PROPERTIES LABELS "unit")

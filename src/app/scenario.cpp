@@ -38,7 +38,10 @@ constexpr double kMaxJointPlanes = 1000.0;
 
 }  // namespace
 
-void check_whole_scenario(ScenarioKeysRead& r) {
+namespace {
+
+/// The specimen: wide enough for its particles, and a particle count the solver can take.
+void check_specimen_size(ScenarioKeysRead& r) {
   const Scenario& s = r.scenario;
   const SpecimenSettings& g = s.specimen;
   const double rmax = g.rmin * g.rmax_over_rmin;
@@ -81,6 +84,13 @@ void check_whole_scenario(ScenarioKeysRead& r) {
                                 (many ? "more than 2,000,000: raise specimen.Rmin_mm or shrink the specimen"
                                       : "fewer than 20: lower specimen.Rmin_mm or enlarge the specimen")});
   }
+}
+
+/// Flaws, strength distributions, clumps and joint planes that can be drawn as asked.
+void check_materials_and_geometry(ScenarioKeysRead& r) {
+  const Scenario& s = r.scenario;
+  const SpecimenSettings& g = s.specimen;
+  const bool disk = g.shape == SpecimenShape::Disk;
 
   // Flaws: one bond cannot be both an open crack and random damage.
   if (s.flaws.open_fraction + s.flaws.damage_fraction >= 1.0) {
@@ -141,7 +151,12 @@ void check_whole_scenario(ScenarioKeysRead& r) {
                                   format_number("%.0f", kMaxJointPlanes) + " (is it in mm?)"});
     }
   }
+}
 
+/// The test and its specimen: each procedure loads the shape it is made for.
+void check_procedure(ScenarioKeysRead& r) {
+  const Scenario& s = r.scenario;
+  const bool disk = s.specimen.shape == SpecimenShape::Disk;
   // The procedure needs its specimen: a Brazilian test loads a disk across a diameter, a uniaxial
   // test a rectangle between its short sides.
   const bool brazilian = s.test.kind == TestKind::Brazilian;
@@ -181,6 +196,14 @@ void check_whole_scenario(ScenarioKeysRead& r) {
                   ? ": a Brazilian disk is loaded by jaws or by arcs, not both (test.jaw_radius_ratio = 0)"
                   : ": loading arcs load a Brazilian disk; a uniaxial test has flat platens (0)")});
   }
+}
+
+}  // namespace
+
+void check_whole_scenario(ScenarioKeysRead& r) {
+  check_specimen_size(r);
+  check_materials_and_geometry(r);
+  check_procedure(r);
 }
 
 namespace {

@@ -94,6 +94,44 @@ std::vector<double> particle_mean_stress(const World& w) {
   return mean;
 }
 
+namespace {
+/// The active walls as segments a little beyond the specimen, as a platen is; a jaw as its arc.
+void add_walls(const World& w, Snapshot& s) {
+  const std::size_t n = w.p.size();
+  for (const Wall& wall : w.walls) {
+    if (!wall.active || n == 0) continue;
+    const Vec2 t(-wall.normal.y(), wall.normal.x());
+    double lo = std::numeric_limits<double>::max(), hi = -lo;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double u = (w.p.x[i] - wall.point).dot(t);
+      lo = std::min(lo, u - w.p.r[i]);
+      hi = std::max(hi, u + w.p.r[i]);
+    }
+    const double pad = 0.04 * (hi - lo);  // a little beyond the specimen, as a platen is
+    if (wall.radius > 0.0) {
+      // A jaw: its arc over a third of the specimen's width each side of its deepest point, as
+      // segments.
+      const Vec2 c = wall.point + wall.radius * wall.normal;
+      const double half = std::asin(std::min(1.0, (hi - lo) / (3.0 * wall.radius)));
+      const int pieces = 16;
+      auto at = [&](int k) {
+        const double a = -half + 2.0 * half * k / pieces;
+        return Vec2(c - wall.radius * (std::cos(a) * wall.normal - std::sin(a) * t));
+      };
+      for (int k = 0; k < pieces; ++k) {
+        const Vec2 p0 = at(k), p1 = at(k + 1);
+        s.walls.push_back({static_cast<float>(p0.x()), static_cast<float>(p0.y()), static_cast<float>(p1.x()),
+                           static_cast<float>(p1.y())});
+      }
+      continue;
+    }
+    const Vec2 p0 = wall.point + (lo - pad) * t, p1 = wall.point + (hi + pad) * t;
+    s.walls.push_back({static_cast<float>(p0.x()), static_cast<float>(p0.y()), static_cast<float>(p1.x()),
+                       static_cast<float>(p1.y())});
+  }
+}
+}  // namespace
+
 Snapshot make_snapshot(const World& w, const std::vector<Sample>& series, const std::string& title,
                        const std::string& test_name) {
   Snapshot s;
@@ -173,37 +211,7 @@ Snapshot make_snapshot(const World& w, const std::vector<Sample>& series, const 
     s.cracks.push_back(q);
   }
 
-  for (const Wall& wall : w.walls) {
-    if (!wall.active || n == 0) continue;
-    const Vec2 t(-wall.normal.y(), wall.normal.x());
-    double lo = std::numeric_limits<double>::max(), hi = -lo;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double u = (w.p.x[i] - wall.point).dot(t);
-      lo = std::min(lo, u - w.p.r[i]);
-      hi = std::max(hi, u + w.p.r[i]);
-    }
-    const double pad = 0.04 * (hi - lo);  // a little beyond the specimen, as a platen is
-    if (wall.radius > 0.0) {
-      // A jaw: its arc over a third of the specimen's width each side of its deepest point, as
-      // segments.
-      const Vec2 c = wall.point + wall.radius * wall.normal;
-      const double half = std::asin(std::min(1.0, (hi - lo) / (3.0 * wall.radius)));
-      const int pieces = 16;
-      auto at = [&](int k) {
-        const double a = -half + 2.0 * half * k / pieces;
-        return Vec2(c - wall.radius * (std::cos(a) * wall.normal - std::sin(a) * t));
-      };
-      for (int k = 0; k < pieces; ++k) {
-        const Vec2 p0 = at(k), p1 = at(k + 1);
-        s.walls.push_back({static_cast<float>(p0.x()), static_cast<float>(p0.y()), static_cast<float>(p1.x()),
-                           static_cast<float>(p1.y())});
-      }
-      continue;
-    }
-    const Vec2 p0 = wall.point + (lo - pad) * t, p1 = wall.point + (hi + pad) * t;
-    s.walls.push_back({static_cast<float>(p0.x()), static_cast<float>(p0.y()), static_cast<float>(p1.x()),
-                       static_cast<float>(p1.y())});
-  }
+  add_walls(w, s);
   for (const JointPlane& jp : w.joint_planes)
     s.planes.push_back({static_cast<float>(jp.normal.x()), static_cast<float>(jp.normal.y()),
                         static_cast<float>(jp.offset)});

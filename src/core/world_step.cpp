@@ -275,6 +275,22 @@ struct BodyArrays {
 
 }  // namespace
 
+namespace {
+/// A clump's orientation q (a unit complex number) turned by h = w dt through the Cayley
+/// transform, exactly unit length and without library trig: q <- q (1 + i h/2) / (1 - i h/2), a
+/// rotation by 2 atan(h/2) = h (1 - h^2/12 ...).
+inline Vec2 cayley_rotate(Vec2 q, double h) {
+  const double den = 1.0 + 0.25 * h * h;
+  const Vec2 cs = Vec2(1.0 - 0.25 * h * h, h) / den;  // one vector division
+  // Rotations written as a q + b perp(q) (bit for bit the component formulas: x + (-y) is x - y,
+  // and sums commute): the compiler keeps the pair in one register instead of assembling it
+  // through the stack from two scalar stores, which stalls the load that follows (perf).
+  q = cs.x() * q + cs.y() * perp(q);
+  q /= std::sqrt(q.squaredNorm());  // rounding would otherwise let |q|, and the grain, drift
+  return q;
+}
+}  // namespace
+
 void World::sweep_bodies(double& maxd2, int& nonfinite) {
   const BodyArrays a{p.x.data(),       p.v.data(),          p.f.data(),     p.w.data(),
                      p.moment.data(),  p.rot.data(),        p.mass.data(),  p.inertia.data(),
@@ -377,17 +393,7 @@ void World::sweep_bodies(double& maxd2, int& nonfinite) {
       w = 0.0;
     }
     grains.w[c] = w;
-    // Orientation update by the Cayley transform (exactly unit length, no library trig):
-    // q <- q (1 + i h/2) / (1 - i h/2), h = w dt, a rotation by 2 atan(h/2) = h (1 - h^2/12 ...).
-    const double h = w * dt;
-    const double den = 1.0 + 0.25 * h * h;
-    const Vec2 cs = Vec2(1.0 - 0.25 * h * h, h) / den;  // one vector division
-    // Rotations written as a q + b perp(q) (bit for bit the component formulas: x + (-y) is x - y,
-    // and sums commute): the compiler keeps the pair in one register instead of assembling it
-    // through the stack from two scalar stores, which stalls the load that follows (perf).
-    Vec2 q = grains.q[c];
-    q = cs.x() * q + cs.y() * perp(q);
-    q /= std::sqrt(q.squaredNorm());  // rounding would otherwise let |q|, and the grain, drift
+    const Vec2 q = cayley_rotate(grains.q[c], w * dt);
     grains.q[c] = q;
     place_members(grains, c, xnew, q, v, w, disp);
   };

@@ -106,6 +106,38 @@ std::size_t dilatant_hinge(const std::vector<double>& cv, const std::vector<doub
   return best_j;
 }
 
+/// The tangent modulus's maximum Emax (at jmax, preferring levels whose +-h window lies inside
+/// the loading branch), the first level at 90 % of it (closure ends, jcc) and the last level of
+/// the run at 90 % or more from jmax on (the axial-linear region ends, jle).
+struct LinearRegion {
+  double Emax = 0.0;
+  std::size_t jmax = 0, jcc = 0, jle = 0;
+};
+LinearRegion linear_region(const Resampled& rs, double lo, double peak) {
+  constexpr std::size_t N = Resampled::N;
+  const double h = rs.h, eps = rs.eps;
+  const std::vector<double>&sig = rs.sig, &Et = rs.Et;
+  LinearRegion L;
+  double& Emax = L.Emax;
+  std::size_t& jmax = L.jmax;
+  for (std::size_t j = 0; j < N; ++j) {
+    const bool full = sig[j] - h >= lo - eps && sig[j] + h <= peak + eps;
+    if (full && Et[j] > Emax) Emax = Et[j], jmax = j;
+  }
+  if (Emax <= 0.0)
+    for (std::size_t j = 0; j < N; ++j)
+      if (Et[j] > Emax) Emax = Et[j], jmax = j;
+  L.jcc = jmax;
+  for (std::size_t j = 0; j <= jmax; ++j)
+    if (Et[j] >= 0.9 * Emax) {
+      L.jcc = j;
+      break;
+    }
+  L.jle = jmax;
+  while (L.jle + 1 < N && Et[L.jle + 1] >= 0.9 * Emax) ++L.jle;
+  return L;
+}
+
 }  // namespace
 
 MartinRegions martin_regions(const MeasuredCurve& curve) {
@@ -132,26 +164,12 @@ MartinRegions martin_regions(const MeasuredCurve& curve) {
   // 1. Resample at N stress levels; tangent compliance by a local least-squares line (+-h).
   const Resampled rs = resample(b, lo, peak);
   constexpr std::size_t N = Resampled::N;
-  const double h = rs.h, eps = rs.eps;
+  const double eps = rs.eps;
   const std::vector<double>&sig = rs.sig, &ea = rs.ea, &el = rs.el, &ev = rs.ev, &Et = rs.Et;
   // 2. Closure end and axial-linear region.
-  double Emax = 0.0;
-  std::size_t jmax = 0;
-  for (std::size_t j = 0; j < N; ++j) {
-    const bool full = sig[j] - h >= lo - eps && sig[j] + h <= peak + eps;
-    if (full && Et[j] > Emax) Emax = Et[j], jmax = j;
-  }
-  if (Emax <= 0.0)
-    for (std::size_t j = 0; j < N; ++j)
-      if (Et[j] > Emax) Emax = Et[j], jmax = j;
-  std::size_t jcc = jmax;
-  for (std::size_t j = 0; j <= jmax; ++j)
-    if (Et[j] >= 0.9 * Emax) {
-      jcc = j;
-      break;
-    }
-  std::size_t jle = jmax;
-  while (jle + 1 < N && Et[jle + 1] >= 0.9 * Emax) ++jle;
+  const LinearRegion lin = linear_region(rs, lo, peak);
+  const double Emax = lin.Emax;
+  const std::size_t jmax = lin.jmax, jcc = lin.jcc, jle = lin.jle;
   R.initial_modulus = Et[0];
   R.max_modulus = Emax;
   R.closure_stress = sig[jcc];

@@ -189,6 +189,80 @@ void install_confinement(World& world, PlatenTestState& st, const TestSettings& 
   wall_at(world, st.top).velocity = Vec2(0, 0);
   st.res.confinement_steps = world.step_count() - start;
 }
+/// Curved jaws of radius ratio R for a Brazilian disk (R: the disk's radius, the farthest reach
+/// of a particle from its box's centre), their centres on the loaded diameter, each moved up to
+/// the first particle it touches; the result's width and height become the disk's diameter and
+/// the jaws' gap.
+void place_jaws(const World& world, const TestSettings& test, Vec2& bottom_point, Vec2& top_point,
+                PlatenTestResult& res) {
+  const std::size_t n = world.p.size();
+  const Vec2 centre = res.centre;
+  double disk_r = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    disk_r = std::max(disk_r, (world.p.x[i] - centre).norm() + world.p.r[i]);
+  const double jaw_r = test.jaw_radius_ratio * disk_r;
+  // Particle i touches a jaw whose centre is h along the axis from it when h = sqrt((jaw_r -
+  // r_i)^2 - dx_i^2): the top jaw's centre can come down to the highest of y_i - h, the bottom's
+  // up to the lowest of y_i + h.
+  double top_c = -std::numeric_limits<double>::max(), bottom_c = -top_c;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = world.p.x[i].x() - centre.x(), reach = jaw_r - world.p.r[i];
+    const double h = std::sqrt(std::max(0.0, reach * reach - dx * dx));
+    top_c = std::max(top_c, world.p.x[i].y() - h);
+    bottom_c = std::min(bottom_c, world.p.x[i].y() + h);
+  }
+  top_point = Vec2(centre.x(), top_c + jaw_r);
+  bottom_point = Vec2(centre.x(), bottom_c - jaw_r);
+  res.width = 2.0 * disk_r;                       // the disk's diameter
+  res.height = top_point.y() - bottom_point.y();  // the jaws' gap
+}
+
+/// Loading arcs of the disk's own rim particles (held fixed), the walls marking their travel.
+void select_arcs(World& world, const TestSettings& test, PlatenTestState& st, Vec2& bottom_point,
+                 Vec2& top_point) {
+  const std::size_t n = world.p.size();
+  const Vec2 centre = st.res.centre;
+  PlatenTestResult& res = st.res;
+  // Each arc: the particles at most half its angle from the loaded (vertical) diameter on its
+  // side whose reach from the centre is within the largest radius of the farthest one there (the
+  // rim layer of that sector; a cut disk is round only to about a particle).
+  const double half = 0.5 * test.loading_arc_deg * std::numbers::pi / 180.0;
+  auto in_sector = [&](std::size_t i, bool top) {
+    const Vec2 d = world.p.x[i] - centre;
+    return (d.y() > 0.0) == top && std::atan2(std::fabs(d.x()), std::fabs(d.y())) <= half;
+  };
+  for (const bool top : {false, true}) {
+    double far = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (in_sector(i, top)) far = std::max(far, (world.p.x[i] - centre).norm() + world.p.r[i]);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!in_sector(i, top) || (world.p.x[i] - centre).norm() + world.p.r[i] < far - world.rmax()) continue;
+      if (world.p.clump[i] >= 0)
+        throw std::invalid_argument("test.loading_arc_deg = " + significant(test.loading_arc_deg) +
+                                    ": a loading arc would hold a member of a clump (a rigid grain moves as "
+                                    "one body): load this disk with platens or jaws");
+      (top ? st.arc_top : st.arc_bottom).push_back(static_cast<std::int32_t>(i));
+    }
+  }
+  if (st.arc_top.empty() || st.arc_bottom.empty())
+    throw std::invalid_argument(
+        "test.loading_arc_deg = " + significant(test.loading_arc_deg) +
+        ": no rim particle within half that angle of the loaded diameter: widen the arc");
+  for (const auto* arc : {&st.arc_bottom, &st.arc_top})
+    for (const auto i : *arc) {
+      world.p.fixed[i] = 7;  // x, y and rotation prescribed
+      world.p.v[i] = Vec2(0, 0);
+      world.p.w[i] = 0.0;
+    }
+  // The walls mark the arcs' outer reach along the axis; the width stays the disk's extent.
+  double top_y = -std::numeric_limits<double>::max(), bottom_y = -top_y;
+  for (const auto i : st.arc_top) top_y = std::max(top_y, world.p.x[i].y() + world.p.r[i]);
+  for (const auto i : st.arc_bottom) bottom_y = std::min(bottom_y, world.p.x[i].y() - world.p.r[i]);
+  top_point = Vec2(centre.x(), top_y);
+  bottom_point = Vec2(centre.x(), bottom_y);
+  res.height = top_y - bottom_y;
+}
+
 }  // namespace
 
 PlatenTestState begin_platen_test(World& world, const TestSettings& test) {
@@ -219,69 +293,8 @@ PlatenTestState begin_platen_test(World& world, const TestSettings& test) {
         "test.jaw_radius_ratio and test.loading_arc_deg both set: a Brazilian disk is "
         "loaded by jaws or by arcs, not both");
   Vec2 bottom_point(0, ymin), top_point(0, ymax);
-  const Vec2 centre = res.centre;
-  if (jaws) {
-    double disk_r = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-      disk_r = std::max(disk_r, (world.p.x[i] - centre).norm() + world.p.r[i]);
-    const double jaw_r = test.jaw_radius_ratio * disk_r;
-    // Particle i touches a jaw whose centre is h along the axis from it when h = sqrt((jaw_r -
-    // r_i)^2 - dx_i^2): the top jaw's centre can come down to the highest of y_i - h, the bottom's
-    // up to the lowest of y_i + h.
-    double top_c = -std::numeric_limits<double>::max(), bottom_c = -top_c;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double dx = world.p.x[i].x() - centre.x(), reach = jaw_r - world.p.r[i];
-      const double h = std::sqrt(std::max(0.0, reach * reach - dx * dx));
-      top_c = std::max(top_c, world.p.x[i].y() - h);
-      bottom_c = std::min(bottom_c, world.p.x[i].y() + h);
-    }
-    top_point = Vec2(centre.x(), top_c + jaw_r);
-    bottom_point = Vec2(centre.x(), bottom_c - jaw_r);
-    res.width = 2.0 * disk_r;                       // the disk's diameter
-    res.height = top_point.y() - bottom_point.y();  // the jaws' gap
-  }
-  if (arcs) {
-    // Each arc: the particles at most half its angle from the loaded (vertical) diameter on its
-    // side whose reach from the centre is within the largest radius of the farthest one there (the
-    // rim layer of that sector; a cut disk is round only to about a particle).
-    const double half = 0.5 * test.loading_arc_deg * std::numbers::pi / 180.0;
-    auto in_sector = [&](std::size_t i, bool top) {
-      const Vec2 d = world.p.x[i] - centre;
-      return (d.y() > 0.0) == top && std::atan2(std::fabs(d.x()), std::fabs(d.y())) <= half;
-    };
-    for (const bool top : {false, true}) {
-      double far = 0.0;
-      for (std::size_t i = 0; i < n; ++i)
-        if (in_sector(i, top)) far = std::max(far, (world.p.x[i] - centre).norm() + world.p.r[i]);
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!in_sector(i, top) || (world.p.x[i] - centre).norm() + world.p.r[i] < far - world.rmax())
-          continue;
-        if (world.p.clump[i] >= 0)
-          throw std::invalid_argument(
-              "test.loading_arc_deg = " + significant(test.loading_arc_deg) +
-              ": a loading arc would hold a member of a clump (a rigid grain moves as "
-              "one body): load this disk with platens or jaws");
-        (top ? st.arc_top : st.arc_bottom).push_back(static_cast<std::int32_t>(i));
-      }
-    }
-    if (st.arc_top.empty() || st.arc_bottom.empty())
-      throw std::invalid_argument(
-          "test.loading_arc_deg = " + significant(test.loading_arc_deg) +
-          ": no rim particle within half that angle of the loaded diameter: widen the arc");
-    for (const auto* arc : {&st.arc_bottom, &st.arc_top})
-      for (const auto i : *arc) {
-        world.p.fixed[i] = 7;  // x, y and rotation prescribed
-        world.p.v[i] = Vec2(0, 0);
-        world.p.w[i] = 0.0;
-      }
-    // The walls mark the arcs' outer reach along the axis; the width stays the disk's extent.
-    double top_y = -std::numeric_limits<double>::max(), bottom_y = -top_y;
-    for (const auto i : st.arc_top) top_y = std::max(top_y, world.p.x[i].y() + world.p.r[i]);
-    for (const auto i : st.arc_bottom) bottom_y = std::min(bottom_y, world.p.x[i].y() - world.p.r[i]);
-    top_point = Vec2(centre.x(), top_y);
-    bottom_point = Vec2(centre.x(), bottom_y);
-    res.height = top_y - bottom_y;
-  }
+  if (jaws) place_jaws(world, test, bottom_point, top_point, res);
+  if (arcs) select_arcs(world, test, st, bottom_point, top_point);
   st.bottom = world.add_wall({bottom_point, Vec2(0, 1), Vec2(0, 0), kw});
   st.top = world.add_wall({top_point, Vec2(0, -1), Vec2(0, 0), kw});
   for (const auto w : {st.bottom, st.top}) {

@@ -8,6 +8,85 @@
 
 namespace bpm2d {
 
+namespace {
+
+/// The crack-damage estimators at each sampling (lab/metrics.h, src/lab/README.md, "Crack damage").
+nlohmann::json spread_json(const CrackDamageSpread& spread) {
+  auto mpa = [](const std::array<double, 3>& v) {
+    nlohmann::json a = nlohmann::json::array();
+    for (double x : v) a.push_back(std::isfinite(x) ? nlohmann::json(x / 1e6) : nlohmann::json(nullptr));
+    return a;
+  };
+  const char* names[3] = {"two_segment", "three_segment", "four_segment"};
+  nlohmann::json bends, onsets;
+  for (int e = 0; e < 3; ++e) {
+    bends[names[e]] = mpa(spread.stress[e]);
+    onsets[names[e]] = mpa(spread.onset[e]);
+  }
+  return {{"samplings", {kSpreadSamplings[0], kSpreadSamplings[1], kSpreadSamplings[2]}},
+          {"first_bends_MPa", bends},
+          {"onsets_MPa", onsets},
+          {"dispersion", spread.dispersion},
+          {"before_onset_rise_z", spread.before_onset_rise_z},
+          {"onset_MPa",
+           spread.single_onset ? nlohmann::json(spread.onset_stress / 1e6) : nlohmann::json(nullptr)}};
+}
+
+/// What each key means, for a reader of summary.json.
+nlohmann::json definitions_json(TestKind kind) {
+  nlohmann::json d = {
+      {"youngs_modulus_GPa", summary_metric_what("youngs_modulus_GPa")},
+      {"poisson_ratio", summary_metric_what("poisson_ratio")},
+      {"crack_initiation_MPa", summary_metric_what("crack_initiation_MPa")},
+      {"crack_damage_MPa", summary_metric_what("crack_damage_MPa")},
+      {"crack_damage_two_segment_MPa", summary_metric_what("crack_damage_two_segment_MPa")},
+      {"crack_damage_volumetric_MPa", summary_metric_what("crack_damage_volumetric_MPa")},
+      {"crack_damage_volumetric_eq5_MPa", summary_metric_what("crack_damage_volumetric_eq5_MPa")},
+      {"tensile_strength_MPa", summary_metric_what("tensile_strength_MPa")},
+      {"kinetic_over_strain_energy_max",
+       "largest kinetic / strain energy at every tenth sample from 10 % of the peak stress to the peak "
+       "(kinetic "
+       "energy with the mass and body scaling of the equations of motion)"},
+      {"quasi_static", "kinetic_over_strain_energy_max at most 0.01 (a chosen bound)"},
+      {"crack_damage_estimator_range_MPa",
+       "lowest and highest crack damage over the estimators (first bends of the two-, three- and "
+       "four-segment "
+       "fits) on every 1st, 2nd and 4th sample, crack_damage_MPa included"},
+      {"crack_damage_single_onset", summary_metric_what("crack_damage_single_onset")},
+      {"crack_damage_spread",
+       "each estimator at each sampling (null: no fit), the counts' dispersion (variance / "
+       "mean), and the single onset's stress (null: none)"}};
+  if (kind == TestKind::Biaxial)
+    for (const char* key : {"peak_strength_MPa", "confining_stress_MPa", "confinement_error_max",
+                            "peak_axial_stress_MPa", "residual_strength_MPa"})
+      d[key] = summary_metric_what(key);
+  if (kind == TestKind::Brazilian)
+    d["brazilian_split"] =
+        "the cracks after the peak sample; the fraction of them within D/6 of the loaded diameter (the "
+        "band); the "
+        "band's cracks in the bottom, middle and top thirds of that diameter; through_centre: at least half "
+        "in the "
+        "band and each third holding one";
+  return d;
+}
+
+/// A value no elastic solid can have is named rather than left to pass for a result. A number
+/// that is not finite is written as null by JSON.
+std::vector<std::string> implausible_values(const nlohmann::json& j, const Metrics& m) {
+  std::vector<std::string> implausible;
+  for (const auto& [key, value] : j.items())
+    if (value.is_null() || (value.is_number_float() && !std::isfinite(value.get<double>())))
+      implausible.push_back(key + ": not a finite number");
+  if (!(m.youngs_modulus > 0.0) || !std::isfinite(m.youngs_modulus))
+    implausible.push_back("youngs_modulus_GPa: not positive (no elastic loading was measured)");
+  if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5))
+    implausible.push_back("poisson_ratio: outside (-1, 0.5), the range of an isotropic elastic solid");
+  if (!(m.peak_stress > 0.0)) implausible.push_back("peak_strength_MPa: not positive");
+  return implausible;
+}
+
+}  // namespace
+
 nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   const Metrics& m = r.metrics;
   nlohmann::json j;
@@ -46,27 +125,7 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
   j["crack_damage_estimator_range_MPa"] = {spread.low / 1e6, spread.high / 1e6};
   j["crack_damage_estimator_range_over_peak"] = {m.over_peak(spread.low), m.over_peak(spread.high)};
   j["crack_damage_single_onset"] = spread.single_onset;
-  {
-    auto mpa = [](const std::array<double, 3>& v) {
-      nlohmann::json a = nlohmann::json::array();
-      for (double x : v) a.push_back(std::isfinite(x) ? nlohmann::json(x / 1e6) : nlohmann::json(nullptr));
-      return a;
-    };
-    const char* names[3] = {"two_segment", "three_segment", "four_segment"};
-    nlohmann::json bends, onsets;
-    for (int e = 0; e < 3; ++e) {
-      bends[names[e]] = mpa(spread.stress[e]);
-      onsets[names[e]] = mpa(spread.onset[e]);
-    }
-    j["crack_damage_spread"] = {
-        {"samplings", {kSpreadSamplings[0], kSpreadSamplings[1], kSpreadSamplings[2]}},
-        {"first_bends_MPa", bends},
-        {"onsets_MPa", onsets},
-        {"dispersion", spread.dispersion},
-        {"before_onset_rise_z", spread.before_onset_rise_z},
-        {"onset_MPa",
-         spread.single_onset ? nlohmann::json(spread.onset_stress / 1e6) : nlohmann::json(nullptr)}};
-  }
+  j["crack_damage_spread"] = spread_json(spread);
   j["cracks_at_peak"] = m.cracks_at_peak;
   j["cracks_tension"] = m.cracks_tension;
   j["cracks_shear"] = m.cracks_shear;
@@ -105,51 +164,10 @@ nlohmann::json summary_json(const World& w, const PlatenTestResult& r) {
     by_kind[to_string(k)] = {{"tension", ten}, {"shear", sh}, {"total", ten + sh}};
   }
   j["cracks_by_kind"] = by_kind;
-  j["definitions"] = {
-      {"youngs_modulus_GPa", summary_metric_what("youngs_modulus_GPa")},
-      {"poisson_ratio", summary_metric_what("poisson_ratio")},
-      {"crack_initiation_MPa", summary_metric_what("crack_initiation_MPa")},
-      {"crack_damage_MPa", summary_metric_what("crack_damage_MPa")},
-      {"crack_damage_two_segment_MPa", summary_metric_what("crack_damage_two_segment_MPa")},
-      {"crack_damage_volumetric_MPa", summary_metric_what("crack_damage_volumetric_MPa")},
-      {"crack_damage_volumetric_eq5_MPa", summary_metric_what("crack_damage_volumetric_eq5_MPa")},
-      {"tensile_strength_MPa", summary_metric_what("tensile_strength_MPa")},
-      {"kinetic_over_strain_energy_max",
-       "largest kinetic / strain energy at every tenth sample from 10 % of the peak stress to the peak "
-       "(kinetic "
-       "energy with the mass and body scaling of the equations of motion)"},
-      {"quasi_static", "kinetic_over_strain_energy_max at most 0.01 (a chosen bound)"},
-      {"crack_damage_estimator_range_MPa",
-       "lowest and highest crack damage over the estimators (first bends of the two-, three- and "
-       "four-segment "
-       "fits) on every 1st, 2nd and 4th sample, crack_damage_MPa included"},
-      {"crack_damage_single_onset", summary_metric_what("crack_damage_single_onset")},
-      {"crack_damage_spread",
-       "each estimator at each sampling (null: no fit), the counts' dispersion (variance / "
-       "mean), and the single onset's stress (null: none)"}};
-  if (r.kind == TestKind::Biaxial)
-    for (const char* key : {"peak_strength_MPa", "confining_stress_MPa", "confinement_error_max",
-                            "peak_axial_stress_MPa", "residual_strength_MPa"})
-      j["definitions"][key] = summary_metric_what(key);
-  if (r.kind == TestKind::Brazilian)
-    j["definitions"]["brazilian_split"] =
-        "the cracks after the peak sample; the fraction of them within D/6 of the loaded diameter (the "
-        "band); the "
-        "band's cracks in the bottom, middle and top thirds of that diameter; through_centre: at least half "
-        "in the "
-        "band and each third holding one";
-  // A value no elastic solid can have is named here rather than left to pass for a result (the
-  // key is absent when there is none). A number that is not finite is written as null by JSON.
-  std::vector<std::string> implausible;
-  for (const auto& [key, value] : j.items())
-    if (value.is_null() || (value.is_number_float() && !std::isfinite(value.get<double>())))
-      implausible.push_back(key + ": not a finite number");
-  if (!(m.youngs_modulus > 0.0) || !std::isfinite(m.youngs_modulus))
-    implausible.push_back("youngs_modulus_GPa: not positive (no elastic loading was measured)");
-  if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5))
-    implausible.push_back("poisson_ratio: outside (-1, 0.5), the range of an isotropic elastic solid");
-  if (!(m.peak_stress > 0.0)) implausible.push_back("peak_strength_MPa: not positive");
-  if (!implausible.empty()) j["implausible"] = implausible;
+  j["definitions"] = definitions_json(r.kind);
+  // The key is absent when nothing is implausible.
+  if (const std::vector<std::string> implausible = implausible_values(j, m); !implausible.empty())
+    j["implausible"] = implausible;
   return j;
 }
 
