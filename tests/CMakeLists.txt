@@ -51,3 +51,9 @@ set_tests_properties(Format.TheTreeIsInTheHouseStyle PROPERTIES LABELS "unit")
 # (tests/check_sizes.sh, which also prints src/app's share of the source).
 add_test(NAME House.NoFileOrFunctionOverItsSize COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_sizes.sh)
 set_tests_properties(House.NoFileOrFunctionOverItsSize PROPERTIES LABELS "unit")
+
+# Larger than one machine: the same specimen exported to ESyS-Particle and run there under MPI
+# (two workers), its modulus and peak against bpm2d's. Alone: ESyS's master process busy-waits.
+add_executable(test_scaleout test_scaleout.cpp)
+target_link_libraries(test_scaleout PRIVATE bpm2d_app GTest::gtest_main)
+gtest_discover_tests(test_scaleout DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "scaleout" RUN_SERIAL TRUE)

@@ -10,6 +10,7 @@
 #include "app/calibrate.h"
 #include "app/compare.h"
 #include "app/envelope.h"
+#include "app/esys_export.h"
 #include "app/interrupt.h"
 #include "app/loop.h"
 #include "app/output.h"
@@ -563,6 +564,7 @@ int main(int argc, char** argv) {
   EnvelopeArgs envelope_args;
   CompareOptions compare_opt;
   LoopArgs loop_args;
+  EsysArgs esys_args;
   std::vector<std::string> analyze_paths;
   // In the order `bpm2d --help` lists them.
   const std::vector<std::pair<CLI::App*, std::function<int()>>> commands = {
@@ -577,6 +579,8 @@ int main(int argc, char** argv) {
       {add_compare(app, compare_opt), [&] { return compare_command(compare_opt); }},
       {add_loop(app, loop_args), [&] { return loop_command(loop_args); }},
       {add_analyze(app, analyze_paths), [&] { return analyze_command(analyze_paths); }},
+      {add_export(app, esys_args), [&] { return export_command(esys_args); }},
+      {add_import_results(app, esys_args), [&] { return import_results_command(esys_args); }},
       {app.add_subcommand("keys", "Print every scenario key (Markdown)"), keys_command},
       {app.add_subcommand("scenarios", "List the built-in scenarios"), scenarios_command},
       {app.add_subcommand("metrics", "Print every metric a study can average (Markdown)"), metrics_command},
