@@ -1,6 +1,8 @@
 #include "app/esys_export.h"
 
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -163,6 +165,10 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
     throw ScenarioError(s.source +
                         ": key 'test.kind': only a uniaxial test is exported to ESyS-Particle yet");
   if (opt.workers < 1) throw ScenarioError("export: --workers must be at least 1");
+  if (s.test.platen_friction > 0.0)
+    throw ScenarioError(s.source +
+                        ": key 'test.platen_friction': the ESyS platens are frictionless walls "
+                        "(NRotElasticWall); friction at the platens is not exported");
   World world;
   build_specimen(world, s);
   // The platens and gauges exactly as bpm2d's test places them, and its time step.
@@ -325,6 +331,7 @@ nlohmann::json import_esys_results(const std::filesystem::path& dir) {
       {"note",
        "broken bonds from ESyS's bond counts, all in cracks_tension: ESyS does not say how a bond broke"}};
   if (run.is_object()) j["esys_run"] = run;
+  if (model.contains("mapping")) j["mapping"] = model.at("mapping");
   write_file_atomic(dir / "series.csv", series_csv(res));
   write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
   return j;
@@ -344,10 +351,60 @@ CLI::App* add_export(CLI::App& app, EsysArgs& a) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--strength-bins", a.opt.strength_bins, "Bond groups by tensile strength")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--run", a.run,
+                "Then run it under mpirun, read it back, run bpm2d's own test and write side_by_side.csv");
   cmd->add_option("--shear-bins", a.opt.shear_bins, "Bond groups by shear strength")
       ->check(CLI::PositiveNumber);
   return cmd;
 }
+
+namespace {
+
+/// Runs the exported model in ESyS, reads it back, runs bpm2d's own test of the same scenario and
+/// prints and writes (DIR/side_by_side.csv) the two engines' results and wall times.
+void run_both(const Scenario& s, const std::filesystem::path& dir, int workers) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string cmd = esys_run_command(dir, workers) + " > " + (dir / "esys.log").string() + " 2>&1";
+  std::printf("running: %s\n", cmd.c_str());
+  if (std::system(cmd.c_str()) != 0)
+    throw std::runtime_error("the ESyS-Particle run failed: see " + (dir / "esys.log").string());
+  const double esys_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::json e = import_esys_results(dir);
+  World world;
+  const auto t1 = std::chrono::steady_clock::now();
+  const ExperimentResult r = run_experiment(world, s);
+  const double bpm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  const Metrics& m = r.test.metrics;
+  struct Row {
+    const char* name;
+    double bpm, esys;
+  };
+  const Row rows[] = {
+      {"E (GPa)", m.youngs_modulus / 1e9, e.at("youngs_modulus_GPa").get<double>()},
+      {"Poisson's ratio", m.poisson_ratio, e.at("poisson_ratio").get<double>()},
+      {"peak (MPa)", m.peak_stress / 1e6, e.at("peak_strength_MPa").get<double>()},
+      {"axial strain at peak", m.peak_strain, e.at("peak_axial_strain").get<double>()},
+      {"crack initiation (MPa)", m.crack_initiation / 1e6, e.at("crack_initiation_MPa").get<double>()},
+      {"crack damage (MPa)", m.crack_damage / 1e6, e.at("crack_damage_MPa").get<double>()},
+      {"cracks at peak", static_cast<double>(m.cracks_at_peak), e.at("cracks_at_peak").get<double>()},
+      {"test steps", static_cast<double>(r.test.steps), e.at("steps").get<double>()},
+      {"wall time (s)", bpm_s, esys_s}};
+  std::ostringstream csv;
+  csv << "quantity,bpm2d,esys,esys_over_bpm2d\n";
+  std::printf("%-24s %14s %14s %10s\n", "", "bpm2d", "ESyS-Particle", "ESyS/bpm2d");
+  for (const Row& row : rows) {
+    const double ratio = row.bpm != 0.0 ? row.esys / row.bpm : 0.0;
+    std::printf("%-24s %14.5g %14.5g %10.3f\n", row.name, row.bpm, row.esys, ratio);
+    csv << '"' << row.name << "\"," << format_number("%.9g", row.bpm) << ','
+        << format_number("%.9g", row.esys) << ',' << format_number("%.6g", ratio) << '\n';
+  }
+  std::printf("bpm2d's wall time: genesis and test on %s; ESyS's: its run with %d workers\n",
+              s.solver.threads > 0 ? (std::to_string(s.solver.threads) + " thread(s)").c_str() : "all cores",
+              workers);
+  write_file_atomic(dir / "side_by_side.csv", csv.str());
+}
+
+}  // namespace
 
 int export_command(const EsysArgs& a) {
   const Scenario s = with_assignments(resolve_scenario(a.scenario), a.assignments);
@@ -357,14 +414,19 @@ int export_command(const EsysArgs& a) {
   const nlohmann::json j = export_esys(s, dir, a.opt);
   const nlohmann::json& m = j.at("mapping");
   std::printf(
-      "%s: %zu particles, %zu bonds in %zu groups (rms from each bond's own value: stiffness %.2f %%, "
+      "%s: %zu particles, %zu bonds in %zu groups (rms from each bond's own value, over the mean: stiffness "
+      "%.2f %%, "
       "tensile strength %.2f %%, shear strength %.2f %%)\n",
       dir.string().c_str(), j.at("particles").get<std::size_t>(), j.at("bonds").get<std::size_t>(),
       j.at("bond_groups").size(), 100.0 * m.at("kr_rms_relative").get<double>(),
       100.0 * m.at("fn_max_rms_relative").get<double>(), 100.0 * m.at("fs_max_rms_relative").get<double>());
   std::printf("bond gaps (distance - r1 - r2) over bond radius: rms %.3g, largest %.3g\n",
               m.at("gap_over_bond_radius_rms").get<double>(), m.at("gap_over_bond_radius_max").get<double>());
-  std::printf("run it: %s\n", esys_run_command(dir, a.opt.workers).c_str());
+  if (!a.run) {
+    std::printf("run it: %s\n", esys_run_command(dir, a.opt.workers).c_str());
+    return 0;
+  }
+  run_both(s, dir, a.opt.workers);
   return 0;
 }
 

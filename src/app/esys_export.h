@@ -43,7 +43,8 @@ struct EsysArgs {
   std::string out_dir;
   std::vector<std::string> assignments;
   EsysExportOptions opt;
-  std::string dir;  ///< import-results
+  bool run = false;  ///< export --run: mpirun, import and bpm2d's own test, side by side
+  std::string dir;   ///< import-results
 };
 CLI::App* add_export(CLI::App& app, EsysArgs& a);
 int export_command(const EsysArgs& a);

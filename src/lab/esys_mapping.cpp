@@ -22,12 +22,15 @@ std::vector<int> quantile_bins(const std::vector<double>& value, int bins) {
   return bin;
 }
 
+/// Root mean square of (group value - own value) over the mean own value: how far the groups'
+/// values are from the bonds', in units of the typical value (a bond whose own value is near zero,
+/// the tail of a strength distribution, does not dominate as a relative error would).
 double rms_relative(const std::vector<double>& own, const std::vector<double>& group) {
-  double s = 0.0;
-  std::size_t n = 0;
-  for (std::size_t k = 0; k < own.size(); ++k)
-    if (own[k] > 0.0) s += std::pow(group[k] / own[k] - 1.0, 2), ++n;
-  return n > 0 ? std::sqrt(s / static_cast<double>(n)) : 0.0;
+  if (own.empty()) return 0.0;
+  double s = 0.0, mean = 0.0;
+  for (std::size_t k = 0; k < own.size(); ++k) s += std::pow(group[k] - own[k], 2), mean += own[k];
+  mean /= static_cast<double>(own.size());
+  return mean > 0.0 ? std::sqrt(s / static_cast<double>(own.size())) / mean : 0.0;
 }
 
 void refuse_what_does_not_map(const World& w) {

@@ -39,8 +39,8 @@ struct EsysMapping {
   std::vector<std::int32_t> bond_a, bond_b, bond_tag;
   double contact_kn = 0.0, contact_ks = 0.0, contact_mu = 0.0;  ///< the matrix's linear contact
   double density = 0.0;                                         ///< kg/m^3 (t = 1 m)
-  /// Root-mean-square relative difference between each bond's own value and its group's:
-  /// normal stiffness, tensile break force, shear break force.
+  /// Root mean square of (group value - bond's own value) over the mean value: normal stiffness,
+  /// tensile break force, shear break force.
   double kr_rms = 0.0, fn_max_rms = 0.0, fs_max_rms = 0.0;
   /// ESyS rests a bond at r1 + r2; bpm2d at the distance at which it was installed. The gap
   /// (distance - r1 - r2) over the bond's radius at export: root mean square and largest.
