@@ -123,6 +123,15 @@ const BadInput kCases[] = {
     {{"run", "small_ucs", "--set", "specimen.Rmin_mm=30"},
      "key 'specimen.width_mm' must be at least 10 x Rmax"},
     {{"run", "small_ucs", "--set", "test.record_every=0"}, "key 'test.record_every' must be >= 1, got 0"},
+    // What an ESyS-Particle model cannot hold yet, and an ESyS run that is not one, refused
+    // before genesis.
+    {{"export", "danba_calibrated_sample1_ucs"},
+     "cannot export to ESyS-Particle: clumps (clump.content > 0) have no mapping yet"},
+    {{"export", "small_ucs", "--set", "test.kind=biaxial"},
+     "key 'test.kind': only a uniaxial test is exported to ESyS-Particle yet"},
+    {{"export", "small_ucs", "--set", "test.platen_friction=0.3"}, "key 'test.platen_friction'"},
+    {{"import-results", "@/folder"}, "cannot open exported model '@/folder/model.json'"},
+    {{"import-results", "@/badmodel"}, "@/badmodel/model.json: not an exported model"},
 };
 
 std::string expand(std::string s, const std::string& dir) {
@@ -135,6 +144,8 @@ class BadInputTable : public ::testing::Test {
   void SetUp() override {
     dir_ = fresh_dir("bad_input");
     fs::create_directories(dir_ / "folder");
+    fs::create_directories(dir_ / "badmodel");
+    std::ofstream(dir_ / "badmodel" / "model.json") << "{ not json\n";
     ASSERT_EQ(::mkfifo((dir_ / "fifo").c_str(), 0600), 0);
     std::ofstream(dir_ / "empty.toml").flush();
     std::ofstream(dir_ / "empty.csv").flush();
@@ -168,7 +179,7 @@ TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
     std::vector<std::string> args;
     for (const auto& a : c.args) args.push_back(expand(a, d));
     const bool takes_out = args[0] == "run" || args[0] == "study" || args[0] == "compare" ||
-                           args[0] == "loop" || args[0] == "calibrate";
+                           args[0] == "loop" || args[0] == "calibrate" || args[0] == "export";
     const bool has_out = std::find(args.begin(), args.end(), "--out") != args.end();
     const fs::path out = dir_ / ("out" + std::to_string(index++));
     if (takes_out && !has_out) {
@@ -185,7 +196,7 @@ TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
     EXPECT_EQ(output.find("genesis"), std::string::npos) << shown << ": refused only after genesis\n"
                                                          << output;
   }
-  EXPECT_GE(index, 63);
+  EXPECT_GE(index, 68);
 }
 
 /// `bpm2d run small_ucs --set ASSIGNMENT` into `dir`, without figures or captures; its exit status.

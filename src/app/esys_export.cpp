@@ -169,11 +169,25 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
     throw ScenarioError(s.source +
                         ": key 'test.platen_friction': the ESyS platens are frictionless walls "
                         "(NRotElasticWall); friction at the platens is not exported");
+  // What the mapping cannot hold, refused before genesis (map_to_esys checks the World again).
+  const char* lacking = s.clumps.content > 0.0                       ? "clumps (clump.content > 0)"
+                        : s.joints.enabled                           ? "joint planes"
+                        : s.flat_joint.scope != FlatJointScope::None ? "flat joints (flat_joint.scope)"
+                        : s.material.pb_softening > 0.0 ? "softening bonds (material.pb_softening)"
+                                                        : nullptr;
+  if (lacking != nullptr)
+    throw InputError(s.source + ": cannot export to ESyS-Particle: " + lacking +
+                     " have no mapping yet (src/lab/README.md, \"Larger models\")");
   World world;
   build_specimen(world, s);
   // The platens and gauges exactly as bpm2d's test places them, and its time step.
   const PlatenTestState st = begin_platen_test(world, s.test);
-  const EsysMapping m = map_to_esys(world, opt.stiffness_bins, opt.strength_bins, opt.shear_bins);
+  EsysMapping m;
+  try {
+    m = map_to_esys(world, opt.stiffness_bins, opt.strength_bins, opt.shear_bins);
+  } catch (const EsysMappingError& e) {
+    throw InputError(s.source + ": cannot export to ESyS-Particle: " + e.what());
+  }
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300, rmin = 1e300, rmax = 0.0;
   for (std::size_t i = 0; i < world.p.size(); ++i) {
     const Vec2 x = world.p.x[i];

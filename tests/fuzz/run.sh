@@ -6,7 +6,7 @@
 # tool, not a build dependency). A crash leaves its input in build/fuzz/findings/<target>/ and
 # makes the script exit non-zero. With TESTS=1 it then also builds and runs the unit tests
 # (test_physics, test_checkpoint, test_verification) and the fast end-to-end ones (the scenario
-# reader's and the bad-input table's, which run the sanitized bpm2d on 63 bad inputs) under the
+# reader's and the bad-input table's, which run the sanitized bpm2d on 68 bad inputs) under the
 # same sanitizers. FUZZ_SEED=N fixes libFuzzer's random seed (CI uses 1, so a run can be repeated).
 # Run from anywhere; nothing else should run beside it.
 #
