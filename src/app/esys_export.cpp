@@ -15,6 +15,7 @@
 #include "lab/measured_curve.h"
 #include "lab/metrics.h"
 #include "lab/platen_test.h"
+#include "lab/specimen_block.h"
 
 namespace bpm2d {
 
@@ -29,13 +30,17 @@ constexpr const char* kDriver = R"PY(# Written by `bpm2d export --engine esys`; 
 #   mpirun --allow-run-as-root --oversubscribe -np WORKERS+1 esysparticle DIR/bpm2d_esys.py
 # (ESyS-Particle 2.3.5: the master process busy-waits, so WORKERS+1 processes give WORKERS workers).
 # With "--rest STEPS" it only holds the specimen between the still platens for STEPS steps and
-# writes rest.json (how far the particles moved): an exported specimen must stay at rest.
+# writes rest.json (how far the particles moved): an exported specimen must stay at rest. With
+# "--time STEPS" it times STEPS loading steps alone (timing.json). "--workers N" overrides the
+# exported worker count.
 import json, math, os, sys, time
 from esys.lsm import *
 from esys.lsm.util import *
 
 here = os.path.dirname(os.path.abspath(sys.argv[0]))
 M = json.load(open(os.path.join(here, "model.json")))
+if "--workers" in sys.argv:
+    M["workers"] = int(sys.argv[sys.argv.index("--workers") + 1])
 sim = LsmMpi(numWorkerProcesses=M["workers"], mpiDimList=[M["workers"], 1, 1])
 rmin, rmax = M["rmin"], M["rmax"]
 sim.initNeighbourSearch(particleType="RotSphere", gridSpacing=2.5 * 2.0 * rmax, verletDist=0.2 * rmin)
@@ -64,9 +69,6 @@ sim.createInteractionGroup(NRotElasticWallPrms("top_repel", "top", p["kn"]))
 sim.createInteractionGroup(LocalDampingPrms("damping", M["damping"]))
 sim.createInteractionGroup(RotLocalDampingPrms("rot_damping", M["damping"]))
 record = M["record_every"]
-for name in groups:
-    sim.createFieldSaver(InteractionScalarFieldSaverPrms(name, "count", os.path.join(here, name + ".dat"), "SUM",
-                                                         0, M["max_steps"], record))
 left, right = set(M["gauge_left"]), set(M["gauge_right"])
 
 def gauge_width():
@@ -95,7 +97,23 @@ def hold_at_rest(steps):
                        "mean_displacement_over_rmin": sum(moved) / len(moved) / rmin,
                        "platen_stress_MPa": force * M["force_to_stress"] / 1e6})
 
+def time_steps(steps):
+    # Loading steps timed alone (no samples, no savers): the scaling table's seconds per step.
+    dt, v, ramp = M["dt"], M["platen_velocity"], M["ramp_time"]
+    t0 = time.time()
+    for step in range(steps):
+        f = min(1.0, step * dt / ramp) if ramp > 0.0 else 1.0
+        sim.moveWallBy("bottom", Vec3(0.0, v * f * dt, 0.0))
+        sim.moveWallBy("top", Vec3(0.0, -v * f * dt, 0.0))
+        sim.runTimeStep()
+    wall = time.time() - t0
+    dump("timing.json", {"steps": steps, "wall_seconds": wall, "seconds_per_step": wall / steps,
+                         "particles": M["particles"], "workers": M["workers"]})
+
 def load():
+    for name in groups:
+        sim.createFieldSaver(InteractionScalarFieldSaverPrms(name, "count", os.path.join(here, name + ".dat"),
+                                                             "SUM", 0, M["max_steps"], record))
     out = open(os.path.join(here, "esys_series.csv.tmp"), "w")
     out.write("step,time_s,axial_strain,lateral_strain,axial_stress_MPa,platen_force_N_per_m\n")
     dt, v, ramp = M["dt"], M["platen_velocity"], M["ramp_time"]
@@ -132,6 +150,8 @@ def load():
 
 if "--rest" in sys.argv:
     hold_at_rest(int(sys.argv[sys.argv.index("--rest") + 1]))
+elif "--time" in sys.argv:
+    time_steps(int(sys.argv[sys.argv.index("--time") + 1]))
 else:
     load()
 sim.exit()
@@ -180,6 +200,7 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
                      " have no mapping yet (src/lab/README.md, \"Larger models\")");
   World world;
   build_specimen(world, s);
+  if (opt.tiles_x > 1 || opt.tiles_y > 1) world = tiled(world, opt.tiles_x, opt.tiles_y);
   // The platens and gauges exactly as bpm2d's test places them, and its time step.
   const PlatenTestState st = begin_platen_test(world, s.test);
   EsysMapping m;
@@ -365,6 +386,11 @@ CLI::App* add_export(CLI::App& app, EsysArgs& a) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--strength-bins", a.opt.strength_bins, "Bond groups by tensile strength")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--tiles", a.tiles,
+                  "NX,NY: a block of NX x NY copies of the specimen (for timing; nothing "
+                  "bonded across the seams)")
+      ->delimiter(',')
+      ->expected(2);
   cmd->add_flag("--run", a.run,
                 "Then run it under mpirun, read it back, run bpm2d's own test and write side_by_side.csv");
   cmd->add_option("--shear-bins", a.opt.shear_bins, "Bond groups by shear strength")
@@ -422,10 +448,16 @@ void run_both(const Scenario& s, const std::filesystem::path& dir, int workers) 
 
 int export_command(const EsysArgs& a) {
   const Scenario s = with_assignments(resolve_scenario(a.scenario), a.assignments);
+  EsysExportOptions opt = a.opt;
+  if (!a.tiles.empty()) {
+    if (a.tiles.size() != 2 || a.tiles[0] < 1 || a.tiles[1] < 1)
+      throw InputError("--tiles: give NX,NY, each at least 1");
+    opt.tiles_x = a.tiles[0], opt.tiles_y = a.tiles[1];
+  }
   const std::filesystem::path dir = a.out_dir.empty() ? std::filesystem::path("captures") / ("esys_" + s.name)
                                                       : std::filesystem::path(a.out_dir);
   check_output_folder(dir);
-  const nlohmann::json j = export_esys(s, dir, a.opt);
+  const nlohmann::json j = export_esys(s, dir, opt);
   const nlohmann::json& m = j.at("mapping");
   std::printf(
       "%s: %zu particles, %zu bonds in %zu groups (rms from each bond's own value, over the mean: stiffness "

@@ -19,6 +19,7 @@ namespace bpm2d {
 struct EsysExportOptions {
   int workers = 2;  ///< ESyS worker processes (mpirun -np workers + 1: the master busy-waits)
   int stiffness_bins = 2, strength_bins = 16, shear_bins = 16;  ///< lab/esys_mapping.h
+  int tiles_x = 1, tiles_y = 1;  ///< a block of copies of the specimen (lab/specimen_block.h), for timing
 };
 
 /// Builds the scenario's specimen and writes DIR/specimen.geo, DIR/model.json and
@@ -43,8 +44,9 @@ struct EsysArgs {
   std::string out_dir;
   std::vector<std::string> assignments;
   EsysExportOptions opt;
-  bool run = false;  ///< export --run: mpirun, import and bpm2d's own test, side by side
-  std::string dir;   ///< import-results
+  std::vector<int> tiles;  ///< --tiles NX,NY
+  bool run = false;        ///< export --run: mpirun, import and bpm2d's own test, side by side
+  std::string dir;         ///< import-results
 };
 CLI::App* add_export(CLI::App& app, EsysArgs& a);
 int export_command(const EsysArgs& a);
