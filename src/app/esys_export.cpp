@@ -8,6 +8,7 @@
 #include <string>
 
 #include "app/output.h"
+#include "app/plot.h"
 #include "app/study.h"
 #include "lab/experiment.h"
 #include "lab/format.h"
@@ -310,7 +311,7 @@ std::vector<double> intact_bonds(const std::filesystem::path& dir, const nlohman
 
 }  // namespace
 
-nlohmann::json import_esys_results(const std::filesystem::path& dir) {
+nlohmann::json import_esys_results(const std::filesystem::path& dir, PlatenTestResult* test) {
   nlohmann::json model;
   try {
     model = nlohmann::json::parse(read_input_file(dir / "model.json", "exported model"));
@@ -369,6 +370,7 @@ nlohmann::json import_esys_results(const std::filesystem::path& dir) {
   if (model.contains("mapping")) j["mapping"] = model.at("mapping");
   write_file_atomic(dir / "series.csv", series_csv(res));
   write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
+  if (test != nullptr) *test = std::move(res);
   return j;
 }
 
@@ -486,10 +488,16 @@ CLI::App* add_import_results(CLI::App& app, EsysArgs& a) {
 }
 
 int import_results_command(const EsysArgs& a) {
-  const nlohmann::json j = import_esys_results(a.dir);
+  PlatenTestResult test;
+  const nlohmann::json j = import_esys_results(a.dir, &test);
   std::printf("%s: E %.4g GPa, nu %.3g, peak %.4g MPa, %s cracks at the peak\n", a.dir.c_str(),
               j.at("youngs_modulus_GPa").get<double>(), j.at("poisson_ratio").get<double>(),
               j.at("peak_strength_MPa").get<double>(), j.at("cracks_at_peak").dump().c_str());
+  // The curves as bpm2d draws a run's (curves.png), once the results are written.
+  std::string why_not;
+  if (!plot_test_curves(std::filesystem::path(a.dir) / "curves.png", test, "ESyS-Particle: " + a.dir,
+                        why_not))
+    throw FigureFailed("curves.png: " + why_not);
   return 0;
 }
 

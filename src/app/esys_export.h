@@ -28,11 +28,11 @@ struct EsysExportOptions {
 nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir, const EsysExportOptions& opt);
 
 /// Reads DIR/esys_series.csv, DIR/bonds*.dat and DIR/model.json (an exported model that ran) and
-/// writes DIR/series.csv and DIR/summary.json with bpm2d's definitions (lab/metrics.h), so every
-/// bpm2d tool reads an ESyS run. Broken bonds are counted as cracks of unknown type
-/// (cracks_tension holds them all, summary.json says so). Returns summary.json's content. Throws
-/// InputError (lab/input_file.h) naming the file and line of what it cannot read.
-nlohmann::json import_esys_results(const std::filesystem::path& dir);
+/// writes DIR/series.csv and DIR/summary.json (and gives the test's samples and metrics in `test`) with
+/// bpm2d's definitions (lab/metrics.h), so every bpm2d tool reads an ESyS run. Broken bonds are counted as
+/// cracks of unknown type (cracks_tension holds them all, summary.json says so). Returns summary.json's
+/// content. Throws InputError (lab/input_file.h) naming the file and line of what it cannot read.
+nlohmann::json import_esys_results(const std::filesystem::path& dir, PlatenTestResult* test = nullptr);
 
 /// The command that runs an exported model in DIR with its workers (for the user and the docs).
 std::string esys_run_command(const std::filesystem::path& dir, int workers);
