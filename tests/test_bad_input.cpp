@@ -125,8 +125,8 @@ const BadInput kCases[] = {
     {{"run", "small_ucs", "--set", "test.record_every=0"}, "key 'test.record_every' must be >= 1, got 0"},
     // What an ESyS-Particle model cannot hold yet, and an ESyS run that is not one, refused
     // before genesis.
-    {{"export", "danba_calibrated_sample1_ucs"},
-     "cannot export to ESyS-Particle: clumps (clump.content > 0) have no mapping yet"},
+    {{"export", "danba_calibrated_sample1_ucs", "--set", "joint.smooth=true"},
+     "cannot export to ESyS-Particle: smooth joints (joint.smooth) have no mapping yet"},
     {{"export", "small_ucs", "--set", "test.kind=biaxial"},
      "key 'test.kind': only a uniaxial test is exported to ESyS-Particle yet"},
     {{"export", "small_ucs", "--set", "test.platen_friction=0.3"}, "key 'test.platen_friction'"},

@@ -52,16 +52,20 @@ x0, x1, y0, y1 = M["domain"]
 pad = 4.0 * rmax
 sim.setSpatialDomain(BoundingBox(Vec3(x0 - pad, y0 - pad, -pad), Vec3(x1 + pad, y1 + pad, pad)))
 sim.readGeometry(os.path.join(here, "specimen.geo"))
-sim.setParticleDensity(0, -1, M["density"])
+for tag, density in enumerate(M["tag_density"]):
+    if density > 0.0:
+        sim.setParticleDensity(tag, 3, density)
 groups = []
 for g in M["bond_groups"]:
     name = "bonds%d" % g["tag"]
     sim.createInteractionGroup(RotBondPrms(name, g["kr"], g["ks"], g["kt"], g["kb"], g["fn_max"], g["fs_max"],
                                            g["mt_max"], g["mb_max"], g["tag"], False))
     groups.append(name)
-c = M["contact"]
 # No exclusion: a bonded pair's linear contact acts beside its bond, as in the parallel-bond model.
-sim.createInteractionGroup(RotFrictionPrms("contacts", c["kn"], c["mu"], c["mu"], c["ks"], False))
+# Tags: bit 0 the material (matrix, clump), bit 1 the band's parity between joint planes.
+for c in M["contact_groups"]:
+    sim.createInteractionGroupTagged(RotFrictionPrms("contacts%d_%d" % (c["tag1"], c["tag2"]), c["kn"], c["mu"],
+                                                     c["mu"], c["ks"], False), c["tag1"], 3, c["tag2"], 3)
 p = M["platens"]
 sim.createWall("bottom", Vec3(0.0, p["bottom_y"], 0.0), Vec3(0.0, 1.0, 0.0))
 sim.createWall("top", Vec3(0.0, p["top_y"], 0.0), Vec3(0.0, -1.0, 0.0))
@@ -165,7 +169,8 @@ std::string geometry_text(const World& w, const EsysMapping& m, double x0, doubl
     << "PeriodicBoundaries 0 0 0\nDimension 2D\nBeginParticles\nSimple\n"
     << w.p.size() << "\n";
   for (std::size_t i = 0; i < w.p.size(); ++i)
-    g << w.p.x[i].x() << " " << w.p.x[i].y() << " 0 " << w.p.r[i] << " " << i << " 0\n";
+    g << w.p.x[i].x() << " " << w.p.x[i].y() << " 0 " << w.p.r[i] << " " << i << " " << m.particle_tag[i]
+      << "\n";
   g << "EndParticles\nBeginConnect\n" << m.bond_a.size() << "\n";
   for (std::size_t k = 0; k < m.bond_a.size(); ++k)
     g << m.bond_a[k] << " " << m.bond_b[k] << " " << m.bond_tag[k] << "\n";
@@ -191,11 +196,12 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
                         ": key 'test.platen_friction': the ESyS platens are frictionless walls "
                         "(NRotElasticWall); friction at the platens is not exported");
   // What the mapping cannot hold, refused before genesis (map_to_esys checks the World again).
-  const char* lacking = s.clumps.content > 0.0                       ? "clumps (clump.content > 0)"
-                        : s.joints.enabled                           ? "joint planes"
+  const char* lacking = s.joints.enabled && s.joints.smooth          ? "smooth joints (joint.smooth)"
                         : s.flat_joint.scope != FlatJointScope::None ? "flat joints (flat_joint.scope)"
-                        : s.material.pb_softening > 0.0 ? "softening bonds (material.pb_softening)"
-                                                        : nullptr;
+                        : s.material.pb_softening > 0.0 || s.clump_material.pb_softening > 0.0 ||
+                                s.joint_material.pb_softening > 0.0
+                            ? "softening bonds (pb_softening)"
+                            : nullptr;
   if (lacking != nullptr)
     throw InputError(s.source + ": cannot export to ESyS-Particle: " + lacking +
                      " have no mapping yet (src/lab/README.md, \"Larger models\")");
@@ -204,9 +210,14 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
   if (opt.tiles_x > 1 || opt.tiles_y > 1) world = tiled(world, opt.tiles_x, opt.tiles_y);
   // The platens and gauges exactly as bpm2d's test places them, and its time step.
   const PlatenTestState st = begin_platen_test(world, s.test);
+  // ESyS has no density scaling: bpm2d's time step for the true masses, within ESyS's own bound
+  // (its particles one by one, a clump's members too).
+  world.set_body_scaling(false);
+  world.update_dt();
   EsysMapping m;
   try {
-    m = map_to_esys(world, opt.stiffness_bins, opt.strength_bins, opt.shear_bins);
+    m = map_to_esys(world, EsysMapOptions{opt.stiffness_bins, opt.strength_bins, opt.shear_bins,
+                                          s.specimen.bond_gap_ratio, s.solver.dt_safety});
   } catch (const EsysMappingError& e) {
     throw InputError(s.source + ": cannot export to ESyS-Particle: " + e.what());
   }
@@ -224,6 +235,7 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
   for (const EsysBondGroup& g : m.groups)
     if (g.bonds > 0)
       groups.push_back({{"tag", g.tag},
+                        {"kind", g.kind},
                         {"bonds", g.bonds},
                         {"kr", g.kr},
                         {"ks", g.ks},
@@ -233,15 +245,20 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
                         {"fs_max", g.fs_max},
                         {"mt_max", g.mt_max},
                         {"mb_max", g.mb_max}});
-  const double max_steps_by_strain =
-      s.test.max_axial_strain * st.h0 / (2.0 * s.test.platen_velocity) / world.dt();
+  nlohmann::json contacts = nlohmann::json::array();
+  for (const EsysContactGroup& c : m.contacts)
+    contacts.push_back({{"tag1", c.tag1}, {"tag2", c.tag2}, {"kn", c.kn}, {"ks", c.ks}, {"mu", c.mu}});
+  const double dt = std::min(world.dt(), m.dt);
+  const double max_steps_by_strain = s.test.max_axial_strain * st.h0 / (2.0 * s.test.platen_velocity) / dt;
   nlohmann::json j = {
       {"scenario", s.name},
       {"seed", s.seed},
       {"workers", opt.workers},
       {"particles", world.p.size()},
       {"bonds", m.bond_a.size()},
-      {"dt", world.dt()},
+      {"dt", dt},
+      {"dt_bpm2d_unscaled", world.dt()},
+      {"dt_esys_bound", m.dt},
       {"max_steps", static_cast<std::int64_t>(max_steps_by_strain) + 2 * s.test.record_every},
       {"record_every", s.test.record_every},
       {"platen_velocity", s.test.platen_velocity},
@@ -256,11 +273,11 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
       {"gauge_right", st.gauge_right},
       {"gauge_width0", st.gauge_width0},
       {"damping", s.solver.damping},
-      {"density", m.density},
+      {"tag_density", m.tag_density},
       {"rmin", rmin},
       {"rmax", rmax},
       {"domain", {x0, x1, y0 - 0.05 * (y1 - y0), y1 + 0.05 * (y1 - y0)}},
-      {"contact", {{"kn", m.contact_kn}, {"ks", m.contact_ks}, {"mu", m.contact_mu}}},
+      {"contact_groups", contacts},
       {"platens", {{"bottom_y", bottom.point.y()}, {"top_y", top.point.y()}, {"kn", bottom.kn}}},
       {"bond_groups", groups},
       {"mapping",
@@ -271,7 +288,9 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
         {"fn_max_rms_relative", m.fn_max_rms},
         {"fs_max_rms_relative", m.fs_max_rms},
         {"gap_over_bond_radius_rms", m.gap_over_radius_rms},
-        {"gap_over_bond_radius_max", m.gap_over_radius_max}}}};
+        {"gap_over_bond_radius_max", m.gap_over_radius_max},
+        {"clump_member_bonds", m.clump_bonds},
+        {"contact_law_mismatches", m.contact_mismatches}}}};
   std::filesystem::create_directories(dir);
   write_file_atomic(dir / "specimen.geo", geometry_text(world, m, x0, x1, y0, y1));
   write_file_atomic(dir / "model.json", j.dump(2) + "\n");

@@ -23,8 +23,9 @@ struct EsysExportOptions {
 };
 
 /// Builds the scenario's specimen and writes DIR/specimen.geo, DIR/model.json and
-/// DIR/bpm2d_esys.py (each atomically). Returns model.json's content. Throws EsysMappingError for a
-/// specimen that does not map, ScenarioError for a test other than uniaxial.
+/// DIR/bpm2d_esys.py (each atomically). Returns model.json's content. Throws InputError for a
+/// specimen that does not map (lab/esys_mapping.h), ScenarioError for a test other than uniaxial
+/// or platen friction.
 nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir, const EsysExportOptions& opt);
 
 /// Reads DIR/esys_series.csv, DIR/bonds*.dat and DIR/model.json (an exported model that ran) and
