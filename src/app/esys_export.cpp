@@ -216,8 +216,9 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
   world.update_dt();
   EsysMapping m;
   try {
-    m = map_to_esys(world, EsysMapOptions{opt.stiffness_bins, opt.strength_bins, opt.shear_bins,
-                                          s.specimen.bond_gap_ratio, s.solver.dt_safety});
+    m = map_to_esys(world,
+                    EsysMapOptions{opt.stiffness_bins, opt.strength_bins, opt.shear_bins,
+                                   s.specimen.bond_gap_ratio, opt.grain_stiffness, s.solver.dt_safety});
   } catch (const EsysMappingError& e) {
     throw InputError(s.source + ": cannot export to ESyS-Particle: " + e.what());
   }
@@ -290,6 +291,7 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
         {"gap_over_bond_radius_rms", m.gap_over_radius_rms},
         {"gap_over_bond_radius_max", m.gap_over_radius_max},
         {"clump_member_bonds", m.clump_bonds},
+        {"grain_stiffness_factor", opt.grain_stiffness},
         {"contact_law_mismatches", m.contact_mismatches}}}};
   std::filesystem::create_directories(dir);
   write_file_atomic(dir / "specimen.geo", geometry_text(world, m, x0, x1, y0, y1));
@@ -406,6 +408,9 @@ CLI::App* add_export(CLI::App& app, EsysArgs& a) {
   cmd->add_option("--stiffness-bins", a.opt.stiffness_bins, "Bond groups by stiffness")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--strength-bins", a.opt.strength_bins, "Bond groups by tensile strength")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--grain-stiffness", a.opt.grain_stiffness,
+                  "The clumps' member bonds as this many times the clump material's stiffness (default 1)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--tiles", a.tiles,
                   "NX,NY: a block of NX x NY copies of the specimen (for timing; nothing "

@@ -19,6 +19,7 @@ namespace bpm2d {
 struct EsysExportOptions {
   int workers = 2;  ///< ESyS worker processes (mpirun -np workers + 1: the master busy-waits)
   int stiffness_bins = 2, strength_bins = 16, shear_bins = 16;  ///< lab/esys_mapping.h
+  double grain_stiffness = 1.0;                                 ///< EsysMapOptions::clump_stiffness_factor
   int tiles_x = 1, tiles_y = 1;  ///< a block of copies of the specimen (lab/specimen_block.h), for timing
 };
 

@@ -80,7 +80,7 @@ void refuse_what_does_not_map(const World& w) {
 
 /// The specimen's intact bonds, then bonds of the clump material that never break between each
 /// clump's members closer than the gap ratio (a rigid grain as a stiff elastic one).
-std::vector<OwnBond> own_bonds(const World& w, double clump_gap_ratio, std::size_t& clump_bonds) {
+std::vector<OwnBond> own_bonds(const World& w, const EsysMapOptions& o, std::size_t& clump_bonds) {
   std::vector<OwnBond> out;
   const Bonds& b = w.bonds;
   for (std::size_t k = 0; k < b.size(); ++k)
@@ -96,13 +96,15 @@ std::vector<OwnBond> own_bonds(const World& w, double clump_gap_ratio, std::size
         std::int32_t j = w.clumps.members[static_cast<std::size_t>(t)];
         if (i > j) std::swap(i, j);
         const double ri = w.p.r[i], rj = w.p.r[j];
-        if ((w.p.x[j] - w.p.x[i]).norm() - ri - rj > clump_gap_ratio * std::min(ri, rj)) continue;
+        if ((w.p.x[j] - w.p.x[i]).norm() - ri - rj > o.clump_gap_ratio * std::min(ri, rj)) continue;
         ParallelBond pb =
             make_parallel_bond(ri, rj, q.pb_Ec, q.pb_kn_ks, q.pb_lambda, kNeverBreaks, kNeverBreaks);
         if (q.pb_kn > 0.0) pb.kn = q.pb_kn, pb.ks = q.pb_kn / q.pb_kn_ks;
-        OwnBond o = own_values(i, j, 3, pb);
-        o.fn = o.fs = o.mb = kNeverBreaks;
-        out.push_back(o);
+        OwnBond own = own_values(i, j, 3, pb);
+        own.kr *= o.clump_stiffness_factor, own.ks *= o.clump_stiffness_factor,
+            own.kb *= o.clump_stiffness_factor;
+        own.fn = own.fs = own.mb = kNeverBreaks;
+        out.push_back(own);
         ++clump_bonds;
       }
   return out;
@@ -222,8 +224,10 @@ EsysMapping map_to_esys(const World& w, const EsysMapOptions& o) {
   refuse_what_does_not_map(w);
   if (o.stiffness_bins < 1 || o.strength_bins < 1 || o.shear_bins < 1)
     throw EsysMappingError("the bins must number at least one");
+  if (!(o.clump_stiffness_factor > 0.0))
+    throw EsysMappingError("the grains' stiffness factor must be positive");
   EsysMapping m;
-  const std::vector<OwnBond> own = own_bonds(w, o.clump_gap_ratio, m.clump_bonds);
+  const std::vector<OwnBond> own = own_bonds(w, o, m.clump_bonds);
   if (own.empty()) throw EsysMappingError("the specimen has no intact bond");
   double gap2 = 0.0;
   std::size_t specimen_bonds = 0;

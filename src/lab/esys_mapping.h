@@ -46,6 +46,9 @@ struct EsysMapOptions {
   /// A clump's members are joined where their gap is below this ratio of the smaller radius
   /// (the specimen's bond_gap_ratio), by bonds of the clump material that never break.
   double clump_gap_ratio = 1e-3;
+  /// The clumps' member bonds' stiffnesses as this many times the clump material's (1: quartz's
+  /// own; larger comes closer to bpm2d's rigid clump, at a time step smaller by its square root).
+  double clump_stiffness_factor = 1.0;
   double dt_safety = 0.8;  ///< ESyS's time step: this times the smallest sqrt(m / sum k)
 };
 
