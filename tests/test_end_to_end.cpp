@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "app/run.h"
+#include "app/subprocess.h"
 #include "test_files.h"
 
 namespace bpm2d {
@@ -321,6 +322,31 @@ TEST(QuasiStatic, TheDefaultLoadingIsQuasiStaticAndFiftyTimesFasterIsNot) {
   EXPECT_LE(slow, kQuasiStaticRatio);
   EXPECT_GT(fast, kQuasiStaticRatio);
   EXPECT_GT(fast, slow);
+}
+
+TEST(Subprocess, AnArgumentIsPassedAsItIsAndNeverRunAsACommand) {
+  const fs::path sentinel = fs::temp_directory_path() / "bpm2d_subprocess_ran_a_shell";
+  fs::remove(sentinel);
+  const std::string arg = "a b; touch " + sentinel.string() + " $(touch " + sentinel.string() + ") 'q'";
+  const ProcessResult r = run_program({"printf", "%s", arg});
+  ASSERT_TRUE(r.started);
+  EXPECT_EQ(r.exit_status, 0);
+  EXPECT_EQ(r.output, arg);
+  EXPECT_FALSE(fs::exists(sentinel));
+  // Into a log file, and the exit status of a program that fails.
+  const fs::path log = fs::temp_directory_path() / "bpm2d_subprocess.log";
+  const ProcessResult f = run_program({"sh", "-c", "echo out; echo err >&2; exit 3"}, log);
+  EXPECT_EQ(f.exit_status, 3);
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), "out\nerr\n");
+  fs::remove(log);
+  EXPECT_FALSE(run_program({"bpm2d-no-such-program"}).started);
+  // What a message shows can be pasted into a shell and means the same argument.
+  EXPECT_EQ(command_line_for_display({"mpirun", "-np", "3", "/tmp/a b;c/x.py"}),
+            "mpirun -np 3 '/tmp/a b;c/x.py'");
+  EXPECT_EQ(command_line_for_display({"it's"}), "'it'\\''s'");
 }
 
 }  // namespace

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -10,6 +9,7 @@
 #include "app/output.h"
 #include "app/plot.h"
 #include "app/study.h"
+#include "app/subprocess.h"
 #include "lab/experiment.h"
 #include "lab/format.h"
 #include "lab/input_file.h"
@@ -180,9 +180,13 @@ std::string geometry_text(const World& w, const EsysMapping& m, double x0, doubl
 
 }  // namespace
 
-std::string esys_run_command(const std::filesystem::path& dir, int workers) {
-  return "mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(workers + 1) + " esysparticle " +
-         (dir / "bpm2d_esys.py").string();
+std::vector<std::string> esys_run_argv(const std::filesystem::path& dir, int workers,
+                                       const std::vector<std::string>& extra) {
+  std::vector<std::string> argv = {
+      "mpirun",       "--allow-run-as-root",           "--oversubscribe", "-np", std::to_string(workers + 1),
+      "esysparticle", (dir / "bpm2d_esys.py").string()};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return argv;
 }
 
 nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
@@ -430,10 +434,17 @@ namespace {
 /// prints and writes (DIR/side_by_side.csv) the two engines' results and wall times.
 void run_both(const Scenario& s, const std::filesystem::path& dir, int workers) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string cmd = esys_run_command(dir, workers) + " > " + (dir / "esys.log").string() + " 2>&1";
-  std::printf("running: %s\n", cmd.c_str());
-  if (std::system(cmd.c_str()) != 0)
-    throw std::runtime_error("the ESyS-Particle run failed: see " + (dir / "esys.log").string());
+  // mpirun runs without a shell (app/subprocess.h): the folder is an argument, never a command.
+  const std::vector<std::string> argv = esys_run_argv(dir, workers);
+  const std::filesystem::path log = dir / "esys.log";
+  std::printf("running: %s > %s\n", command_line_for_display(argv).c_str(),
+              command_line_for_display({log.string()}).c_str());
+  const ProcessResult run = run_program(argv, log);
+  if (!run.started)
+    throw std::runtime_error("cannot start mpirun (is esys-particle installed? assets/debian-packages.txt)");
+  if (run.exit_status != 0)
+    throw std::runtime_error("the ESyS-Particle run failed (exit status " + std::to_string(run.exit_status) +
+                             "): see " + log.string());
   const double esys_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const nlohmann::json e = import_esys_results(dir);
   World world;
@@ -495,7 +506,7 @@ int export_command(const EsysArgs& a) {
   std::printf("bond gaps (distance - r1 - r2) over bond radius: rms %.3g, largest %.3g\n",
               m.at("gap_over_bond_radius_rms").get<double>(), m.at("gap_over_bond_radius_max").get<double>());
   if (!a.run) {
-    std::printf("run it: %s\n", esys_run_command(dir, a.opt.workers).c_str());
+    std::printf("run it: %s\n", command_line_for_display(esys_run_argv(dir, a.opt.workers)).c_str());
     return 0;
   }
   run_both(s, dir, a.opt.workers);

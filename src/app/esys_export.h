@@ -36,8 +36,10 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir, 
 /// content. Throws InputError (lab/input_file.h) naming the file and line of what it cannot read.
 nlohmann::json import_esys_results(const std::filesystem::path& dir, PlatenTestResult* test = nullptr);
 
-/// The command that runs an exported model in DIR with its workers (for the user and the docs).
-std::string esys_run_command(const std::filesystem::path& dir, int workers);
+/// The argument vector that runs an exported model in DIR with its workers (run_program,
+/// app/subprocess.h: no shell), `extra` appended to the driver's arguments.
+std::vector<std::string> esys_run_argv(const std::filesystem::path& dir, int workers,
+                                       const std::vector<std::string>& extra = {});
 
 /// `bpm2d export` and `bpm2d import-results`.
 struct EsysArgs {

@@ -1,9 +1,5 @@
 #include "app/plot.h"
 
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -14,9 +10,8 @@
 #include <stdexcept>
 #include <vector>
 
-extern char** environ;
-
 #include "app/output.h"
+#include "app/subprocess.h"
 #include "lab/format.h"
 #include "lab/measured_curve.h"
 
@@ -120,38 +115,13 @@ bool run_gnuplot(const std::string& script, const std::filesystem::path& tmp_png
   const std::filesystem::path script_path = tmp_png.string() + ".gp";
   write_file_atomic(script_path, script);
   // gnuplot runs without a shell: its argument vector is {"gnuplot", script}, so no character of a
-  // path can become a command. Its output and errors come back through a pipe for the message.
-  int out[2];
-  if (::pipe(out) != 0) {
-    why_not = "cannot start gnuplot (no pipe)";
-    std::filesystem::remove(script_path);
-    return false;
-  }
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addclose(&actions, out[0]);
-  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
-  posix_spawn_file_actions_adddup2(&actions, out[1], STDERR_FILENO);
-  posix_spawn_file_actions_addclose(&actions, out[1]);
-  const std::string script_arg = script_path.string();
-  char arg0[] = "gnuplot";
-  char* argv[] = {arg0, const_cast<char*>(script_arg.c_str()), nullptr};
-  pid_t pid = 0;
-  const int spawned = ::posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
-  posix_spawn_file_actions_destroy(&actions);
-  ::close(out[1]);
-  std::string log;
-  char buf[256];
-  for (ssize_t got; (got = ::read(out[0], buf, sizeof buf)) > 0;)
-    log.append(buf, static_cast<std::size_t>(got));
-  ::close(out[0]);
-  int status = 0;
-  const bool ran = spawned == 0 && ::waitpid(pid, &status, 0) == pid;
+  // path can become a command. Its output and errors come back for the message.
+  const ProcessResult run = run_program({"gnuplot", script_path.string()});
   std::filesystem::remove(script_path);
-  if (!ran || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || !std::filesystem::exists(tmp_png)) {
+  if (!run.started || run.exit_status != 0 || !std::filesystem::exists(tmp_png)) {
     std::filesystem::remove(tmp_png);
-    why_not = spawned != 0 ? "cannot start gnuplot (is gnuplot-nox installed?)"
-                           : "gnuplot failed: " + log.substr(0, 300);
+    why_not = !run.started ? "cannot start gnuplot (is gnuplot-nox installed?)"
+                           : "gnuplot failed: " + run.output.substr(0, 300);
     return false;
   }
   std::filesystem::rename(tmp_png, png);
