@@ -307,12 +307,8 @@ nlohmann::json export_esys(const Scenario& s, const std::filesystem::path& dir,
 namespace {
 
 double cell_number(const Table& t, std::size_t r, std::size_t c) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(t.rows[r].at(c), &used);
-    if (used == t.rows[r][c].size()) return v;
-  } catch (const std::exception&) {
-  }
+  double v = 0.0;
+  if (c < t.rows[r].size() && parse_number(t.rows[r][c], v)) return v;
   throw InputError(t.source + ":" + std::to_string(t.lines[r]) + ": column " + std::to_string(c + 1) +
                    " is not a number");
 }
@@ -327,6 +323,8 @@ std::vector<double> intact_bonds(const std::filesystem::path& dir, const nlohman
     if (!in) throw InputError(f.string() + ": cannot open (did the ESyS run finish?)");
     std::vector<double> v;
     for (double x; in >> x;) v.push_back(x);
+    if (!in.eof())
+      throw InputError(f.string() + ": value " + std::to_string(v.size() + 1) + " is not a number");
     if (sum.empty()) sum.assign(v.size(), 0.0);
     for (std::size_t i = 0; i < std::min(v.size(), sum.size()); ++i) sum[i] += v[i];
     sum.resize(std::min(sum.size(), v.size()));
@@ -399,11 +397,18 @@ nlohmann::json import_esys_results(const std::filesystem::path& dir, PlatenTestR
   return j;
 }
 
+namespace {
+/// --engine, which both commands take (ESyS-Particle is the one engine yet).
+void add_engine_option(CLI::App* cmd, EsysArgs& a) {
+  cmd->add_option("--engine", a.engine, "The engine (esys)")->check(CLI::IsMember({"esys"}));
+}
+}  // namespace
+
 CLI::App* add_export(CLI::App& app, EsysArgs& a) {
   auto* cmd = app.add_subcommand("export",
                                  "A scenario's specimen, after genesis, as a model of another DEM engine "
                                  "(ESyS-Particle: specimen.geo, model.json, bpm2d_esys.py)");
-  cmd->add_option("--engine", a.engine, "The engine (esys)")->check(CLI::IsMember({"esys"}));
+  add_engine_option(cmd, a);
   cmd->add_option("scenario", a.scenario, "Scenario file, or a built-in name")->required();
   cmd->add_option("--out", a.out_dir, "Output folder (default: captures/esys_<scenario name>)");
   cmd->add_option("--set", a.assignments, "Set a scenario key, KEY=VALUE (repeatable)");
@@ -517,7 +522,7 @@ CLI::App* add_import_results(CLI::App& app, EsysArgs& a) {
   auto* cmd = app.add_subcommand("import-results",
                                  "Read another engine's run of an exported model back into series.csv and "
                                  "summary.json");
-  cmd->add_option("--engine", a.engine, "The engine (esys)")->check(CLI::IsMember({"esys"}));
+  add_engine_option(cmd, a);
   cmd->add_option("dir", a.dir, "The exported model's folder, after its run")->required();
   return cmd;
 }
