@@ -265,7 +265,8 @@ TEST(Checkpoint, BytesTheFuzzerFoundAreRefused) {
   // Each crashed the step (tests/fuzz/run.sh, fuzz_checkpoint: a bond adjacency naming a bond
   // that does not exist, a slot one past the last, a clump with no member, a particle whose
   // material the rules lack, read with no rules, a largest radius of zero that skipped the
-  // neighbour rebuild and left unchecked slots to the step) until the consistency check refused it.
+  // neighbour rebuild and left unchecked slots to the step, a bonded pair's old slot out of range
+  // that the rebuild carries the force over from) until the consistency check refused it.
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(BPM2D_SOURCE_DIR) / "tests/fuzz/regressions/checkpoint";
   // With the rules: refused (the adjacency, the slot, the clump, the radius), or, for the last, whole and
@@ -275,6 +276,7 @@ TEST(Checkpoint, BytesTheFuzzerFoundAreRefused) {
       {"crash-b4ad5b84b054db661c8644189710e65f116f971c.bin", true},
       {"crash-ad669b9ac0fe21e2865e7eb89682f6f96db2aac8.bin", true},
       {"crash-14f447ed919b7c60bf1f531842efbe8998b1c67e.bin", true},
+      {"crash-a59132a0349e12a4f0d661ca3f45342c4bd016d5.bin", true},
       {"crash-8c8238885dc848a9c6b324e483be3f544edc5855.bin", false}};
   for (const auto& [name, refused] : cases) {
     const std::string bytes = slurp_bytes(dir / name);

@@ -246,6 +246,10 @@ struct WorldArchive {
       if (r.k < 0 || static_cast<std::size_t>(r.k) >= size)
         throw CheckpointError("the World's bytes hold a bond reference outside its array");
     }
+    // The bonded pairs' slots are read even by a rebuild (build_slots carries each pair's force
+    // over from its old slot): in range whatever the flags say.
+    for (const auto* slots : {&w.bond_slot_, &w.smooth_slot_, &w.flat_slot_})
+      check_indices(*slots, w.slots_.size(), "a bonded pair's slot");
     if (!w.need_rebuild_ && !w.bond_adj_dirty_) {
       check_size(w.slot_offset_.size(), n + 1, "slot offsets");
       check_size(w.contact_slot_.size(), 2 * w.contacts.size(), "contact slots");
