@@ -6,8 +6,10 @@
 // without lateral walls.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "app/scenario.h"
 #include "core/world.h"
@@ -95,6 +97,40 @@ TEST(Biaxial, ConfinementRaisesThePeakAndIsHeldUpToIt) {
   const ExperimentResult b5 = run_experiment(w5, s);
   EXPECT_GT(b5.test.metrics.peak_stress, b0.test.metrics.peak_stress);
   EXPECT_LT(b5.test.confinement_error_max, 0.01);
+}
+
+/// sigma_3's mean and largest relative errors over the samples up to the peak.
+std::pair<double, double> confinement_errors(const PlatenTestResult& r, double target) {
+  std::size_t peak = 0;
+  for (std::size_t k = 0; k < r.series.size(); ++k)
+    if (r.series[k].axial_stress > r.series[peak].axial_stress) peak = k;
+  double sum = 0.0, worst = 0.0;
+  for (std::size_t k = 0; k <= peak; ++k) {
+    const double e = (r.lateral_stress[k] - target) / target;
+    sum += e;
+    worst = std::max(worst, std::fabs(e));
+  }
+  return {sum / static_cast<double>(peak + 1), worst};
+}
+
+TEST(Biaxial, TheIntegralTermRemovesTheProportionalServosLag) {
+  // A specimen that widens at a steady rate as it is loaded: PFC2D's proportional servo holds
+  // sigma_3 above the target by the error that moves the walls at that rate; the integral term
+  // (the default) takes the mean error to nil and the worst sample closer. (This 474-particle
+  // specimen has few particles on each wall, and its worst sample stays above 1 % either way; on
+  // the 3,657-particle biotite_ucs at 2 MPa the integral term keeps every sample within 1 %:
+  // src/lab/README.md, "Confined tests".)
+  Scenario s = builtin_scenario("small_ucs");
+  s.test.kind = TestKind::Biaxial;
+  s.test.confining_stress = 2e6;
+  World wp, wi;
+  Scenario p = s;
+  p.test.servo_integral = 0.0;
+  const auto [p_mean, p_worst] = confinement_errors(run_experiment(wp, p).test, 2e6);
+  const auto [i_mean, i_worst] = confinement_errors(run_experiment(wi, s).test, 2e6);
+  EXPECT_GT(p_mean, 0.002);
+  EXPECT_LT(std::fabs(i_mean), 0.0005);
+  EXPECT_LT(i_worst, p_worst);
 }
 
 TEST(Biaxial, AHighlyConfinedRunStopsPastItsPeakNotWhereTheLoadingStarts) {

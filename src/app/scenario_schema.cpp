@@ -511,6 +511,10 @@ std::vector<KeySpec> build_schema() {
                        "biaxial test: the servo's share of the stress error corrected per step (PFC2D's "
                        "alpha; stable below 1)",
                        BPM2D_FIELD(test.servo_gain)));
+  t.push_back(real_key("test.servo_integral", "-", 0, between('[', 0, 0.2, ']'),
+                       "biaxial test: the servo's integral gain, the share of the stress error added "
+                       "to each wall's integral term per step (0: PFC2D's proportional servo)",
+                       BPM2D_FIELD(test.servo_integral)));
   t.push_back(real_key("test.stop_strain_over_peak", "-", 0, at_least(0),
                        "also stop once the axial strain passes this many times the peak's with the stress "
                        "below the peak (0: off; a confined specimen's residual plateau)",

@@ -112,29 +112,42 @@ double lateral_gap(const World& w, const PlatenTestState& st) {
   return wall_at(w, st.right).point.x() - wall_at(w, st.left).point.x();
 }
 
-/// PFC2D's servo for one wall: it moves towards the specimen at u = alpha A (target - sigma) / (k N
-/// dt), sigma its force over its length A now, k N the stiffness of its N contacts: one step then
-/// corrects alpha of the error (stable for alpha < 1), at most umax either way.
+/// PFC2D's servo for one wall, with an integral term: it moves towards the specimen at
+/// u = alpha A (e + I) / (k N dt), e = target - sigma, sigma its force over its length A now, k N
+/// the stiffness of its N contacts: one step then corrects alpha of the error (stable for alpha
+/// < 1), at most umax either way. I, the wall's `integral`, adds beta e each step unless the speed
+/// is at its bound (no wind-up): a specimen that widens at a steady rate is then held at the target
+/// instead of trailing it by the error that drives the wall at that rate. beta = 0 is PFC2D's
+/// servo (I stays 0 and is not added).
 double servo_speed(const World& world, std::int32_t wall, double length, std::int32_t contacts, double target,
-                   double alpha, double umax) {
+                   double alpha, double beta, double umax, double& integral) {
   const Wall& w = wall_at(world, wall);
   const double area = length * kThickness;
-  const double u = alpha * area * (target - w.force / area) / (w.kn * std::max(contacts, 1) * world.dt());
+  const double error = target - w.force / area;
+  const double drive = beta > 0.0 ? error + integral : error;
+  const double u = alpha * area * drive / (w.kn * std::max(contacts, 1) * world.dt());
+  if (beta > 0.0 && std::fabs(u) < umax) integral += beta * error;
   return std::clamp(u, -umax, umax);
 }
 
 /// The lateral walls (and, while the confinement is installed, the platens) follow the servo; the
-/// walls never move faster than kServoSpeedOverPlaten times the loading platens.
-void set_servo_velocities(World& world, const PlatenTestState& st, const TestSettings& test, bool platens) {
+/// walls never move faster than kServoSpeedOverPlaten times the loading platens. The integral term
+/// acts during the loading only: the installation is PFC2D's servo, and the loading's integral
+/// starts from zero (one carried over from the installation, where the walls closed in on the
+/// specimen, pushed sigma_3 6 % off the target in the first samples of the loading).
+void set_servo_velocities(World& world, PlatenTestState& st, const TestSettings& test, bool platens) {
   const double width = lateral_gap(world, st), height = platen_gap(world, st);
   const double umax = kServoSpeedOverPlaten * test.platen_velocity, target = test.confining_stress,
-               a = test.servo_gain;
+               a = test.servo_gain, b = platens ? 0.0 : test.servo_integral;
   const auto& n = st.servo_contacts;
-  wall_at(world, st.left).velocity = Vec2(servo_speed(world, st.left, height, n[2], target, a, umax), 0);
-  wall_at(world, st.right).velocity = Vec2(-servo_speed(world, st.right, height, n[3], target, a, umax), 0);
+  auto& in = st.servo_integral;
+  wall_at(world, st.left).velocity = Vec2(servo_speed(world, st.left, height, n[2], target, a, b, umax, in[2]), 0);
+  wall_at(world, st.right).velocity =
+      Vec2(-servo_speed(world, st.right, height, n[3], target, a, b, umax, in[3]), 0);
   if (!platens) return;
-  wall_at(world, st.bottom).velocity = Vec2(0, servo_speed(world, st.bottom, width, n[0], target, a, umax));
-  wall_at(world, st.top).velocity = Vec2(0, -servo_speed(world, st.top, width, n[1], target, a, umax));
+  wall_at(world, st.bottom).velocity =
+      Vec2(0, servo_speed(world, st.bottom, width, n[0], target, a, b, umax, in[0]));
+  wall_at(world, st.top).velocity = Vec2(0, -servo_speed(world, st.top, width, n[1], target, a, b, umax, in[1]));
 }
 
 void count_servo_contacts(const World& world, PlatenTestState& st) {
@@ -150,7 +163,7 @@ std::pair<double, double> biaxial_stresses(const World& w, const PlatenTestState
 }
 
 /// `steps` steps with the servo set before each (PFC2D's servo acts every cycle).
-void run_servoed(World& world, const PlatenTestState& st, const TestSettings& test, std::int64_t steps,
+void run_servoed(World& world, PlatenTestState& st, const TestSettings& test, std::int64_t steps,
                  bool platens) {
   for (std::int64_t k = 0; k < steps; ++k) {
     set_servo_velocities(world, st, test, platens);
@@ -529,7 +542,7 @@ namespace {
 /// The one list of a platen test's state in its bytes (the metrics are computed at its end).
 template <class A>
 void io_state(A& a, PlatenTestState& st) {
-  constexpr std::uint32_t kVersion = 4;  // 2: kinetic_energy_ratio; 3: loading arcs; 4: biaxial
+  constexpr std::uint32_t kVersion = 5;  // 2: kinetic_energy_ratio; 3: loading arcs; 4: biaxial; 5: servo integral
   std::uint32_t version = kVersion;
   io(a, version);
   if (version != kVersion)
@@ -547,6 +560,7 @@ void io_state(A& a, PlatenTestState& st) {
   io(a, r.confining_stress), io(a, r.lateral_stress);
   io(a, r.confinement_steps), io(a, r.confinement_cracks);
   io(a, st.left), io(a, st.right), io(a, st.lateral_gap0), io(a, st.servo_contacts), io(a, st.peak_cracks);
+  io(a, st.servo_integral);
   for (const auto& [k, ratio] : r.kinetic_energy_ratio)
     if (k < 0 || static_cast<std::size_t>(k) >= r.series.size())
       throw CheckpointError("a platen test's bytes name sample " + std::to_string(k) + " of " +

@@ -116,6 +116,7 @@ struct PlatenTestState {
   std::int32_t left = -1, right = -1;
   double lateral_gap0 = 0.0;
   std::array<std::int32_t, 4> servo_contacts{1, 1, 1, 1};  ///< bottom, top, left, right
+  std::array<double, 4> servo_integral{0.0, 0.0, 0.0, 0.0};  ///< Pa, each servo wall's integral term
   double gauge_width0 = 0.0;                               ///< m, the gauges' initial distance
   double h0 = 0.0;                                         ///< m, initial platen gap
   double ramp_time = 0.0;                                  ///< s, of the platens' start-up ramp

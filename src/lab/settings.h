@@ -35,8 +35,14 @@ struct TestSettings {
   double confining_stress = 0.0;
   /// Biaxial test only: the servo's gain alpha (PFC2D's rule): a wall moves u = alpha A (sigma
   /// target - sigma) / (k_wall N dt) per unit time, N its particle contacts, so one step corrects
-  /// alpha of the stress error (stable below 1), at most twice the platen velocity.
+  /// alpha of the stress error (stable below 1), at most 10 times the platen velocity.
   double servo_gain = 0.5;
+  /// Biaxial test only, during the loading: the servo's integral gain beta: each step a wall adds
+  /// beta of its stress error to an integral term that drives it with the error (0: PFC2D's
+  /// proportional servo, which trails a specimen that widens at a steady rate). The default,
+  /// servo_gain / 5, is just below the loop's critical damping (beta = alpha / 4 for a wall
+  /// against a spring: src/lab/README.md, "Confined tests").
+  double servo_integral = 0.1;
   /// Stop once the axial strain passes this many times the strain of the peak so far with the
   /// stress below that peak (0: off): a confined specimen that no longer softens to stop_fraction
   /// ends on its residual plateau instead of running to max_axial_strain.
