@@ -8,7 +8,6 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "core/bytes.h"
 #include "lab/format.h"
 
 namespace bpm2d {
@@ -141,13 +140,15 @@ void set_servo_velocities(World& world, PlatenTestState& st, const TestSettings&
                a = test.servo_gain, b = platens ? 0.0 : test.servo_integral;
   const auto& n = st.servo_contacts;
   auto& in = st.servo_integral;
-  wall_at(world, st.left).velocity = Vec2(servo_speed(world, st.left, height, n[2], target, a, b, umax, in[2]), 0);
+  wall_at(world, st.left).velocity =
+      Vec2(servo_speed(world, st.left, height, n[2], target, a, b, umax, in[2]), 0);
   wall_at(world, st.right).velocity =
       Vec2(-servo_speed(world, st.right, height, n[3], target, a, b, umax, in[3]), 0);
   if (!platens) return;
   wall_at(world, st.bottom).velocity =
       Vec2(0, servo_speed(world, st.bottom, width, n[0], target, a, b, umax, in[0]));
-  wall_at(world, st.top).velocity = Vec2(0, -servo_speed(world, st.top, width, n[1], target, a, b, umax, in[1]));
+  wall_at(world, st.top).velocity =
+      Vec2(0, -servo_speed(world, st.top, width, n[1], target, a, b, umax, in[1]));
 }
 
 void count_servo_contacts(const World& world, PlatenTestState& st) {
@@ -529,75 +530,6 @@ BrazilianSplit brazilian_split(const std::vector<CrackEvent>& cracks, std::int64
   s.through_centre =
       s.cracks > 0 && 2 * band >= s.cracks && s.band_bottom > 0 && s.band_centre > 0 && s.band_top > 0;
   return s;
-}
-
-template <class A>
-void io(A& a, Sample& s) {
-  static_assert(sizeof(Sample) == 8 * sizeof(double), "a field was added: serialise it here");
-  io(a, s.step), io(a, s.time), io(a, s.axial_strain), io(a, s.lateral_strain), io(a, s.axial_stress);
-  io(a, s.platen_force), io(a, s.cracks_tension), io(a, s.cracks_shear);
-}
-
-namespace {
-/// The one list of a platen test's state in its bytes (the metrics are computed at its end).
-template <class A>
-void io_state(A& a, PlatenTestState& st) {
-  constexpr std::uint32_t kVersion = 5;  // 2: kinetic_energy_ratio; 3: loading arcs; 4: biaxial; 5: servo integral
-  std::uint32_t version = kVersion;
-  io(a, version);
-  if (version != kVersion)
-    throw CheckpointError("a platen test's bytes of version " + std::to_string(version) + ", not " +
-                          std::to_string(kVersion));
-  PlatenTestResult& r = st.res;
-  io(a, r.kind), io(a, r.series), io(a, r.width), io(a, r.height), io(a, r.tensile_strength), io(a, r.dt);
-  io(a, r.dt_over_critical_max), io(a, r.dt_over_critical_max_strain), io(a, r.steps), io(a, r.start_step);
-  io(a, r.start_time), io(a, r.stop_reason), io(a, r.kinetic_energy_ratio);
-  io(a, st.bottom), io(a, st.top), io(a, st.gauge_left), io(a, st.gauge_right), io(a, st.gauge_width0);
-  io(a, st.h0), io(a, st.ramp_time), io(a, st.force_to_stress);
-  io(a, st.control.platen_velocity), io(a, st.control.stop), io(a, st.control.stop_reason);
-  io(a, st.peak), io(a, st.peak_strain), io(a, st.counted), io(a, st.tension), io(a, st.shear);
-  io(a, st.arc_bottom), io(a, st.arc_top), io(a, r.centre);
-  io(a, r.confining_stress), io(a, r.lateral_stress);
-  io(a, r.confinement_steps), io(a, r.confinement_cracks);
-  io(a, st.left), io(a, st.right), io(a, st.lateral_gap0), io(a, st.servo_contacts), io(a, st.peak_cracks);
-  io(a, st.servo_integral);
-  for (const auto& [k, ratio] : r.kinetic_energy_ratio)
-    if (k < 0 || static_cast<std::size_t>(k) >= r.series.size())
-      throw CheckpointError("a platen test's bytes name sample " + std::to_string(k) + " of " +
-                            std::to_string(r.series.size()));
-}
-}  // namespace
-
-std::string serialize_series(const std::vector<Sample>& series) {
-  ByteWriter out;
-  io(out, const_cast<std::vector<Sample>&>(series));  // the writer only reads
-  return std::move(out.out);
-}
-
-std::vector<Sample> deserialize_series(std::string_view bytes) {
-  std::vector<Sample> series;
-  ByteReader in{bytes};
-  io(in, series);
-  if (in.pos != bytes.size())
-    throw CheckpointError("a series' bytes have " + std::to_string(bytes.size() - in.pos) +
-                          " bytes left over");
-  return series;
-}
-
-std::string serialize_platen_test(const PlatenTestState& st) {
-  ByteWriter out;
-  io_state(out, const_cast<PlatenTestState&>(st));  // the writer only reads
-  return std::move(out.out);
-}
-
-PlatenTestState deserialize_platen_test(std::string_view bytes) {
-  PlatenTestState st;
-  ByteReader in{bytes};
-  io_state(in, st);
-  if (in.pos != bytes.size())
-    throw CheckpointError("a platen test's bytes have " + std::to_string(bytes.size() - in.pos) +
-                          " bytes left over");
-  return st;
 }
 
 PlatenTestResult run_platen_test(World& world, const TestSettings& test, const ControlObserver& observer) {

@@ -115,12 +115,12 @@ struct PlatenTestState {
   /// start, and each servo wall's particle contacts at the last sample (the servo's gain).
   std::int32_t left = -1, right = -1;
   double lateral_gap0 = 0.0;
-  std::array<std::int32_t, 4> servo_contacts{1, 1, 1, 1};  ///< bottom, top, left, right
+  std::array<std::int32_t, 4> servo_contacts{1, 1, 1, 1};    ///< bottom, top, left, right
   std::array<double, 4> servo_integral{0.0, 0.0, 0.0, 0.0};  ///< Pa, each servo wall's integral term
-  double gauge_width0 = 0.0;                               ///< m, the gauges' initial distance
-  double h0 = 0.0;                                         ///< m, initial platen gap
-  double ramp_time = 0.0;                                  ///< s, of the platens' start-up ramp
-  double force_to_stress = 0.0;                            ///< 1/m
+  double gauge_width0 = 0.0;                                 ///< m, the gauges' initial distance
+  double h0 = 0.0;                                           ///< m, initial platen gap
+  double ramp_time = 0.0;                                    ///< s, of the platens' start-up ramp
+  double force_to_stress = 0.0;                              ///< 1/m
   PlatenControl control;
   double peak = 0.0, peak_strain = 0.0;  ///< Pa and strain of the highest sample so far
   std::int64_t peak_cracks = 0;          ///< cracks logged up to that sample
