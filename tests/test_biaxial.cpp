@@ -6,7 +6,6 @@
 // without lateral walls.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -99,18 +98,12 @@ TEST(Biaxial, ConfinementRaisesThePeakAndIsHeldUpToIt) {
   EXPECT_LT(b5.test.confinement_error_max, 0.01);
 }
 
-/// sigma_3's mean and largest relative errors over the samples up to the peak.
+/// sigma_3's mean relative error over the samples up to the peak, and its largest there (the
+/// test's own confinement_error_max, up to its metrics' peak_index).
 std::pair<double, double> confinement_errors(const PlatenTestResult& r, double target) {
-  std::size_t peak = 0;
-  for (std::size_t k = 0; k < r.series.size(); ++k)
-    if (r.series[k].axial_stress > r.series[peak].axial_stress) peak = k;
-  double sum = 0.0, worst = 0.0;
-  for (std::size_t k = 0; k <= peak; ++k) {
-    const double e = (r.lateral_stress[k] - target) / target;
-    sum += e;
-    worst = std::max(worst, std::fabs(e));
-  }
-  return {sum / static_cast<double>(peak + 1), worst};
+  double sum = 0.0;
+  for (std::size_t k = 0; k <= r.metrics.peak_index; ++k) sum += (r.lateral_stress[k] - target) / target;
+  return {sum / static_cast<double>(r.metrics.peak_index + 1), r.confinement_error_max};
 }
 
 TEST(Biaxial, TheIntegralTermRemovesTheProportionalServosLag) {

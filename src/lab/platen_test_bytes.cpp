@@ -47,36 +47,41 @@ void io_state(A& a, PlatenTestState& st) {
 }
 }  // namespace
 
-std::string serialize_series(const std::vector<Sample>& series) {
+namespace {
+/// `v` as bytes through `io_of` (the writer only reads it).
+template <class T, class Io>
+std::string write_bytes(const T& v, Io io_of) {
   ByteWriter out;
-  io(out, const_cast<std::vector<Sample>&>(series));  // the writer only reads
+  io_of(out, const_cast<T&>(v));
   return std::move(out.out);
 }
+
+/// A `T` from bytes through `io_of`, all of them read (`what` names them in the error).
+template <class T, class Io>
+T read_bytes(std::string_view bytes, const char* what, Io io_of) {
+  T v;
+  ByteReader in{bytes};
+  io_of(in, v);
+  if (in.pos != bytes.size())
+    throw CheckpointError(std::string(what) + " bytes have " + std::to_string(bytes.size() - in.pos) +
+                          " bytes left over");
+  return v;
+}
+
+constexpr auto kSeriesIo = [](auto& a, std::vector<Sample>& series) { io(a, series); };
+constexpr auto kStateIo = [](auto& a, PlatenTestState& st) { io_state(a, st); };
+}  // namespace
+
+std::string serialize_series(const std::vector<Sample>& series) { return write_bytes(series, kSeriesIo); }
 
 std::vector<Sample> deserialize_series(std::string_view bytes) {
-  std::vector<Sample> series;
-  ByteReader in{bytes};
-  io(in, series);
-  if (in.pos != bytes.size())
-    throw CheckpointError("a series' bytes have " + std::to_string(bytes.size() - in.pos) +
-                          " bytes left over");
-  return series;
+  return read_bytes<std::vector<Sample>>(bytes, "a series'", kSeriesIo);
 }
 
-std::string serialize_platen_test(const PlatenTestState& st) {
-  ByteWriter out;
-  io_state(out, const_cast<PlatenTestState&>(st));  // the writer only reads
-  return std::move(out.out);
-}
+std::string serialize_platen_test(const PlatenTestState& st) { return write_bytes(st, kStateIo); }
 
 PlatenTestState deserialize_platen_test(std::string_view bytes) {
-  PlatenTestState st;
-  ByteReader in{bytes};
-  io_state(in, st);
-  if (in.pos != bytes.size())
-    throw CheckpointError("a platen test's bytes have " + std::to_string(bytes.size() - in.pos) +
-                          " bytes left over");
-  return st;
+  return read_bytes<PlatenTestState>(bytes, "a platen test's", kStateIo);
 }
 
 }  // namespace bpm2d
