@@ -244,11 +244,11 @@ TEST(Scenario, PfcAliasesGiveTheSameValues) {
 
 TEST(Scenario, UnknownEnumValueIsRefused) {
   EXPECT_EQ(error_of("\n\n\n\n[test]\nkind = \"ucs\"\n"),
-            "x.toml:6:1: key 'test.kind' must be one of \"uniaxial\", \"brazilian\", \"biaxial\", got "
+            "x.toml:6:8: key 'test.kind' must be one of \"uniaxial\", \"brazilian\", \"biaxial\", got "
             "\"ucs\"");
   EXPECT_NE(error_of("[specimen]\nshape = \"disc\"\n").find("did you mean \"disk\"?"), std::string::npos);
   EXPECT_EQ(error_of("[flat_joint]\nscope = \"mica\"\n"),
-            "x.toml:2:1: key 'flat_joint.scope' must be one of \"none\", \"matrix\", \"matrix_interface\", "
+            "x.toml:2:9: key 'flat_joint.scope' must be one of \"none\", \"matrix\", \"matrix_interface\", "
             "\"all\", got \"mica\"");
   EXPECT_NE(
       error_of("[flat_joint]\nelements = 5\n").find("key 'flat_joint.elements' must be in [1, 4], got 5"),

@@ -284,7 +284,7 @@ TEST(Study, KeepRunsWritesEachRunAndItsCrackCurves) {
                  "x_keys = [\"material.Ec_GPa\"]\nx_values = [10]\nkeep_runs = \"yes\"\n");
   EXPECT_NE(error_of([&] {
               load_study(bad);
-            }).find("keep_bad.toml:7:13: key 'study.keep_runs' must be true or false"),
+            }).find("keep_bad.toml:7:1: key 'study.keep_runs' must be a boolean (true or false), got"),
             std::string::npos);
   const fs::path f =
       write_file("keep.toml",
@@ -428,7 +428,46 @@ TEST(Calibration, FileErrorsNameFileLineKey) {
       write_file("cal2.toml",
                  "[calibrate]\nname = \"c\"\nbase = \"small_ucs\"\nmodulus_keys = []\n"
                  "ratio_keys = []\nstrength_keys = []\nstd_keys = []\n[targets]\nstrength = 20\n");
-  EXPECT_NE(error_of([&] { load_calibration(g); }).find("unknown target 'strength'"), std::string::npos);
+  EXPECT_NE(error_of([&] { load_calibration(g); }).find("cal2.toml:9:1: unknown key 'targets.strength'"),
+            std::string::npos);
+  const fs::path h = write_file("cal3.toml",
+                                "[calibrate]\nname = \"c\"\nbase = \"small_ucs\"\nmodulus_keys = []\n"
+                                "ratio_keys = []\nstrength_keys = []\nstd_keys = []\n[targets]\n"
+                                "peak_strength_MPa = 20\n[tolerance]\npeak_strength_mpa = 0.1\n");
+  EXPECT_NE(error_of([&] { load_calibration(h); })
+                .find("cal3.toml:11:1: unknown key 'tolerance.peak_strength_mpa' \xE2\x80\x94 did you mean "
+                      "'tolerance.peak_strength_MPa'?"),
+            std::string::npos);
+}
+
+// A study file is read by the scenario's key engine: every problem at once, in file order, each
+// with file:line:col and a near miss; [set] is read as scenario keys, its refusals placed in the
+// study file.
+TEST(Study, EveryProblemOfAStudyFileIsListedWithItsPlace) {
+  const fs::path f = write_file("many.toml",
+                                "[study]\nname = \"s\"\nbase = \"small_ucs\"\nseeds = 0\n"  // line 4
+                                "metrics = [\"peak_strength_MPa\"]\nx_keys = [\"material.Ec_GPa\"]\n"
+                                "x_values = [1, 2]\nkeep_rns = true\n"  // line 8
+                                "[set]\n\"material.mu\" = -1\n\"test.kind\" = \"ucs\"\n");
+  const std::string e = error_of([&] { load_study(f); });
+  EXPECT_NE(e.find("many.toml:4:9: key 'study.seeds' must be >= 1, got 0"), std::string::npos) << e;
+  EXPECT_NE(
+      e.find("many.toml:8:1: unknown key 'study.keep_rns' \xE2\x80\x94 did you mean 'study.keep_runs'?"),
+      std::string::npos)
+      << e;
+  EXPECT_LT(e.find("many.toml:4:9"), e.find("many.toml:8:1")) << e;
+  // Once [study] reads, [set] is read onto the base: both of its refusals, in the study file.
+  const fs::path g = write_file("set.toml",
+                                "[study]\nname = \"s\"\nbase = \"small_ucs\"\n"
+                                "metrics = [\"peak_strength_MPa\"]\nx_keys = [\"material.Ec_GPa\"]\n"
+                                "x_values = [1, 2]\n[set]\n\"material.mu\" = -1\n\"test.kind\" = \"ucs\"\n");
+  const std::string s = error_of([&] { load_study(g); });
+  EXPECT_NE(s.find("set.toml:8:17: key 'material.mu' must be >= 0, got -1"), std::string::npos) << s;
+  EXPECT_NE(s.find("set.toml:9:15: key 'test.kind' must be one of"), std::string::npos) << s;
+  // `bpm2d keys` documents the study and calibration keys from the same tables.
+  EXPECT_NE(study_keys_markdown().find("| `study.keep_runs` | boolean |"), std::string::npos);
+  EXPECT_NE(calibration_keys_markdown().find("| `calibrate.name` | string |  | (required) |"),
+            std::string::npos);
 }
 
 }  // namespace

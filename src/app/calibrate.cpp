@@ -8,11 +8,11 @@
 #include <nlohmann/json.hpp>
 
 #include "app/kept_runs.h"
+#include "app/key_table.h"
 #include "app/output.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
 #include "app/study.h"
-#include "app/toml_file.h"
 #include "core/bytes.h"
 #include "lab/summary.h"
 
@@ -59,104 +59,122 @@ std::map<std::string, double> evaluate(const CalibrationSpec& spec, const Overri
 
 }  // namespace
 
-CalibrationSpec load_calibration(const std::filesystem::path& file) {
+namespace {
+
+/// A calibration file as read: the plan and the name of its base scenario.
+struct CalibrationFile {
   CalibrationSpec spec;
-  spec.source = file.string();
+  std::string base;
+};
+
+std::string check_scenario_keys(const std::vector<std::string>& keys) {
+  const std::vector<std::string> known = scenario_keys();
+  for (const std::string& k : keys)
+    if (std::find(known.begin(), known.end(), k) == known.end())
+      return "holds '" + k + "', which is not a scenario key (see `bpm2d keys`)";
+  return {};
+}
+
+#define BPM2D_FIELD(member) \
+  [](auto& f) -> auto& { return f.member; }
+
+const schema::KeyTable<CalibrationFile>& calibration_table() {
+  using F = CalibrationFile;
+  using schema::at_least;
+  static const schema::KeyTable<CalibrationFile> table(
+      [] {
+        std::vector<schema::Key<F>> t{
+            required(schema::text_key<F>("calibrate.name", "the calibration's name", BPM2D_FIELD(spec.name))),
+            required(schema::text_key<F>("calibrate.base",
+                                         "the base scenario (a file beside this one, a path or a "
+                                         "built-in name)",
+                                         BPM2D_FIELD(base))),
+            schema::integer_key<F>("calibrate.seeds", at_least(1), "seeds per evaluation",
+                                   BPM2D_FIELD(spec.seeds)),
+            schema::integer_key<F>("calibrate.jobs", at_least(1), "runs at a time", BPM2D_FIELD(spec.jobs)),
+            schema::integer_key<F>("calibrate.max_runs", at_least(1), "runs over the whole calibration",
+                                   BPM2D_FIELD(spec.max_runs)),
+            schema::integer_key<F>("calibrate.iterations", at_least(1), "rounds of each step",
+                                   BPM2D_FIELD(spec.iterations)),
+            schema::real_key<F>("calibrate.elastic_strain", "-", 0, schema::between('(', 0, 0.05, ']'),
+                                "axial strain the elastic step loads to", BPM2D_FIELD(spec.elastic_strain)),
+            required(schema::text_list_key<F>("calibrate.modulus_keys", "keys scaled together to reach E",
+                                              BPM2D_FIELD(spec.modulus_keys), check_scenario_keys,
+                                              "scenario keys")),
+            required(schema::text_list_key<F>(
+                "calibrate.ratio_keys", "keys scaled together to reach Poisson's ratio",
+                BPM2D_FIELD(spec.ratio_keys), check_scenario_keys, "scenario keys")),
+            required(schema::text_list_key<F>(
+                "calibrate.strength_keys", "keys scaled together to reach the peak",
+                BPM2D_FIELD(spec.strength_keys), check_scenario_keys, "scenario keys")),
+            required(schema::text_list_key<F>("calibrate.std_keys",
+                                              "the strength keys' standard deviations, in their order (crack "
+                                              "initiation)",
+                                              BPM2D_FIELD(spec.std_keys), check_scenario_keys,
+                                              "scenario keys")),
+        };
+        // Each target and its tolerance: a number that, when given, enters the maps.
+        for (const std::string& name : calibration_targets()) {
+          schema::Key<F> target;
+          target.path = "targets." + name;
+          target.unit = "-";
+          target.doc = "the target mean of " + name;
+          target.set = [name](F& f, const schema::Value& v) { f.spec.targets[name] = std::get<double>(v); };
+          target.get = [name](const F& f) {
+            const auto it = f.spec.targets.find(name);
+            return schema::Value{it == f.spec.targets.end() ? 0.0 : it->second};
+          };
+          t.push_back(target);
+          schema::Key<F> tol = target;
+          tol.path = "tolerance." + name;
+          tol.range = schema::above(0);
+          tol.doc = "how near the target's mean is near enough, relative";
+          tol.set = [name](F& f, const schema::Value& v) { f.spec.tolerance[name] = std::get<double>(v); };
+          t.push_back(tol);
+        }
+        return t;
+      }(),
+      {}, " (a calibration file has [calibrate], [targets] and [tolerance]; `bpm2d keys` lists the keys)");
+  return table;
+}
+
+#undef BPM2D_FIELD
+
+}  // namespace
+
+std::string calibration_keys_markdown() {
+  return "\n### Calibration files (`bpm2d calibrate`)\n\n" +
+         schema::keys_markdown(calibration_table().keys(), CalibrationFile{});
+}
+
+CalibrationSpec load_calibration(const std::filesystem::path& file) {
+  const std::string source = file.string();
   const toml::table root = parse_toml_file(file, "calibration file");
-  const std::vector<std::string> keys = scenario_keys();
-  for (auto&& [k, v] : root)
-    if (k.str() != "calibrate" && k.str() != "targets" && k.str() != "tolerance")
-      throw ScenarioError(toml_place(spec.source, v.source()) + "unknown section '" + std::string(k.str()) +
-                          "' (a calibration file has [calibrate], [targets] and [tolerance])");
-  const toml::table* c = root["calibrate"].as_table();
-  if (!c) throw ScenarioError(spec.source + ": missing [calibrate] section");
-  static const std::vector<std::string> allowed = {
-      "name",           "base",         "seeds",      "jobs",          "max_runs", "iterations",
-      "elastic_strain", "modulus_keys", "ratio_keys", "strength_keys", "std_keys"};
-  for (auto&& [k, v] : *c)
-    if (std::find(allowed.begin(), allowed.end(), std::string(k.str())) == allowed.end())
-      throw ScenarioError(toml_place(spec.source, v.source()) + "unknown key 'calibrate." +
-                          std::string(k.str()) + "'");
-  auto str = [&](const char* k) -> std::string {
-    const toml::node* n = c->get(k);
-    if (!n || !n->is_string())
-      throw ScenarioError(toml_place(spec.source, c->source()) + "[calibrate] needs a string '" + k + "'");
-    return **n->as_string();
-  };
-  auto integer = [&](const char* k, int dflt) {
-    const toml::node* n = c->get(k);
-    if (!n) return dflt;
-    if (!n->is_integer() || **n->as_integer() < 1)
-      throw ScenarioError(toml_place(spec.source, n->source()) + "key 'calibrate." + k +
-                          "' must be a positive integer");
-    return static_cast<int>(**n->as_integer());
-  };
-  auto list = [&](const char* k) {
-    std::vector<std::string> out;
-    const toml::node* n = c->get(k);
-    if (!n) throw ScenarioError(toml_place(spec.source, c->source()) + "[calibrate] needs '" + k + "'");
-    const toml::array* a = n->as_array();
-    if (!a)
-      throw ScenarioError(toml_place(spec.source, n->source()) + "key 'calibrate." + k +
-                          "' must be an array of keys");
-    for (const auto& e : *a) {
-      if (!e.is_string())
-        throw ScenarioError(toml_place(spec.source, e.source()) + "key 'calibrate." + k +
-                            "' must hold strings");
-      const std::string key = **e.as_string();
-      if (std::find(keys.begin(), keys.end(), key) == keys.end())
-        throw ScenarioError(toml_place(spec.source, e.source()) + "'" + key +
-                            "' is not a scenario key (see `bpm2d keys`)");
-      out.push_back(key);
-    }
-    return out;
-  };
-  spec.name = str("name");
-  const std::string base = str("base");
-  spec.seeds = integer("seeds", 3);
-  spec.jobs = integer("jobs", 2);
-  spec.max_runs = integer("max_runs", 60);
-  spec.iterations = integer("iterations", 3);
-  if (const toml::node* n = c->get("elastic_strain")) {
-    const auto v = n->value<double>();
-    if (!v || *v <= 0.0 || *v > 0.05)
-      throw ScenarioError(toml_place(spec.source, n->source()) +
-                          "key 'calibrate.elastic_strain' must be in (0, 0.05]");
-    spec.elastic_strain = *v;
-  }
-  spec.modulus_keys = list("modulus_keys");
-  spec.ratio_keys = list("ratio_keys");
-  spec.strength_keys = list("strength_keys");
-  spec.std_keys = list("std_keys");
-  if (spec.std_keys.size() > spec.strength_keys.size())
-    throw ScenarioError(toml_place(spec.source, c->get("std_keys")->source()) +
-                        "each std key pairs with the strength key in the same place: list at most as many");
-  const toml::table* t = root["targets"].as_table();
-  if (!t || t->empty()) throw ScenarioError(spec.source + ": missing [targets]");
-  const toml::table* tol = root["tolerance"].as_table();
-  for (auto&& [k, v] : *t) {
-    const std::string key(k.str());
-    if (std::find(calibration_targets().begin(), calibration_targets().end(), key) ==
-        calibration_targets().end())
-      throw ScenarioError(
-          toml_place(spec.source, v.source()) + "unknown target '" + key +
-          "' (youngs_modulus_GPa, poisson_ratio, peak_strength_MPa, crack_initiation_over_peak)");
-    const auto val = v.value<double>();
-    if (!val)
-      throw ScenarioError(toml_place(spec.source, v.source()) + "target '" + key + "' must be a number");
-    spec.targets[key] = *val;
-    const double dflt = key == "poisson_ratio" ? 0.02 : key == "crack_initiation_over_peak" ? 0.04 : 0.05;
-    spec.tolerance[key] = dflt;
-    if (tol)
-      if (const toml::node* n = tol->get(key)) {
-        const auto tv = n->value<double>();
-        if (!tv || *tv <= 0.0)
-          throw ScenarioError(toml_place(spec.source, n->source()) + "tolerance '" + key + "' must be > 0");
-        spec.tolerance[key] = *tv;
-      }
-  }
-  spec.base = load_base_scenario(file, base);
-  return spec;
+  CalibrationFile f;
+  std::vector<ScenarioIssue> issues;
+  calibration_table().read(root, f, issues);
+  CalibrationSpec& spec = f.spec;
+  if (spec.targets.empty())
+    issues.push_back(
+        {{},
+         std::string(root.contains("targets") ? "[targets] gives none" : "missing [targets]") +
+             " (youngs_modulus_GPa, poisson_ratio, peak_strength_MPa, crack_initiation_over_peak)"});
+  if (issues.empty() && spec.std_keys.size() > spec.strength_keys.size())
+    issues.push_back({place_of(root["calibrate"]["std_keys"].node()->source()),
+                      "each std key pairs with the strength key in the same place: list at most as many"});
+  // A tolerance without its target is a typo of the target; a target without one gets the default.
+  for (const auto& [key, tol] : spec.tolerance)
+    if (!spec.targets.count(key))
+      issues.push_back({place_of(root["tolerance"][key].node()->source()),
+                        "tolerance '" + key + "' has no target in [targets]"});
+  if (!issues.empty()) refuse_issues(issues, source);
+  for (const auto& [key, value] : spec.targets)
+    spec.tolerance.emplace(key, key == "poisson_ratio"                ? 0.02
+                                : key == "crack_initiation_over_peak" ? 0.04
+                                                                      : 0.05);
+  spec.source = source;
+  spec.base = load_base_scenario(file, f.base);
+  return std::move(spec);
 }
 
 CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesystem::path& out_dir) {

@@ -23,7 +23,10 @@ struct CalibrationSpec : CalibrationPlan {
   bool resume = false;
 };
 
+/// Reads a calibration file through its key table; throws ScenarioError listing every problem.
 CalibrationSpec load_calibration(const std::filesystem::path& file);
+/// The Markdown section of a calibration file's keys (`bpm2d keys`), with its heading.
+std::string calibration_keys_markdown();
 
 struct CalibrationResult {
   bool reached = false;

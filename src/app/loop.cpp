@@ -12,12 +12,12 @@
 
 #include "app/calibrate.h"
 #include "app/kept_runs.h"
+#include "app/key_table.h"
 #include "app/loop_figure.h"
 #include "app/output.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
 #include "app/study.h"
-#include "app/toml_file.h"
 #include "lab/format.h"
 #include "lab/loop_control.h"
 

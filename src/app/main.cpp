@@ -502,7 +502,8 @@ int analyze_command(const std::vector<std::string>& analyze_paths) {
 }
 
 int keys_command() {
-  std::cout << scenario_keys_markdown() << render_and_timeline_keys_markdown();
+  std::cout << scenario_keys_markdown() << timeline_keys_markdown() << study_keys_markdown()
+            << calibration_keys_markdown();
   return 0;
 }
 
@@ -581,7 +582,8 @@ int main(int argc, char** argv) {
       {add_analyze(app, analyze_paths), [&] { return analyze_command(analyze_paths); }},
       {add_export(app, esys_args), [&] { return export_command(esys_args); }},
       {add_import_results(app, esys_args), [&] { return import_results_command(esys_args); }},
-      {app.add_subcommand("keys", "Print every scenario key (Markdown)"), keys_command},
+      {app.add_subcommand("keys", "Every key of scenario, study and calibration files (Markdown)"),
+       keys_command},
       {app.add_subcommand("scenarios", "List the built-in scenarios"), scenarios_command},
       {app.add_subcommand("metrics", "Print every metric a study can average (Markdown)"), metrics_command},
   };

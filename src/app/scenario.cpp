@@ -206,24 +206,9 @@ void check_whole_scenario(ScenarioKeysRead& r) {
   check_procedure(r);
 }
 
-namespace {
-/// Throws ScenarioError listing the issues (at most kMaxScenarioIssuesShown) of `source_name`.
-[[noreturn]] void refuse(const std::vector<ScenarioIssue>& issues, const std::string& source_name) {
-  std::string message;
-  for (std::size_t i = 0; i < issues.size() && i < kMaxScenarioIssuesShown; ++i) {
-    if (!message.empty()) message += "\n";
-    message += format_scenario_issue(source_name, issues[i]);
-  }
-  if (issues.size() > kMaxScenarioIssuesShown)
-    message += "\n" + source_name + ": and " + std::to_string(issues.size() - kMaxScenarioIssuesShown) +
-               " more problems (the first " + std::to_string(kMaxScenarioIssuesShown) + " are shown)";
-  throw ScenarioError(message);
-}
-}  // namespace
-
 Scenario checked_scenario(ScenarioKeysRead r, const std::string& source_name) {
   if (r.issues.empty()) check_whole_scenario(r);  // cross-field checks only on values that passed their own
-  if (!r.issues.empty()) refuse(r.issues, source_name);
+  if (!r.issues.empty()) refuse_issues(r.issues, source_name);
   r.scenario.source = source_name;
   return std::move(r.scenario);
 }

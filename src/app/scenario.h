@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "app/key_table.h"
 #include "app/timeline.h"
 #include "lab/experiment.h"
 
@@ -30,12 +31,6 @@ struct Scenario : Experiment {
   /// Line of each key the file gave, by canonical key, so that errors found while running (an
   /// unstable fixed time step) can still name the line.
   std::map<std::string, std::uint32_t> key_lines;
-};
-
-/// A refused scenario: the message names the file, line and key.
-class ScenarioError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
 };
 
 /// Parse and validate. Throws ScenarioError; never returns a half-read scenario.

@@ -1,10 +1,13 @@
-// The scenario schema: one table of keys (src/app/scenario_schema.cpp) that drives parsing, defaults,
-// validation messages, the `bpm2d keys` documentation and the saved, fully-resolved scenario.
+// The scenario schema: one table of keys (src/app/scenario_schema.cpp, read by the engine of
+// key_table.h) that drives parsing, defaults, validation messages, the `bpm2d keys` documentation
+// and the saved, fully-resolved scenario.
 //
 // Every key carries its unit in its name (Ec_GPa, Rmin_mm, platen_velocity_m_s); the table holds the
 // scale to SI, so the structs in core/settings.h and lab/settings.h stay SI and hold the defaults.
 // PFC users' names (emod, kratio, fric, pb_emod, ...) are accepted as aliases with their own units.
 #pragma once
+
+#include <toml++/toml.h>
 
 #include <cstdint>
 #include <map>
@@ -13,21 +16,10 @@
 #include <string_view>
 #include <vector>
 
+#include "app/key_table.h"
 #include "app/scenario.h"
 
 namespace bpm2d {
-
-/// Where something sits in a scenario file; line 0 = nowhere (a default, or the whole file).
-struct SourcePlace {
-  std::uint32_t line = 0;    ///< 1-based
-  std::uint32_t column = 0;  ///< 1-based; 0 = unknown
-};
-
-/// One refused key: the place and the message (without the "file:line:col: " prefix).
-struct ScenarioIssue {
-  SourcePlace place;
-  std::string message;
-};
 
 /// What reading the keys of one TOML text gave: the scenario (defaults, then the keys given), where
 /// each canonical key was written (by its canonical path, aliases included), and what was refused.
@@ -56,6 +48,10 @@ ScenarioKeysRead keys_read_from(const Scenario& start);
 std::vector<ScenarioIssue> set_scenario_numbers(Scenario& s,
                                                 const std::vector<std::pair<std::string, double>>& set);
 
+/// Sets keys given as a TOML table of key paths ("joint.dip_deg" = 30: a study's [set]) through the
+/// same checks as a file's keys, each issue placed at its key; the keys set count as given.
+std::vector<ScenarioIssue> set_scenario_keys(Scenario& s, const toml::table& set);
+
 /// The number at a key path in the key's units (a boolean as 0 or 1); none for a text key or a
 /// path that is no key.
 std::optional<double> scenario_number(const Scenario& s, const std::string& path);
@@ -69,14 +65,5 @@ std::string scenario_keys_markdown();
 /// The fully-resolved scenario as TOML: every canonical key, in scenario units (GPa, mm, ...), so
 /// that load_scenario_string(scenario_to_toml(s), ...) gives back s field by field.
 std::string scenario_to_toml(const Scenario& scenario);
-
-/// A TOML basic string, quoted and escaped (scenario and timeline writers share it).
-std::string toml_string(const std::string& s);
-
-/// At most this many problems of one file are printed (the count of the rest follows them).
-inline constexpr std::size_t kMaxScenarioIssuesShown = 25;
-
-/// "file:line:col: message" (or "file:line:" / "file:" where the place is less known).
-std::string format_scenario_issue(const std::string& source_name, const ScenarioIssue& issue);
 
 }  // namespace bpm2d

@@ -16,12 +16,12 @@
 #include <thread>
 
 #include "app/interrupt.h"
+#include "app/key_table.h"
 #include "app/output.h"
 #include "app/plot.h"
 #include "app/progress.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
-#include "app/toml_file.h"
 #include "lab/format.h"
 #include "lab/summary_metrics.h"
 

@@ -31,7 +31,11 @@ struct StudySpec : StudyPlan {
 Scenario load_base_scenario(const std::filesystem::path& referring_file, const std::string& base);
 
 /// Reads and checks a study file (errors name file, line and key; throws ScenarioError).
+/// Reads a study file ([study] through its key table, [set] as scenario keys onto the base); throws
+/// ScenarioError listing every problem with file:line:col.
 StudySpec load_study(const std::filesystem::path& file);
+/// The Markdown section of a study file's [study] keys (`bpm2d keys`), with its heading.
+std::string study_keys_markdown();
 
 /// The scenario with command-line assignments "KEY=VALUE" applied (VALUE a number, true or false;
 /// `bpm2d run --set`). A malformed assignment or a refused key throws ScenarioError naming it.

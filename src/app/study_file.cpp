@@ -5,31 +5,13 @@
 #include <algorithm>
 #include <sstream>
 
+#include "app/key_table.h"
 #include "app/run.h"
 #include "app/scenario_schema.h"
 #include "app/study.h"
-#include "app/toml_file.h"
 #include "lab/summary_metrics.h"
 
 namespace bpm2d {
-
-namespace {
-
-[[noreturn]] void fail(const std::string& msg) { throw ScenarioError(msg); }
-
-/// Sets a dotted key path ("joint.dip_deg") in a TOML table, creating the section if needed.
-void set_path(toml::table& t, const std::string& path, const toml::node& value) {
-  const auto dot = path.find('.');
-  if (dot == std::string::npos) {
-    t.insert_or_assign(path, value);
-    return;
-  }
-  const std::string sec = path.substr(0, dot), key = path.substr(dot + 1);
-  if (!t.contains(sec)) t.insert(sec, toml::table{});
-  t[sec].as_table()->insert_or_assign(key, value);
-}
-
-}  // namespace
 
 Scenario load_base_scenario(const std::filesystem::path& referring_file, const std::string& base) {
   const std::filesystem::path beside = referring_file.parent_path() / base;
@@ -40,157 +22,128 @@ Scenario load_base_scenario(const std::filesystem::path& referring_file, const s
 
 namespace {
 
-/// The [study] table of a study file, read key by key; every refusal names the file, line and key.
-struct StudyTable {
-  const toml::table* st;
-  std::string source;
-
-  std::string string_of(const char* key, bool required) const {
-    const toml::node* n = st->get(key);
-    if (!n) {
-      if (required) fail(toml_place(source, st->source()) + "[study] needs '" + key + "'");
-      return {};
-    }
-    if (!n->is_string()) fail(toml_place(source, n->source()) + "key 'study." + key + "' must be a string");
-    return **n->as_string();
-  }
-  std::vector<std::string> strings_of(const char* key, bool required) const {
-    std::vector<std::string> out;
-    const toml::node* n = st->get(key);
-    if (!n) {
-      if (required) fail(toml_place(source, st->source()) + "[study] needs '" + key + "'");
-      return out;
-    }
-    const toml::array* a = n->as_array();
-    if (!a) fail(toml_place(source, n->source()) + "key 'study." + key + "' must be an array of strings");
-    for (const auto& e : *a) {
-      if (!e.is_string()) fail(toml_place(source, e.source()) + "key 'study." + key + "' must hold strings");
-      out.push_back(**e.as_string());
-    }
-    return out;
-  }
-  std::vector<double> numbers_of(const char* key, bool required) const {
-    std::vector<double> out;
-    const toml::node* n = st->get(key);
-    if (!n) {
-      if (required) fail(toml_place(source, st->source()) + "[study] needs '" + key + "'");
-      return out;
-    }
-    const toml::array* a = n->as_array();
-    if (!a || a->empty())
-      fail(toml_place(source, n->source()) + "key 'study." + key + "' must be a non-empty array of numbers");
-    for (const auto& e : *a) {
-      if (auto d = e.value<double>())
-        out.push_back(*d);
-      else
-        fail(toml_place(source, e.source()) + "key 'study." + key + "' must hold numbers");
-    }
-    return out;
-  }
-  std::int64_t int_of(const char* key, std::int64_t dflt, std::int64_t lo) const {
-    const toml::node* n = st->get(key);
-    if (!n) return dflt;
-    if (!n->is_integer())
-      fail(toml_place(source, n->source()) + "key 'study." + key + "' must be an integer");
-    const std::int64_t v = **n->as_integer();
-    if (v < lo)
-      fail(toml_place(source, n->source()) + "key 'study." + key + "' must be >= " + std::to_string(lo));
-    return v;
-  }
-
-  /// `x_rows`: one array per point, one number per x key; the first column is the x axis.
-  void x_rows(const toml::node* rows, StudySpec& spec) const {
-    if (const toml::node* xv = st->get("x_values"))
-      fail(toml_place(source, xv->source()) + "give either 'study.x_values' or 'study.x_rows', not both");
-    const toml::array* a = rows->as_array();
-    if (!a || a->empty())
-      fail(toml_place(source, rows->source()) +
-           "key 'study.x_rows' must be a non-empty array of arrays of numbers");
-    for (const auto& r : *a) {
-      const toml::array* ra = r.as_array();
-      if (!ra || ra->size() != spec.x_keys.size())
-        fail(toml_place(source, r.source()) + "each row of 'study.x_rows' must hold one number per x key (" +
-             std::to_string(spec.x_keys.size()) + ")");
-      std::vector<double> row;
-      for (const auto& e : *ra) {
-        if (auto d = e.value<double>())
-          row.push_back(*d);
-        else
-          fail(toml_place(source, e.source()) + "key 'study.x_rows' must hold numbers");
-      }
-      spec.x_values.push_back(row.front());
-      spec.x_rows.push_back(std::move(row));
-    }
-  }
+/// A study file as read: the study and the name of its base scenario.
+struct StudyFile {
+  StudySpec spec;
+  std::string base;
 };
+
+/// A problem with a list of key paths: "" when each is a scenario key.
+std::string check_scenario_keys(const std::vector<std::string>& keys) {
+  const std::vector<std::string> known = scenario_keys();
+  for (const std::string& k : keys)
+    if (std::find(known.begin(), known.end(), k) == known.end())
+      return "holds '" + k + "', which is not a scenario key (see `bpm2d keys`)";
+  return {};
+}
+
+std::string check_metrics(const std::vector<std::string>& metrics) {
+  for (const std::string& m : metrics)
+    if (find_summary_metric(m) == nullptr) return "holds " + unknown_summary_metric(m);
+  return {};
+}
+
+#define BPM2D_FIELD(member) \
+  [](auto& f) -> auto& { return f.member; }
+
+const schema::KeyTable<StudyFile>& study_table() {
+  using schema::at_least;
+  using F = StudyFile;
+  static const schema::KeyTable<StudyFile> table(
+      {
+          required(schema::text_key<F>("study.name", "the study's name (names its output folder)",
+                                       BPM2D_FIELD(spec.name))),
+          required(
+              schema::text_key<F>("study.base",
+                                  "the base scenario: a file beside the study file, a path, or a built-in "
+                                  "scenario's name",
+                                  BPM2D_FIELD(base))),
+          schema::integer_key<F>("study.seeds", at_least(1), "seeds per point", BPM2D_FIELD(spec.seeds)),
+          schema::integer_key<F>("study.first_seed", at_least(0), "the first seed",
+                                 BPM2D_FIELD(spec.first_seed)),
+          schema::integer_key<F>("study.jobs", at_least(1), "runs at a time, one thread each",
+                                 BPM2D_FIELD(spec.jobs)),
+          required(schema::text_list_key<F>("study.metrics", "summary metrics to average (`bpm2d metrics`)",
+                                            BPM2D_FIELD(spec.metrics), check_metrics, "metric names")),
+          required(schema::text_list_key<F>("study.x_keys", "the scenario keys the x axis sets",
+                                            BPM2D_FIELD(spec.x_keys), check_scenario_keys, "scenario keys")),
+          schema::real_list_key<F>("study.x_values", "the x axis: one value per point, set to every x key",
+                                   BPM2D_FIELD(spec.x_values)),
+          schema::real_rows_key<F>("study.x_rows",
+                                   "one array per point, one number per x key (first: the x axis)",
+                                   BPM2D_FIELD(spec.x_rows)),
+          schema::text_key<F>("study.x_label", "the x axis's label", BPM2D_FIELD(spec.x_label)),
+          schema::text_list_key<F>("study.series_keys", "the scenario keys each curve sets",
+                                   BPM2D_FIELD(spec.series_keys), check_scenario_keys, "scenario keys"),
+          schema::real_list_key<F>("study.series_values", "one value per curve",
+                                   BPM2D_FIELD(spec.series_values)),
+          schema::text_key<F>("study.series_label", "the curves' label", BPM2D_FIELD(spec.series_label)),
+          schema::bool_key<F>("study.keep_runs", "keep every run's files and draw its crack curves",
+                              BPM2D_FIELD(spec.keep_runs)),
+      },
+      {"set"}, " (a study file has [study] and [set]; `bpm2d keys` lists the keys)");
+  return table;
+}
+
+#undef BPM2D_FIELD
+
+/// The cross-key rules of a [study] table, each placed at a key it names.
+void check_study(const StudyFile& f, const toml::table& root, std::vector<ScenarioIssue>& issues) {
+  const toml::node* study = root.get("study");
+  const toml::table* st = study ? study->as_table() : nullptr;
+  if (!st) return;
+  const auto at = [st](const char* key) { return place_of(st->get(key)->source()); };
+  const StudySpec& spec = f.spec;
+  if (st->contains("x_values") && st->contains("x_rows"))
+    issues.push_back({at("x_values"), "give either 'study.x_values' or 'study.x_rows', not both"});
+  else if (!st->contains("x_values") && !st->contains("x_rows"))
+    issues.push_back({place_of(st->source()), "[study] needs 'x_values' (or 'x_rows')"});
+  if (const toml::array* rows = st->contains("x_rows") ? st->get("x_rows")->as_array() : nullptr)
+    for (std::size_t i = 0; i < rows->size() && i < spec.x_rows.size(); ++i)
+      if (spec.x_rows[i].size() != spec.x_keys.size()) {
+        issues.push_back(
+            {place_of((*rows)[i].source()), "each row of 'study.x_rows' must hold one number per x key (" +
+                                                std::to_string(spec.x_keys.size()) + ")"});
+        break;
+      }
+  if (!spec.series_keys.empty() && spec.series_values.empty())
+    issues.push_back({at("series_keys"), "[study] gives 'series_keys' and needs 'series_values'"});
+}
 
 }  // namespace
 
+std::string study_keys_markdown() {
+  return "\n### Study files (`bpm2d study`): [study], and [set] with scenario keys\n\n" +
+         schema::keys_markdown(study_table().keys(), StudyFile{});
+}
+
 StudySpec load_study(const std::filesystem::path& file) {
-  StudySpec spec;
-  spec.source = file.string();
+  const std::string source = file.string();
   const toml::table root = parse_toml_file(file, "study file");
-  const std::vector<std::string> known_keys = scenario_keys();
-  auto check_key = [&](const std::string& k, const toml::source_region& at) {
-    if (std::find(known_keys.begin(), known_keys.end(), k) == known_keys.end())
-      fail(toml_place(spec.source, at) + "study sets '" + k +
-           "', which is not a scenario key (see `bpm2d keys`)");
-  };
-  for (auto&& [k, v] : root) {
-    if (k.str() != "study" && k.str() != "set")
-      fail(toml_place(spec.source, v.source()) + "unknown section '" + std::string(k.str()) +
-           "' (a study file has [study] and [set])");
-  }
-  const toml::table* st = root["study"].as_table();
-  if (!st) fail(spec.source + ": missing [study] section");
-  const StudyTable table{st, spec.source};
-  static const std::vector<std::string> study_keys = {
-      "name",     "base",   "seeds",   "first_seed",  "jobs",          "metrics",      "x_keys",
-      "x_values", "x_rows", "x_label", "series_keys", "series_values", "series_label", "keep_runs"};
-  for (auto&& [k, v] : *st)
-    if (std::find(study_keys.begin(), study_keys.end(), std::string(k.str())) == study_keys.end())
-      fail(toml_place(spec.source, v.source()) + "unknown key 'study." + std::string(k.str()) + "'");
+  StudyFile f;
+  std::vector<ScenarioIssue> issues;
+  study_table().read(root, f, issues);
+  if (issues.empty()) check_study(f, root, issues);
+  if (!issues.empty()) refuse_issues(issues, source);
+  StudySpec spec = std::move(f.spec);
+  spec.source = source;
+  for (const std::vector<double>& row : spec.x_rows) spec.x_values.push_back(row.front());
 
-  spec.name = table.string_of("name", true);
-  const std::string base = table.string_of("base", true);
-  spec.seeds = static_cast<int>(table.int_of("seeds", 10, 1));
-  spec.first_seed = static_cast<std::uint64_t>(table.int_of("first_seed", 1, 0));
-  spec.jobs = static_cast<int>(table.int_of("jobs", 2, 1));
-  spec.metrics = table.strings_of("metrics", true);
-  spec.x_keys = table.strings_of("x_keys", true);
-  if (const toml::node* rows = st->get("x_rows")) {
-    table.x_rows(rows, spec);
-  } else {
-    spec.x_values = table.numbers_of("x_values", true);
+  // The base: a file beside the study file, else a built-in scenario; [set] read onto it as a
+  // scenario file's keys are, each refusal placed in the study file.
+  ScenarioKeysRead r = keys_read_from(load_base_scenario(file, f.base));
+  if (const toml::node* set = root.get("set")) {
+    if (const toml::table* t = set->as_table())
+      r.issues = set_scenario_keys(r.scenario, *t);
+    else
+      r.issues.push_back({place_of(set->source()),
+                          "key 'set' must be a table (a [set] section), got " + toml_type_name(*set)});
+    for (const auto& [path, line] : r.scenario.key_lines) r.given.emplace(path, SourcePlace{line, 0});
   }
-  spec.x_label = table.string_of("x_label", false);
-  spec.series_keys = table.strings_of("series_keys", false);
-  spec.series_values = table.numbers_of("series_values", !spec.series_keys.empty());
-  spec.series_label = table.string_of("series_label", false);
-  if (const toml::node* n = st->get("keep_runs")) {
-    if (!n->is_boolean())
-      fail(toml_place(spec.source, n->source()) + "key 'study.keep_runs' must be true or false");
-    spec.keep_runs = **n->as_boolean();
-  }
-  for (const auto& k : spec.x_keys) check_key(k, st->get("x_keys")->source());
-  for (const auto& k : spec.series_keys) check_key(k, st->get("series_keys")->source());
-
-  // The base: a file beside the study file, else a built-in scenario.
-  const Scenario b = load_base_scenario(file, base);
-  toml::table t = toml::parse(scenario_to_toml(b));
-  if (const toml::table* set = root["set"].as_table()) {
-    for (auto&& [k, v] : *set) {
-      check_key(std::string(k.str()), v.source());
-      set_path(t, std::string(k.str()), v);
-    }
-  }
-  std::ostringstream text;
-  text << t;
-  spec.base = load_scenario_string(text.str(), spec.source + " (base with [set])");
-  // Every metric must be one a summary gives (lab/summary_metrics.h).
-  for (const auto& m : spec.metrics)
-    if (find_summary_metric(m) == nullptr)
-      fail(toml_place(spec.source, st->get("metrics")->source()) + unknown_summary_metric(m));
+  if (r.issues.empty()) check_whole_scenario(r);
+  if (!r.issues.empty()) refuse_issues(r.issues, source);
+  r.scenario.source = source + " (base with [set])";
+  spec.base = std::move(r.scenario);
   return spec;
 }
 

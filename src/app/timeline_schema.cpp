@@ -1,24 +1,18 @@
-// The [render] and [[timeline]] key tables: the same philosophy as scenario_schema.cpp (one table
-// per section drives parsing, validation messages, `bpm2d keys` and the saved scenario), kept in a
-// file of its own because an event is a table of its own kind: exactly one trigger key, an
-// `action`, and the parameters that action takes.
-//
-// Messages follow scenario_schema.cpp: "file:line:col: key 'timeline[3].fle' unknown ... — did you
-// mean 'file'?". Events are named timeline[N], 1-based in file order.
+// The [[timeline]] events of a scenario file. An event is a table of its own kind: exactly one
+// trigger key, an `action`, and the parameters that action takes; each value is read by the key
+// engine (key_table.h) as the scenario's keys are, so messages have one form: "file:line:col: key
+// 'timeline[3].width' must be in [16, 3840], even, got 17". Events are named timeline[N], 1-based
+// in file order.
 #include "app/timeline_schema.h"
 
 #include <algorithm>
-#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <functional>
 #include <optional>
 #include <sstream>
-#include <stdexcept>
 #include <variant>
 
-#include "app/scenario_schema.h"
-#include "app/toml_file.h"
 #include "lab/format.h"
 #include "render/renderer.h"
 
@@ -92,6 +86,12 @@ const std::vector<AtPoint>& all_at_points() {
 // ---------------------------------------------------------------------------------------------
 // Text helpers
 
+using schema::at_least;
+using schema::between;
+using schema::Kind;
+using schema::Range;
+using schema::Value;
+
 std::string quoted(const std::string& s) { return "\"" + s + "\""; }
 
 std::string did_you_mean(const std::string& bad, const std::vector<std::string>& names, bool quote_double) {
@@ -106,10 +106,6 @@ std::string one_of(const std::vector<std::string>& names) {
   return s;
 }
 
-SourcePlace place_of(const toml::source_region& r) {
-  return {static_cast<std::uint32_t>(r.begin.line), static_cast<std::uint32_t>(r.begin.column)};
-}
-
 std::vector<std::string> layer_names() {
   std::vector<std::string> v;
   for (Layer l : all_layers()) v.emplace_back(layer_name(l));
@@ -117,200 +113,44 @@ std::vector<std::string> layer_names() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Values and ranges
-
-enum class Kind { Integer, Real, Boolean, Text, Choice, LayerList };
-using Value = std::variant<std::int64_t, double, bool, std::string, std::vector<std::string>>;
-
-struct Range {
-  double lo = -HUGE_VAL, hi = HUGE_VAL;
-  bool lo_open = false, hi_open = false;
-  bool even = false;  ///< integers: must be even (video frames are yuv420p)
-  bool contains(double v) const {
-    if (lo_open ? !(v > lo) : !(v >= lo)) return false;
-    if (hi_open ? !(v < hi) : !(v <= hi)) return false;
-    return true;
-  }
-  std::string text() const {
-    const auto t = [](double x) {
-      char buf[64];
-      const auto r = std::to_chars(buf, buf + sizeof buf, x);
-      return std::string(buf, r.ptr);
-    };
-    std::string s;
-    if (std::isfinite(lo) && std::isfinite(hi))
-      s = std::string(lo_open ? "(" : "[") + t(lo) + ", " + t(hi) + (hi_open ? ")" : "]");
-    else if (std::isfinite(lo))
-      s = std::string(lo_open ? "> " : ">= ") + t(lo);
-    else if (std::isfinite(hi))
-      s = std::string(hi_open ? "< " : "<= ") + t(hi);
-    else
-      s = "any";
-    return even ? s + ", even" : s;
-  }
-};
-
-Range closed(double lo, double hi) { return {lo, hi, false, false, false}; }
-Range open_closed(double lo, double hi) { return {lo, hi, true, false, false}; }
-Range open_open(double lo, double hi) { return {lo, hi, true, true, false}; }
-Range at_least(double lo) { return {lo, HUGE_VAL, false, false, false}; }
-Range even_in(double lo, double hi) { return {lo, hi, false, false, true}; }
-
-/// Type and range check of one TOML value; returns the problem ("" when fine) and fills `out`.
-/// `what` is "key 'render.width'".
-std::string read_value(Kind kind, const Range& range, const std::vector<std::string>& choices,
-                       const std::string& what, const toml::node& node, Value& out) {
-  const std::string got = ", got " + toml_type_name(node);
-  switch (kind) {
-    case Kind::Integer: {
-      const auto* i = node.as_integer();
-      if (!i) return what + " must be an integer" + got;
-      const std::int64_t v = i->get();
-      if (!range.contains(static_cast<double>(v)) || (range.even && v % 2 != 0))
-        return what + " must be " + (std::isfinite(range.lo) && std::isfinite(range.hi) ? "in " : "") +
-               range.text() + ", got " + std::to_string(v);
-      out = v;
-      return {};
-    }
-    case Kind::Real: {
-      double v = 0;
-      if (const auto* f = node.as_floating_point())
-        v = f->get();
-      else if (const auto* i = node.as_integer())
-        v = static_cast<double>(i->get());
-      else
-        return what + " must be a number" + got;
-      if (!std::isfinite(v) || !range.contains(v))
-        return what + " must be " + (std::isfinite(range.lo) && std::isfinite(range.hi) ? "in " : "") +
-               range.text() + ", got " + toml_float_text(v);
-      out = v;
-      return {};
-    }
-    case Kind::Boolean: {
-      const auto* b = node.as_boolean();
-      if (!b) return what + " must be a boolean (true or false)" + got;
-      out = b->get();
-      return {};
-    }
-    case Kind::Text: {
-      const auto* s = node.as_string();
-      if (!s) return what + " must be a string" + got;
-      out = s->get();
-      return {};
-    }
-    case Kind::Choice: {
-      const auto* s = node.as_string();
-      if (!s) return what + " must be one of " + one_of(choices) + got;
-      if (std::find(choices.begin(), choices.end(), s->get()) == choices.end())
-        return what + " must be one of " + one_of(choices) + ", got " + quoted(s->get()) +
-               did_you_mean(s->get(), choices, true);
-      out = s->get();
-      return {};
-    }
-    case Kind::LayerList: {
-      const auto* a = node.as_array();
-      if (!a) return what + " must be an array of layer names, e.g. [\"clumps\", \"cracks\"]" + got;
-      std::vector<std::string> names;
-      for (const toml::node& el : *a) {
-        const auto* s = el.as_string();
-        if (!s) return what + " must hold only strings (layer names), got " + toml_type_name(el);
-        names.push_back(s->get());
-      }
-      if (const std::string problem = check_layer_names(names); !problem.empty()) return what + " " + problem;
-      out = std::move(names);
-      return {};
-    }
-  }
-  return {};
-}
-
-std::string value_text(const Value& v) {
-  if (const auto* i = std::get_if<std::int64_t>(&v)) return std::to_string(*i);
-  if (const auto* d = std::get_if<double>(&v)) return toml_float_text(*d);
-  if (const auto* b = std::get_if<bool>(&v)) return *b ? "true" : "false";
-  if (const auto* s = std::get_if<std::string>(&v)) return toml_string(*s);
-  std::string s = "[";
-  for (const std::string& n : std::get<std::vector<std::string>>(v))
-    s += (s.size() > 1 ? ", " : "") + toml_string(n);
-  return s + "]";
-}
-
-const char* kind_name(Kind k) {
-  switch (k) {
-    case Kind::Integer: return "integer";
-    case Kind::Real: return "float";
-    case Kind::Boolean: return "boolean";
-    case Kind::Text:
-    case Kind::Choice: return "string";
-    case Kind::LayerList: return "array of strings";
-  }
-  return "?";
-}
-
-// ---------------------------------------------------------------------------------------------
-// [render]
-
-struct RenderKey {
-  std::string name;
-  Kind kind;
-  Range range;
-  std::string doc;
-  std::function<void(RenderScenario&, const Value&)> set;
-  std::function<Value(const RenderScenario&)> get;
-};
-
-#define BPM2D_RENDER(member, T)                                                                          \
-  [](RenderScenario& r, const Value& v) { r.member = static_cast<decltype(r.member)>(std::get<T>(v)); }, \
-      [](const RenderScenario& r) { return Value{static_cast<T>(r.member)}; }
-
-const std::vector<RenderKey>& render_keys() {
-  static const std::vector<RenderKey> t{
-      {"width", Kind::Integer, even_in(16, 3840), "image width (px), captures and videos",
-       BPM2D_RENDER(width, std::int64_t)},
-      {"height", Kind::Integer, even_in(16, 2160), "image height (px)", BPM2D_RENDER(height, std::int64_t)},
-      {"layers",
-       Kind::LayerList,
-       {},
-       "layers drawn unless an event names its own",
-       BPM2D_RENDER(layers, std::vector<std::string>)},
-      {"fps", Kind::Integer, closed(1, 240), "video frame rate", BPM2D_RENDER(fps, std::int64_t)},
-      {"crack_by_kind",
-       Kind::Boolean,
-       {},
-       "colour cracks by contact kind instead of tension/shear",
-       BPM2D_RENDER(crack_by_kind, bool)},
-      {"inset", Kind::Boolean, {}, "stress-strain and crack-count inset", BPM2D_RENDER(inset, bool)},
-      {"panel",
-       Kind::Boolean,
-       {},
-       "ImGui state panel in captures and videos (always on in live.png)",
-       BPM2D_RENDER(panel, bool)},
-      {"video_every_strain", Kind::Real, open_closed(0, 0.5),
-       "default video frame spacing in axial strain (1e-4 = 0.01 %)",
-       BPM2D_RENDER(video_every_strain, double)},
-  };
-  return t;
-}
-#undef BPM2D_RENDER
-
-// ---------------------------------------------------------------------------------------------
 // [[timeline]] events
 
 enum class Role { Trigger, Action, Parameter };
 
-struct EventKey {
-  std::string name;
-  Kind kind;
-  Role role;
-  Range range;
-  std::vector<std::string> choices;
-  std::string doc;
+/// A key of an event: what the engine reads (its name is its path), and its role in the event.
+struct EventKey : schema::KeyInfo {
+  Role role = Role::Parameter;
   std::vector<ActionKind> used_by;  ///< Parameter: the actions that take it
   std::vector<ActionKind> required_by;
   TriggerKind trigger = TriggerKind::Step;  ///< Role::Trigger
   std::function<void(TimelineEvent&, const Value&)> set;
   std::function<std::optional<Value>(const TimelineEvent&)> get;  ///< nullopt: not written
 };
+
+EventKey event_key(std::string name, Kind kind, Role role, Range range, std::vector<std::string> choices,
+                   std::string doc, std::vector<ActionKind> used_by, std::vector<ActionKind> required_by,
+                   TriggerKind trigger, std::function<void(TimelineEvent&, const Value&)> set,
+                   std::function<std::optional<Value>(const TimelineEvent&)> get) {
+  EventKey e;
+  e.path = std::move(name);
+  e.kind = kind;
+  e.unit = kind == Kind::Integer || kind == Kind::Real ? "-" : "";
+  e.range = range;
+  e.choices = std::move(choices);
+  e.doc = std::move(doc);
+  if (kind == Kind::TextList) {
+    e.check = [](const Value& v) { return check_layer_names(std::get<std::vector<std::string>>(v)); };
+    e.hint = "layer names, e.g. [\"clumps\", \"cracks\"]";
+    e.allowed_text = "layer names";
+  }
+  e.role = role;
+  e.used_by = std::move(used_by);
+  e.required_by = std::move(required_by);
+  e.trigger = trigger;
+  e.set = std::move(set);
+  e.get = std::move(get);
+  return e;
+}
 
 std::vector<std::string> action_names() {
   std::vector<std::string> v;
@@ -324,7 +164,8 @@ std::vector<std::string> at_names() {
 }
 
 EventKey trigger_int(TriggerKind k, Range r, std::string doc) {
-  EventKey e{trigger_key(k), Kind::Integer, Role::Trigger, r, {}, std::move(doc), {}, {}, k, {}, {}};
+  EventKey e =
+      event_key(trigger_key(k), Kind::Integer, Role::Trigger, r, {}, std::move(doc), {}, {}, k, {}, {});
   e.set = [k](TimelineEvent& ev, const Value& v) {
     ev.trigger = k;
     ev.count = std::get<std::int64_t>(v);
@@ -336,7 +177,7 @@ EventKey trigger_int(TriggerKind k, Range r, std::string doc) {
   return e;
 }
 EventKey trigger_real(TriggerKind k, Range r, std::string doc) {
-  EventKey e{trigger_key(k), Kind::Real, Role::Trigger, r, {}, std::move(doc), {}, {}, k, {}, {}};
+  EventKey e = event_key(trigger_key(k), Kind::Real, Role::Trigger, r, {}, std::move(doc), {}, {}, k, {}, {});
   e.set = [k](TimelineEvent& ev, const Value& v) {
     ev.trigger = k;
     ev.value = std::get<double>(v);
@@ -355,23 +196,16 @@ const std::vector<EventKey>& event_keys() {
     t.push_back(
         trigger_int(TriggerKind::Step, at_least(0), "live: the first sample at or after step N of the test"));
     t.push_back(
-        trigger_real(TriggerKind::Strain, closed(0, 0.5),
+        trigger_real(TriggerKind::Strain, between('[', 0, 0.5, ']'),
                      "live: the first sample at or beyond axial strain x (a fraction: 1e-3 = 0.1 %)"));
-    t.push_back(trigger_real(TriggerKind::StressFraction, open_closed(0, 1),
+    t.push_back(trigger_real(TriggerKind::StressFraction, between('(', 0, 1, ']'),
                              "retrospective: the first pre-peak sample at or above f x the peak strength"));
     {
-      EventKey e{"at",
-                 Kind::Choice,
-                 Role::Trigger,
-                 {},
-                 at_names(),
-                 "retrospective: the sample of \"crack_initiation\" (2 % of the cracks at peak, as in "
-                 "summary.json), \"crack_damage\" or \"peak\"",
-                 {},
-                 {},
-                 TriggerKind::At,
-                 {},
-                 {}};
+      EventKey e =
+          event_key("at", Kind::Choice, Role::Trigger, {}, at_names(),
+                    "retrospective: the sample of \"crack_initiation\" (2 % of the cracks at peak, as in "
+                    "summary.json), \"crack_damage\" or \"peak\"",
+                    {}, {}, TriggerKind::At, {}, {});
       e.set = [](TimelineEvent& ev, const Value& v) {
         ev.trigger = TriggerKind::At;
         for (AtPoint a : all_at_points())
@@ -383,16 +217,16 @@ const std::vector<EventKey>& event_keys() {
       };
       t.push_back(std::move(e));
     }
-    t.push_back(trigger_real(TriggerKind::PostPeak, open_open(0, 1),
+    t.push_back(trigger_real(TriggerKind::PostPeak, between('(', 0, 1, ')'),
                              "live: beyond the running peak's strain, stress below f x the running peak"));
     t.push_back(
         trigger_int(TriggerKind::Cracks, at_least(1), "live: the first sample with at least N cracks"));
-    t.push_back(trigger_real(TriggerKind::EveryStrain, open_closed(0, 0.5),
+    t.push_back(trigger_real(TriggerKind::EveryStrain, between('(', 0, 0.5, ']'),
                              "live, repeating: at axial strain 0, x, 2x, ...; for video_start: its frame "
                              "spacing instead (then another key is the trigger)"));
     {
-      EventKey e{"action", Kind::Choice,      Role::Action, {}, action_names(), "what the event does", {},
-                 {},       TriggerKind::Step, {},           {}};
+      EventKey e = event_key("action", Kind::Choice, Role::Action, {}, action_names(), "what the event does",
+                             {}, {}, TriggerKind::Step, {}, {});
       e.set = [](TimelineEvent& ev, const Value& v) {
         for (ActionKind a : all_actions())
           if (std::get<std::string>(v) == action_name(a)) ev.action = a;
@@ -404,17 +238,8 @@ const std::vector<EventKey>& event_keys() {
     }
     const auto param = [&t](std::string name, Kind kind, Range r, std::string doc, std::vector<A> used,
                             std::vector<A> required, auto set, auto get) {
-      EventKey e{std::move(name),
-                 kind,
-                 Role::Parameter,
-                 r,
-                 {},
-                 std::move(doc),
-                 std::move(used),
-                 std::move(required),
-                 TriggerKind::Step,
-                 set,
-                 get};
+      EventKey e = event_key(std::move(name), kind, Role::Parameter, r, {}, std::move(doc), std::move(used),
+                             std::move(required), TriggerKind::Step, set, get);
       t.push_back(std::move(e));
     };
     param(
@@ -428,7 +253,7 @@ const std::vector<EventKey>& event_keys() {
           return Value{ev.file};
         });
     param(
-        "layers", Kind::LayerList, {}, "layers of this capture or video (default: render.layers)",
+        "layers", Kind::TextList, {}, "layers of this capture or video (default: render.layers)",
         {A::Capture, A::VideoStart}, {},
         [](TimelineEvent& ev, const Value& v) { ev.layers = std::get<std::vector<std::string>>(v); },
         [](const TimelineEvent& ev) -> std::optional<Value> {
@@ -436,7 +261,7 @@ const std::vector<EventKey>& event_keys() {
           return Value{*ev.layers};
         });
     param(
-        "width", Kind::Integer, even_in(16, 3840), "image width of this capture or video (px)",
+        "width", Kind::Integer, schema::even_between(16, 3840), "image width of this capture or video (px)",
         {A::Capture, A::VideoStart}, {},
         [](TimelineEvent& ev, const Value& v) { ev.width = static_cast<int>(std::get<std::int64_t>(v)); },
         [](const TimelineEvent& ev) -> std::optional<Value> {
@@ -444,7 +269,7 @@ const std::vector<EventKey>& event_keys() {
           return Value{static_cast<std::int64_t>(*ev.width)};
         });
     param(
-        "height", Kind::Integer, even_in(16, 2160), "image height of this capture or video (px)",
+        "height", Kind::Integer, schema::even_between(16, 2160), "image height of this capture or video (px)",
         {A::Capture, A::VideoStart}, {},
         [](TimelineEvent& ev, const Value& v) { ev.height = static_cast<int>(std::get<std::int64_t>(v)); },
         [](const TimelineEvent& ev) -> std::optional<Value> {
@@ -452,7 +277,7 @@ const std::vector<EventKey>& event_keys() {
           return Value{static_cast<std::int64_t>(*ev.height)};
         });
     param(
-        "platen_velocity_m_s", Kind::Real, closed(-1, 1),
+        "platen_velocity_m_s", Kind::Real, between('[', -1, 1, ']'),
         "set_velocity: each platen's speed (m/s); 0 holds, negative unloads", {A::SetVelocity},
         {A::SetVelocity}, [](TimelineEvent& ev, const Value& v) { ev.platen_velocity = std::get<double>(v); },
         [](const TimelineEvent& ev) -> std::optional<Value> { return Value{ev.platen_velocity}; });
@@ -461,17 +286,9 @@ const std::vector<EventKey>& event_keys() {
         {A::Print}, {A::Print}, [](TimelineEvent& ev, const Value& v) { ev.text = std::get<std::string>(v); },
         [](const TimelineEvent& ev) -> std::optional<Value> { return Value{ev.text}; });
     {
-      EventKey e{"button",
-                 Kind::Choice,
-                 Role::Parameter,
-                 {},
-                 layer_names(),
-                 "click (`bpm2d live`): the panel button, a layer name",
-                 {A::Click},
-                 {A::Click},
-                 TriggerKind::Step,
-                 {},
-                 {}};
+      EventKey e = event_key("button", Kind::Choice, Role::Parameter, {}, layer_names(),
+                             "click (`bpm2d live`): the panel button, a layer name", {A::Click}, {A::Click},
+                             TriggerKind::Step, {}, {});
       e.set = [](TimelineEvent& ev, const Value& v) { ev.button = std::get<std::string>(v); };
       e.get = [](const TimelineEvent& ev) -> std::optional<Value> { return Value{ev.button}; };
       t.push_back(std::move(e));
@@ -483,13 +300,13 @@ const std::vector<EventKey>& event_keys() {
 
 const EventKey* find_event_key(const std::string& name) {
   for (const EventKey& k : event_keys())
-    if (k.name == name) return &k;
+    if (k.name() == name) return &k;
   return nullptr;
 }
 
 std::vector<std::string> event_key_names() {
   std::vector<std::string> v;
-  for (const EventKey& k : event_keys()) v.push_back(k.name);
+  for (const EventKey& k : event_keys()) v.push_back(k.name());
   return v;
 }
 
@@ -503,7 +320,7 @@ std::string params_of(ActionKind a) {
   std::string s;
   for (const EventKey& k : event_keys())
     if (k.role == Role::Parameter && std::find(k.used_by.begin(), k.used_by.end(), a) != k.used_by.end())
-      s += (s.empty() ? "" : ", ") + k.name;
+      s += (s.empty() ? "" : ", ") + k.name();
   if (a == ActionKind::VideoStart) s += ", every_strain";
   return s.empty() ? "no parameters" : s;
 }
@@ -520,35 +337,8 @@ const char* extension_of(ActionKind a) {
 
 class TimelineReader {
  public:
-  TimelineReader(Scenario& s, std::vector<ScenarioIssue>& issues) : s_(s), issues_(issues) {}
-
-  void read_render(const toml::key& key, const toml::node& node) {
-    const toml::table* t = node.as_table();
-    if (!t)
-      return issue(place_of(key.source()),
-                   "key 'render' must be a table (a [render] section), got " + toml_type_name(node));
-    std::vector<std::string> names;
-    for (const RenderKey& k : render_keys()) names.push_back("render." + k.name);
-    for (const auto& [k, v] : *t) {
-      const std::string name(k.str());
-      const auto it = std::find_if(render_keys().begin(), render_keys().end(),
-                                   [&](const RenderKey& rk) { return rk.name == name; });
-      if (it == render_keys().end()) {
-        const std::string dym = did_you_mean("render." + name, names, false);
-        issue(place_of(k.source()),
-              "unknown key 'render." + name + "'" + (dym.empty() ? " (`bpm2d keys` lists them all)" : dym));
-        continue;
-      }
-      Value value;
-      const std::string problem = read_value(it->kind, it->range, {}, "key 'render." + name + "'", v, value);
-      if (!problem.empty()) {
-        issue(place_of(it->kind == Kind::Integer || it->kind == Kind::Real ? v.source() : k.source()),
-              problem);
-        continue;
-      }
-      it->set(s_.render, value);
-    }
-  }
+  TimelineReader(std::vector<TimelineEvent>& timeline, std::vector<ScenarioIssue>& issues)
+      : timeline_(timeline), issues_(issues) {}
 
   void read_timeline(const toml::key& key, const toml::node& node) {
     const toml::array* a = node.as_array();
@@ -570,7 +360,7 @@ class TimelineReader {
   }
 
  private:
-  Scenario& s_;
+  std::vector<TimelineEvent>& timeline_;
   std::vector<ScenarioIssue>& issues_;
 
   void issue(SourcePlace p, std::string m) { issues_.push_back({p, std::move(m)}); }
@@ -588,17 +378,17 @@ class TimelineReader {
     SourcePlace action_place = at_table;
     if (const toml::node* an = t.get("action")) {
       const EventKey& k = *find_event_key("action");
-      Value v;
-      const std::string problem =
-          read_value(k.kind, k.range, k.choices, "key '" + ev_name + ".action'", *an, v);
       action_place = place_of(an->source());
-      if (!problem.empty()) {
-        issue(action_place, problem);
-        ok = false;
-      } else {
-        k.set(ev, v);
-        action = ev.action;
+      const std::size_t before = issues_.size();
+      for (const auto& [key, node] : t) {
+        if (key.str() != "action") continue;
+        if (const std::optional<Value> v =
+                schema::read_value(k, nullptr, ev_name + ".action", key, node, issues_)) {
+          k.set(ev, *v);
+          action = ev.action;
+        }
       }
+      ok = issues_.size() == before;
     } else {
       issue(at_table, ev_name + " needs 'action' (one of " + one_of(action_names()) + ")");
       ok = false;
@@ -632,13 +422,13 @@ class TimelineReader {
         ok = false;
         continue;
       }
-      Value v;
-      const std::string problem = read_value(k->kind, k->range, k->choices, what, node, v);
-      if (!problem.empty()) {
-        issue(k->kind == Kind::Integer || k->kind == Kind::Real ? place_of(node.source()) : at_key, problem);
+      const std::optional<Value> read =
+          schema::read_value(*k, nullptr, ev_name + "." + name, key, node, issues_);
+      if (!read) {
         ok = false;
         continue;
       }
+      const Value& v = *read;
       if (spacing) {
         ev.every_strain = std::get<double>(v);
         continue;
@@ -670,8 +460,9 @@ class TimelineReader {
 
     for (const EventKey& k : event_keys()) {
       if (std::find(k.required_by.begin(), k.required_by.end(), *action) == k.required_by.end()) continue;
-      if (!t.contains(k.name)) {
-        issue(action_place, ev_name + ": action " + quoted(action_name(*action)) + " needs '" + k.name + "'");
+      if (!t.contains(k.name())) {
+        issue(action_place,
+              ev_name + ": action " + quoted(action_name(*action)) + " needs '" + k.name() + "'");
         ok = false;
       }
     }
@@ -702,7 +493,7 @@ class TimelineReader {
                 " changes the loading, so it needs a live trigger (step, strain, post_peak, cracks)");
       return;
     }
-    s_.timeline.push_back(std::move(ev));
+    timeline_.push_back(std::move(ev));
   }
 };
 
@@ -710,13 +501,6 @@ class TimelineReader {
 
 // ---------------------------------------------------------------------------------------------
 // Public
-
-const std::vector<std::string>& render_root_names() {
-  static const std::vector<std::string> v{"render", "timeline"};
-  return v;
-}
-
-bool is_render_root(std::string_view name) { return name == "render" || name == "timeline"; }
 
 std::string check_output_file(const std::string& file, const char* extension, bool repeating) {
   if (file.empty()) return "must not be empty";
@@ -748,26 +532,26 @@ std::string check_layer_names(const std::vector<std::string>& names) {
   return {};
 }
 
-void read_render_and_timeline(const toml::table& root, Scenario& s, std::vector<ScenarioIssue>& issues) {
-  TimelineReader reader(s, issues);
+std::string layer_names_text() { return one_of(layer_names()); }
+
+void read_timeline(const toml::table& root, std::vector<TimelineEvent>& timeline,
+                   std::vector<ScenarioIssue>& issues) {
+  TimelineReader reader(timeline, issues);
   for (const auto& [key, node] : root) {
-    if (key.str() == "render") reader.read_render(key, node);
     if (key.str() == "timeline") reader.read_timeline(key, node);
   }
 }
 
-std::string render_and_timeline_to_toml(const Scenario& s) {
+std::string timeline_to_toml(const std::vector<TimelineEvent>& timeline) {
   std::ostringstream out;
-  out << "\n[render]\n";
-  for (const RenderKey& k : render_keys())
-    out << k.name << " = " << value_text(k.get(s.render)) << "  # " << k.doc << "\n";
-  for (const TimelineEvent& ev : s.timeline) {
+  for (const TimelineEvent& ev : timeline) {
     out << "\n[[timeline]]\n";
     for (const EventKey& k : event_keys()) {
       if (k.role == Role::Parameter &&
           std::find(k.used_by.begin(), k.used_by.end(), ev.action) == k.used_by.end())
         continue;
-      if (const std::optional<Value> v = k.get(ev)) out << k.name << " = " << value_text(*v) << "\n";
+      if (const std::optional<Value> v = k.get(ev))
+        out << k.name() << " = " << schema::value_text(k, *v) << "\n";
     }
     if (ev.action == ActionKind::VideoStart && ev.every_strain)
       out << "every_strain = " << toml_float_text(*ev.every_strain) << "  # frame spacing\n";
@@ -775,24 +559,12 @@ std::string render_and_timeline_to_toml(const Scenario& s) {
   return out.str();
 }
 
-std::string render_and_timeline_keys_markdown() {
+std::string timeline_keys_markdown() {
   std::ostringstream md;
-  const RenderScenario defaults;
-  md << "\n### [render]\n\n| key | type | default | allowed | description |\n|---|---|---|---|---|\n";
-  for (const RenderKey& k : render_keys())
-    md << "| `render." << k.name << "` | " << kind_name(k.kind) << " | `" << value_text(k.get(defaults))
-       << "` | "
-       << (k.kind == Kind::LayerList ? one_of(layer_names())
-           : k.kind == Kind::Boolean ? "true, false"
-                                     : k.range.text())
-       << " | " << k.doc << " |\n";
   md << "\n### [[timeline]] events: exactly one trigger, an action and its parameters\n\n"
      << "| key | role | type | allowed | used by | description |\n|---|---|---|---|---|---|\n";
   for (const EventKey& k : event_keys()) {
-    std::string allowed = !k.choices.empty()          ? one_of(k.choices)
-                          : k.kind == Kind::LayerList ? "layer names"
-                          : k.kind == Kind::Text      ? "text"
-                                                      : k.range.text();
+    const std::string allowed = k.kind == Kind::Text ? "text" : schema::allowed_values(k);
     std::string used;
     for (ActionKind a : k.used_by) {
       const bool req = std::find(k.required_by.begin(), k.required_by.end(), a) != k.required_by.end();
@@ -801,11 +573,8 @@ std::string render_and_timeline_keys_markdown() {
     if (k.role == Role::Trigger && k.trigger == TriggerKind::EveryStrain)
       used = "video_start (frame spacing)";
     const char* role = k.role == Role::Trigger ? "trigger" : k.role == Role::Action ? "action" : "parameter";
-    std::string doc = k.doc;
-    for (char& c : allowed)
-      if (c == '|') c = '/';
-    md << "| `" << k.name << "` | " << role << " | " << kind_name(k.kind) << " | " << allowed << " | " << used
-       << " | " << doc << " |\n";
+    md << "| `" << k.name() << "` | " << role << " | " << schema::type_text(k) << " | "
+       << schema::markdown_cell(allowed) << " | " << used << " | " << schema::markdown_cell(k.doc) << " |\n";
   }
   return md.str();
 }

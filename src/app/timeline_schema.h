@@ -1,7 +1,7 @@
-// The [render] section and the [[timeline]] events of a scenario file: their own key table
-// (timeline_schema.cpp) in the style of scenario_schema.cpp. The main schema leaves the `render`
-// and `timeline` roots to this reader, which adds its issues to the same list, so a refused
-// scenario lists every problem in file order with file:line:col, the key and a near miss.
+// The [[timeline]] events of a scenario file (timeline_schema.cpp), read with the key engine of
+// key_table.h. The scenario schema leaves the `timeline` root to this reader, which adds its issues
+// to the same list, so a refused scenario lists every problem in file order with file:line:col, the
+// key and a near miss.
 #pragma once
 
 #include <toml++/toml.h>
@@ -10,23 +10,21 @@
 #include <string_view>
 #include <vector>
 
-#include "app/scenario_schema.h"
+#include "app/key_table.h"
+#include "app/timeline.h"
 
 namespace bpm2d {
 
-/// The root names this reader owns ("render", "timeline").
-const std::vector<std::string>& render_root_names();
-bool is_render_root(std::string_view name);
+/// Reads root["timeline"] (when present) into `timeline`, in file order; every problem is appended
+/// to `issues` (never throws).
+void read_timeline(const toml::table& root, std::vector<TimelineEvent>& timeline,
+                   std::vector<ScenarioIssue>& issues);
 
-/// Reads root["render"] and root["timeline"] (when present) into s.render and s.timeline; every
-/// problem is appended to `issues` (never throws).
-void read_render_and_timeline(const toml::table& root, Scenario& s, std::vector<ScenarioIssue>& issues);
+/// One [[timeline]] table per event, reloadable as it is.
+std::string timeline_to_toml(const std::vector<TimelineEvent>& timeline);
 
-/// The [render] section (every key) and one [[timeline]] table per event, reloadable as they are.
-std::string render_and_timeline_to_toml(const Scenario& s);
-
-/// Markdown tables of the [render] keys and the timeline keys (triggers, actions, parameters).
-std::string render_and_timeline_keys_markdown();
+/// The Markdown table of the timeline keys (triggers, actions, parameters).
+std::string timeline_keys_markdown();
 
 /// One `bpm2d live` command line in the timeline's action grammar ("capture a.png",
 /// "set_velocity -0.01", "layer forces off", ...). Returns "" and fills `out`, or the problem.
@@ -42,5 +40,7 @@ std::string parse_live_command(const std::string& line, LiveCommand& out);
 /// Checks shared by the schema and the live commands.
 std::string check_output_file(const std::string& file, const char* extension, bool repeating);
 std::string check_layer_names(const std::vector<std::string>& names);
+/// The layer names, quoted, as a list ("clumps", "forces", ...).
+std::string layer_names_text();
 
 }  // namespace bpm2d
