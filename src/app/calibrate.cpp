@@ -75,6 +75,11 @@ std::string check_scenario_keys(const std::vector<std::string>& keys) {
   return {};
 }
 
+/// A target's tolerance when [tolerance] gives none, relative to the target.
+double default_tolerance(const std::string& target) {
+  return target == "poisson_ratio" ? 0.02 : target == "crack_initiation_over_peak" ? 0.04 : 0.05;
+}
+
 #define BPM2D_FIELD(member) \
   [](auto& f) -> auto& { return f.member; }
 
@@ -117,8 +122,9 @@ const schema::KeyTable<CalibrationFile>& calibration_table() {
         for (const std::string& name : calibration_targets()) {
           schema::Key<F> target;
           target.path = "targets." + name;
-          target.unit = "-";
-          target.doc = "the target mean of " + name;
+          target.unit = name.ends_with("_GPa") ? "GPa" : name.ends_with("_MPa") ? "MPa" : "-";
+          target.doc = "the mean over seeds that the calibration aims at (none: not a target)";
+          target.default_text = "none";
           target.set = [name](F& f, const schema::Value& v) { f.spec.targets[name] = std::get<double>(v); };
           target.get = [name](const F& f) {
             const auto it = f.spec.targets.find(name);
@@ -128,7 +134,9 @@ const schema::KeyTable<CalibrationFile>& calibration_table() {
           schema::Key<F> tol = target;
           tol.path = "tolerance." + name;
           tol.range = schema::above(0);
-          tol.doc = "how near the target's mean is near enough, relative";
+          tol.unit = "-";
+          tol.doc = "how near the mean must come to its target, relative to it";
+          tol.default_text = "`" + schema::value_text(tol, default_tolerance(name)) + "`";
           tol.set = [name](F& f, const schema::Value& v) { f.spec.tolerance[name] = std::get<double>(v); };
           t.push_back(tol);
         }
@@ -168,10 +176,7 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
       issues.push_back({place_of(root["tolerance"][key].node()->source()),
                         "tolerance '" + key + "' has no target in [targets]"});
   if (!issues.empty()) refuse_issues(issues, source);
-  for (const auto& [key, value] : spec.targets)
-    spec.tolerance.emplace(key, key == "poisson_ratio"                ? 0.02
-                                : key == "crack_initiation_over_peak" ? 0.04
-                                                                      : 0.05);
+  for (const auto& [key, value] : spec.targets) spec.tolerance.emplace(key, default_tolerance(key));
   spec.source = source;
   spec.base = load_base_scenario(file, f.base);
   return std::move(spec);

@@ -458,8 +458,10 @@ std::string markdown_row(const KeyInfo& k, const Value& default_value) {
     aliases += (aliases.empty() ? "" : ", ") + std::string("`") + a.name + "`";
     if (a.unit != k.unit) aliases += " (" + a.unit + ")";
   }
-  const std::string dflt =
-      k.required ? "(required)" : "`" + markdown_cell(value_text(k, default_value)) + "`";
+  const std::string dflt = k.required ? "(required)"
+                           : !k.default_text.empty()
+                               ? k.default_text
+                               : "`" + markdown_cell(value_text(k, default_value)) + "`";
   return "| `" + k.path + "` | " + type_text(k) + " | " + k.unit + " | " + dflt + " | " +
          markdown_cell(allowed_values(k)) + " | " + aliases + " | " + markdown_cell(k.doc) + " |\n";
 }

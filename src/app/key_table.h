@@ -136,6 +136,7 @@ struct KeyInfo {
   std::string allowed_text = "any";                                 ///< Text, lists: what check allows
   std::int64_t int_max = std::numeric_limits<std::int64_t>::max();  ///< Integer: the field's type
   bool required = false;                                            ///< a file must give it
+  std::string default_text;  ///< what `bpm2d keys` shows as the default when not the getter's value
 
   std::string section() const;
   std::string name() const;
@@ -203,28 +204,29 @@ Key<T> integer_key(std::string path, Range range, std::string doc, Access field)
   return k;
 }
 
-template <class T, class Access>
-Key<T> bool_key(std::string path, std::string doc, Access field) {
+/// A key whose field holds the value as the engine reads it (a flag, a text, a list).
+template <class T, class V, class Access>
+Key<T> direct_key(std::string path, Kind kind, std::string doc, Access field) {
   Key<T> k;
   k.path = std::move(path);
-  k.kind = Kind::Boolean;
+  k.kind = kind;
   k.doc = std::move(doc);
-  k.set = [field](T& s, const Value& v) { field(s) = std::get<bool>(v); };
-  k.get = [field](const T& s) { return Value{static_cast<bool>(field(s))}; };
+  k.set = [field](T& s, const Value& v) { field(s) = std::get<V>(v); };
+  k.get = [field](const T& s) { return Value{V(field(s))}; };
   return k;
+}
+
+template <class T, class Access>
+Key<T> bool_key(std::string path, std::string doc, Access field) {
+  return direct_key<T, bool>(std::move(path), Kind::Boolean, std::move(doc), field);
 }
 
 template <class T, class Access>
 Key<T> text_key(std::string path, std::string doc, Access field,
                 std::function<std::string(const std::string&)> check = {}, std::string allowed = "any") {
-  Key<T> k;
-  k.path = std::move(path);
-  k.kind = Kind::Text;
-  k.doc = std::move(doc);
+  Key<T> k = direct_key<T, std::string>(std::move(path), Kind::Text, std::move(doc), field);
   if (check) k.check = [check](const Value& v) { return check(std::get<std::string>(v)); };
   k.allowed_text = std::move(allowed);
-  k.set = [field](T& s, const Value& v) { field(s) = std::get<std::string>(v); };
-  k.get = [field](const T& s) { return Value{std::string(field(s))}; };
   return k;
 }
 
@@ -255,43 +257,29 @@ template <class T, class Access>
 Key<T> text_list_key(std::string path, std::string doc, Access field,
                      std::function<std::string(const std::vector<std::string>&)> check = {},
                      std::string hint = {}, std::string allowed = "strings") {
-  Key<T> k;
-  k.path = std::move(path);
-  k.kind = Kind::TextList;
-  k.doc = std::move(doc);
+  Key<T> k = direct_key<T, std::vector<std::string>>(std::move(path), Kind::TextList, std::move(doc), field);
   k.hint = std::move(hint);
   k.allowed_text = std::move(allowed);
   if (check) k.check = [check](const Value& v) { return check(std::get<std::vector<std::string>>(v)); };
-  k.set = [field](T& s, const Value& v) { field(s) = std::get<std::vector<std::string>>(v); };
-  k.get = [field](const T& s) { return Value{std::vector<std::string>(field(s))}; };
   return k;
 }
 
 /// A non-empty array of numbers (no unit scaling).
 template <class T, class Access>
 Key<T> real_list_key(std::string path, std::string doc, Access field) {
-  Key<T> k;
-  k.path = std::move(path);
-  k.kind = Kind::RealList;
+  Key<T> k = direct_key<T, std::vector<double>>(std::move(path), Kind::RealList, std::move(doc), field);
   k.unit = "-";
-  k.doc = std::move(doc);
   k.allowed_text = "numbers";
-  k.set = [field](T& s, const Value& v) { field(s) = std::get<std::vector<double>>(v); };
-  k.get = [field](const T& s) { return Value{std::vector<double>(field(s))}; };
   return k;
 }
 
 /// A non-empty array of non-empty arrays of numbers.
 template <class T, class Access>
 Key<T> real_rows_key(std::string path, std::string doc, Access field) {
-  Key<T> k;
-  k.path = std::move(path);
-  k.kind = Kind::RealRows;
+  Key<T> k =
+      direct_key<T, std::vector<std::vector<double>>>(std::move(path), Kind::RealRows, std::move(doc), field);
   k.unit = "-";
-  k.doc = std::move(doc);
   k.allowed_text = "arrays of numbers";
-  k.set = [field](T& s, const Value& v) { field(s) = std::get<std::vector<std::vector<double>>>(v); };
-  k.get = [field](const T& s) { return Value{std::vector<std::vector<double>>(field(s))}; };
   return k;
 }
 
