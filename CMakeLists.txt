@@ -34,9 +34,8 @@ target_link_libraries(bpm2d_lab PUBLIC bpm2d_core nlohmann_json::nlohmann_json)
 # --- render: off-screen drawing of snapshots ---
 add_subdirectory(src/render)
 
-# --- app: command line, scenarios, outputs ---
-file(GLOB APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
-list(REMOVE_ITEM APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.cpp)
+# --- scenario: the input files (the key engine, the scenario's tables, the built-in scenarios) ---
+file(GLOB SCENARIO_SOURCES CONFIGURE_DEPENDS src/scenario/*.cpp)
 # Built-in scenarios are embedded so `bpm2d run` works with no file.
 set(EMBED_CPP ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp)
 file(GLOB EMBEDDED_SCENARIOS CONFIGURE_DEPENDS assets/scenarios/*.toml)
@@ -45,8 +44,14 @@ add_custom_command(OUTPUT ${EMBED_CPP}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/assets/cmake/embed_scenarios.cmake
   DEPENDS ${EMBEDDED_SCENARIOS} ${CMAKE_CURRENT_SOURCE_DIR}/assets/cmake/embed_scenarios.cmake
   COMMENT "Embedding built-in scenarios")
-add_library(bpm2d_app STATIC ${APP_SOURCES} ${EMBED_CPP})
-target_link_libraries(bpm2d_app PUBLIC bpm2d_lab bpm2d_render nlohmann_json::nlohmann_json
+add_library(bpm2d_scenario STATIC ${SCENARIO_SOURCES} ${EMBED_CPP})
+target_link_libraries(bpm2d_scenario PUBLIC bpm2d_lab bpm2d_render PkgConfig::TOMLPP)
+
+# --- app: command line, procedures' files, outputs and figures ---
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
+list(REMOVE_ITEM APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.cpp)
+add_library(bpm2d_app STATIC ${APP_SOURCES})
+target_link_libraries(bpm2d_app PUBLIC bpm2d_scenario bpm2d_lab bpm2d_render nlohmann_json::nlohmann_json
                       CLI11::CLI11 PkgConfig::TOMLPP)
 target_compile_definitions(bpm2d_app PUBLIC BPM2D_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 

@@ -7,8 +7,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 max_file=600 max_function=120
-# Key tables, one entry a few lines: long by nature, not by logic.
-table_files='src/app/scenario_schema.cpp src/app/timeline_schema.cpp'
+# Key tables, one entry a few lines: long by nature, not by logic (no file needs the exception now).
+table_files=''
 table_functions='build_schema event_keys'
 status=0
 files=$(find src -name '*.cpp' -o -name '*.h' | sort)

@@ -10,10 +10,10 @@
 #include <string>
 #include <utility>
 
-#include "app/scenario.h"
 #include "core/world.h"
 #include "lab/experiment.h"
 #include "lab/platen_test.h"
+#include "scenario/scenario.h"
 #include "test_support.h"
 
 namespace bpm2d {

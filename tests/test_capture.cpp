@@ -20,13 +20,13 @@
 #include "app/capture.h"
 #include "app/plot.h"
 #include "app/run.h"
-#include "app/scenario_schema.h"
 #include "app/snapshot_builder.h"
 #include "app/timeline_runner.h"
-#include "app/timeline_schema.h"
 #include "app/vtk_writer.h"
 #include "render/png_io.h"
 #include "render/renderer.h"
+#include "scenario/scenario_schema.h"
+#include "scenario/timeline_schema.h"
 #include "test_files.h"
 
 namespace bpm2d {

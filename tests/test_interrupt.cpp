@@ -16,9 +16,9 @@
 #include "app/interrupt.h"
 #include "app/output.h"
 #include "app/run.h"
-#include "app/scenario_schema.h"
 #include "app/study.h"
 #include "core/bytes.h"
+#include "scenario/scenario_schema.h"
 #include "test_files.h"
 
 extern char** environ;

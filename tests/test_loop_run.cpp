@@ -13,7 +13,7 @@
 #include "app/kept_runs.h"
 #include "app/loop.h"
 #include "app/run.h"
-#include "app/scenario.h"
+#include "scenario/scenario.h"
 #include "test_files.h"
 
 namespace bpm2d {

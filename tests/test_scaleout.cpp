@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "app/esys_export.h"
-#include "app/scenario.h"
 #include "app/subprocess.h"
 #include "lab/experiment.h"
+#include "scenario/scenario.h"
 
 namespace bpm2d {
 namespace {

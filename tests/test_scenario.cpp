@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "app/scenario.h"
-#include "app/scenario_schema.h"
+#include "scenario/scenario.h"
+#include "scenario/scenario_schema.h"
 
 namespace bpm2d {
 namespace {

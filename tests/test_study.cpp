@@ -14,13 +14,13 @@
 #include "app/output.h"
 #include "app/plot.h"
 #include "app/run.h"
-#include "app/scenario.h"
-#include "app/scenario_schema.h"
 #include "app/study.h"
 #include "core/world.h"
 #include "lab/platen_test.h"
 #include "lab/summary.h"
 #include "lab/summary_metrics.h"
+#include "scenario/scenario.h"
+#include "scenario/scenario_schema.h"
 
 namespace bpm2d {
 namespace {

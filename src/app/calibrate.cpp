@@ -8,13 +8,13 @@
 #include <nlohmann/json.hpp>
 
 #include "app/kept_runs.h"
-#include "app/key_table.h"
 #include "app/output.h"
 #include "app/run.h"
-#include "app/scenario_schema.h"
 #include "app/study.h"
 #include "core/bytes.h"
 #include "lab/summary.h"
+#include "scenario/key_table.h"
+#include "scenario/scenario_schema.h"
 
 namespace bpm2d {
 

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "app/scenario.h"
 #include "lab/calibration.h"
+#include "scenario/scenario.h"
 
 namespace bpm2d {
 

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "app/snapshot_builder.h"
-#include "app/timeline.h"
+#include "scenario/timeline.h"
 
 namespace bpm2d {
 

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "app/scenario.h"
+#include "scenario/scenario.h"
 
 namespace bpm2d {
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "app/scenario.h"
 #include "lab/esys_mapping.h"
+#include "scenario/scenario.h"
 
 namespace bpm2d {
 

@@ -6,9 +6,9 @@
 
 #include "app/interrupt.h"
 #include "app/output.h"
-#include "app/scenario_schema.h"
 #include "core/bytes.h"
 #include "core/state_hash.h"
+#include "scenario/scenario_schema.h"
 
 namespace bpm2d {
 

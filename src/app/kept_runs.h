@@ -10,7 +10,7 @@
 #include <optional>
 #include <string>
 
-#include "app/scenario.h"
+#include "scenario/scenario.h"
 
 namespace bpm2d {
 

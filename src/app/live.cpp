@@ -7,8 +7,8 @@
 #include <mutex>
 #include <thread>
 
-#include "app/timeline_schema.h"
 #include "render/renderer.h"
+#include "scenario/timeline_schema.h"
 
 namespace bpm2d {
 

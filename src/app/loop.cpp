@@ -12,14 +12,14 @@
 
 #include "app/calibrate.h"
 #include "app/kept_runs.h"
-#include "app/key_table.h"
 #include "app/loop_figure.h"
 #include "app/output.h"
 #include "app/run.h"
-#include "app/scenario_schema.h"
 #include "app/study.h"
 #include "lab/format.h"
 #include "lab/loop_control.h"
+#include "scenario/key_table.h"
+#include "scenario/scenario_schema.h"
 
 namespace bpm2d {
 

@@ -17,12 +17,12 @@
 #include "app/plot.h"
 #include "app/render_bench.h"
 #include "app/run.h"
-#include "app/scenario_schema.h"
 #include "app/study.h"
-#include "app/timeline_schema.h"
 #include "core/bytes.h"
 #include "lab/input_file.h"
 #include "lab/summary_metrics.h"
+#include "scenario/scenario_schema.h"
+#include "scenario/timeline_schema.h"
 
 namespace {
 

@@ -14,9 +14,9 @@
 #include "app/output.h"
 #include "app/plot.h"
 #include "app/progress.h"
-#include "app/scenario_schema.h"
 #include "app/timeline_runner.h"
 #include "core/checkpoint.h"
+#include "scenario/scenario_schema.h"
 
 namespace bpm2d {
 

@@ -12,9 +12,9 @@
 #include <utility>
 #include <vector>
 
-#include "app/scenario.h"
 #include "core/genesis.h"
 #include "lab/platen_test.h"
+#include "scenario/scenario.h"
 
 namespace bpm2d {
 

@@ -5,7 +5,7 @@
 
 #include "app/output.h"
 #include "app/run.h"
-#include "app/scenario_schema.h"
+#include "scenario/scenario_schema.h"
 
 namespace bpm2d {
 

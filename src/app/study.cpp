@@ -16,14 +16,14 @@
 #include <thread>
 
 #include "app/interrupt.h"
-#include "app/key_table.h"
 #include "app/output.h"
 #include "app/plot.h"
 #include "app/progress.h"
 #include "app/run.h"
-#include "app/scenario_schema.h"
 #include "lab/format.h"
 #include "lab/summary_metrics.h"
+#include "scenario/key_table.h"
+#include "scenario/scenario_schema.h"
 
 namespace bpm2d {
 

@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <sstream>
 
-#include "app/key_table.h"
 #include "app/run.h"
-#include "app/scenario_schema.h"
 #include "app/study.h"
 #include "lab/summary_metrics.h"
+#include "scenario/key_table.h"
+#include "scenario/scenario_schema.h"
 
 namespace bpm2d {
 

@@ -17,8 +17,8 @@
 #include <vector>
 
 #include "app/capture.h"
-#include "app/scenario.h"
 #include "lab/platen_test.h"
+#include "scenario/scenario.h"
 
 namespace bpm2d {
 

@@ -37,4 +37,10 @@ std::string nearest_name(std::string_view bad, const std::vector<std::string>& n
   return found;
 }
 
+std::string did_you_mean(std::string_view bad, const std::vector<std::string>& names, char quote) {
+  const std::string n = nearest_name(bad, names);
+  if (n.empty()) return {};
+  return " \xE2\x80\x94 did you mean " + std::string(1, quote) + n + std::string(1, quote) + "?";
+}
+
 }  // namespace bpm2d

@@ -60,4 +60,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b);
 /// max(2, |bad| / 3) edits and fewer than the longer name's length (a did-you-mean's rule).
 std::string nearest_name(std::string_view bad, const std::vector<std::string>& names);
 
+/// " — did you mean "capture"?" (`quote` '"') or " — did you mean 'file'?" (`quote` '\'') for the
+/// nearest of `names`; "" when none is near.
+std::string did_you_mean(std::string_view bad, const std::vector<std::string>& names, char quote);
+
 }  // namespace bpm2d

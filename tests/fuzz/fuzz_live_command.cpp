@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "app/timeline_schema.h"
+#include "scenario/timeline_schema.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   bpm2d::LiveCommand out;

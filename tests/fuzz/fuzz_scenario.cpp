@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "app/scenario.h"
+#include "scenario/scenario.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <set>
 
-#include "app/key_table.h"
 #include "lab/format.h"
+#include "scenario/key_table.h"
 
 namespace bpm2d {
 namespace schema {

@@ -1,7 +1,7 @@
 // Loading a scenario: read the file, apply the keys through the schema (scenario_schema.cpp), then
 // the checks that need several keys at once. Any problem throws ScenarioError listing every problem
 // found, one per line, each as "file:line:col: message"; a half-read scenario is never returned.
-#include "app/scenario.h"
+#include "scenario/scenario.h"
 
 #include <cmath>
 #include <cstdio>
@@ -12,9 +12,9 @@
 #include <system_error>
 #include <vector>
 
-#include "app/scenario_schema.h"
 #include "lab/format.h"
 #include "lab/input_file.h"
+#include "scenario/scenario_schema.h"
 
 namespace bpm2d {
 namespace {

@@ -3,7 +3,7 @@
 // names, with their own units) and an accessor into Scenario. Defaults are never written here: they
 // are read from a default-constructed Scenario, so they live in one place, the settings structs.
 // The [[timeline]] events are timeline_schema.cpp's.
-#include "app/scenario_schema.h"
+#include "scenario/scenario_schema.h"
 
 #include <toml++/toml.h>
 
@@ -12,8 +12,8 @@
 #include <sstream>
 #include <utility>
 
-#include "app/timeline_schema.h"
 #include "lab/format.h"
+#include "scenario/timeline_schema.h"
 
 namespace bpm2d {
 

@@ -10,8 +10,8 @@
 #include <string_view>
 #include <vector>
 
-#include "app/key_table.h"
-#include "app/timeline.h"
+#include "scenario/key_table.h"
+#include "scenario/timeline.h"
 
 namespace bpm2d {
 
@@ -36,6 +36,9 @@ struct LiveCommand {
   bool on = true;          ///< Kind::Layer
 };
 std::string parse_live_command(const std::string& line, LiveCommand& out);
+
+/// The file extension an action writes (".png", ".mp4", ".vtp"), or null for one that writes none.
+const char* extension_of(ActionKind a);
 
 /// Checks shared by the schema and the live commands.
 std::string check_output_file(const std::string& file, const char* extension, bool repeating);

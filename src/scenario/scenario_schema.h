@@ -16,8 +16,8 @@
 #include <string_view>
 #include <vector>
 
-#include "app/key_table.h"
-#include "app/scenario.h"
+#include "scenario/key_table.h"
+#include "scenario/scenario.h"
 
 namespace bpm2d {
 

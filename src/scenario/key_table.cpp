@@ -1,4 +1,4 @@
-#include "app/key_table.h"
+#include "scenario/key_table.h"
 
 #include <algorithm>
 #include <charconv>
@@ -366,8 +366,7 @@ std::optional<Value> read_value(const KeyInfo& spec, const Alias* alias, const s
       const std::string& v = s->get();
       if (std::find(spec.choices.begin(), spec.choices.end(), v) == spec.choices.end()) {
         std::string msg = what + " must be one of " + one_of(spec.choices) + ", got " + in_quotes(v);
-        const std::string near = nearest_name(v, spec.choices);
-        if (!near.empty()) msg += " \xE2\x80\x94 did you mean " + in_quotes(near) + "?";
+        msg += did_you_mean(v, spec.choices, '"');
         issues.push_back({at_value, msg});
         return std::nullopt;
       }

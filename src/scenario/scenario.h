@@ -11,9 +11,9 @@
 #include <utility>
 #include <vector>
 
-#include "app/key_table.h"
-#include "app/timeline.h"
 #include "lab/experiment.h"
+#include "scenario/key_table.h"
+#include "scenario/timeline.h"
 
 namespace bpm2d {
 
