@@ -518,39 +518,6 @@ TEST(LoopReport, FilledFromAMeasuredFile) {
 
 // --- key-value targets ---------------------------------------------------------------------------
 
-TEST(LoopTargets, DanbaSample1) {
-  const KeyTargets t = key_targets({{"peak_strength_MPa", 26.05, 2},
-                                    {"crack_initiation_MPa", 10.1, 3},
-                                    {"crack_damage_MPa", 18.47, 4},
-                                    {"closure_strain_pct", 0.172, 5}},
-                                   "danba1.toml");
-  EXPECT_NEAR(t.peak_stress, 26.05e6, 1e-6);
-  EXPECT_NEAR(t.crack_initiation_stress, 10.1e6, 1e-6);
-  EXPECT_NEAR(t.crack_damage_stress, 18.47e6, 1e-6);
-  EXPECT_NEAR(t.closure_strain, 0.172e-2, 1e-15);
-  EXPECT_TRUE(std::isnan(t.youngs_modulus));
-}
-
-TEST(LoopTargets, Errors) {
-  EXPECT_NE(error_of([] {
-              key_targets({{"peak_MPa", 1.0, 7}}, "t.toml");
-            }).find("t.toml:7: unknown target key 'peak_MPa'"),
-            std::string::npos);
-  EXPECT_NE(error_of([] {
-              key_targets({{"peak_strength", 1.0, 3}}, "t.toml");
-            }).find("t.toml:3: key 'peak_strength': needs a unit suffix"),
-            std::string::npos);
-  EXPECT_NE(error_of([] {
-              key_targets({{"peak_strength_MPa", 1.0, 1}, {"peak_strength_kPa", 1000, 2}}, "t.toml");
-            }).find("t.toml:2: key 'peak_strength_kPa': peak_strength is given twice"),
-            std::string::npos);
-  EXPECT_NE(error_of([] {
-              key_targets({{"crack_damage_MPa", -1.0, 4}}, "t.toml");
-            }).find(":4:"),
-            std::string::npos);
-  EXPECT_NE(error_of([] { key_targets({}, "t.toml"); }).find("no target keys"), std::string::npos);
-}
-
 TEST(LoopTargets, MeanRelativeError) {
   const std::vector<Sample> s = to_samples(synth(Synth{}));
   const Metrics m = analyze(s);

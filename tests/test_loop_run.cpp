@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <functional>
 
@@ -127,6 +128,56 @@ void expect_refused_at(const std::function<void()>& f, const std::string& where,
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
   }
+}
+
+// --- key-value targets files ------------------------------------------------------------------
+
+KeyTargets targets_of(const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / "bpm2d_targets_t.toml";
+  std::ofstream(p) << text;
+  return read_key_targets(p);
+}
+
+TEST(LoopTargets, DanbaSample1) {
+  const KeyTargets t = targets_of(
+      "name = \"d\"\npeak_strength_MPa = 26.05\ncrack_initiation_MPa = 10.1\ncrack_damage_MPa = 18.47\n"
+      "closure_strain_pct = 0.172\n");
+  EXPECT_NEAR(t.peak_stress, 26.05e6, 1e-6);
+  EXPECT_NEAR(t.crack_initiation_stress, 10.1e6, 1e-6);
+  EXPECT_NEAR(t.crack_damage_stress, 18.47e6, 1e-6);
+  EXPECT_NEAR(t.closure_strain, 0.172e-2, 1e-15);
+  EXPECT_TRUE(std::isnan(t.youngs_modulus));
+  // Other units are aliases; the report notes each value as the file gave it.
+  const KeyTargets u =
+      targets_of("peak_strength_kPa = 26050\nyoungs_modulus_MPa = 20000\npeak_strain = 0.003\n");
+  EXPECT_DOUBLE_EQ(u.peak_stress, 26.05e6);
+  EXPECT_DOUBLE_EQ(u.youngs_modulus, 20e9);
+  EXPECT_DOUBLE_EQ(u.peak_strain, 0.003);
+  ASSERT_EQ(u.notes.size(), 3u);
+  EXPECT_EQ(u.notes[0], "peak_strain = 0.003 (fraction)");
+  EXPECT_EQ(u.notes[1], "peak_strength_kPa = 26050 (kPa)");
+}
+
+TEST(LoopTargets, Errors) {
+  const auto refusal = [](const std::string& text) -> std::string {
+    try {
+      targets_of(text);
+    } catch (const ScenarioError& e) {
+      return e.what();
+    }
+    return {};
+  };
+  EXPECT_NE(refusal("\n\n\n\n\n\npeak_MPa = 1.0\n").find("bpm2d_targets_t.toml:7:1: unknown key 'peak_MPa'"),
+            std::string::npos);
+  EXPECT_NE(refusal("\n\npeak_strength = 1.0\n")
+                .find(":3:1: unknown key 'peak_strength' \xE2\x80\x94 did you mean"),
+            std::string::npos);
+  EXPECT_NE(refusal("peak_strength_MPa = 1.0\npeak_strength_kPa = 1000\n").find("given twice"),
+            std::string::npos);
+  EXPECT_NE(
+      refusal("\n\n\ncrack_damage_MPa = -1.0\n").find(":4:20: key 'crack_damage_MPa' must be > 0, got -1"),
+      std::string::npos);
+  EXPECT_NE(refusal("name = \"x\"\n").find("no target keys"), std::string::npos);
 }
 
 TEST(Loop, RefusesBadInputNamingFileAndLine) {

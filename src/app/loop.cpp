@@ -110,31 +110,6 @@ class KeptLoopRunner final : public LoopRunner {
 
 }  // namespace
 
-KeyTargets read_key_targets(const std::filesystem::path& file, std::string* scenario) {
-  const std::string src = file.string();
-  const toml::table root = parse_toml_file(file, "targets file");
-  std::vector<KeyValue> pairs;
-  for (auto&& [k, v] : root) {
-    const std::string key(k.str());
-    const int line = static_cast<int>(v.source().begin.line);
-    if (key == "name" || key == "source" || key == "scenario") {
-      if (!v.is_string())
-        throw ScenarioError(src + ":" + std::to_string(line) + ": key '" + key + "' must be a string");
-      if (key == "scenario" && scenario) *scenario = **v.as_string();
-      continue;
-    }
-    const auto num = v.value<double>();
-    if (!num || v.is_boolean())
-      throw ScenarioError(src + ":" + std::to_string(line) + ": key '" + key + "' must be a number");
-    pairs.push_back({key, *num, line});
-  }
-  try {
-    return key_targets(pairs, src);
-  } catch (const std::runtime_error& e) {
-    throw ScenarioError(e.what());
-  }
-}
-
 void write_curve_csv(const std::filesystem::path& file, const std::vector<Sample>& series) {
   std::ostringstream o;
   o << "axial_strain,lateral_strain,axial_stress_MPa\n";

@@ -43,9 +43,12 @@ struct LoopOptions {
   bool resume = false;
 };
 
-/// Reads a key-value targets file (TOML: numbers named as key_targets() takes them, plus the
-/// optional strings `name`, `source` and `scenario`). Errors name the file and line.
+/// Reads a key-value targets file (targets_file.cpp: numbers with their unit in the key, plus the
+/// optional strings `name`, `source` and `scenario`) through the key engine; throws ScenarioError
+/// listing every problem with file:line:col.
 KeyTargets read_key_targets(const std::filesystem::path& file, std::string* scenario = nullptr);
+/// The Markdown section of a targets file's keys (`bpm2d keys`), with its heading.
+std::string targets_keys_markdown();
 
 /// Runs the loop; returns the report (also written to DIR/loop-report.json).
 nlohmann::json run_loop(const LoopOptions& opt);

@@ -503,7 +503,7 @@ int analyze_command(const std::vector<std::string>& analyze_paths) {
 
 int keys_command() {
   std::cout << scenario_keys_markdown() << timeline_keys_markdown() << study_keys_markdown()
-            << calibration_keys_markdown();
+            << calibration_keys_markdown() << targets_keys_markdown();
   return 0;
 }
 
@@ -582,7 +582,7 @@ int main(int argc, char** argv) {
       {add_analyze(app, analyze_paths), [&] { return analyze_command(analyze_paths); }},
       {add_export(app, esys_args), [&] { return export_command(esys_args); }},
       {add_import_results(app, esys_args), [&] { return import_results_command(esys_args); }},
-      {app.add_subcommand("keys", "Every key of scenario, study and calibration files (Markdown)"),
+      {app.add_subcommand("keys", "Every key of scenario, study, calibration and targets files (Markdown)"),
        keys_command},
       {app.add_subcommand("scenarios", "List the built-in scenarios"), scenarios_command},
       {app.add_subcommand("metrics", "Print every metric a study can average (Markdown)"), metrics_command},

@@ -141,15 +141,10 @@ LoopReport loop_report(const MeasuredCurve& measured, const std::vector<Sample>&
 // --- key-value targets (DanBa: the paper gives key values, not curves) ---
 
 /// One parsed key = number pair, with the line it came from (0 if unknown).
-struct KeyValue {
-  std::string key;
-  double value = 0.0;
-  int line = 0;
-};
-
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// Target key values in SI (Pa, fraction). NaN where not given.
+/// Target key values in SI (Pa, fraction), as a targets file gives them (app/targets_file.cpp). NaN
+/// where not given.
 struct KeyTargets {
   std::string source;
   double peak_stress = kNaN;
@@ -161,15 +156,6 @@ struct KeyTargets {
   double poisson_ratio = kNaN;
   std::vector<std::string> notes;  ///< e.g. "peak_strength_MPa = 26.05 (MPa)"
 };
-
-/// Builds targets from already-parsed numeric pairs (the caller parses the TOML; a string key such
-/// as `name` should not be passed). Keys, case-insensitive, with their unit suffix:
-///   peak_strength, crack_initiation, crack_damage, youngs_modulus: _MPa, _Pa, _kPa, _GPa
-///   closure_strain, peak_strain: none (fraction), _pct, _percent, _microstrain
-///   poisson_ratio: no suffix
-/// Throws std::runtime_error("SOURCE:LINE: ...") for an unknown key or suffix, a repeated key, a
-/// non-finite or non-positive value (Poisson's ratio may be 0 or negative), or no keys at all.
-KeyTargets key_targets(const std::vector<KeyValue>& pairs, const std::string& source);
 
 struct TargetTerm {
   std::string key;                       ///< e.g. "peak_strength"
