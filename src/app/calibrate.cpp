@@ -67,21 +67,10 @@ struct CalibrationFile {
   std::string base;
 };
 
-std::string check_scenario_keys(const std::vector<std::string>& keys) {
-  const std::vector<std::string> known = scenario_keys();
-  for (const std::string& k : keys)
-    if (std::find(known.begin(), known.end(), k) == known.end())
-      return "holds '" + k + "', which is not a scenario key (see `bpm2d keys`)";
-  return {};
-}
-
 /// A target's tolerance when [tolerance] gives none, relative to the target.
 double default_tolerance(const std::string& target) {
   return target == "poisson_ratio" ? 0.02 : target == "crack_initiation_over_peak" ? 0.04 : 0.05;
 }
-
-#define BPM2D_FIELD(member) \
-  [](auto& f) -> auto& { return f.member; }
 
 const schema::KeyTable<CalibrationFile>& calibration_table() {
   using F = CalibrationFile;
@@ -89,33 +78,36 @@ const schema::KeyTable<CalibrationFile>& calibration_table() {
   static const schema::KeyTable<CalibrationFile> table(
       [] {
         std::vector<schema::Key<F>> t{
-            required(schema::text_key<F>("calibrate.name", "the calibration's name", BPM2D_FIELD(spec.name))),
+            required(
+                schema::text_key<F>("calibrate.name", "the calibration's name", BPM2D_KEY_FIELD(spec.name))),
             required(schema::text_key<F>("calibrate.base",
                                          "the base scenario (a file beside this one, a path or a "
                                          "built-in name)",
-                                         BPM2D_FIELD(base))),
+                                         BPM2D_KEY_FIELD(base))),
             schema::integer_key<F>("calibrate.seeds", at_least(1), "seeds per evaluation",
-                                   BPM2D_FIELD(spec.seeds)),
-            schema::integer_key<F>("calibrate.jobs", at_least(1), "runs at a time", BPM2D_FIELD(spec.jobs)),
+                                   BPM2D_KEY_FIELD(spec.seeds)),
+            schema::integer_key<F>("calibrate.jobs", at_least(1), "runs at a time",
+                                   BPM2D_KEY_FIELD(spec.jobs)),
             schema::integer_key<F>("calibrate.max_runs", at_least(1), "runs over the whole calibration",
-                                   BPM2D_FIELD(spec.max_runs)),
+                                   BPM2D_KEY_FIELD(spec.max_runs)),
             schema::integer_key<F>("calibrate.iterations", at_least(1), "rounds of each step",
-                                   BPM2D_FIELD(spec.iterations)),
+                                   BPM2D_KEY_FIELD(spec.iterations)),
             schema::real_key<F>("calibrate.elastic_strain", "-", 0, schema::between('(', 0, 0.05, ']'),
-                                "axial strain the elastic step loads to", BPM2D_FIELD(spec.elastic_strain)),
+                                "axial strain the elastic step loads to",
+                                BPM2D_KEY_FIELD(spec.elastic_strain)),
             required(schema::text_list_key<F>("calibrate.modulus_keys", "keys scaled together to reach E",
-                                              BPM2D_FIELD(spec.modulus_keys), check_scenario_keys,
+                                              BPM2D_KEY_FIELD(spec.modulus_keys), check_scenario_keys,
                                               "scenario keys")),
             required(schema::text_list_key<F>(
                 "calibrate.ratio_keys", "keys scaled together to reach Poisson's ratio",
-                BPM2D_FIELD(spec.ratio_keys), check_scenario_keys, "scenario keys")),
+                BPM2D_KEY_FIELD(spec.ratio_keys), check_scenario_keys, "scenario keys")),
             required(schema::text_list_key<F>(
                 "calibrate.strength_keys", "keys scaled together to reach the peak",
-                BPM2D_FIELD(spec.strength_keys), check_scenario_keys, "scenario keys")),
+                BPM2D_KEY_FIELD(spec.strength_keys), check_scenario_keys, "scenario keys")),
             required(schema::text_list_key<F>("calibrate.std_keys",
                                               "the strength keys' standard deviations, in their order (crack "
                                               "initiation)",
-                                              BPM2D_FIELD(spec.std_keys), check_scenario_keys,
+                                              BPM2D_KEY_FIELD(spec.std_keys), check_scenario_keys,
                                               "scenario keys")),
         };
         // Each target and its tolerance: a number that, when given, enters the maps.
@@ -145,8 +137,6 @@ const schema::KeyTable<CalibrationFile>& calibration_table() {
       {}, " (a calibration file has [calibrate], [targets] and [tolerance]; `bpm2d keys` lists the keys)");
   return table;
 }
-
-#undef BPM2D_FIELD
 
 }  // namespace
 

@@ -28,23 +28,11 @@ struct StudyFile {
   std::string base;
 };
 
-/// A problem with a list of key paths: "" when each is a scenario key.
-std::string check_scenario_keys(const std::vector<std::string>& keys) {
-  const std::vector<std::string> known = scenario_keys();
-  for (const std::string& k : keys)
-    if (std::find(known.begin(), known.end(), k) == known.end())
-      return "holds '" + k + "', which is not a scenario key (see `bpm2d keys`)";
-  return {};
-}
-
 std::string check_metrics(const std::vector<std::string>& metrics) {
   for (const std::string& m : metrics)
     if (find_summary_metric(m) == nullptr) return "holds " + unknown_summary_metric(m);
   return {};
 }
-
-#define BPM2D_FIELD(member) \
-  [](auto& f) -> auto& { return f.member; }
 
 const schema::KeyTable<StudyFile>& study_table() {
   using schema::at_least;
@@ -52,40 +40,39 @@ const schema::KeyTable<StudyFile>& study_table() {
   static const schema::KeyTable<StudyFile> table(
       {
           required(schema::text_key<F>("study.name", "the study's name (names its output folder)",
-                                       BPM2D_FIELD(spec.name))),
+                                       BPM2D_KEY_FIELD(spec.name))),
           required(
               schema::text_key<F>("study.base",
                                   "the base scenario: a file beside the study file, a path, or a built-in "
                                   "scenario's name",
-                                  BPM2D_FIELD(base))),
-          schema::integer_key<F>("study.seeds", at_least(1), "seeds per point", BPM2D_FIELD(spec.seeds)),
+                                  BPM2D_KEY_FIELD(base))),
+          schema::integer_key<F>("study.seeds", at_least(1), "seeds per point", BPM2D_KEY_FIELD(spec.seeds)),
           schema::integer_key<F>("study.first_seed", at_least(0), "the first seed",
-                                 BPM2D_FIELD(spec.first_seed)),
+                                 BPM2D_KEY_FIELD(spec.first_seed)),
           schema::integer_key<F>("study.jobs", at_least(1), "runs at a time, one thread each",
-                                 BPM2D_FIELD(spec.jobs)),
+                                 BPM2D_KEY_FIELD(spec.jobs)),
           required(schema::text_list_key<F>("study.metrics", "summary metrics to average (`bpm2d metrics`)",
-                                            BPM2D_FIELD(spec.metrics), check_metrics, "metric names")),
+                                            BPM2D_KEY_FIELD(spec.metrics), check_metrics, "metric names")),
           required(schema::text_list_key<F>("study.x_keys", "the scenario keys the x axis sets",
-                                            BPM2D_FIELD(spec.x_keys), check_scenario_keys, "scenario keys")),
+                                            BPM2D_KEY_FIELD(spec.x_keys), check_scenario_keys,
+                                            "scenario keys")),
           schema::real_list_key<F>("study.x_values", "the x axis: one value per point, set to every x key",
-                                   BPM2D_FIELD(spec.x_values)),
+                                   BPM2D_KEY_FIELD(spec.x_values)),
           schema::real_rows_key<F>("study.x_rows",
                                    "one array per point, one number per x key (first: the x axis)",
-                                   BPM2D_FIELD(spec.x_rows)),
-          schema::text_key<F>("study.x_label", "the x axis's label", BPM2D_FIELD(spec.x_label)),
+                                   BPM2D_KEY_FIELD(spec.x_rows)),
+          schema::text_key<F>("study.x_label", "the x axis's label", BPM2D_KEY_FIELD(spec.x_label)),
           schema::text_list_key<F>("study.series_keys", "the scenario keys each curve sets",
-                                   BPM2D_FIELD(spec.series_keys), check_scenario_keys, "scenario keys"),
+                                   BPM2D_KEY_FIELD(spec.series_keys), check_scenario_keys, "scenario keys"),
           schema::real_list_key<F>("study.series_values", "one value per curve",
-                                   BPM2D_FIELD(spec.series_values)),
-          schema::text_key<F>("study.series_label", "the curves' label", BPM2D_FIELD(spec.series_label)),
+                                   BPM2D_KEY_FIELD(spec.series_values)),
+          schema::text_key<F>("study.series_label", "the curves' label", BPM2D_KEY_FIELD(spec.series_label)),
           schema::bool_key<F>("study.keep_runs", "keep every run's files and draw its crack curves",
-                              BPM2D_FIELD(spec.keep_runs)),
+                              BPM2D_KEY_FIELD(spec.keep_runs)),
       },
       {"set"}, " (a study file has [study] and [set]; `bpm2d keys` lists the keys)");
   return table;
 }
-
-#undef BPM2D_FIELD
 
 /// The cross-key rules of a [study] table, each placed at a key it names.
 void check_study(const StudyFile& f, const toml::table& root, std::vector<ScenarioIssue>& issues) {

@@ -19,9 +19,6 @@ struct TargetsFile {
   std::string name, source, scenario;
 };
 
-#define BPM2D_FIELD(member) \
-  [](auto& f) -> auto& { return f.member; }
-
 using schema::Alias;
 
 /// A stress target in MPa (E in GPa), with the other stress units as aliases.
@@ -55,10 +52,10 @@ const schema::KeyTable<TargetsFile>& targets_table() {
   static const schema::KeyTable<TargetsFile> table(
       [] {
         std::vector<schema::Key<F>> t{
-            schema::text_key<F>("name", "the targets' name", BPM2D_FIELD(name)),
-            schema::text_key<F>("source", "where the values come from", BPM2D_FIELD(source)),
+            schema::text_key<F>("name", "the targets' name", BPM2D_KEY_FIELD(name)),
+            schema::text_key<F>("source", "where the values come from", BPM2D_KEY_FIELD(source)),
             schema::text_key<F>("scenario", "the scenario the loop starts from (a name or a path)",
-                                BPM2D_FIELD(scenario)),
+                                BPM2D_KEY_FIELD(scenario)),
             stress_key("peak_strength", "MPa", 6, "the peak strength", &KeyTargets::peak_stress),
             stress_key("crack_initiation", "MPa", 6, "the crack initiation stress",
                        &KeyTargets::crack_initiation_stress),
@@ -77,8 +74,6 @@ const schema::KeyTable<TargetsFile>& targets_table() {
       {}, " (`bpm2d keys` lists a targets file's keys)");
   return table;
 }
-
-#undef BPM2D_FIELD
 
 }  // namespace
 

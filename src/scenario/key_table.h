@@ -169,7 +169,9 @@ struct Key : KeyInfo {
 };
 
 // The factories take `field`, a generic accessor [](auto& t) -> auto& { return t.x.y; }, usable on
-// const and mutable targets alike.
+// const and mutable targets alike: BPM2D_KEY_FIELD(x.y) writes one.
+#define BPM2D_KEY_FIELD(member) \
+  [](auto& t) -> auto& { return t.member; }
 
 template <class T, class Access>
 Key<T> real_key(std::string path, std::string unit, int pow10, Range range, std::string doc, Access field,
