@@ -456,6 +456,16 @@ TEST(Study, EveryProblemOfAStudyFileIsListedWithItsPlace) {
       std::string::npos)
       << e;
   EXPECT_LT(e.find("many.toml:4:9"), e.find("many.toml:8:1")) << e;
+  // A study's name names its output folder: the scenario's rule keeps it inside captures/.
+  const fs::path n =
+      write_file("name.toml",
+                 "[study]\nname = \"../out\"\nbase = \"small_ucs\"\n"
+                 "metrics = [\"peak_strength_MPa\"]\nx_keys = [\"material.Ec_GPa\"]\nx_values = [1]\n");
+  EXPECT_NE(
+      error_of([&] {
+        load_study(n);
+      }).find("name.toml:2:8: key 'study.name' may only hold letters, digits, '_' and '-', got \"../out\""),
+      std::string::npos);
   // Once [study] reads, [set] is read onto the base: both of its refusals, in the study file.
   const fs::path g = write_file("set.toml",
                                 "[study]\nname = \"s\"\nbase = \"small_ucs\"\n"

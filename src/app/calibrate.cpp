@@ -78,8 +78,8 @@ const schema::KeyTable<CalibrationFile>& calibration_table() {
   static const schema::KeyTable<CalibrationFile> table(
       [] {
         std::vector<schema::Key<F>> t{
-            required(
-                schema::text_key<F>("calibrate.name", "the calibration's name", BPM2D_KEY_FIELD(spec.name))),
+            required(schema::text_key<F>("calibrate.name", "the calibration's name",
+                                         BPM2D_KEY_FIELD(spec.name), check_scenario_name, "[A-Za-z0-9_-]+")),
             required(schema::text_key<F>("calibrate.base",
                                          "the base scenario (a file beside this one, a path or a "
                                          "built-in name)",

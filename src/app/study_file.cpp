@@ -40,7 +40,7 @@ const schema::KeyTable<StudyFile>& study_table() {
   static const schema::KeyTable<StudyFile> table(
       {
           required(schema::text_key<F>("study.name", "the study's name (names its output folder)",
-                                       BPM2D_KEY_FIELD(spec.name))),
+                                       BPM2D_KEY_FIELD(spec.name), check_scenario_name, "[A-Za-z0-9_-]+")),
           required(
               schema::text_key<F>("study.base",
                                   "the base scenario: a file beside the study file, a path, or a built-in "

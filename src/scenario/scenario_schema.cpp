@@ -95,7 +95,9 @@ void add_material_keys(std::vector<KeySpec>& t, const std::string& section, Acce
                          BPM2D_MATERIAL(pb_softening)));
 }
 
-std::string check_name(const std::string& s) {
+}  // namespace
+
+std::string check_scenario_name(const std::string& s) {
   if (s.empty()) return "must not be empty";
   for (const char c : s) {
     const bool ok =
@@ -105,11 +107,13 @@ std::string check_name(const std::string& s) {
   return {};
 }
 
+namespace {
+
 std::vector<KeySpec> build_schema() {
   std::vector<KeySpec> t;
   // Top level.
   t.push_back(text_key<Scenario>("name", "scenario name, [A-Za-z0-9_-]+ (names the output folder)",
-                                 BPM2D_KEY_FIELD(name), check_name, "[A-Za-z0-9_-]+"));
+                                 BPM2D_KEY_FIELD(name), check_scenario_name, "[A-Za-z0-9_-]+"));
   t.push_back(text_key<Scenario>("description", "free text", BPM2D_KEY_FIELD(description)));
   t.push_back(integer_key<Scenario>("seed", at_least(0), "random seed (packing, radii, bond strengths)",
                                     BPM2D_KEY_FIELD(seed)));

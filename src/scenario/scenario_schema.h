@@ -58,6 +58,9 @@ std::optional<double> scenario_number(const Scenario& s, const std::string& path
 
 /// Canonical key paths ("material.Ec_GPa", "name", ...) in table order.
 std::vector<std::string> scenario_keys();
+/// The problem with a name that names an output folder (a scenario's, a study's, a calibration's):
+/// "" when it is [A-Za-z0-9_-]+, so that it can never leave captures/ or hold a quote.
+std::string check_scenario_name(const std::string& s);
 /// The problem with a list of key paths (a study's x keys, a calibration's varied keys), or "" when
 /// each is a canonical scenario key.
 std::string check_scenario_keys(const std::vector<std::string>& keys);
