@@ -195,26 +195,32 @@ void contact_groups(const World& w, EsysMapping& m) {
     }
 }
 
-/// ESyS's time step: each particle alone (a clump's members too), its bonds' and contacts'
-/// normal stiffnesses summed.
+/// ESyS's time step: each particle alone (a clump's members too), translating against the normal
+/// stiffnesses of its bonds and contacts summed, and turning against its bonds' bending stiffness
+/// plus the shear stiffnesses at its radius (r^2 ks), with ESyS's sphere inertia 2/5 m r^2. The
+/// turning bound is the one that binds once the grains' bonds are made much stiffer
+/// (--grain-stiffness): without it an export at 16 times blew up within 4,000 steps.
 double esys_dt(const World& w, const EsysMapping& m, double safety) {
-  std::vector<double> k(w.p.size(), 0.0);
-  auto contact_kn = [&](int t1, int t2) {
+  std::vector<double> k(w.p.size(), 0.0), turn(w.p.size(), 0.0);
+  auto contact = [&](int t1, int t2) -> const EsysContactGroup* {
     if (t1 > t2) std::swap(t1, t2);
     for (const EsysContactGroup& c : m.contacts)
-      if (c.tag1 == t1 && c.tag2 == t2) return c.kn;
-    return 0.0;
+      if (c.tag1 == t1 && c.tag2 == t2) return &c;
+    return nullptr;
   };
   for (std::size_t q = 0; q < m.bond_a.size(); ++q) {
-    const std::int32_t a = m.bond_a[q], b = m.bond_b[q];
-    const double kq =
-        m.groups[static_cast<std::size_t>(m.bond_tag[q])].kr +
-        contact_kn(m.particle_tag[static_cast<std::size_t>(a)], m.particle_tag[static_cast<std::size_t>(b)]);
-    k[static_cast<std::size_t>(a)] += kq, k[static_cast<std::size_t>(b)] += kq;
+    const auto a = static_cast<std::size_t>(m.bond_a[q]), b = static_cast<std::size_t>(m.bond_b[q]);
+    const EsysBondGroup& g = m.groups[static_cast<std::size_t>(m.bond_tag[q])];
+    const EsysContactGroup* c = contact(m.particle_tag[a], m.particle_tag[b]);
+    const double kn = g.kr + (c ? c->kn : 0.0), ks = g.ks + (c ? c->ks : 0.0);
+    k[a] += kn, k[b] += kn;
+    turn[a] += g.kb + w.p.r[a] * w.p.r[a] * ks, turn[b] += g.kb + w.p.r[b] * w.p.r[b] * ks;
   }
   double dt = 1e300;
-  for (std::size_t i = 0; i < w.p.size(); ++i)
+  for (std::size_t i = 0; i < w.p.size(); ++i) {
     if (k[i] > 0.0) dt = std::min(dt, std::sqrt(w.p.mass[i] / k[i]));
+    if (turn[i] > 0.0) dt = std::min(dt, std::sqrt(0.4 * w.p.mass[i] * w.p.r[i] * w.p.r[i] / turn[i]));
+  }
   return safety * dt;
 }
 
