@@ -26,7 +26,7 @@ KeyReader::KeyReader(std::vector<const KeyInfo*> keys, std::vector<std::string> 
     : keys_(std::move(keys)),
       foreign_(std::move(foreign_roots)),
       listing_(std::move(listing)),
-      index_(new Index) {
+      index_(std::make_unique<Index>()) {
   index_->sections[""];
   for (std::size_t i = 0; i < keys_.size(); ++i) {
     const KeyInfo& k = *keys_[i];
@@ -37,7 +37,7 @@ KeyReader::KeyReader(std::vector<const KeyInfo*> keys, std::vector<std::string> 
   }
 }
 
-KeyReader::~KeyReader() { delete index_; }
+KeyReader::~KeyReader() = default;
 
 std::optional<std::pair<std::size_t, const Alias*>> KeyReader::find(const std::string& path) const {
   const auto dot = path.find('.');

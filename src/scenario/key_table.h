@@ -20,6 +20,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -333,13 +334,13 @@ class KeyReader {
   std::optional<std::pair<std::size_t, const Alias*>> find(const std::string& path) const;
   const KeyInfo& key(std::size_t i) const { return *keys_[i]; }
 
-  struct Index;  ///< names by section (key_table.cpp)
+  struct Index;  ///< names by section (key_reader.cpp)
 
  private:
   std::vector<const KeyInfo*> keys_;
   std::vector<std::string> foreign_;
   std::string listing_;
-  Index* index_;
+  std::unique_ptr<Index> index_;
 };
 
 /// A table of keys of a struct T and its reader.
