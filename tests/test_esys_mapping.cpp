@@ -54,14 +54,25 @@ TEST(EsysMapping, EachBondInItsOwnGroupCarriesItsClosedForms) {
   EXPECT_NEAR(m.kr_rms, 0.0, 1e-15);
   // The disks touch: no gap for ESyS's rest length r1 + r2 to undo.
   EXPECT_LT(m.gap_over_radius_max, 1e-12);
-  // The time step: the middle disk carries both bonds and both contacts.
-  const double k1 = m.groups[static_cast<std::size_t>(m.bond_tag[0])].kr +
-                    m.groups[static_cast<std::size_t>(m.bond_tag[1])].kr + 2.0 * m.contacts.at(0).kn;
-  const double k0 = m.groups[static_cast<std::size_t>(m.bond_tag[0])].kr + m.contacts.at(0).kn;
-  const double k2 = m.groups[static_cast<std::size_t>(m.bond_tag[1])].kr + m.contacts.at(0).kn;
-  const double dt =
-      0.8 * std::min({std::sqrt(w.p.mass[0] / k0), std::sqrt(w.p.mass[1] / k1), std::sqrt(w.p.mass[2] / k2)});
-  EXPECT_NEAR(m.dt, dt, 1e-12 * dt);
+  // The time step: each disk alone, translating against its bonds' and contacts' normal springs
+  // (the middle disk carries both bonds and both contacts) and turning against its bonds' bending
+  // springs plus r^2 times their and the contacts' shear springs, with ESyS's sphere inertia 2/5 m r^2.
+  const EsysBondGroup& g0 = m.groups[static_cast<std::size_t>(m.bond_tag[0])];
+  const EsysBondGroup& g1 = m.groups[static_cast<std::size_t>(m.bond_tag[1])];
+  const EsysContactGroup& c = m.contacts.at(0);
+  const double k[3] = {g0.kr + c.kn, g0.kr + g1.kr + 2.0 * c.kn, g1.kr + c.kn};
+  const double ks[3] = {g0.ks + c.ks, g0.ks + g1.ks + 2.0 * c.ks, g1.ks + c.ks};
+  const double kb[3] = {g0.kb, g0.kb + g1.kb, g1.kb};
+  double bound = 1e300, translation = 1e300;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double r = w.p.r[i], mass = w.p.mass[i];
+    translation = std::min(translation, std::sqrt(mass / k[i]));
+    bound =
+        std::min({bound, std::sqrt(mass / k[i]), std::sqrt(0.4 * mass * r * r / (kb[i] + r * r * ks[i]))});
+  }
+  EXPECT_NEAR(m.dt, 0.8 * bound, 1e-12 * bound);
+  // Here the turning binds: the translational bound alone would be above ESyS's limit.
+  EXPECT_LT(bound, translation);
 }
 
 TEST(EsysMapping, OneGroupHoldsTheMeanOfItsBondsAndSaysHowFarItIs) {
