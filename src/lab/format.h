@@ -60,6 +60,21 @@ std::size_t edit_distance(std::string_view a, std::string_view b);
 /// max(2, |bad| / 3) edits and fewer than the longer name's length (a did-you-mean's rule).
 std::string nearest_name(std::string_view bad, const std::vector<std::string>& names);
 
+/// `s` in double quotes, as messages show a value: "capture".
+inline std::string in_quotes(std::string_view s) {
+  std::string out(1, '"');  // appended, not added: GCC 12's -Wrestrict false alarm on "\"" + s
+  out += s;
+  out += '"';
+  return out;
+}
+
+/// Each name in double quotes, comma-separated: "a", "b", "c" (a message's list of choices).
+inline std::string quoted_list(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + in_quotes(n);
+  return s;
+}
+
 /// " — did you mean "capture"?" (`quote` '"') or " — did you mean 'file'?" (`quote` '\'') for the
 /// nearest of `names`; "" when none is near.
 std::string did_you_mean(std::string_view bad, const std::vector<std::string>& names, char quote);

@@ -164,14 +164,6 @@ std::string KeyInfo::name() const {
 
 namespace {
 
-std::string in_quotes(const std::string& s) { return "\"" + s + "\""; }
-
-std::string one_of(const std::vector<std::string>& names) {
-  std::string s;
-  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + in_quotes(n);
-  return s;
-}
-
 /// A number of a file: a float, or an integer taken as one.
 std::optional<double> number_of(const toml::node& node) {
   if (const auto* f = node.as_floating_point()) return f->get();
@@ -360,12 +352,12 @@ std::optional<Value> read_value(const KeyInfo& spec, const Alias* alias, const s
     case Kind::Choice: {
       const auto* s = node.as_string();
       if (!s) {
-        issues.push_back({at_key, what + " must be one of " + one_of(spec.choices) + got});
+        issues.push_back({at_key, what + " must be one of " + quoted_list(spec.choices) + got});
         return std::nullopt;
       }
       const std::string& v = s->get();
       if (std::find(spec.choices.begin(), spec.choices.end(), v) == spec.choices.end()) {
-        std::string msg = what + " must be one of " + one_of(spec.choices) + ", got " + in_quotes(v);
+        std::string msg = what + " must be one of " + quoted_list(spec.choices) + ", got " + in_quotes(v);
         msg += did_you_mean(v, spec.choices, '"');
         issues.push_back({at_value, msg});
         return std::nullopt;
@@ -430,7 +422,7 @@ std::string allowed_values(const KeyInfo& k) {
     case Kind::Real:
     case Kind::Integer: return k.range.text();
     case Kind::Boolean: return "true, false";
-    case Kind::Choice: return one_of(k.choices);
+    case Kind::Choice: return quoted_list(k.choices);
     default: return k.allowed_text;
   }
 }

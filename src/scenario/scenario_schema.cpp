@@ -508,7 +508,7 @@ std::vector<std::string> scenario_keys() {
 
 std::string check_scenario_keys(const std::vector<std::string>& keys) {
   for (const std::string& k : keys)
-    if (!schema_table().reader().find(k) || schema_table().find(k)->path != k)
+    if (const KeySpec* spec = schema_table().find(k); !spec || spec->path != k)
       return "holds '" + k + "', which is not a scenario key (see `bpm2d keys`)";
   return {};
 }

@@ -90,14 +90,6 @@ using schema::Kind;
 using schema::Range;
 using schema::Value;
 
-std::string quoted(const std::string& s) { return "\"" + s + "\""; }
-
-std::string one_of(const std::vector<std::string>& names) {
-  std::string s;
-  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + quoted(n);
-  return s;
-}
-
 std::vector<std::string> layer_names() {
   std::vector<std::string> v;
   for (Layer l : all_layers()) v.emplace_back(layer_name(l));
@@ -372,7 +364,7 @@ class TimelineReader {
       }
       ok = issues_.size() == before;
     } else {
-      issue(at_table, ev_name + " needs 'action' (one of " + one_of(action_names()) + ")");
+      issue(at_table, ev_name + " needs 'action' (one of " + quoted_list(action_names()) + ")");
       ok = false;
     }
 
@@ -399,7 +391,7 @@ class TimelineReader {
                            *action == ActionKind::VideoStart;
       if (k->role == Role::Parameter && action &&
           std::find(k->used_by.begin(), k->used_by.end(), *action) == k->used_by.end()) {
-        issue(at_key, what + " is not used by action " + quoted(action_name(*action)) + " (it takes " +
+        issue(at_key, what + " is not used by action " + in_quotes(action_name(*action)) + " (it takes " +
                           params_of(*action) + ")");
         ok = false;
         continue;
@@ -444,7 +436,7 @@ class TimelineReader {
       if (std::find(k.required_by.begin(), k.required_by.end(), *action) == k.required_by.end()) continue;
       if (!t.contains(k.name())) {
         issue(action_place,
-              ev_name + ": action " + quoted(action_name(*action)) + " needs '" + k.name() + "'");
+              ev_name + ": action " + in_quotes(action_name(*action)) + " needs '" + k.name() + "'");
         ok = false;
       }
     }
@@ -464,14 +456,14 @@ class TimelineReader {
     if (repeating && (*action == ActionKind::VideoStart || *action == ActionKind::VideoStop ||
                       steers_loading(*action) || *action == ActionKind::Click)) {
       issue(triggers[0].place, "key '" + ev_name + ".every_strain' repeats; action " +
-                                   quoted(action_name(*action)) +
+                                   in_quotes(action_name(*action)) +
                                    " cannot repeat (use it with capture, vtk or print)");
       return;
     }
     if (is_retrospective(ev.trigger) && steers_loading(*action)) {
       issue(triggers[0].place,
             "key '" + ev_name + "." + triggers[0].name + "' is only known once the test has ended; action " +
-                quoted(action_name(*action)) +
+                in_quotes(action_name(*action)) +
                 " changes the loading, so it needs a live trigger (step, strain, post_peak, cracks)");
       return;
     }
@@ -496,21 +488,21 @@ const char* extension_of(ActionKind a) {
 
 std::string check_output_file(const std::string& file, const char* extension, bool repeating) {
   if (file.empty()) return "must not be empty";
-  if (file.front() == '/') return "must be relative to the output folder, got " + quoted(file);
+  if (file.front() == '/') return "must be relative to the output folder, got " + in_quotes(file);
   std::size_t start = 0;
   while (start <= file.size()) {
     const std::size_t end = std::min(file.find('/', start), file.size());
     if (file.compare(start, end - start, "..") == 0)
-      return "must stay inside the output folder (no '..'), got " + quoted(file);
+      return "must stay inside the output folder (no '..'), got " + in_quotes(file);
     start = end + 1;
   }
   for (const char c : file)
     if (static_cast<unsigned char>(c) < 0x20 || c == '\\') return "holds a control character or '\\'";
   const std::string ext(extension);
   if (file.size() <= ext.size() || lower(file.substr(file.size() - ext.size())) != ext)
-    return "must end in " + ext + ", got " + quoted(file);
+    return "must end in " + ext + ", got " + in_quotes(file);
   if (repeating && file.find("{n}") == std::string::npos && file.find("{step}") == std::string::npos)
-    return "repeats (every_strain), so it needs {n} or {step} in its name, got " + quoted(file);
+    return "repeats (every_strain), so it needs {n} or {step} in its name, got " + in_quotes(file);
   return {};
 }
 
@@ -518,13 +510,13 @@ std::string check_layer_names(const std::vector<std::string>& names) {
   const std::vector<std::string> valid = layer_names();
   for (const std::string& n : names) {
     if (std::find(valid.begin(), valid.end(), n) != valid.end()) continue;
-    return "holds an unknown layer " + quoted(n) + " (layers: " + one_of(valid) + ")" +
+    return "holds an unknown layer " + in_quotes(n) + " (layers: " + quoted_list(valid) + ")" +
            did_you_mean(n, valid, '"');
   }
   return {};
 }
 
-std::string layer_names_text() { return one_of(layer_names()); }
+std::string layer_names_text() { return quoted_list(layer_names()); }
 
 void read_timeline(const toml::table& root, std::vector<TimelineEvent>& timeline,
                    std::vector<ScenarioIssue>& issues) {
