@@ -34,6 +34,32 @@ TEST(Genesis, SmallSpecimenIsPackedBondedAndFloaterFree) {
   EXPECT_TRUE(w.cracks.empty());
 }
 
+TEST(Genesis, ALooserRestBeforeJammingShortensTheExpansionOnly) {
+  // specimen.expansion_rest_ratio ends the expansion stages before the last sooner; the last
+  // stage, the isotropic stress and the relaxation keep their criteria, so the specimen is packed,
+  // stressed and at rest as before, and 0.01 is the default bit for bit.
+  SolverSettings st;
+  st.threads = 1;
+  SpecimenSettings g = small_box();
+  World reference;
+  const GenesisReport a = generate_specimen(reference, g, MaterialSettings{}, st, WallSettings{}, 3);
+  g.expansion_rest_ratio = 0.01;
+  World same;
+  const GenesisReport b = generate_specimen(same, g, MaterialSettings{}, st, WallSettings{}, 3);
+  EXPECT_EQ(b.steps(), a.steps());
+  EXPECT_EQ(b.isotropic_stress, a.isotropic_stress);
+  EXPECT_EQ(same.p.x, reference.p.x);
+  g.expansion_rest_ratio = 0.05;
+  World loose;
+  const GenesisReport c = generate_specimen(loose, g, MaterialSettings{}, st, WallSettings{}, 3);
+  EXPECT_LT(c.steps_expansion, a.steps_expansion);
+  EXPECT_NEAR(c.isotropic_stress, g.isotropic_stress, g.isotropic_tolerance * g.isotropic_stress);
+  EXPECT_NEAR(c.porosity, a.porosity, 0.005);
+  EXPECT_NEAR(static_cast<double>(c.bonds), static_cast<double>(a.bonds),
+              0.05 * static_cast<double>(a.bonds));
+  EXPECT_LT(loose.unbalanced_force_ratio(), 1e-3);
+}
+
 TEST(Genesis, ReportsProgressAtLeastEvery200StepsSoAStopRequestIsAnsweredSoon) {
   // bpm2d run stops genesis by throwing from the progress callback (app/interrupt.h): it must
   // come often, not only at the stage ends (a stage is up to 20,000 steps).

@@ -387,14 +387,15 @@ GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRu
     place_packing(world, g, rules, step, wall, seed, box, report_progress);
   }
 
-  // 2. Expansion in stages.
+  // 2. Expansion in stages; each but the last ends at specimen.expansion_rest_ratio.
   const std::int64_t stage_steps = 20000;
   for (int s = first_stage; s <= stages; ++s) {
     const double target = 0.5 + 0.5 * s / stages;
     const double prev = 0.5 + 0.5 * (s - 1) / stages;
     scale_radii(world, target / prev);
     world.update_dt();
-    rep.steps_expansion += cycle_to_equilibrium(world, g.equilibrium, 1e-2, stage_steps, 200, tick);
+    const double ratio = s < stages ? g.expansion_rest_ratio : 1e-2;
+    rep.steps_expansion += cycle_to_equilibrium(world, g.equilibrium, ratio, stage_steps, 200, tick);
     report_progress("radius expansion", 0.5 * s / stages);
     if (checkpoint) checkpoint(world, GenesisCursor{1, s, 0.0, 0.0, rep});
   }

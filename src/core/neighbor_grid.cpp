@@ -57,26 +57,22 @@ void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<doub
   for (std::int32_t i = 0; i < n; ++i) cell_items_[scratch_[cell_of_[i]]++] = i;  // ascending ids
 
   // Particle i's partners j > i, ascending, appended to (pa, pb): particles in order give the
-  // list sorted by (i, j).
+  // list sorted by (i, j). The three cells of a row of the 3 x 3 block are consecutive, and so
+  // are their items: one run per row.
   auto search = [&](std::int32_t i0, std::int32_t i1, std::vector<std::int32_t>& pa,
                     std::vector<std::int32_t>& pb) {
     std::vector<std::int32_t> found;
     for (std::int32_t i = i0; i < i1; ++i) {
       found.clear();
       const std::int32_t cx = cell_of_[i] % nx, cy = cell_of_[i] / nx;
-      for (std::int32_t dy = -1; dy <= 1; ++dy) {
-        const std::int32_t yy = cy + dy;
-        if (yy < 0 || yy >= ny) continue;
-        for (std::int32_t dx = -1; dx <= 1; ++dx) {
-          const std::int32_t xx = cx + dx;
-          if (xx < 0 || xx >= nx) continue;
-          const std::int32_t c = yy * nx + xx;
-          for (std::int32_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
-            const std::int32_t j = cell_items_[s];
-            if (j <= i) continue;
-            const double reach = r[i] + r[j] + skin;
-            if ((x[j] - x[i]).squaredNorm() < reach * reach) found.push_back(j);
-          }
+      const std::int32_t x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, nx - 1);
+      for (std::int32_t yy = std::max(cy - 1, 0); yy <= std::min(cy + 1, ny - 1); ++yy) {
+        const std::int32_t end = cell_start_[yy * nx + x1 + 1];
+        for (std::int32_t s = cell_start_[yy * nx + x0]; s < end; ++s) {
+          const std::int32_t j = cell_items_[s];
+          if (j <= i) continue;
+          const double reach = r[i] + r[j] + skin;
+          if ((x[j] - x[i]).squaredNorm() < reach * reach) found.push_back(j);
         }
       }
       std::sort(found.begin(), found.end());

@@ -124,6 +124,18 @@ struct SpecimenSettings {
   /// packing and the bonds are the same; the relaxed state is another one at rest. Off: the
   /// specimens made before, bit for bit.
   bool relax_with_body_scaling = false;
+  /// The unbalanced-force ratio that ends each radius-expansion stage but the last (genesis.cpp,
+  /// stage 2). Below the last stage the packing is looser than jammed (DanBa: wall stress under
+  /// 8 kPa, against 17.7 MPa after the last stage and 0.1 MPa installed): a stage only lets the
+  /// overlaps of its radius step die away, and there is no stress to bring to rest. The last stage,
+  /// the isotropic stress and the relaxation keep their ratios. 0.01: the specimens made before.
+  /// 0.03 saves 5,600 of DanBa's steps but 0.3 s only, and a new packing that failed the 10-seed
+  /// no-change check (src/core/README.md, "Genesis"): no built-in scenario sets it.
+  double expansion_rest_ratio = 1e-2;
+  /// The isotropic stress installed by a servo on the radii while the packing rearranges, instead
+  /// of secant iterations that each cycle to rest (genesis.cpp, stage 3). Off: the specimens made
+  /// before, bit for bit.
+  bool isotropic_servo = false;
 };
 
 /// Time stepping.
