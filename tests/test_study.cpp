@@ -440,6 +440,48 @@ TEST(Calibration, FileErrorsNameFileLineKey) {
             std::string::npos);
 }
 
+TEST(Calibration, ASecondOrientationIsReadAndItsMistakesPlaced) {
+  const std::string head =
+      "[calibrate]\nname = \"c\"\nbase = \"biotite_joints_ucs\"\nmodulus_keys = "
+      "[\"joint_material.pb_kn_Pa_m\"]\n"
+      "ratio_keys = []\nstrength_keys = [\"material.pb_tensile_MPa\"]\nstd_keys = []\n[targets]\n"
+      "youngs_modulus_GPa = 20\npeak_strength_MPa = 27\n";
+  const fs::path ok =
+      write_file("two.toml", head +
+                                 "[second]\ndip_deg = 90\nmodulus_keys = [\"material.Ec_GPa\"]\n"
+                                 "strength_keys = [\"joint_material.pb_tensile_MPa\"]\n"
+                                 "[second_targets]\nyoungs_modulus_GPa = 24\npeak_strength_MPa = 21\n"
+                                 "[second_tolerance]\npeak_strength_MPa = 0.03\n");
+  const CalibrationSpec spec = load_calibration(ok);
+  ASSERT_EQ(spec.second.at.size(), 1u);
+  EXPECT_EQ(spec.second.at[0].first, "joint.dip_deg");
+  EXPECT_EQ(spec.second.at[0].second, 90.0);
+  EXPECT_EQ(spec.second.targets.at("peak_strength_MPa"), 21.0);
+  EXPECT_EQ(spec.second.tolerance.at("peak_strength_MPa"), 0.03);
+  EXPECT_EQ(spec.second.tolerance.at("youngs_modulus_GPa"), 0.05);  // the default
+  // No angle, a target without its keys, and one key in two groups: all three, placed.
+  const fs::path bad =
+      write_file("two_bad.toml", head +
+                                     "[second]\nmodulus_keys = [\"material.pb_tensile_MPa\"]\n"
+                                     "[second_targets]\nyoungs_modulus_GPa = 24\npeak_strength_MPa = 21\n");
+  const std::string e = error_of([&] { load_calibration(bad); });
+  EXPECT_NE(e.find("[second] needs dip_deg"), std::string::npos) << e;
+  EXPECT_NE(e.find("two_bad.toml:15:21: the target peak_strength_MPa needs its keys: second.strength_keys"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("two_bad.toml:12:16: 'material.pb_tensile_MPa' is in calibrate.strength_keys and "
+                   "second.modulus_keys"),
+            std::string::npos)
+      << e;
+  // A second orientation's target that is not one of its two is a typo.
+  const fs::path typo =
+      write_file("two_typo.toml", head + "[second]\ndip_deg = 90\n[second_targets]\npoisson_ratio = 0.3\n");
+  EXPECT_NE(error_of([&] {
+              load_calibration(typo);
+            }).find("two_typo.toml:14:1: unknown key 'second_targets.poisson_ratio'"),
+            std::string::npos);
+}
+
 // A study file is read by the scenario's key engine: every problem at once, in file order, each
 // with file:line:col and a near miss; [set] is read as scenario keys, its refusals placed in the
 // study file.

@@ -2,9 +2,11 @@
 
 #include <toml++/toml.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "app/kept_runs.h"
@@ -61,15 +63,50 @@ std::map<std::string, double> evaluate(const CalibrationSpec& spec, const Overri
 
 namespace {
 
+/// A target's tolerance when [tolerance] gives none, relative to the target.
+double default_tolerance(const std::string& target) {
+  return target == "poisson_ratio" ? 0.02 : target == "crack_initiation_over_peak" ? 0.04 : 0.05;
+}
+
 /// A calibration file as read: the plan and the name of its base scenario.
 struct CalibrationFile {
   CalibrationSpec spec;
   std::string base;
+  double second_dip_deg = std::nan("");  ///< joint.dip_deg of the second orientation (none: NaN)
 };
 
-/// A target's tolerance when [tolerance] gives none, relative to the target.
-double default_tolerance(const std::string& target) {
-  return target == "poisson_ratio" ? 0.02 : target == "crack_initiation_over_peak" ? 0.04 : 0.05;
+/// The summary keys a second orientation can aim at.
+const std::vector<std::string>& second_targets() {
+  static const std::vector<std::string> keys = {"youngs_modulus_GPa", "peak_strength_MPa"};
+  return keys;
+}
+
+/// A target and its tolerance as two keys `PREFIXtargets.NAME` and `PREFIXtolerance.NAME` into
+/// the maps that `maps` picks from the file.
+template <class Maps>
+void add_target_keys(std::vector<schema::Key<CalibrationFile>>& t, const std::string& prefix,
+                     const std::string& name, Maps maps) {
+  using F = CalibrationFile;
+  schema::Key<F> target;
+  target.path = prefix + "targets." + name;  // targets.NAME or second_targets.NAME
+  target.unit = name.ends_with("_GPa") ? "GPa" : name.ends_with("_MPa") ? "MPa" : "-";
+  target.doc = "the mean over seeds that the calibration aims at (none: not a target)";
+  target.default_text = "none";
+  target.set = [name, maps](F& f, const schema::Value& v) { maps(f).first[name] = std::get<double>(v); };
+  target.get = [name, maps](const F& f) {
+    const auto& m = maps(const_cast<F&>(f)).first;
+    const auto it = m.find(name);
+    return schema::Value{it == m.end() ? 0.0 : it->second};
+  };
+  t.push_back(target);
+  schema::Key<F> tol = target;
+  tol.path = prefix + "tolerance." + name;
+  tol.range = schema::above(0);
+  tol.unit = "-";
+  tol.doc = "how near the mean must come to its target, relative to it";
+  tol.default_text = "`" + schema::value_text(tol, default_tolerance(name)) + "`";
+  tol.set = [name, maps](F& f, const schema::Value& v) { maps(f).second[name] = std::get<double>(v); };
+  t.push_back(tol);
 }
 
 const schema::KeyTable<CalibrationFile>& calibration_table() {
@@ -111,39 +148,85 @@ const schema::KeyTable<CalibrationFile>& calibration_table() {
                                               "scenario keys")),
         };
         // Each target and its tolerance: a number that, when given, enters the maps.
-        for (const std::string& name : calibration_targets()) {
-          schema::Key<F> target;
-          target.path = "targets." + name;
-          target.unit = name.ends_with("_GPa") ? "GPa" : name.ends_with("_MPa") ? "MPa" : "-";
-          target.doc = "the mean over seeds that the calibration aims at (none: not a target)";
-          target.default_text = "none";
-          target.set = [name](F& f, const schema::Value& v) { f.spec.targets[name] = std::get<double>(v); };
-          target.get = [name](const F& f) {
-            const auto it = f.spec.targets.find(name);
-            return schema::Value{it == f.spec.targets.end() ? 0.0 : it->second};
-          };
-          t.push_back(target);
-          schema::Key<F> tol = target;
-          tol.path = "tolerance." + name;
-          tol.range = schema::above(0);
-          tol.unit = "-";
-          tol.doc = "how near the mean must come to its target, relative to it";
-          tol.default_text = "`" + schema::value_text(tol, default_tolerance(name)) + "`";
-          tol.set = [name](F& f, const schema::Value& v) { f.spec.tolerance[name] = std::get<double>(v); };
-          t.push_back(tol);
-        }
+        using Maps = std::pair<std::map<std::string, double>&, std::map<std::string, double>&>;
+        for (const std::string& name : calibration_targets())
+          add_target_keys(t, "", name, [](F& f) { return Maps{f.spec.targets, f.spec.tolerance}; });
+        // The second orientation ([second]): its angle, its own key groups, its targets.
+        schema::Key<F> dip = schema::real_key<F>(
+            "second.dip_deg", "deg", 0, schema::Range{},
+            "joint.dip_deg of the second orientation (a jointed model calibrated at two angles)",
+            BPM2D_KEY_FIELD(second_dip_deg));
+        dip.default_text = "none";
+        t.push_back(dip);
+        t.push_back(schema::text_list_key<F>(
+            "second.modulus_keys", "keys scaled together to reach E at the second orientation",
+            BPM2D_KEY_FIELD(spec.second.modulus_keys), check_scenario_keys, "scenario keys"));
+        t.push_back(schema::text_list_key<F>(
+            "second.strength_keys", "keys scaled together to reach the peak at the second orientation",
+            BPM2D_KEY_FIELD(spec.second.strength_keys), check_scenario_keys, "scenario keys"));
+        for (const std::string& name : second_targets())
+          add_target_keys(t, "second_", name, [](F& f) {
+            return Maps{f.spec.second.targets, f.spec.second.tolerance};
+          });
         return t;
       }(),
-      {}, " (a calibration file has [calibrate], [targets] and [tolerance]; `bpm2d keys` lists the keys)");
+      {"set"},
+      " (a calibration file has [calibrate], [targets], [tolerance], [second], [second_targets], "
+      "[second_tolerance] and [set]; `bpm2d keys` lists the keys)");
   return table;
 }
 
 }  // namespace
 
 std::string calibration_keys_markdown() {
-  return "\n### Calibration files (`bpm2d calibrate`)\n\n" +
+  return "\n### Calibration files (`bpm2d calibrate`): [calibrate], [targets], [tolerance], [second], "
+         "[second_targets], [second_tolerance], and [set] with scenario keys\n\n" +
          schema::keys_markdown(calibration_table().keys(), CalibrationFile{});
 }
+
+namespace {
+/// [second]: an angle with at least one target, each target with its key group, each tolerance with
+/// its target, and no key in two groups (one scale each).
+void check_second_orientation(const toml::table& root, const CalibrationFile& f,
+                              std::vector<ScenarioIssue>& issues) {
+  const SecondOrientation& two = f.spec.second;
+  if (!root.contains("second") && !root.contains("second_targets")) return;
+  // A key's place, or the [second] table's where the key is missing.
+  const auto at = [&](const char* key) {
+    const toml::node* n = root["second"][key].node();
+    if (!n) n = root.contains("second") ? root["second"].node() : root["second_targets"].node();
+    return place_of(n->source());
+  };
+  if (std::isnan(f.second_dip_deg))
+    issues.push_back({at("dip_deg"), "[second] needs dip_deg, its joint planes' angle"});
+  if (two.targets.empty()) issues.push_back({at("dip_deg"), "[second] gives no [second_targets]"});
+  const std::pair<const char*, const std::vector<std::string>*> groups[] = {
+      {"youngs_modulus_GPa", &two.modulus_keys}, {"peak_strength_MPa", &two.strength_keys}};
+  for (const auto& [target, keys] : groups)
+    if (two.targets.count(target) && keys->empty())
+      issues.push_back({place_of(root["second_targets"][target].node()->source()),
+                        std::string("the target ") + target + " needs its keys: second." +
+                            (keys == &two.modulus_keys ? "modulus_keys" : "strength_keys")});
+  for (const auto& [key, tol] : two.tolerance)
+    if (!two.targets.count(key))
+      issues.push_back({place_of(root["second_tolerance"][key].node()->source()),
+                        "tolerance '" + key + "' has no target in [second_targets]"});
+  std::map<std::string, std::string> group_of;
+  const std::pair<const char*, const std::vector<std::string>*> all[] = {
+      {"calibrate.modulus_keys", &f.spec.modulus_keys},   {"calibrate.ratio_keys", &f.spec.ratio_keys},
+      {"calibrate.strength_keys", &f.spec.strength_keys}, {"calibrate.std_keys", &f.spec.std_keys},
+      {"second.modulus_keys", &two.modulus_keys},         {"second.strength_keys", &two.strength_keys}};
+  for (const auto& [name, keys] : all)
+    for (const std::string& k : *keys) {
+      const auto [it, fresh] = group_of.emplace(k, name);
+      if (fresh || it->second == name) continue;
+      const std::string table(name, std::strchr(name, '.') - name), list(std::strchr(name, '.') + 1);
+      const toml::node* n = root[table][list].node();
+      issues.push_back({n ? place_of(n->source()) : SourcePlace{},
+                        "'" + k + "' is in " + it->second + " and " + name + ": a key belongs to one group"});
+    }
+}
+}  // namespace
 
 CalibrationSpec load_calibration(const std::filesystem::path& file) {
   const std::string source = file.string();
@@ -165,10 +248,14 @@ CalibrationSpec load_calibration(const std::filesystem::path& file) {
     if (!spec.targets.count(key))
       issues.push_back({place_of(root["tolerance"][key].node()->source()),
                         "tolerance '" + key + "' has no target in [targets]"});
+  check_second_orientation(root, f, issues);
   if (!issues.empty()) refuse_issues(issues, source);
   for (const auto& [key, value] : spec.targets) spec.tolerance.emplace(key, default_tolerance(key));
+  for (const auto& [key, value] : spec.second.targets)
+    spec.second.tolerance.emplace(key, default_tolerance(key));
+  if (!std::isnan(f.second_dip_deg)) spec.second.at = {{"joint.dip_deg", f.second_dip_deg}};
   spec.source = source;
-  spec.base = load_base_scenario(file, f.base);
+  spec.base = load_base_with_set(file, f.base, root);
   return std::move(spec);
 }
 
@@ -176,13 +263,17 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
   check_output_folder(out_dir);  // refused before the first evaluation, not after the last
   const KeptRuns kept(out_dir / "kept_runs", spec.resume);
   std::map<std::string, double> start;
-  for (const auto* v : {&spec.modulus_keys, &spec.ratio_keys, &spec.strength_keys, &spec.std_keys})
+  for (const auto* v : {&spec.modulus_keys, &spec.ratio_keys, &spec.strength_keys, &spec.std_keys,
+                        &spec.second.modulus_keys, &spec.second.strength_keys})
     for (const auto& k : *v) start[k] = number_in_scenario(spec.base, k);
   const CalibrationOutcome out = calibrate(
       spec, start, [&](const Overrides& set) { return evaluate(spec, set, kept); },
-      [](const CalibrationStep& st) {
-        std::printf("%-10s runs %3d  E x%.3f  ratio x%.3f  strength x%.3f  std/mean %.3f  ->",
-                    st.step.c_str(), st.runs, st.e_scale, st.ratio_scale, st.strength_scale, st.std_fraction);
+      [&](const CalibrationStep& st) {
+        std::printf("%-10s runs %3d  E x%.3f  ratio x%.3f  strength x%.3f  std/mean %.3f", st.step.c_str(),
+                    st.runs, st.e_scale, st.ratio_scale, st.strength_scale, st.std_fraction);
+        if (!spec.second.targets.empty())
+          std::printf("  second: E x%.3f  strength x%.3f", st.second_e_scale, st.second_strength_scale);
+        std::printf("  ->");
         for (const auto& k : calibration_targets())
           if (st.got.count(k)) std::printf("  %s %.4g", k.c_str(), st.got.at(k));
         std::printf("\n");
@@ -202,6 +293,10 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
                         {"ratio_scale", st.ratio_scale},
                         {"strength_scale", st.strength_scale},
                         {"std_fraction", st.std_fraction}};
+    if (!spec.second.targets.empty()) {
+      j["second_e_scale"] = st.second_e_scale;
+      j["second_strength_scale"] = st.second_strength_scale;
+    }
     for (const auto& [k, v] : st.got) j[k] = v;
     log.push_back(j);
   }
@@ -210,12 +305,45 @@ CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesy
                       {"targets", spec.targets},    {"tolerance", spec.tolerance},
                       {"achieved", res.achieved},   {"parameters", res.parameters},
                       {"unreached", res.unreached}, {"log", log}};
+  if (!spec.second.targets.empty())
+    j["second"] = {
+        {"at", spec.second.at}, {"targets", spec.second.targets}, {"tolerance", spec.second.tolerance}};
   write_file_atomic(out_dir / "calibration.json", j.dump(2) + "\n");
   res.taken = kept.taken();
   Scenario best = with_overrides(spec.base, out.parameters, spec.source + " (calibrated)");
   best.name = spec.name;
   write_file_atomic(out_dir / "calibrated.toml", scenario_to_toml(best));
   return res;
+}
+
+CLI::App* add_calibrate(CLI::App& app, CalibrateArgs& a) {
+  auto* calibrate =
+      app.add_subcommand("calibrate", "The paper's calibration sequence (section 4.3) to targets in a file");
+  calibrate
+      ->add_option("file", a.file, "Calibration file ([calibrate], [targets], [tolerance], [second], [set])")
+      ->required();
+  calibrate->add_option("--out", a.out, "Output folder (default: captures/<name>)");
+  calibrate->add_flag(
+      "--resume", a.resume,
+      "Take the runs a stopped calibration kept in OUT/kept_runs instead of running them again");
+  return calibrate;
+}
+
+int calibrate_command(const CalibrateArgs& a) {
+  CalibrationSpec spec = load_calibration(a.file);
+  spec.resume = a.resume;
+  const std::filesystem::path dir =
+      a.out.empty() ? std::filesystem::path("captures") / spec.name : std::filesystem::path(a.out);
+  const CalibrationResult r = run_calibration(spec, dir);
+  std::printf("calibration %s: %s after %d runs (%d taken from the kept runs); results in %s\n",
+              spec.name.c_str(), r.reached ? "every target reached" : "NOT every target reached", r.runs,
+              r.taken, dir.string().c_str());
+  for (const auto& k : r.unreached) {
+    const bool second = k.starts_with("second.");
+    const double target = second ? spec.second.targets.at(k.substr(7)) : spec.targets.at(k);
+    std::printf("  not reached: %s (got %.4g, target %.4g)\n", k.c_str(), r.achieved.at(k), target);
+  }
+  return r.reached ? 0 : 3;
 }
 
 }  // namespace bpm2d

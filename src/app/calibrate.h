@@ -12,6 +12,10 @@
 #include "lab/calibration.h"
 #include "scenario/scenario.h"
 
+namespace CLI {
+class App;
+}
+
 namespace bpm2d {
 
 struct CalibrationSpec : CalibrationPlan {
@@ -36,6 +40,14 @@ struct CalibrationResult {
   int runs = 0;
   int taken = 0;  ///< of them, taken from the runs an earlier, stopped calibration kept (resume)
 };
+
+/// The command line's `bpm2d calibrate FILE [--out DIR] [--resume]`.
+struct CalibrateArgs {
+  std::string file, out;
+  bool resume = false;
+};
+CLI::App* add_calibrate(CLI::App& app, CalibrateArgs& a);
+int calibrate_command(const CalibrateArgs& a);
 
 /// Runs the sequence; writes calibration.json and calibrated.toml into out_dir.
 CalibrationResult run_calibration(const CalibrationSpec& spec, const std::filesystem::path& out_dir);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "app/anisotropy_compare.h"
 #include "app/bench.h"
 #include "app/calibrate.h"
 #include "app/compare.h"
@@ -335,37 +336,6 @@ int envelope_command(const EnvelopeArgs& a) {
   return 0;
 }
 
-struct CalibrateArgs {
-  std::string file, out;
-  bool resume = false;
-};
-
-CLI::App* add_calibrate(CLI::App& app, CalibrateArgs& a) {
-  auto* calibrate =
-      app.add_subcommand("calibrate", "The paper's calibration sequence (section 4.3) to targets in a file");
-  calibrate->add_option("file", a.file, "Calibration file ([calibrate], [targets], [tolerance])")->required();
-  calibrate->add_option("--out", a.out, "Output folder (default: captures/<name>)");
-  calibrate->add_flag(
-      "--resume", a.resume,
-      "Take the runs a stopped calibration kept in OUT/kept_runs instead of running them again");
-  return calibrate;
-}
-
-int calibrate_command(const CalibrateArgs& a) {
-  CalibrationSpec spec = load_calibration(a.file);
-  spec.resume = a.resume;
-  const std::filesystem::path dir =
-      a.out.empty() ? std::filesystem::path("captures") / spec.name : std::filesystem::path(a.out);
-  const CalibrationResult r = run_calibration(spec, dir);
-  std::printf("calibration %s: %s after %d runs (%d taken from the kept runs); results in %s\n",
-              spec.name.c_str(), r.reached ? "every target reached" : "NOT every target reached", r.runs,
-              r.taken, dir.string().c_str());
-  for (const auto& k : r.unreached)
-    std::printf("  not reached: %s (got %.4g, target %.4g)\n", k.c_str(), r.achieved.at(k),
-                spec.targets.at(k));
-  return r.reached ? 0 : 3;
-}
-
 CLI::App* add_compare(CLI::App& app, CompareOptions& copt) {
   auto* compare = app.add_subcommand("compare",
                                      "Residual of a scenario against a measured curve: the loop's error "
@@ -562,6 +532,7 @@ int main(int argc, char** argv) {
   RenderBenchOptions render_bench_opt;
   StudyArgs study_args;
   CalibrateArgs calibrate_args;
+  AnisotropyOptions anisotropy_opt;
   EnvelopeArgs envelope_args;
   CompareOptions compare_opt;
   LoopArgs loop_args;
@@ -576,6 +547,7 @@ int main(int argc, char** argv) {
       {add_render_bench(app, render_bench_opt), [&] { return run_render_bench(render_bench_opt); }},
       {add_study(app, study_args), [&] { return study_command(study_args); }},
       {add_calibrate(app, calibrate_args), [&] { return calibrate_command(calibrate_args); }},
+      {add_anisotropy(app, anisotropy_opt), [&] { return anisotropy_command(anisotropy_opt); }},
       {add_envelope(app, envelope_args), [&] { return envelope_command(envelope_args); }},
       {add_compare(app, compare_opt), [&] { return compare_command(compare_opt); }},
       {add_loop(app, loop_args), [&] { return loop_command(loop_args); }},

@@ -4,6 +4,8 @@
 // combination) and one PNG per metric into captures/<name>/ (or --out).
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -29,6 +31,10 @@ struct StudySpec : StudyPlan {
 /// A base scenario named in a study or calibration file: a file beside that file, a path, or the
 /// name of a built-in scenario.
 Scenario load_base_scenario(const std::filesystem::path& referring_file, const std::string& base);
+/// The same with the file's [set] section read onto it as scenario keys (study and calibration
+/// files), each refusal placed in `file`.
+Scenario load_base_with_set(const std::filesystem::path& file, const std::string& base,
+                            const toml::table& root);
 
 /// Reads and checks a study file (errors name file, line and key; throws ScenarioError).
 /// Reads a study file ([study] through its key table, [set] as scenario keys onto the base); throws

@@ -116,9 +116,15 @@ StudySpec load_study(const std::filesystem::path& file) {
   spec.source = source;
   for (const std::vector<double>& row : spec.x_rows) spec.x_values.push_back(row.front());
 
-  // The base: a file beside the study file, else a built-in scenario; [set] read onto it as a
-  // scenario file's keys are, each refusal placed in the study file.
-  ScenarioKeysRead r = keys_read_from(load_base_scenario(file, f.base));
+  spec.base = load_base_with_set(file, f.base, root);
+  return spec;
+}
+
+Scenario load_base_with_set(const std::filesystem::path& file, const std::string& base,
+                            const toml::table& root) {
+  // The base: a file beside `file`, else a built-in scenario; [set] read onto it as a scenario
+  // file's keys are, each refusal placed in `file`.
+  ScenarioKeysRead r = keys_read_from(load_base_scenario(file, base));
   if (const toml::node* set = root.get("set")) {
     if (const toml::table* t = set->as_table())
       r.issues = set_scenario_keys(r.scenario, *t);
@@ -128,10 +134,9 @@ StudySpec load_study(const std::filesystem::path& file) {
     for (const auto& [path, line] : r.scenario.key_lines) r.given.emplace(path, SourcePlace{line, 0});
   }
   if (r.issues.empty()) check_whole_scenario(r);
-  if (!r.issues.empty()) refuse_issues(r.issues, source);
-  r.scenario.source = source + " (base with [set])";
-  spec.base = std::move(r.scenario);
-  return spec;
+  if (!r.issues.empty()) refuse_issues(r.issues, file.string());
+  r.scenario.source = file.string() + " (base with [set])";
+  return std::move(r.scenario);
 }
 
 Scenario with_assignments(const Scenario& s, const std::vector<std::string>& assignments) {

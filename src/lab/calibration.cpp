@@ -14,13 +14,28 @@ const std::vector<std::string>& calibration_targets() {
 
 namespace {
 
-bool within(const CalibrationPlan& plan, const std::map<std::string, double>& got, const std::string& k) {
-  const auto t = plan.targets.find(k);
-  if (t == plan.targets.end()) return true;
-  const double tol = plan.tolerance.at(k);
+bool within(const std::map<std::string, double>& targets, const std::map<std::string, double>& tolerance,
+            const std::map<std::string, double>& got, const std::string& k) {
+  const auto t = targets.find(k);
+  if (t == targets.end()) return true;
+  const double tol = tolerance.at(k);
   const bool relative = k == "youngs_modulus_GPa" || k == "peak_strength_MPa";
   const double err = relative ? std::fabs(got.at(k) / t->second - 1.0) : std::fabs(got.at(k) - t->second);
   return err <= tol;
+}
+bool within(const CalibrationPlan& plan, const std::map<std::string, double>& got, const std::string& k) {
+  return within(plan.targets, plan.tolerance, got, k);
+}
+bool within_second(const CalibrationPlan& plan, const std::map<std::string, double>& got,
+                   const std::string& k) {
+  return within(plan.second.targets, plan.second.tolerance, got, k);
+}
+
+/// A proportional step towards a target (E and the peak grow with the scale of their group, at
+/// most in proportion when the group is a part of the model's stiffnesses or strengths), at most
+/// threefold at once.
+double towards(double scale, double target, double got) {
+  return got > 0.0 ? scale * std::clamp(target / got, 1.0 / 3.0, 3.0) : scale;
 }
 
 /// The sequence's scales and what they set: moduli and stiffness ratios scale their start values,
@@ -29,9 +44,13 @@ struct Scales {
   const CalibrationPlan& plan;
   const std::map<std::string, double>& start;
   double e = 1.0, ratio = 1.0, strength = 1.0, std_fraction = 0.0;
+  double e2 = 1.0, strength2 = 1.0;  ///< the second orientation's groups
 
   Overrides set(bool elastic, bool with_std) const {
     Overrides out;
+    for (const auto& k : plan.second.modulus_keys) out.emplace_back(k, start.at(k) * e2);
+    for (const auto& k : plan.second.strength_keys)
+      out.emplace_back(k, start.at(k) * strength2 * (elastic ? 1000.0 : 1.0));
     for (const auto& k : plan.modulus_keys) out.emplace_back(k, start.at(k) * e);
     for (const auto& k : plan.ratio_keys) out.emplace_back(k, start.at(k) * ratio);
     for (const auto& k : plan.strength_keys)
@@ -43,7 +62,15 @@ struct Scales {
     if (elastic) out.emplace_back("test.max_axial_strain", plan.elastic_strain);
     return out;
   }
+  /// The same at the second orientation.
+  Overrides second(bool elastic, bool with_std) const {
+    Overrides out = set(elastic, with_std);
+    out.insert(out.end(), plan.second.at.begin(), plan.second.at.end());
+    return out;
+  }
 };
+
+using Record = std::function<void(const char*, const std::map<std::string, double>&)>;
 
 /// Evaluations by their overrides, each run once (runs are deterministic).
 struct Evaluations {
@@ -67,46 +94,106 @@ struct Evaluations {
   bool budget_left() const { return runs + plan.seeds <= plan.max_runs; }
 };
 
+/// The secant step of nu by the stiffness ratios (in log space; the first step by half again).
+struct RatioSecant {
+  double prev_ratio = 0.0, prev_nu = 0.0;
+  void step(double& ratio, double nu, double target) {
+    double next;
+    if (prev_ratio > 0.0 && std::fabs(nu - prev_nu) > 1e-4)
+      next = std::exp(std::log(ratio) +
+                      (target - nu) * (std::log(ratio) - std::log(prev_ratio)) / (nu - prev_nu));
+    else
+      next = ratio * (target > nu ? 1.5 : 1.0 / 1.5);  // nu rises with the ratio (paper Fig. 4)
+    prev_ratio = ratio;
+    prev_nu = nu;
+    ratio = std::clamp(next, ratio / 3.0, ratio * 3.0);
+  }
+};
+
 /// Step 1: E by the moduli (E is proportional to them), nu by the ratios (secant in log space).
 void elastic_step(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
-                  std::map<std::string, double>& got, const std::function<void(const char*)>& record) {
+                  std::map<std::string, double>& got, const Record& record) {
   const bool want_e = plan.targets.count("youngs_modulus_GPa") && !plan.modulus_keys.empty();
   const bool want_nu = plan.targets.count("poisson_ratio") && !plan.ratio_keys.empty();
-  double prev_ratio = 0.0, prev_nu = 0.0;
+  RatioSecant nu_step;
   for (int it = 0; (want_e || want_nu) && it < 3 * plan.iterations && ev.budget_left(); ++it) {
     got = ev(sc.set(true, false));
-    record("elastic");
+    record("elastic", got);
     const bool e_ok = !want_e || within(plan, got, "youngs_modulus_GPa");
     const bool nu_ok = !want_nu || within(plan, got, "poisson_ratio");
     if (e_ok && nu_ok) break;
     if (want_e && got["youngs_modulus_GPa"] > 0)
       sc.e *= plan.targets.at("youngs_modulus_GPa") / got["youngs_modulus_GPa"];
-    if (want_nu && !nu_ok) {
-      const double nu = got["poisson_ratio"], target = plan.targets.at("poisson_ratio");
-      double next;
-      if (prev_ratio > 0.0 && std::fabs(nu - prev_nu) > 1e-4)
-        next = std::exp(std::log(sc.ratio) +
-                        (target - nu) * (std::log(sc.ratio) - std::log(prev_ratio)) / (nu - prev_nu));
-      else
-        next = sc.ratio * (target > nu ? 1.5 : 1.0 / 1.5);  // nu rises with the ratio (paper Fig. 4)
-      prev_ratio = sc.ratio;
-      prev_nu = nu;
-      sc.ratio = std::clamp(next, sc.ratio / 3.0, sc.ratio * 3.0);
+    if (want_nu && !nu_ok) nu_step.step(sc.ratio, got["poisson_ratio"], plan.targets.at("poisson_ratio"));
+  }
+}
+
+/// Step 1 at two orientations: both E by both modulus groups at once, each group acting on both
+/// (joint planes in series with the matrix across the load, side by side along it). Broyden's
+/// method on log E against the groups' log scales, its first Jacobian the identity (each E in
+/// proportion to its own group), each step at most threefold; nu as in the one-orientation step.
+void elastic_step_two(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
+                      std::map<std::string, double>& got, std::map<std::string, double>& got2,
+                      const Record& record) {
+  const bool want_nu = plan.targets.count("poisson_ratio") && !plan.ratio_keys.empty();
+  const double t1 = plan.targets.at("youngs_modulus_GPa"), t2 = plan.second.targets.at("youngs_modulus_GPa");
+  RatioSecant nu_step;
+  double jac[2][2] = {{1.0, 0.0}, {0.0, 1.0}}, x_prev[2] = {0.0, 0.0}, f_prev[2] = {0.0, 0.0};
+  bool have_prev = false;
+  for (int it = 0; it < 3 * plan.iterations && ev.budget_left(); ++it) {
+    got = ev(sc.set(true, false));
+    record("elastic", got);
+    if (!ev.budget_left()) break;
+    got2 = ev(sc.second(true, false));
+    record("elastic, second", got2);
+    const bool nu_ok = !want_nu || within(plan, got, "poisson_ratio");
+    if (within(plan, got, "youngs_modulus_GPa") && within_second(plan, got2, "youngs_modulus_GPa") && nu_ok)
+      break;
+    const double e1 = got["youngs_modulus_GPa"], e2 = got2["youngs_modulus_GPa"];
+    if (!(e1 > 0.0 && e2 > 0.0)) break;  // no elastic loading measured: nothing to steer by
+    const double x[2] = {std::log(sc.e), std::log(sc.e2)};
+    const double f[2] = {std::log(e1 / t1), std::log(e2 / t2)};
+    if (have_prev) {  // Broyden: J += ((df - J dx) dx^T) / (dx^T dx)
+      const double dx[2] = {x[0] - x_prev[0], x[1] - x_prev[1]};
+      const double dd = dx[0] * dx[0] + dx[1] * dx[1];
+      if (dd > 1e-12)
+        for (int r = 0; r < 2; ++r) {
+          const double miss = (f[r] - f_prev[r]) - (jac[r][0] * dx[0] + jac[r][1] * dx[1]);
+          for (int c = 0; c < 2; ++c) jac[r][c] += miss * dx[c] / dd;
+        }
     }
+    double det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
+    if (std::fabs(det) < 1e-6) {  // lost its way: start again from proportion
+      jac[0][0] = jac[1][1] = 1.0;
+      jac[0][1] = jac[1][0] = 0.0;
+      det = 1.0;
+    }
+    const double step0 = -(jac[1][1] * f[0] - jac[0][1] * f[1]) / det;
+    const double step1 = -(-jac[1][0] * f[0] + jac[0][0] * f[1]) / det;
+    const double most = std::log(3.0);
+    sc.e = std::exp(x[0] + std::clamp(step0, -most, most));
+    sc.e2 = std::exp(x[1] + std::clamp(step1, -most, most));
+    std::copy(x, x + 2, x_prev);
+    std::copy(f, f + 2, f_prev);
+    have_prev = true;
+    if (want_nu && !nu_ok) nu_step.step(sc.ratio, got["poisson_ratio"], plan.targets.at("poisson_ratio"));
   }
 }
 
 /// Steps 2 and 3: peak by the mean strengths (std 0), then crack initiation by the std; repeated.
 void strength_steps(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
-                    std::map<std::string, double>& got, const std::function<void(const char*)>& record) {
+                    std::map<std::string, double>& got, std::map<std::string, double>& got2,
+                    const Record& record) {
   const bool want_peak = plan.targets.count("peak_strength_MPa") && !plan.strength_keys.empty();
   const bool want_ci = plan.targets.count("crack_initiation_over_peak") && !plan.std_keys.empty();
+  const bool want_peak2 =
+      plan.second.targets.count("peak_strength_MPa") && !plan.second.strength_keys.empty();
   double lo = 0.0, hi = 0.6;  // std/mean bracket for crack initiation (a wider spread: earlier cracks)
-  for (int it = 0; (want_peak || want_ci) && it < plan.iterations && ev.budget_left(); ++it) {
+  for (int it = 0; (want_peak || want_ci || want_peak2) && it < plan.iterations && ev.budget_left(); ++it) {
     if (want_peak) {
       for (int k = 0; k < 4 && ev.budget_left(); ++k) {
         got = ev(sc.set(false, it > 0 || !want_ci));
-        record("peak");
+        record("peak", got);
         if (within(plan, got, "peak_strength_MPa") || got["peak_strength_MPa"] <= 0) break;
         sc.strength *= plan.targets.at("peak_strength_MPa") / got["peak_strength_MPa"];
       }
@@ -114,7 +201,7 @@ void strength_steps(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
     if (want_ci) {
       for (int k = 0; k < 5 && ev.budget_left(); ++k) {
         got = ev(sc.set(false, true));
-        record("initiation");
+        record("initiation", got);
         if (within(plan, got, "crack_initiation_over_peak")) break;
         if (got["crack_initiation_over_peak"] > plan.targets.at("crack_initiation_over_peak"))
           lo = sc.std_fraction;
@@ -124,6 +211,16 @@ void strength_steps(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
       }
     }
     bool all = true;
+    if (want_peak2) {
+      for (int k = 0; k < 4 && ev.budget_left(); ++k) {
+        got2 = ev(sc.second(false, true));
+        record("peak, second", got2);
+        if (within_second(plan, got2, "peak_strength_MPa")) break;
+        all = false;
+        sc.strength2 =
+            towards(sc.strength2, plan.second.targets.at("peak_strength_MPa"), got2["peak_strength_MPa"]);
+      }
+    }
     for (const auto& [k, v] : plan.targets) all = all && within(plan, got, k);
     if (all) break;
   }
@@ -139,25 +236,40 @@ CalibrationOutcome calibrate(const CalibrationPlan& plan, const std::map<std::st
   if (!plan.std_keys.empty() && start.at(plan.strength_keys[0]) > 0.0)
     sc.std_fraction = start.at(plan.std_keys[0]) / start.at(plan.strength_keys[0]);
   Evaluations ev{plan, evaluate, 0, {}};
-  std::map<std::string, double> got;
-  const auto record = [&](const char* step) {
-    res.log.push_back({step, ev.runs, sc.e, sc.ratio, sc.strength, sc.std_fraction, got});
+  std::map<std::string, double> got, got2;
+  const Record record = [&](const char* step, const std::map<std::string, double>& g) {
+    res.log.push_back({step, ev.runs, sc.e, sc.ratio, sc.strength, sc.std_fraction, sc.e2, sc.strength2, g});
     if (on_step) on_step(res.log.back());
   };
-  elastic_step(plan, sc, ev, got, record);
-  strength_steps(plan, sc, ev, got, record);
+  const bool two_e = plan.targets.count("youngs_modulus_GPa") && !plan.modulus_keys.empty() &&
+                     plan.second.targets.count("youngs_modulus_GPa") && !plan.second.modulus_keys.empty();
+  if (two_e)
+    elastic_step_two(plan, sc, ev, got, got2, record);
+  else
+    elastic_step(plan, sc, ev, got, record);
+  strength_steps(plan, sc, ev, got, got2, record);
   if (ev.budget_left()) {  // the final check with everything in place
     got = ev(sc.set(false, true));
-    record("final");
+    record("final", got);
+  }
+  const bool two = !plan.second.targets.empty();
+  if (two && ev.budget_left()) {
+    got2 = ev(sc.second(false, true));
+    record("final, second", got2);
   }
   res.reached = true;
-  for (const auto& [k, v] : plan.targets) {
-    res.achieved[k] = got.count(k) ? got.at(k) : std::nan("");
-    if (!got.count(k) || !within(plan, got, k)) {
-      res.reached = false;
-      res.unreached.push_back(k);
+  const auto judge = [&](const std::map<std::string, double>& targets, const std::map<std::string, double>& g,
+                         const std::map<std::string, double>& tolerance, const std::string& prefix) {
+    for (const auto& [k, v] : targets) {
+      res.achieved[prefix + k] = g.count(k) ? g.at(k) : std::nan("");
+      if (!g.count(k) || !within(targets, tolerance, g, k)) {
+        res.reached = false;
+        res.unreached.push_back(prefix + k);
+      }
     }
-  }
+  };
+  judge(plan.targets, got, plan.tolerance, "");
+  judge(plan.second.targets, got2, plan.second.tolerance, "second.");
   res.parameters = sc.set(false, true);
   res.runs = ev.runs;
   return res;
