@@ -132,10 +132,6 @@ struct SpecimenSettings {
   /// 0.03 saves 5,600 of DanBa's steps but 0.3 s only, and a new packing that failed the 10-seed
   /// no-change check (src/core/README.md, "Genesis"): no built-in scenario sets it.
   double expansion_rest_ratio = 1e-2;
-  /// The isotropic stress installed by a servo on the radii while the packing rearranges, instead
-  /// of secant iterations that each cycle to rest (genesis.cpp, stage 3). Off: the specimens made
-  /// before, bit for bit.
-  bool isotropic_servo = false;
 };
 
 /// Time stepping.

@@ -259,10 +259,6 @@ std::vector<KeySpec> build_schema() {
                          "unbalanced-force ratio that ends each radius-expansion stage but the "
                          "last (the packing is not yet jammed there; 0.01 = the specimens made before)",
                          BPM2D_KEY_FIELD(specimen.expansion_rest_ratio)));
-  t.push_back(bool_key<Scenario>("specimen.isotropic_servo",
-                                 "the isotropic stress installed by a servo on the radii while the packing "
-                                 "rearranges, instead of secant iterations that each cycle to rest",
-                                 BPM2D_KEY_FIELD(specimen.isotropic_servo)));
   t.push_back(choice_key<Scenario, EquilibriumMeasure>(
       "specimen.equilibrium",
       "what genesis's equilibrium test sums: \"bodies\" (a clump's net force as one rigid grain, "
