@@ -110,6 +110,47 @@ struct RatioSecant {
   }
 };
 
+/// Broyden's method for two scales against two targets, in log space: x the scales' logs, f the
+/// logs of got over target. The first Jacobian is the identity (each number in proportion to its
+/// own scale). The means over seeds are noisy (each scale makes other specimens fail otherwise),
+/// so each step changes a scale by at most half again, and a step that left the misfit larger
+/// starts the Jacobian again from the identity (a noisy secant can point anywhere).
+struct Broyden2 {
+  double jac[2][2] = {{1.0, 0.0}, {0.0, 1.0}}, x_prev[2] = {0.0, 0.0}, f_prev[2] = {0.0, 0.0};
+  bool have_prev = false;
+
+  void step(double& scale0, double& scale1, double f0, double f1) {
+    const double x[2] = {std::log(scale0), std::log(scale1)}, f[2] = {f0, f1};
+    const bool worse = have_prev && f0 * f0 + f1 * f1 > f_prev[0] * f_prev[0] + f_prev[1] * f_prev[1];
+    if (worse) {
+      jac[0][0] = jac[1][1] = 1.0;
+      jac[0][1] = jac[1][0] = 0.0;
+    } else if (have_prev) {  // J += ((df - J dx) dx^T) / (dx^T dx)
+      const double dx[2] = {x[0] - x_prev[0], x[1] - x_prev[1]};
+      const double dd = dx[0] * dx[0] + dx[1] * dx[1];
+      if (dd > 1e-12)
+        for (int r = 0; r < 2; ++r) {
+          const double miss = (f[r] - f_prev[r]) - (jac[r][0] * dx[0] + jac[r][1] * dx[1]);
+          for (int c = 0; c < 2; ++c) jac[r][c] += miss * dx[c] / dd;
+        }
+    }
+    double det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
+    if (std::fabs(det) < 1e-6) {  // lost its way: start again from proportion
+      jac[0][0] = jac[1][1] = 1.0;
+      jac[0][1] = jac[1][0] = 0.0;
+      det = 1.0;
+    }
+    const double most = std::log(1.5);
+    const double s0 = -(jac[1][1] * f[0] - jac[0][1] * f[1]) / det;
+    const double s1 = -(-jac[1][0] * f[0] + jac[0][0] * f[1]) / det;
+    scale0 = std::exp(x[0] + std::clamp(s0, -most, most));
+    scale1 = std::exp(x[1] + std::clamp(s1, -most, most));
+    std::copy(x, x + 2, x_prev);
+    std::copy(f, f + 2, f_prev);
+    have_prev = true;
+  }
+};
+
 /// Step 1: E by the moduli (E is proportional to them), nu by the ratios (secant in log space).
 void elastic_step(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
                   std::map<std::string, double>& got, const Record& record) {
@@ -131,15 +172,14 @@ void elastic_step(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
 /// Step 1 at two orientations: both E by both modulus groups at once, each group acting on both
 /// (joint planes in series with the matrix across the load, side by side along it). Broyden's
 /// method on log E against the groups' log scales, its first Jacobian the identity (each E in
-/// proportion to its own group), each step at most threefold; nu as in the one-orientation step.
+/// proportion to its own group); nu as in the one-orientation step.
 void elastic_step_two(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
                       std::map<std::string, double>& got, std::map<std::string, double>& got2,
                       const Record& record) {
   const bool want_nu = plan.targets.count("poisson_ratio") && !plan.ratio_keys.empty();
   const double t1 = plan.targets.at("youngs_modulus_GPa"), t2 = plan.second.targets.at("youngs_modulus_GPa");
   RatioSecant nu_step;
-  double jac[2][2] = {{1.0, 0.0}, {0.0, 1.0}}, x_prev[2] = {0.0, 0.0}, f_prev[2] = {0.0, 0.0};
-  bool have_prev = false;
+  Broyden2 broyden;
   for (int it = 0; it < 3 * plan.iterations && ev.budget_left(); ++it) {
     got = ev(sc.set(true, false));
     record("elastic", got);
@@ -151,32 +191,24 @@ void elastic_step_two(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
       break;
     const double e1 = got["youngs_modulus_GPa"], e2 = got2["youngs_modulus_GPa"];
     if (!(e1 > 0.0 && e2 > 0.0)) break;  // no elastic loading measured: nothing to steer by
-    const double x[2] = {std::log(sc.e), std::log(sc.e2)};
-    const double f[2] = {std::log(e1 / t1), std::log(e2 / t2)};
-    if (have_prev) {  // Broyden: J += ((df - J dx) dx^T) / (dx^T dx)
-      const double dx[2] = {x[0] - x_prev[0], x[1] - x_prev[1]};
-      const double dd = dx[0] * dx[0] + dx[1] * dx[1];
-      if (dd > 1e-12)
-        for (int r = 0; r < 2; ++r) {
-          const double miss = (f[r] - f_prev[r]) - (jac[r][0] * dx[0] + jac[r][1] * dx[1]);
-          for (int c = 0; c < 2; ++c) jac[r][c] += miss * dx[c] / dd;
-        }
-    }
-    double det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
-    if (std::fabs(det) < 1e-6) {  // lost its way: start again from proportion
-      jac[0][0] = jac[1][1] = 1.0;
-      jac[0][1] = jac[1][0] = 0.0;
-      det = 1.0;
-    }
-    const double step0 = -(jac[1][1] * f[0] - jac[0][1] * f[1]) / det;
-    const double step1 = -(-jac[1][0] * f[0] + jac[0][0] * f[1]) / det;
-    const double most = std::log(3.0);
-    sc.e = std::exp(x[0] + std::clamp(step0, -most, most));
-    sc.e2 = std::exp(x[1] + std::clamp(step1, -most, most));
-    std::copy(x, x + 2, x_prev);
-    std::copy(f, f + 2, f_prev);
-    have_prev = true;
+    broyden.step(sc.e, sc.e2, std::log(e1 / t1), std::log(e2 / t2));
     if (want_nu && !nu_ok) nu_step.step(sc.ratio, got["poisson_ratio"], plan.targets.at("poisson_ratio"));
+  }
+}
+
+/// Step 3: crack initiation (over peak) by the std's fraction of its strength, bisected in [lo, hi]
+/// (a wider spread cracks earlier); the bracket carries over between rounds.
+void initiation_step(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
+                     std::map<std::string, double>& got, const Record& record, double& lo, double& hi) {
+  for (int k = 0; k < 5 && ev.budget_left(); ++k) {
+    got = ev(sc.set(false, true));
+    record("initiation", got);
+    if (within(plan, got, "crack_initiation_over_peak")) break;
+    if (got["crack_initiation_over_peak"] > plan.targets.at("crack_initiation_over_peak"))
+      lo = sc.std_fraction;
+    else
+      hi = sc.std_fraction;
+    sc.std_fraction = 0.5 * (lo + hi);
   }
 }
 
@@ -199,16 +231,7 @@ void strength_steps(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
       }
     }
     if (want_ci) {
-      for (int k = 0; k < 5 && ev.budget_left(); ++k) {
-        got = ev(sc.set(false, true));
-        record("initiation", got);
-        if (within(plan, got, "crack_initiation_over_peak")) break;
-        if (got["crack_initiation_over_peak"] > plan.targets.at("crack_initiation_over_peak"))
-          lo = sc.std_fraction;
-        else
-          hi = sc.std_fraction;
-        sc.std_fraction = 0.5 * (lo + hi);
-      }
+      initiation_step(plan, sc, ev, got, record, lo, hi);
     }
     bool all = true;
     if (want_peak2) {
@@ -221,6 +244,37 @@ void strength_steps(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
             towards(sc.strength2, plan.second.targets.at("peak_strength_MPa"), got2["peak_strength_MPa"]);
       }
     }
+    for (const auto& [k, v] : plan.targets) all = all && within(plan, got, k);
+    if (all) break;
+  }
+}
+
+/// Steps 2 and 3 at two orientations: both peaks by both strength groups at once (Broyden, as E),
+/// then crack initiation by the std as at one orientation; repeated.
+void strength_steps_two(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
+                        std::map<std::string, double>& got, std::map<std::string, double>& got2,
+                        const Record& record) {
+  const bool want_ci = plan.targets.count("crack_initiation_over_peak") && !plan.std_keys.empty();
+  const double t1 = plan.targets.at("peak_strength_MPa"), t2 = plan.second.targets.at("peak_strength_MPa");
+  double lo = 0.0, hi = 0.6;  // std/mean bracket for crack initiation (a wider spread: earlier cracks)
+  for (int it = 0; it < plan.iterations && ev.budget_left(); ++it) {
+    Broyden2 broyden;
+    const bool with_std = it > 0 || !want_ci;
+    for (int k = 0; k < 6 && ev.budget_left(); ++k) {
+      got = ev(sc.set(false, with_std));
+      record("peak", got);
+      if (!ev.budget_left()) break;
+      got2 = ev(sc.second(false, with_std));
+      record("peak, second", got2);
+      if (within(plan, got, "peak_strength_MPa") && within_second(plan, got2, "peak_strength_MPa")) break;
+      const double p1 = got["peak_strength_MPa"], p2 = got2["peak_strength_MPa"];
+      if (!(p1 > 0.0 && p2 > 0.0)) break;
+      broyden.step(sc.strength, sc.strength2, std::log(p1 / t1), std::log(p2 / t2));
+    }
+    if (want_ci) {
+      initiation_step(plan, sc, ev, got, record, lo, hi);
+    }
+    bool all = within_second(plan, got2, "peak_strength_MPa");
     for (const auto& [k, v] : plan.targets) all = all && within(plan, got, k);
     if (all) break;
   }
@@ -247,7 +301,12 @@ CalibrationOutcome calibrate(const CalibrationPlan& plan, const std::map<std::st
     elastic_step_two(plan, sc, ev, got, got2, record);
   else
     elastic_step(plan, sc, ev, got, record);
-  strength_steps(plan, sc, ev, got, got2, record);
+  const bool two_peaks = plan.targets.count("peak_strength_MPa") && !plan.strength_keys.empty() &&
+                         plan.second.targets.count("peak_strength_MPa") && !plan.second.strength_keys.empty();
+  if (two_peaks)
+    strength_steps_two(plan, sc, ev, got, got2, record);
+  else
+    strength_steps(plan, sc, ev, got, got2, record);
   if (ev.budget_left()) {  // the final check with everything in place
     got = ev(sc.set(false, true));
     record("final", got);
