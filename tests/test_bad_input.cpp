@@ -90,6 +90,12 @@ const BadInput kCases[] = {
     {{"study", "@/syntax.toml"}, "@/syntax.toml:1:"},
     {{"calibrate", "@/folder"}, "calibration file '@/folder' is a directory, not a file"},
     {{"calibrate", "/dev/null"}, "calibration file '/dev/null' is a character device, not a file"},
+    {{"anisotropy", "--measured", "@/folder", "--predicted", "@/folder"},
+     "cannot open study summary '@/folder/summary.csv'"},
+    {{"anisotropy", "--measured", "@/typo.toml", "--predicted", "@/folder"},
+     "@/typo.toml:1: the header has no column 'angle_deg'"},
+    {{"anisotropy", "--measured", "@/angles.csv", "--predicted", "@/folder"},
+     "@/angles.csv:3: column 'ucs_MPa' is not a number: \"abc\""},
     {{"compare", "--data", "@/folder", "--scenario", "small_ucs"},
      "measured curve '@/folder' is a directory, not a file"},
     {{"compare", "--data", "@/fifo", "--scenario", "small_ucs"},
@@ -156,6 +162,7 @@ class BadInputTable : public ::testing::Test {
     std::ofstream(dir_ / "comments.toml") << "# a scenario\n\n# nothing set yet\n";
     std::ofstream(dir_ / "syntax.toml") << "specimen = [\n";
     std::ofstream(dir_ / "typo.toml") << "[specimen]\nwidht_mm = 7\n";
+    std::ofstream(dir_ / "angles.csv") << "# measured\nangle_deg,ucs_MPa\n45,abc\n";
     std::ofstream(dir_ / "file.txt") << "not a folder\n";
     std::ofstream(dir_ / "emod.toml") << "[material]\nemod = 16.9\n";
     std::ofstream(dir_ / "zero.csv") << "axial_strain,lateral_strain,axial_stress_MPa\n0,0,0\n0.001,0,0\n"
@@ -179,7 +186,8 @@ TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
     std::vector<std::string> args;
     for (const auto& a : c.args) args.push_back(expand(a, d));
     const bool takes_out = args[0] == "run" || args[0] == "study" || args[0] == "compare" ||
-                           args[0] == "loop" || args[0] == "calibrate" || args[0] == "export";
+                           args[0] == "loop" || args[0] == "calibrate" || args[0] == "export" ||
+                           args[0] == "anisotropy";
     const bool has_out = std::find(args.begin(), args.end(), "--out") != args.end();
     const fs::path out = dir_ / ("out" + std::to_string(index++));
     if (takes_out && !has_out) {
@@ -196,7 +204,7 @@ TEST_F(BadInputTable, EveryCaseIsRefusedWithItsMessageAndWritesNothing) {
     EXPECT_EQ(output.find("genesis"), std::string::npos) << shown << ": refused only after genesis\n"
                                                          << output;
   }
-  EXPECT_GE(index, 68);
+  EXPECT_GE(index, 71);
 }
 
 /// `bpm2d run small_ucs --set ASSIGNMENT` into `dir`, without figures or captures; its exit status.

@@ -19,7 +19,7 @@ namespace bpm2d {
 namespace {
 
 /// The named columns of a CSV with a header, as numbers; '#' lines and blank lines skipped.
-/// Throws naming the file and line of a row that is short or not a number.
+/// Throws InputError naming the file and line of a row that is short or not a number.
 std::map<std::string, std::vector<double>> read_columns(const std::filesystem::path& file, const char* what,
                                                         const std::vector<std::string>& names) {
   std::istringstream in(read_input_file(file, what));
@@ -49,7 +49,7 @@ std::map<std::string, std::vector<double>> read_columns(const std::filesystem::p
       for (const std::string& n : names) {
         const auto it = std::find(header.begin(), header.end(), n);
         if (it == header.end())
-          throw std::runtime_error(where + std::to_string(number) + ": the header has no column '" + n + "'");
+          throw InputError(where + std::to_string(number) + ": the header has no column '" + n + "'");
         column[n] = static_cast<std::size_t>(it - header.begin());
       }
       continue;
@@ -60,12 +60,12 @@ std::map<std::string, std::vector<double>> read_columns(const std::filesystem::p
       const std::string cell = c < cells.size() ? cells[c] : std::string();
       const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
       if (cell.empty() || ec != std::errc() || end != cell.data() + cell.size() || !std::isfinite(v))
-        throw std::runtime_error(where + std::to_string(number) + ": column '" + n +
-                                 "' is not a number: " + in_quotes(cell));
+        throw InputError(where + std::to_string(number) + ": column '" + n +
+                         "' is not a number: " + in_quotes(cell));
       out[n].push_back(v);
     }
   }
-  if (header.empty()) throw std::runtime_error(file.string() + ": no header line");
+  if (header.empty()) throw InputError(file.string() + ": no header line");
   return out;
 }
 
@@ -152,7 +152,7 @@ AnisotropyComparison run_anisotropy(const AnisotropyOptions& opt) {
     c = compare_anisotropy(angle, measured, pred.at("x"), pred.at("peak_strength_MPa_mean"),
                            pred.at("peak_strength_MPa_std"), opt.calibrated);
   } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(opt.measured.string() + " against " + opt.predicted.string() + ": " + e.what());
+    throw InputError(opt.measured.string() + " against " + opt.predicted.string() + ": " + e.what());
   }
   const std::filesystem::path out =
       opt.out_dir.empty()
