@@ -473,6 +473,19 @@ TEST(Calibration, ASecondOrientationIsReadAndItsMistakesPlaced) {
                    "second.modulus_keys"),
             std::string::npos)
       << e;
+  // A second target is reached together with the same one at the base: alone it is refused.
+  const fs::path alone =
+      write_file("two_alone.toml",
+                 "[calibrate]\nname = \"c\"\nbase = \"biotite_joints_ucs\"\nmodulus_keys = []\n"
+                 "ratio_keys = []\nstrength_keys = [\"material.pb_tensile_MPa\"]\nstd_keys = []\n"
+                 "[targets]\npeak_strength_MPa = 27\n[second]\ndip_deg = 90\n"
+                 "modulus_keys = [\"material.Ec_GPa\"]\n[second_targets]\nyoungs_modulus_GPa = 24\n");
+  EXPECT_NE(
+      error_of([&] { load_calibration(alone); })
+          .find("two_alone.toml:14:22: the target youngs_modulus_GPa is reached together with the same one "
+                "at the base: it needs [targets] youngs_modulus_GPa and calibrate.modulus_keys"),
+      std::string::npos)
+      << error_of([&] { load_calibration(alone); });
   // A second orientation's target that is not one of its two is a typo.
   const fs::path typo =
       write_file("two_typo.toml", head + "[second]\ndip_deg = 90\n[second_targets]\npoisson_ratio = 0.3\n");

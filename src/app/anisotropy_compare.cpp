@@ -1,7 +1,6 @@
 #include "app/anisotropy_compare.h"
 
 #include <CLI/CLI.hpp>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -13,59 +12,37 @@
 #include "app/plot.h"
 #include "lab/format.h"
 #include "lab/input_file.h"
+#include "lab/measured_curve.h"
 
 namespace bpm2d {
 
 namespace {
 
-/// The named columns of a CSV with a header, as numbers; '#' lines and blank lines skipped.
-/// Throws InputError naming the file and line of a row that is short or not a number.
+/// The named columns of a CSV with a header (lab/measured_curve.h's reader: '#' lines and blank
+/// lines skipped), as numbers. Throws InputError naming the file and line of a missing column or of
+/// a cell that is not a finite number.
 std::map<std::string, std::vector<double>> read_columns(const std::filesystem::path& file, const char* what,
                                                         const std::vector<std::string>& names) {
-  std::istringstream in(read_input_file(file, what));
-  std::string line;
-  std::vector<std::string> header;
+  const Table t = read_table(file, false, what);
   std::map<std::string, std::vector<double>> out;
-  std::map<std::string, std::size_t> column;
-  int number = 0;
-  const auto split = [](const std::string& l) {
-    std::vector<std::string> cells;
-    std::string cell;
-    std::istringstream s(l);
-    while (std::getline(s, cell, ',')) {
-      while (!cell.empty() && (cell.back() == ' ' || cell.back() == '\r')) cell.pop_back();
-      while (!cell.empty() && cell.front() == ' ') cell.erase(cell.begin());
-      cells.push_back(cell);
-    }
-    return cells;
-  };
   const std::string where = file.string() + ":";
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.empty() || line[0] == '#' || line == "\r") continue;
-    const std::vector<std::string> cells = split(line);
-    if (header.empty()) {
-      header = cells;
-      for (const std::string& n : names) {
-        const auto it = std::find(header.begin(), header.end(), n);
-        if (it == header.end())
-          throw InputError(where + std::to_string(number) + ": the header has no column '" + n + "'");
-        column[n] = static_cast<std::size_t>(it - header.begin());
-      }
-      continue;
-    }
-    for (const std::string& n : names) {
-      const std::size_t c = column[n];
-      double v = 0.0;
-      const std::string cell = c < cells.size() ? cells[c] : std::string();
-      const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
-      if (cell.empty() || ec != std::errc() || end != cell.data() + cell.size() || !std::isfinite(v))
-        throw InputError(where + std::to_string(number) + ": column '" + n +
-                         "' is not a number: " + in_quotes(cell));
-      out[n].push_back(v);
-    }
+  std::vector<std::size_t> column;
+  for (const std::string& n : names) {
+    const auto it = std::find(t.header.begin(), t.header.end(), n);
+    if (it == t.header.end())
+      throw InputError(where + std::to_string(t.header_line) + ": the header has no column '" + n + "'");
+    column.push_back(static_cast<std::size_t>(it - t.header.begin()));
+    out[n];  // a file without rows gives empty columns, refused by the comparison
   }
-  if (header.empty()) throw InputError(file.string() + ": no header line");
+  for (std::size_t r = 0; r < t.rows.size(); ++r)
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const std::string cell = column[k] < t.rows[r].size() ? t.rows[r][column[k]] : std::string();
+      double v = 0.0;
+      if (!parse_number(cell, v) || !std::isfinite(v))
+        throw InputError(where + std::to_string(t.lines[r]) + ": column '" + names[k] +
+                         "' is not a number: " + in_quotes(cell));
+      out[names[k]].push_back(v);
+    }
   return out;
 }
 

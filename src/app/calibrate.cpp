@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "app/kept_runs.h"
 #include "app/output.h"
@@ -92,9 +93,11 @@ void add_target_keys(std::vector<schema::Key<CalibrationFile>>& t, const std::st
   target.unit = name.ends_with("_GPa") ? "GPa" : name.ends_with("_MPa") ? "MPa" : "-";
   target.doc = "the mean over seeds that the calibration aims at (none: not a target)";
   target.default_text = "none";
-  target.set = [name, maps](F& f, const schema::Value& v) { maps(f).first[name] = std::get<double>(v); };
+  target.set = [name, maps](F& f, const schema::Value& v) {
+    std::get<0>(maps(f))[name] = std::get<double>(v);
+  };
   target.get = [name, maps](const F& f) {
-    const auto& m = maps(const_cast<F&>(f)).first;
+    const auto& m = std::get<0>(maps(f));
     const auto it = m.find(name);
     return schema::Value{it == m.end() ? 0.0 : it->second};
   };
@@ -105,7 +108,7 @@ void add_target_keys(std::vector<schema::Key<CalibrationFile>>& t, const std::st
   tol.unit = "-";
   tol.doc = "how near the mean must come to its target, relative to it";
   tol.default_text = "`" + schema::value_text(tol, default_tolerance(name)) + "`";
-  tol.set = [name, maps](F& f, const schema::Value& v) { maps(f).second[name] = std::get<double>(v); };
+  tol.set = [name, maps](F& f, const schema::Value& v) { std::get<1>(maps(f))[name] = std::get<double>(v); };
   t.push_back(tol);
 }
 
@@ -148,9 +151,8 @@ const schema::KeyTable<CalibrationFile>& calibration_table() {
                                               "scenario keys")),
         };
         // Each target and its tolerance: a number that, when given, enters the maps.
-        using Maps = std::pair<std::map<std::string, double>&, std::map<std::string, double>&>;
         for (const std::string& name : calibration_targets())
-          add_target_keys(t, "", name, [](F& f) { return Maps{f.spec.targets, f.spec.tolerance}; });
+          add_target_keys(t, "", name, [](auto& f) { return std::tie(f.spec.targets, f.spec.tolerance); });
         // The second orientation ([second]): its angle, its own key groups, its targets.
         schema::Key<F> dip = schema::real_key<F>(
             "second.dip_deg", "deg", 0, schema::Range{},
@@ -165,9 +167,8 @@ const schema::KeyTable<CalibrationFile>& calibration_table() {
             "second.strength_keys", "keys scaled together to reach the peak at the second orientation",
             BPM2D_KEY_FIELD(spec.second.strength_keys), check_scenario_keys, "scenario keys"));
         for (const std::string& name : second_targets())
-          add_target_keys(t, "second_", name, [](F& f) {
-            return Maps{f.spec.second.targets, f.spec.second.tolerance};
-          });
+          add_target_keys(t, "second_", name,
+                          [](auto& f) { return std::tie(f.spec.second.targets, f.spec.second.tolerance); });
         return t;
       }(),
       {"set"},
@@ -200,13 +201,27 @@ void check_second_orientation(const toml::table& root, const CalibrationFile& f,
   if (std::isnan(f.second_dip_deg))
     issues.push_back({at("dip_deg"), "[second] needs dip_deg, its joint planes' angle"});
   if (two.targets.empty()) issues.push_back({at("dip_deg"), "[second] gives no [second_targets]"});
-  const std::pair<const char*, const std::vector<std::string>*> groups[] = {
-      {"youngs_modulus_GPa", &two.modulus_keys}, {"peak_strength_MPa", &two.strength_keys}};
-  for (const auto& [target, keys] : groups)
-    if (two.targets.count(target) && keys->empty())
-      issues.push_back({place_of(root["second_targets"][target].node()->source()),
-                        std::string("the target ") + target + " needs its keys: second." +
-                            (keys == &two.modulus_keys ? "modulus_keys" : "strength_keys")});
+  // The two orientations' E (and peaks) are steered together, each by its own group: a second
+  // target needs its group, and the same target and group at the base.
+  struct Pair {
+    const char* target;
+    const std::vector<std::string>*keys, *base_keys;
+    const char *group, *base_group;
+  };
+  const Pair pairs[] = {{"youngs_modulus_GPa", &two.modulus_keys, &f.spec.modulus_keys, "second.modulus_keys",
+                         "calibrate.modulus_keys"},
+                        {"peak_strength_MPa", &two.strength_keys, &f.spec.strength_keys,
+                         "second.strength_keys", "calibrate.strength_keys"}};
+  for (const Pair& p : pairs) {
+    if (!two.targets.count(p.target)) continue;
+    const SourcePlace place = place_of(root["second_targets"][p.target].node()->source());
+    if (p.keys->empty())
+      issues.push_back({place, std::string("the target ") + p.target + " needs its keys: " + p.group});
+    if (!f.spec.targets.count(p.target) || p.base_keys->empty())
+      issues.push_back({place, std::string("the target ") + p.target +
+                                   " is reached together with the same one at the base: it needs [targets] " +
+                                   p.target + " and " + p.base_group});
+  }
   for (const auto& [key, tol] : two.tolerance)
     if (!two.targets.count(key))
       issues.push_back({place_of(root["second_tolerance"][key].node()->source()),

@@ -8,6 +8,8 @@
 #include <tuple>
 #include <utility>
 
+#include "lab/measured_curve.h"
+
 namespace bpm2d {
 
 namespace {
@@ -25,10 +27,11 @@ double sliding_per_cohesion(double mu, double angle_deg) {
 /// For fixed mu_w and S_w, the intact strength that minimises the squared error, and that error.
 /// A point is intact where its sliding strength s_i = S_w g_i is at least the intact strength I;
 /// between two consecutive s_i the intact points are fixed, the best I there is their mean
-/// clamped to the interval.
-std::pair<double, double> best_intact(const std::vector<double>& sliding, const std::vector<double>& u) {
+/// clamped to the interval. `cuts` is scratch, kept by the caller between calls.
+std::pair<double, double> best_intact(const std::vector<double>& sliding, const std::vector<double>& u,
+                                      std::vector<double>& cuts) {
   const std::size_t n = u.size();
-  std::vector<double> cuts = sliding;
+  cuts.assign(sliding.begin(), sliding.end());
   cuts.push_back(0.0);
   cuts.push_back(std::numeric_limits<double>::infinity());
   std::sort(cuts.begin(), cuts.end());
@@ -43,8 +46,7 @@ std::pair<double, double> best_intact(const std::vector<double>& sliding, const 
         sum += u[i];
         ++count;
       }
-    double intact = count > 0 ? sum / count : lo;
-    intact = std::clamp(intact, lo, std::isinf(hi) ? std::max(lo, intact) : hi);
+    const double intact = std::clamp(count > 0 ? sum / count : lo, lo, hi);  // hi may be infinite
     double e = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const double model = std::min(intact, sliding[i]);
@@ -70,14 +72,15 @@ JaegerFit fit_jaeger(const std::vector<double>& angle_deg, const std::vector<dou
   const double top = *std::max_element(strength.begin(), strength.end());
   if (!(top > 0.0)) return fit;
   double best = std::numeric_limits<double>::infinity();
-  std::vector<double> g(n), sliding(n);
+  std::vector<double> cohesions(1000);  // 0.002 top .. 2 top, 0.7 % apart
+  for (int j = 1; j <= 1000; ++j) cohesions[j - 1] = 2.0 * top * std::pow(1e-3, 1.0 - j / 1000.0);
+  std::vector<double> g(n), sliding(n), cuts;
   for (int k = 0; k < 700; ++k) {
     const double mu = std::tan(0.1 * k * kDeg);
     for (std::size_t i = 0; i < n; ++i) g[i] = sliding_per_cohesion(mu, angle_deg[i]);
-    for (int j = 1; j <= 1000; ++j) {
-      const double cohesion = 2.0 * top * std::pow(1e-3, 1.0 - j / 1000.0);  // 0.002 top .. 2 top
+    for (const double cohesion : cohesions) {
       for (std::size_t i = 0; i < n; ++i) sliding[i] = cohesion * g[i];
-      const auto [intact, e] = best_intact(sliding, strength);
+      const auto [intact, e] = best_intact(sliding, strength, cuts);
       if (e < best) {
         best = e;
         fit.params = {intact, cohesion, mu};
@@ -105,22 +108,14 @@ AnisotropyComparison compare_anisotropy(const std::vector<double>& angle, const 
   int count = 0;
   for (std::size_t i = 0; i < angle.size(); ++i) {
     const double a = angle[i];
-    const auto hi = std::lower_bound(pred_angle.begin(), pred_angle.end(), a - 1e-9);
-    if (hi == pred_angle.end() || (*hi > a + 1e-9 && hi == pred_angle.begin()))
+    if (a < pred_angle.front() - 1e-9 || a > pred_angle.back() + 1e-9)
       throw std::invalid_argument("anisotropy: the measured angle " + std::to_string(a) +
                                   " deg lies outside the predicted angles");
-    const std::size_t k = static_cast<std::size_t>(hi - pred_angle.begin());
     AnisotropyRow r;
     r.angle = a;
     r.measured = measured[i];
-    if (std::fabs(*hi - a) <= 1e-9) {
-      r.predicted = pred_mean[k];
-      r.predicted_sd = pred_sd[k];
-    } else {  // between k - 1 and k
-      const double w = (a - pred_angle[k - 1]) / (pred_angle[k] - pred_angle[k - 1]);
-      r.predicted = (1.0 - w) * pred_mean[k - 1] + w * pred_mean[k];
-      r.predicted_sd = (1.0 - w) * pred_sd[k - 1] + w * pred_sd[k];
-    }
+    r.predicted = interpolate(pred_angle, pred_mean, a);  // on the line between two predicted angles
+    r.predicted_sd = interpolate(pred_angle, pred_sd, a);
     r.jaeger = jaeger_strength(out.jaeger.params, a);
     r.calibrated =
         std::any_of(calibrated.begin(), calibrated.end(), [&](double c) { return std::fabs(c - a) < 1e-9; });

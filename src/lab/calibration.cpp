@@ -31,13 +31,6 @@ bool within_second(const CalibrationPlan& plan, const std::map<std::string, doub
   return within(plan.second.targets, plan.second.tolerance, got, k);
 }
 
-/// A proportional step towards a target (E and the peak grow with the scale of their group, at
-/// most in proportion when the group is a part of the model's stiffnesses or strengths), at most
-/// threefold at once.
-double towards(double scale, double target, double got) {
-  return got > 0.0 ? scale * std::clamp(target / got, 1.0 / 3.0, 3.0) : scale;
-}
-
 /// The sequence's scales and what they set: moduli and stiffness ratios scale their start values,
 /// strengths too, and each std is a fraction of its strength's mean.
 struct Scales {
@@ -151,6 +144,36 @@ struct Broyden2 {
   }
 };
 
+/// A pair step's evaluations: the base and the second orientation with the same scales (`elastic`
+/// and `with_std` as Scales::set takes them), recorded as `step` and "`step`, second". False when
+/// the budget ends before the second.
+bool evaluate_both(const Scales& sc, Evaluations& ev, bool elastic, bool with_std, const char* step,
+                   std::map<std::string, double>& got, std::map<std::string, double>& got2,
+                   const Record& record) {
+  got = ev(sc.set(elastic, with_std));
+  record(step, got);
+  if (!ev.budget_left()) return false;
+  got2 = ev(sc.second(elastic, with_std));
+  record((std::string(step) + ", second").c_str(), got2);
+  return true;
+}
+
+bool both_within(const CalibrationPlan& plan, const std::map<std::string, double>& got,
+                 const std::map<std::string, double>& got2, const std::string& key) {
+  return within(plan, got, key) && within_second(plan, got2, key);
+}
+
+/// Broyden's step of the two scales on `key` at both orientations; false when either number is not
+/// positive (no loading measured: nothing to steer by).
+bool steer_both(const CalibrationPlan& plan, Broyden2& broyden, double& scale, double& scale2,
+                std::map<std::string, double>& got, std::map<std::string, double>& got2,
+                const std::string& key) {
+  const double a = got[key], b = got2[key];
+  if (!(a > 0.0 && b > 0.0)) return false;
+  broyden.step(scale, scale2, std::log(a / plan.targets.at(key)), std::log(b / plan.second.targets.at(key)));
+  return true;
+}
+
 /// Step 1: E by the moduli (E is proportional to them), nu by the ratios (secant in log space).
 void elastic_step(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
                   std::map<std::string, double>& got, const Record& record) {
@@ -177,21 +200,14 @@ void elastic_step_two(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
                       std::map<std::string, double>& got, std::map<std::string, double>& got2,
                       const Record& record) {
   const bool want_nu = plan.targets.count("poisson_ratio") && !plan.ratio_keys.empty();
-  const double t1 = plan.targets.at("youngs_modulus_GPa"), t2 = plan.second.targets.at("youngs_modulus_GPa");
+  const std::string key = "youngs_modulus_GPa";
   RatioSecant nu_step;
   Broyden2 broyden;
   for (int it = 0; it < 3 * plan.iterations && ev.budget_left(); ++it) {
-    got = ev(sc.set(true, false));
-    record("elastic", got);
-    if (!ev.budget_left()) break;
-    got2 = ev(sc.second(true, false));
-    record("elastic, second", got2);
+    if (!evaluate_both(sc, ev, true, false, "elastic", got, got2, record)) break;
     const bool nu_ok = !want_nu || within(plan, got, "poisson_ratio");
-    if (within(plan, got, "youngs_modulus_GPa") && within_second(plan, got2, "youngs_modulus_GPa") && nu_ok)
-      break;
-    const double e1 = got["youngs_modulus_GPa"], e2 = got2["youngs_modulus_GPa"];
-    if (!(e1 > 0.0 && e2 > 0.0)) break;  // no elastic loading measured: nothing to steer by
-    broyden.step(sc.e, sc.e2, std::log(e1 / t1), std::log(e2 / t2));
+    if (both_within(plan, got, got2, key) && nu_ok) break;
+    if (!steer_both(plan, broyden, sc.e, sc.e2, got, got2, key)) break;
     if (want_nu && !nu_ok) nu_step.step(sc.ratio, got["poisson_ratio"], plan.targets.at("poisson_ratio"));
   }
 }
@@ -214,14 +230,11 @@ void initiation_step(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
 
 /// Steps 2 and 3: peak by the mean strengths (std 0), then crack initiation by the std; repeated.
 void strength_steps(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
-                    std::map<std::string, double>& got, std::map<std::string, double>& got2,
-                    const Record& record) {
+                    std::map<std::string, double>& got, const Record& record) {
   const bool want_peak = plan.targets.count("peak_strength_MPa") && !plan.strength_keys.empty();
   const bool want_ci = plan.targets.count("crack_initiation_over_peak") && !plan.std_keys.empty();
-  const bool want_peak2 =
-      plan.second.targets.count("peak_strength_MPa") && !plan.second.strength_keys.empty();
   double lo = 0.0, hi = 0.6;  // std/mean bracket for crack initiation (a wider spread: earlier cracks)
-  for (int it = 0; (want_peak || want_ci || want_peak2) && it < plan.iterations && ev.budget_left(); ++it) {
+  for (int it = 0; (want_peak || want_ci) && it < plan.iterations && ev.budget_left(); ++it) {
     if (want_peak) {
       for (int k = 0; k < 4 && ev.budget_left(); ++k) {
         got = ev(sc.set(false, it > 0 || !want_ci));
@@ -234,16 +247,6 @@ void strength_steps(const CalibrationPlan& plan, Scales& sc, Evaluations& ev,
       initiation_step(plan, sc, ev, got, record, lo, hi);
     }
     bool all = true;
-    if (want_peak2) {
-      for (int k = 0; k < 4 && ev.budget_left(); ++k) {
-        got2 = ev(sc.second(false, true));
-        record("peak, second", got2);
-        if (within_second(plan, got2, "peak_strength_MPa")) break;
-        all = false;
-        sc.strength2 =
-            towards(sc.strength2, plan.second.targets.at("peak_strength_MPa"), got2["peak_strength_MPa"]);
-      }
-    }
     for (const auto& [k, v] : plan.targets) all = all && within(plan, got, k);
     if (all) break;
   }
@@ -255,21 +258,15 @@ void strength_steps_two(const CalibrationPlan& plan, Scales& sc, Evaluations& ev
                         std::map<std::string, double>& got, std::map<std::string, double>& got2,
                         const Record& record) {
   const bool want_ci = plan.targets.count("crack_initiation_over_peak") && !plan.std_keys.empty();
-  const double t1 = plan.targets.at("peak_strength_MPa"), t2 = plan.second.targets.at("peak_strength_MPa");
+  const std::string key = "peak_strength_MPa";
   double lo = 0.0, hi = 0.6;  // std/mean bracket for crack initiation (a wider spread: earlier cracks)
   for (int it = 0; it < plan.iterations && ev.budget_left(); ++it) {
     Broyden2 broyden;
     const bool with_std = it > 0 || !want_ci;
     for (int k = 0; k < 6 && ev.budget_left(); ++k) {
-      got = ev(sc.set(false, with_std));
-      record("peak", got);
-      if (!ev.budget_left()) break;
-      got2 = ev(sc.second(false, with_std));
-      record("peak, second", got2);
-      if (within(plan, got, "peak_strength_MPa") && within_second(plan, got2, "peak_strength_MPa")) break;
-      const double p1 = got["peak_strength_MPa"], p2 = got2["peak_strength_MPa"];
-      if (!(p1 > 0.0 && p2 > 0.0)) break;
-      broyden.step(sc.strength, sc.strength2, std::log(p1 / t1), std::log(p2 / t2));
+      if (!evaluate_both(sc, ev, false, with_std, "peak", got, got2, record)) break;
+      if (both_within(plan, got, got2, key)) break;
+      if (!steer_both(plan, broyden, sc.strength, sc.strength2, got, got2, key)) break;
     }
     if (want_ci) {
       initiation_step(plan, sc, ev, got, record, lo, hi);
@@ -295,18 +292,19 @@ CalibrationOutcome calibrate(const CalibrationPlan& plan, const std::map<std::st
     res.log.push_back({step, ev.runs, sc.e, sc.ratio, sc.strength, sc.std_fraction, sc.e2, sc.strength2, g});
     if (on_step) on_step(res.log.back());
   };
-  const bool two_e = plan.targets.count("youngs_modulus_GPa") && !plan.modulus_keys.empty() &&
-                     plan.second.targets.count("youngs_modulus_GPa") && !plan.second.modulus_keys.empty();
-  if (two_e)
+  // A target at both orientations, each with its group: the pair steps reach the two together.
+  const auto paired = [&](const char* key, const std::vector<std::string>& keys,
+                          const std::vector<std::string>& keys2) {
+    return plan.targets.count(key) && !keys.empty() && plan.second.targets.count(key) && !keys2.empty();
+  };
+  if (paired("youngs_modulus_GPa", plan.modulus_keys, plan.second.modulus_keys))
     elastic_step_two(plan, sc, ev, got, got2, record);
   else
     elastic_step(plan, sc, ev, got, record);
-  const bool two_peaks = plan.targets.count("peak_strength_MPa") && !plan.strength_keys.empty() &&
-                         plan.second.targets.count("peak_strength_MPa") && !plan.second.strength_keys.empty();
-  if (two_peaks)
+  if (paired("peak_strength_MPa", plan.strength_keys, plan.second.strength_keys))
     strength_steps_two(plan, sc, ev, got, got2, record);
   else
-    strength_steps(plan, sc, ev, got, got2, record);
+    strength_steps(plan, sc, ev, got, record);
   if (ev.budget_left()) {  // the final check with everything in place
     got = ev(sc.set(false, true));
     record("final", got);

@@ -30,6 +30,8 @@ const std::vector<std::string>& calibration_targets();
 /// strength_keys). Which group goes with which orientation is the caller's choice: a group should
 /// act mostly on its own orientation's number (DanBa: the joint planes' stiffness sets E across the
 /// foliation and the matrix's along it; the matrix's strengths the peak across it, the planes' along).
+/// Each second target is reached together with the same target at the base (E with E, the peak with
+/// the peak); one without its base counterpart is only judged (calibration files refuse it).
 struct SecondOrientation {
   Overrides at;
   std::vector<std::string> modulus_keys, strength_keys;

@@ -58,10 +58,10 @@ std::vector<std::string> split(const std::string& line, char delim) {
 
 }  // namespace
 
-Table read_table(const std::filesystem::path& path, bool rows_required) {
+Table read_table(const std::filesystem::path& path, bool rows_required, std::string_view what) {
   Table t;
   t.source = path.string();
-  std::istringstream in(read_input_file(path, "measured curve"));
+  std::istringstream in(read_input_file(path, what));
   std::string raw;
   int n = 0;
   char delim = ',';

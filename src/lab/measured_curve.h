@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "lab/metrics.h"
@@ -25,8 +26,10 @@ struct Table {
 };
 
 /// Throws InputError (lab/input_file.h; a std::runtime_error) "FILE:LINE: ..." for an unreadable file, no
-/// header, or (when rows_required) no data rows.
-Table read_table(const std::filesystem::path& path, bool rows_required = true);
+/// header, or (when rows_required) no data rows; `what` names the kind of file in read_input_file's
+/// refusals.
+Table read_table(const std::filesystem::path& path, bool rows_required = true,
+                 std::string_view what = "measured curve");
 
 /// A whole cell as a number (a leading '+' allowed); false when any of it is not.
 bool parse_number(const std::string& cell, double& v);
