@@ -4,7 +4,7 @@ include(GoogleTest)
 # Physics: closed-form checks of each law, energy and period, time step, genesis, determinism.
 add_executable(test_physics test_laws.cpp test_dynamics.cpp test_genesis.cpp test_metrics.cpp
                test_clumps.cpp test_loop.cpp test_flaws.cpp
-               test_flat_joint.cpp test_thread_governor.cpp test_envelope.cpp test_esys_mapping.cpp
+               test_flat_joint.cpp test_thread_governor.cpp test_work_split.cpp test_envelope.cpp test_esys_mapping.cpp
                test_calibration.cpp test_anisotropy.cpp)
 target_link_libraries(test_physics PRIVATE bpm2d_lab GTest::gtest_main)
 # The measurement definitions on synthetic curves whose answers are known (crack initiation,

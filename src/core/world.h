@@ -48,6 +48,7 @@
 #include "core/settings.h"
 #include "core/thread_governor.h"
 #include "core/vec2.h"
+#include "core/work_split.h"
 
 namespace bpm2d {
 
@@ -387,11 +388,12 @@ class World {
   double rmax() const { return rmax_; }
 
  private:
-  // The step's sweeps, called inside its parallel region (each an `omp for`).
-  void sweep_interactions(std::int64_t& breaks);
+  // The step's sweeps, called inside its parallel region by thread t of nt: each loop runs that
+  // thread's range of split_ (work_split.h), without a barrier.
+  void sweep_interactions(std::int64_t& breaks, int t, int nt);
   /// Raises maxd2 to the largest squared displacement of a particle since the build, and sets
   /// nonfinite when one is not a number (a state gone to NaN).
-  void sweep_bodies(double& maxd2, int& nonfinite);
+  void sweep_bodies(double& maxd2, int& nonfinite, int t, int nt);
   /// Adds the forces of the walls particle i is near (wall_mask_) to f and m.
   void wall_forces(std::int64_t i, Vec2& f, double& m);
   [[noreturn]] void throw_blowup(bool nonfinite, double dmax) const;
@@ -415,6 +417,7 @@ class World {
 
   SolverSettings step_;
   ThreadGovernor governor_;
+  WorkSplit split_;
   WallSettings wall_settings_;
   double dt_ = 1e-7;
   double time_ = 0.0;

@@ -15,10 +15,11 @@ void World::step() {
   if (bodies_dirty_) build_bodies();
   // One parallel region per step: the interaction sweep, a barrier (the bodies need every
   // result), the body sweep, and the region's end (the next step's interactions need every
-  // position). Static halves: each thread keeps the same particles' data in its cache from sweep
-  // to sweep (dynamic chunks measured slower here; a thread that loses its core to another
-  // process still holds the other at the barrier: README, Speed). Every result is independent of
-  // which thread computed it, so the schedule changes no bit.
+  // position). Contiguous ranges, sized by each thread's measured speed (work_split.h): each
+  // thread keeps nearly the same particles' data in its cache from sweep to sweep (dynamic chunks
+  // measured slower here; a thread that loses its core to another process still holds the other
+  // at the barrier: README, Speed). Every result is independent of which thread computed it, so
+  // the split changes no bit.
   const bool par = parallel_worthwhile();
   const int most = step_.threads > 0 ? step_.threads : omp_get_max_threads();
   const bool adapt = par && step_.adapt_threads && most > 1;
@@ -27,11 +28,27 @@ void World::step() {
   std::int64_t breaks = 0;
   int nonfinite = 0;
   double maxd2 = max_disp2_;
+  int ran = 1;
 #pragma omp parallel num_threads(threads) if (par && threads > 1) reduction(+ : breaks) reduction(max : maxd2) reduction(| : nonfinite)
   {
-    sweep_interactions(breaks);
-    sweep_bodies(maxd2, nonfinite);
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    if (nt == 1) {
+      sweep_interactions(breaks, 0, 1);
+      sweep_bodies(maxd2, nonfinite, 0, 1);
+    } else {
+      // Each thread times its part of both phases, for the next step's split (work_split.h).
+      using clock = std::chrono::steady_clock;
+      const auto s0 = clock::now();
+      sweep_interactions(breaks, t, nt);
+      split_.took(0, t, std::chrono::duration<double>(clock::now() - s0).count());
+#pragma omp barrier
+      const auto s1 = clock::now();
+      sweep_bodies(maxd2, nonfinite, t, nt);
+      split_.took(1, t, std::chrono::duration<double>(clock::now() - s1).count());
+      if (t == 0) ran = nt;
+    }
   }
+  split_.update(ran);
   if (adapt) {
     // Its work: the particles and every pair the sweeps visit.
     const double work = static_cast<double>(p.size() + contacts.size() + bonds.size() + smooth_joints.size() +
@@ -110,7 +127,7 @@ void World::scatter(const std::int32_t* slot_of, std::int64_t k, const PairForce
   sb.m = f.moment_b;
 }
 
-void World::sweep_interactions(std::int64_t& breaks) {
+void World::sweep_interactions(std::int64_t& breaks, int t, int nt) {
   const double dt = dt_;
   const auto nc = static_cast<std::int64_t>(contacts.size());
   const auto nb = static_cast<std::int64_t>(bonds.size());
@@ -127,10 +144,10 @@ void World::sweep_interactions(std::int64_t& breaks) {
       contacts.fs.data(), contacts.fn.data(), contact_slot_.data(), contact_skip_ == ContactSkip::Yes};
   const LinearContactsX4 contacts_x4 = contacts_x4_;
   const std::int64_t contact_groups = contacts_x4 != nullptr ? nc / 4 : 0;
-#pragma omp for schedule(static) nowait
-  for (std::int64_t g = 0; g < contact_groups; ++g) contacts_x4(contact_lanes, 4 * g);
-#pragma omp for schedule(static) nowait
-  for (std::int64_t k = 4 * contact_groups; k < nc; ++k) {
+  const auto [g0, g1] = split_.range(0, t, nt, contact_groups);
+  for (std::int64_t g = g0; g < g1; ++g) contacts_x4(contact_lanes, 4 * g);
+  const auto [r0, r1] = split_.range(0, t, nt, nc - 4 * contact_groups);
+  for (std::int64_t k = 4 * contact_groups + r0; k < 4 * contact_groups + r1; ++k) {
     const std::int32_t a = contacts.a[k], b = contacts.b[k];
     // Most pairs of the list are within the skin but not touching: skip them before the sqrt.
     const double reach = r[a] + r[b];
@@ -148,8 +165,8 @@ void World::sweep_interactions(std::int64_t& breaks) {
   // bond along the centre line.
   const auto ns = static_cast<std::int64_t>(smooth_joints.size());
   SmoothJoints& sj = smooth_joints;
-#pragma omp for schedule(static) nowait
-  for (std::int64_t k = 0; k < ns; ++k) {
+  const auto [s0, s1] = split_.range(0, t, nt, ns);
+  for (std::int64_t k = s0; k < s1; ++k) {
     const std::int32_t a = sj.a[k], b = sj.b[k];
     const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
     const Vec2 nj = sj.side[k] > 0 ? nj0 : Vec2(-nj0);
@@ -163,8 +180,8 @@ void World::sweep_interactions(std::int64_t& breaks) {
   }
   const auto nf = static_cast<std::int64_t>(flat_joints.size());
   FlatJoints& fj = flat_joints;
-#pragma omp for schedule(static) nowait
-  for (std::int64_t k = 0; k < nf; ++k) {
+  const auto [f0, f1] = split_.range(0, t, nt, nf);
+  for (std::int64_t k = f0; k < f1; ++k) {
     const std::int32_t a = fj.a[k], b = fj.b[k];
     const PairKinematics kin = pair_kinematics(x[a], x[b], r[a], r[b], v[a], v[b], w[a], w[b], dt);
     double fn = 0.0, fs = 0.0, m = 0.0;
@@ -174,7 +191,6 @@ void World::sweep_interactions(std::int64_t& breaks) {
     fj.contact_fn[k] = std::max(-fn, 0.0);
     scatter(flat_slot_.data(), k, f);
   }
-  // The implicit barrier at the end of this loop covers all four.
   // Bonded pairs four at a time: the lanes when they can (pair_lanes.h), else one by one.
   // A bond's broke flag is None between steps (collect_breaks clears it), so the lanes, which
   // never break one, leave it as it is.
@@ -188,8 +204,8 @@ void World::sweep_interactions(std::int64_t& breaks) {
   // state and slots, so the order within a block changes no bit.
   constexpr std::int64_t block = 4 * kParallelBondBlock;
   const std::int64_t blocks = (nb + block - 1) / block;
-#pragma omp for schedule(static)
-  for (std::int64_t bk = 0; bk < blocks; ++bk) {
+  const auto [b0, b1] = split_.range(0, t, nt, blocks);
+  for (std::int64_t bk = b0; bk < b1; ++bk) {
     const std::int64_t k0 = bk * block, k1 = std::min(k0 + block, nb);
     const int full = x4 != nullptr ? static_cast<int>((k1 - k0) / 4) : 0;
     const std::uint32_t handed = full > 0 ? x4(lanes, k0, full) : 0;
@@ -296,7 +312,7 @@ inline Vec2 cayley_rotate(Vec2 q, double h) {
 }
 }  // namespace
 
-void World::sweep_bodies(double& maxd2, int& nonfinite) {
+void World::sweep_bodies(double& maxd2, int& nonfinite, int t, int nt) {
   const BodyArrays a{p.x.data(),       p.v.data(),          p.f.data(),     p.w.data(),
                      p.moment.data(),  p.rot.data(),        p.mass.data(),  p.inertia.data(),
                      p.scale_t.data(), p.scale_r.data(),    p.fixed.data(), wall_mask_.data(),
@@ -355,8 +371,8 @@ void World::sweep_bodies(double& maxd2, int& nonfinite) {
                                  a.x_build, a.slot_offset, a.slots,   dt,        alpha};
   const FreeParticlesX4 x4 = fix_rotation ? nullptr : free_x4_;
   const std::int64_t groups = (nfree + 3) / 4;
-#pragma omp for schedule(static) nowait
-  for (std::int64_t g = 0; g < groups; ++g) {
+  const auto [p0, p1] = split_.range(1, t, nt, groups);
+  for (std::int64_t g = p0; g < p1; ++g) {
     const std::int64_t k0 = 4 * g, k1 = std::min(k0 + 4, nfree);
     double d2[4];
     if (x4 != nullptr && k1 - k0 == 4 && x4(lanes, &bodies_[k0], d2)) {
@@ -404,8 +420,8 @@ void World::sweep_bodies(double& maxd2, int& nonfinite) {
   };
   const ClumpsX4 clumps_x4 = fix_rotation ? nullptr : clumps_x4_;
   const std::int64_t clump_groups = (nbody - nfree + 3) / 4;
-#pragma omp for schedule(static) nowait
-  for (std::int64_t g = 0; g < clump_groups; ++g) {
+  const auto [c0, c1] = split_.range(1, t, nt, clump_groups);
+  for (std::int64_t g = c0; g < c1; ++g) {
     const std::int64_t k0 = nfree + 4 * g, k1 = std::min(k0 + 4, nbody);
     if (clumps_x4 != nullptr && k1 - k0 == 4 && clumps_x4(grains, &bodies_[k0], disp)) continue;
     for (std::int64_t k = k0; k < k1; ++k) clump(~bodies_[k]);
