@@ -54,7 +54,8 @@ void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<doub
   for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_items_.resize(n);
   scratch_.assign(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::int32_t i = 0; i < n; ++i) cell_items_[scratch_[cell_of_[i]]++] = i;  // ascending ids
+  for (std::int32_t i = 0; i < n; ++i)  // ascending ids within each cell
+    cell_items_[scratch_[cell_of_[i]]++] = Item{x[i].x(), x[i].y(), r[i], i};
 
   // Particle i's partners j > i, ascending, appended to (pa, pb): particles in order give the
   // list sorted by (i, j). The three cells of a row of the 3 x 3 block are consecutive, and so
@@ -72,16 +73,19 @@ void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<doub
       if (found.size() < most) found.resize(most);
       std::int32_t* out = found.data();
       std::size_t count = 0;
-      const Vec2 xi = x[i];
+      const double xi = x[i].x(), yi = x[i].y();
       const double ri = r[i] + skin;
       for (std::int32_t yy = y0; yy <= y1; ++yy) {
+        const Item* item = cell_items_.data();
         const std::int32_t end = cell_start_[yy * nx + x1 + 1];
         for (std::int32_t s = cell_start_[yy * nx + x0]; s < end; ++s) {
           // Every candidate is written; only a partner j > i within reach advances the count.
-          const std::int32_t j = cell_items_[s];
-          const double reach = ri + r[j];
-          out[count] = j;
-          count += static_cast<std::size_t>((j > i) & ((x[j] - xi).squaredNorm() < reach * reach));
+          // The distance as (x[j] - x[i]).squaredNorm() computes it, bit for bit.
+          const Item& c = item[s];
+          const double dx = c.x - xi, dy = c.y - yi;
+          const double reach = ri + c.r;
+          out[count] = c.id;
+          count += static_cast<std::size_t>((c.id > i) & (dx * dx + dy * dy < reach * reach));
         }
       }
       // A handful of partners, each cell's ascending: insertion sort.
@@ -105,11 +109,19 @@ void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<doub
   part_b_.resize(static_cast<std::size_t>(threads));
 #pragma omp parallel for num_threads(threads) schedule(static, 1)
   for (int t = 0; t < threads; ++t) {
-    part_a_[t].clear();
-    part_b_[t].clear();
+    // Each thread appends to vectors of its own stack: the ranges' vectors lie side by side in
+    // part_a_, and every append writing their ends to one cache line made two threads slower
+    // than one (1.45 against 0.95 ms for 12,000 particles). Swapped, they keep their capacity.
+    std::vector<std::int32_t> pa, pb;
+    pa.swap(part_a_[t]);
+    pb.swap(part_b_[t]);
+    pa.clear();
+    pb.clear();
     const auto i0 = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * t / threads);
     const auto i1 = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * (t + 1) / threads);
-    search(i0, i1, part_a_[t], part_b_[t]);
+    search(i0, i1, pa, pb);
+    part_a_[t].swap(pa);
+    part_b_[t].swap(pb);
   }
   for (int t = 0; t < threads; ++t) {
     a.insert(a.end(), part_a_[t].begin(), part_a_[t].end());

@@ -18,7 +18,14 @@ class NeighborGrid {
                   std::vector<std::int32_t>& a, std::vector<std::int32_t>& b, int threads = 1);
 
  private:
-  std::vector<std::int32_t> cell_start_, cell_items_, cell_of_;
+  /// A particle as the search reads it, copied in cell order so each row of the 3 x 3 block is
+  /// one contiguous run of memory (no load waits on an index).
+  struct Item {
+    double x, y, r;
+    std::int32_t id;
+  };
+  std::vector<std::int32_t> cell_start_, cell_of_;
+  std::vector<Item> cell_items_;
   std::vector<std::int32_t> scratch_;
   std::vector<std::vector<std::int32_t>> part_a_, part_b_;  ///< per range, when threaded
 };
