@@ -84,25 +84,31 @@ void World::rebuild_neighbours() {
   build_slots();
   // Wall candidates: particles within reach of each wall.
   const std::size_t nw = walls.size();
-  wall_candidates_.assign(nw, {});
+  wall_candidates_.resize(nw);  // each list cleared, its capacity kept
   wall_mask_.assign(n, 0);
   wall_fn_.assign(nw * n, 0.0);
   // Wall shear forces persist for the particles that stay candidates; the array is new when the
   // particles or walls changed.
-  std::vector<double> fs(nw * n, 0.0);
+  wall_fs_next_.assign(nw * n, 0.0);
   const bool keep_fs = wall_fs_.size() == nw * n;
+  const Vec2* x = p.x.data();
+  const double* r = p.r.data();
   for (std::size_t w = 0; w < nw; ++w) {
+    std::vector<std::int32_t>& cand = wall_candidates_[w];
+    cand.clear();
     if (!walls[w].active) continue;
+    const Wall wall = walls[w];
     for (std::size_t i = 0; i < n; ++i) {
       Vec2 dir;
-      if (walls[w].penetration(p.x[i], p.r[i], dir) > -skin_) {
-        wall_candidates_[w].push_back(static_cast<std::int32_t>(i));
-        wall_mask_[i] |= static_cast<std::uint8_t>(1u << w);
-        if (keep_fs) fs[w * n + i] = wall_fs_[w * n + i];
-      }
+      if (wall.penetration(x[i], r[i], dir) > -skin_) cand.push_back(static_cast<std::int32_t>(i));
+    }
+    for (const std::int32_t i : cand) {
+      wall_mask_[static_cast<std::size_t>(i)] |= static_cast<std::uint8_t>(1u << w);
+      if (keep_fs)
+        wall_fs_next_[w * n + static_cast<std::size_t>(i)] = wall_fs_[w * n + static_cast<std::size_t>(i)];
     }
   }
-  wall_fs_ = std::move(fs);
+  wall_fs_.swap(wall_fs_next_);
   x_build_ = p.x;
   wall_build_.resize(nw);
   for (std::size_t w = 0; w < nw; ++w) wall_build_[w] = walls[w].point;
