@@ -32,21 +32,18 @@ void World::step() {
 #pragma omp parallel num_threads(threads) if (par && threads > 1) reduction(+ : breaks) reduction(max : maxd2) reduction(| : nonfinite)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    if (nt == 1) {
-      sweep_interactions(breaks, 0, 1);
-      sweep_bodies(maxd2, nonfinite, 0, 1);
-    } else {
-      // Each thread times its part of both phases, for the next step's split (work_split.h).
-      using clock = std::chrono::steady_clock;
-      const auto s0 = clock::now();
-      sweep_interactions(breaks, t, nt);
-      split_.took(0, t, std::chrono::duration<double>(clock::now() - s0).count());
+    // With more than one thread, each times its part of both phases for the next step's split
+    // (work_split.h).
+    using clock = std::chrono::steady_clock;
+    const bool timed = nt > 1;
+    const auto s0 = timed ? clock::now() : clock::time_point{};
+    sweep_interactions(breaks, t, nt);
+    if (timed) split_.took(0, t, std::chrono::duration<double>(clock::now() - s0).count());
 #pragma omp barrier
-      const auto s1 = clock::now();
-      sweep_bodies(maxd2, nonfinite, t, nt);
-      split_.took(1, t, std::chrono::duration<double>(clock::now() - s1).count());
-      if (t == 0) ran = nt;
-    }
+    const auto s1 = timed ? clock::now() : clock::time_point{};
+    sweep_bodies(maxd2, nonfinite, t, nt);
+    if (timed) split_.took(1, t, std::chrono::duration<double>(clock::now() - s1).count());
+    if (t == 0) ran = nt;
   }
   split_.update(ran);
   if (adapt) {
