@@ -105,27 +105,19 @@ void NeighborGrid::find_pairs(const std::vector<Vec2>& x, const std::vector<doub
     search(0, n, a, b);
     return;
   }
-  part_a_.resize(static_cast<std::size_t>(threads));
-  part_b_.resize(static_cast<std::size_t>(threads));
+  parts_.resize(static_cast<std::size_t>(threads));
 #pragma omp parallel for num_threads(threads) schedule(static, 1)
   for (int t = 0; t < threads; ++t) {
-    // Each thread appends to vectors of its own stack: the ranges' vectors lie side by side in
-    // part_a_, and every append writing their ends to one cache line made two threads slower
-    // than one (1.45 against 0.95 ms for 12,000 particles). Swapped, they keep their capacity.
-    std::vector<std::int32_t> pa, pb;
-    pa.swap(part_a_[t]);
-    pb.swap(part_b_[t]);
-    pa.clear();
-    pb.clear();
+    Part& part = parts_[static_cast<std::size_t>(t)];
+    part.a.clear();
+    part.b.clear();
     const auto i0 = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * t / threads);
     const auto i1 = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * (t + 1) / threads);
-    search(i0, i1, pa, pb);
-    part_a_[t].swap(pa);
-    part_b_[t].swap(pb);
+    search(i0, i1, part.a, part.b);
   }
-  for (int t = 0; t < threads; ++t) {
-    a.insert(a.end(), part_a_[t].begin(), part_a_[t].end());
-    b.insert(b.end(), part_b_[t].begin(), part_b_[t].end());
+  for (const Part& part : parts_) {
+    a.insert(a.end(), part.a.begin(), part.a.end());
+    b.insert(b.end(), part.b.begin(), part.b.end());
   }
 }
 

@@ -27,7 +27,12 @@ class NeighborGrid {
   std::vector<std::int32_t> cell_start_, cell_of_;
   std::vector<Item> cell_items_;
   std::vector<std::int32_t> scratch_;
-  std::vector<std::vector<std::int32_t>> part_a_, part_b_;  ///< per range, when threaded
+  /// One range's pairs, when threaded: a cache line of its own, so two threads appending to
+  /// their ranges never write the same line (side by side, two threads searched slower than one).
+  struct alignas(64) Part {
+    std::vector<std::int32_t> a, b;
+  };
+  std::vector<Part> parts_;
 };
 
 }  // namespace bpm2d

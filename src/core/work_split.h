@@ -31,8 +31,7 @@ class WorkSplit {
   std::pair<std::int64_t, std::int64_t> range(int phase, int t, int threads, std::int64_t n) const {
     if (threads <= 1) return {0, n};
     if (threads != threads_ || threads > kMaxThreads) return {n * t / threads, n * (t + 1) / threads};
-    const auto& e = edge_[phase];
-    return {bound(e[t], n), t + 1 == threads ? n : bound(e[t + 1], n)};
+    return {bound(edge(phase, t), n), t + 1 == threads ? n : bound(edge(phase, t + 1), n)};
   }
 
   /// Thread t took `seconds` for its part of `phase` in this step (called inside the region).
@@ -45,9 +44,7 @@ class WorkSplit {
     if (threads <= 1 || threads > kMaxThreads) return;
     if (threads != threads_) {
       threads_ = threads;
-      for (auto& s : share_) s.fill(0.0);
       for (auto& s : share_) std::fill(s.begin(), s.begin() + threads, 1.0 / threads);
-      set_edges();
       return;
     }
     for (int ph = 0; ph < kPhases; ++ph) {
@@ -71,7 +68,6 @@ class WorkSplit {
       }
       for (int t = 0; t < threads; ++t) share_[ph][t] /= sum;
     }
-    set_edges();
   }
 
   /// Thread t's share of `phase` (1 / threads until the shares are learnt).
@@ -81,14 +77,12 @@ class WorkSplit {
   static std::int64_t bound(double edge, std::int64_t n) {
     return std::min(static_cast<std::int64_t>(edge * static_cast<double>(n)), n);
   }
-  void set_edges() {
-    for (int ph = 0; ph < kPhases; ++ph) {
-      double c = 0.0;
-      for (int t = 0; t < threads_; ++t) {
-        edge_[ph][t] = c;
-        c += share_[ph][t];
-      }
-    }
+  /// Where thread t's share starts: the shares before it, summed in thread order (so the two
+  /// threads either side of an edge compute it alike).
+  double edge(int phase, int t) const {
+    double c = 0.0;
+    for (int u = 0; u < t; ++u) c += share_[phase][u];
+    return c;
   }
 
   struct alignas(64) Times {  ///< one cache line per thread: no false sharing while they write
@@ -96,7 +90,6 @@ class WorkSplit {
   };
   int threads_ = 0;
   std::array<std::array<double, kMaxThreads>, kPhases> share_{};
-  std::array<std::array<double, kMaxThreads>, kPhases> edge_{};  ///< start of thread t's share
   std::array<Times, kMaxThreads> times_{};
 };
 

@@ -474,8 +474,7 @@ class World {
   std::vector<std::vector<std::int32_t>> wall_candidates_;
   std::vector<std::uint8_t> wall_mask_;  ///< per particle: bit w set if near wall w
   std::vector<double> wall_fn_;          ///< [w * N + i]
-  std::vector<double> wall_fs_;       ///< [w * N + i], shear force along perp(normal); kept across rebuilds
-  std::vector<double> wall_fs_next_;  ///< the rebuild's spare for wall_fs_ (not state)
+  std::vector<double> wall_fs_;  ///< [w * N + i], shear force along perp(normal); kept across rebuilds
 };
 
 }  // namespace bpm2d

@@ -89,7 +89,7 @@ void World::rebuild_neighbours() {
   wall_fn_.assign(nw * n, 0.0);
   // Wall shear forces persist for the particles that stay candidates; the array is new when the
   // particles or walls changed.
-  wall_fs_next_.assign(nw * n, 0.0);
+  std::vector<double> fs(nw * n, 0.0);
   const bool keep_fs = wall_fs_.size() == nw * n;
   const Vec2* x = p.x.data();
   const double* r = p.r.data();
@@ -104,11 +104,10 @@ void World::rebuild_neighbours() {
     }
     for (const std::int32_t i : cand) {
       wall_mask_[static_cast<std::size_t>(i)] |= static_cast<std::uint8_t>(1u << w);
-      if (keep_fs)
-        wall_fs_next_[w * n + static_cast<std::size_t>(i)] = wall_fs_[w * n + static_cast<std::size_t>(i)];
+      if (keep_fs) fs[w * n + static_cast<std::size_t>(i)] = wall_fs_[w * n + static_cast<std::size_t>(i)];
     }
   }
-  wall_fs_.swap(wall_fs_next_);
+  wall_fs_ = std::move(fs);
   x_build_ = p.x;
   wall_build_.resize(nw);
   for (std::size_t w = 0; w < nw; ++w) wall_build_[w] = walls[w].point;
