@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/neighbor_grid.h"
 #include "core/world.h"
 #include "test_support.h"
 
@@ -261,6 +262,45 @@ TEST(NeighborGrid, TheSamePairsInTheSameOrderOnAnyThreadCount) {
     EXPECT_EQ(a, a1) << threads << " threads";
     EXPECT_EQ(b, b1) << threads << " threads";
   }
+}
+
+TEST(NeighborGrid, EveryPairWithinReachOnceInOrderAsAllPairsFindThem) {
+  // Disks at random places in random order (as in genesis before the spatial sort), radii in a
+  // 1:2 range, some overlapping: the grid's pairs against every pair tested with the same
+  // expression, with and without the vector lanes, on 1, 2 and 3 threads.
+  std::uint64_t state = 12345;
+  const auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  const int n = 1500;
+  const double rmax = 1e-3, skin = 0.2 * rmax;
+  std::vector<Vec2> x;
+  std::vector<double> r;
+  for (int i = 0; i < n; ++i) {
+    x.emplace_back(0.06 * uniform(), 0.03 * uniform());
+    r.push_back(rmax * (0.5 + 0.5 * uniform()));
+  }
+  std::vector<std::int32_t> want_a, want_b;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const double dx = x[j].x() - x[i].x(), dy = x[j].y() - x[i].y();
+      const double reach = r[i] + skin + r[j];
+      if (dx * dx + dy * dy < reach * reach) {
+        want_a.push_back(i);
+        want_b.push_back(j);
+      }
+    }
+  ASSERT_GT(want_a.size(), 1000u);
+  for (const bool lanes : {true, false})
+    for (const int threads : {1, 2, 3}) {
+      NeighborGrid g;
+      g.set_vector_search(lanes);
+      std::vector<std::int32_t> a, b;
+      g.find_pairs(x, r, rmax, skin, a, b, threads);
+      EXPECT_EQ(a, want_a) << threads << " threads, lanes " << lanes;
+      EXPECT_EQ(b, want_b) << threads << " threads, lanes " << lanes;
+    }
 }
 
 }  // namespace

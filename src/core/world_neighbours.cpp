@@ -198,27 +198,38 @@ void World::build_slots() {
     if (keep[l])
       for (const std::int32_t s : *of[l]) kept.push_back(slots_[static_cast<std::size_t>(s)]);
   }
+  // Particle i's slots start after every earlier particle's contacts and bonded pairs, so each
+  // thread lays out its own range of particles, and zeroes its share of the slots.
   const std::size_t n = p.size();
-  slot_offset_.assign(n + 1, 0);
-  contact_slot_.assign(2 * contacts.size(), 0);
-  for (int l = 0; l < 3; ++l) of[l]->assign(count[l], 0);
+  slot_offset_.resize(n + 1);
+  contact_slot_.resize(2 * contacts.size());
+  for (int l = 0; l < 3; ++l) of[l]->resize(count[l]);
   std::int32_t* law_slot[3] = {bond_slot_.data(), smooth_slot_.data(), flat_slot_.data()};
-  std::int32_t pos = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    slot_offset_[i] = pos;
-    for (std::int32_t s = contact_adj_.offset[i]; s < contact_adj_.offset[i + 1]; ++s)
-      contact_slot_[contact_adj_.entry[s]] = pos++;  // entry = 2k + side
-    // Bonded pairs in bond order whatever their law: entry = 2 m + side, m into bond_order_.
-    for (std::int32_t s = bond_adj_.offset[i]; s < bond_adj_.offset[i + 1]; ++s) {
-      const std::int32_t e = bond_adj_.entry[s];
-      const BondRef ref = bond_order_[static_cast<std::size_t>(e >> 1)];
-      law_slot[static_cast<int>(ref.law)][2 * ref.k + (e & 1)] = pos++;
-    }
-  }
-  slot_offset_[n] = pos;
+  slot_offset_[n] = contact_adj_.offset[n] + bond_adj_.offset[n];
   static_assert(std::is_standard_layout_v<Slot> && std::is_trivially_destructible_v<Slot>);
-  slots_.resize(static_cast<std::size_t>(pos));
-  if (!slots_.empty()) std::memset(static_cast<void*>(slots_.data()), 0, slots_.size() * sizeof(Slot));
+  slots_.resize(static_cast<std::size_t>(slot_offset_[n]));
+  const int threads = parallel_worthwhile() ? (step_.threads > 0 ? step_.threads : omp_get_max_threads()) : 1;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const std::size_t i0 = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+    const std::size_t i1 = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
+    for (std::size_t i = i0; i < i1; ++i) {
+      std::int32_t pos = contact_adj_.offset[i] + bond_adj_.offset[i];
+      slot_offset_[i] = pos;
+      for (std::int32_t s = contact_adj_.offset[i]; s < contact_adj_.offset[i + 1]; ++s)
+        contact_slot_[contact_adj_.entry[s]] = pos++;  // entry = 2k + side
+      // Bonded pairs in bond order whatever their law: entry = 2 m + side, m into bond_order_.
+      for (std::int32_t s = bond_adj_.offset[i]; s < bond_adj_.offset[i + 1]; ++s) {
+        const std::int32_t e = bond_adj_.entry[s];
+        const BondRef ref = bond_order_[static_cast<std::size_t>(e >> 1)];
+        law_slot[static_cast<int>(ref.law)][2 * ref.k + (e & 1)] = pos++;
+      }
+    }
+    const std::size_t s0 = slots_.size() * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+    const std::size_t s1 = slots_.size() * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
+    if (s1 > s0) std::memset(static_cast<void*>(slots_.data() + s0), 0, (s1 - s0) * sizeof(Slot));
+  }
   std::size_t q = 0;
   for (int l = 0; l < 3; ++l)
     if (keep[l])
