@@ -17,12 +17,21 @@ BPM2D_AVX2 inline __m256d damped4(__m256d force, __m256d velocity, __m256d alpha
   return _mm256_add_pd(force, _mm256_add_pd(up, down));
 }
 
-/// A particle's slots summed in order, (f.x, f.y, m, padding) at once; f and moment stored.
+/// A particle's force and moment, (f.x, f.y, m, padding) at once, as the scalar sweep gathers
+/// them: its slots summed in order, then the walls it is near; f and moment stored.
 BPM2D_AVX2 inline __m256d sum_slots(const FreeParticleArrays& s, std::int32_t i) {
   const double* slots = &s.slots->f.x();
   __m256d acc = _mm256_setzero_pd();
   for (std::int32_t k = s.slot_offset[i]; k < s.slot_offset[i + 1]; ++k)
     acc = _mm256_add_pd(acc, _mm256_loadu_pd(slots + 4 * static_cast<std::ptrdiff_t>(k)));
+  if (s.wall_mask[i] != 0) {
+    alignas(32) double sum[4];
+    _mm256_store_pd(sum, acc);
+    Vec2 f(sum[0], sum[1]);
+    double m = sum[2];
+    s.wall_forces(s.world, i, f, m);
+    acc = _mm256_set_pd(0.0, m, f.y(), f.x());
+  }
   _mm_storeu_pd(s.f[i].data(), _mm256_castpd256_pd128(acc));
   _mm_store_sd(s.moment + i, _mm256_extractf128_pd(acc, 1));
   return acc;
@@ -30,10 +39,8 @@ BPM2D_AVX2 inline __m256d sum_slots(const FreeParticleArrays& s, std::int32_t i)
 
 BPM2D_AVX2 bool free_particles_avx2(const FreeParticleArrays& s, const std::int32_t* idx, double* d2_out) {
   const std::int32_t i0 = idx[0], i1 = idx[1], i2 = idx[2], i3 = idx[3];
-  if ((s.fixed[i0] | s.fixed[i1] | s.fixed[i2] | s.fixed[i3] | s.wall_mask[i0] | s.wall_mask[i1] |
-       s.wall_mask[i2] | s.wall_mask[i3]) != 0)
-    return false;
-  // Each particle's slots in order, (f.x, f.y, m, padding) at once: the sums of the scalar sweep.
+  if ((s.fixed[i0] | s.fixed[i1] | s.fixed[i2] | s.fixed[i3]) != 0) return false;
+  // Each particle's slots in order and its walls, (f.x, f.y, m, padding) at once: the scalar sweep's.
   __m256d sum[4];
   for (int j = 0; j < 4; ++j) sum[j] = sum_slots(s, idx[j]);
   transpose4(sum[0], sum[1], sum[2], sum[3]);
@@ -64,12 +71,8 @@ BPM2D_AVX2 bool free_particles_avx2(const FreeParticleArrays& s, const std::int3
   return true;
 }
 
-BPM2D_AVX2 bool clumps_avx2(const ClumpArrays& s, const std::int32_t* bodies, Displacement& disp) {
+BPM2D_AVX2 void clumps_avx2(const ClumpArrays& s, const std::int32_t* bodies, Displacement& disp) {
   const std::int32_t c[4] = {~bodies[0], ~bodies[1], ~bodies[2], ~bodies[3]};
-  std::uint32_t walls = 0;
-  for (int j = 0; j < 4; ++j)
-    for (std::int32_t k = s.offset[c[j]]; k < s.offset[c[j] + 1]; ++k) walls |= s.p.wall_mask[s.members[k]];
-  if (walls != 0) return false;
   // The members' forces, then each clump's sums in member order (clump_sum, as the scalar sweep).
   double fx[4], fy[4], m[4];
   for (int j = 0; j < 4; ++j) {
@@ -119,7 +122,6 @@ BPM2D_AVX2 bool clumps_avx2(const ClumpArrays& s, const std::int32_t* bodies, Di
   _mm256_store_pd(lw, w);
   for (int j = 0; j < 4; ++j)
     place_members(s, c[j], Vec2(lx[j], ly[j]), Vec2(lqx[j], lqy[j]), Vec2(lvx[j], lvy[j]), lw[j], disp);
-  return true;
 }
 
 }  // namespace

@@ -2,8 +2,9 @@
 // particle sums its slots, is damped and integrated; a clump sums its members' slots and forces,
 // its pose is damped and integrated in the lanes, and its members are placed from it. Each does
 // exactly the scalar operations of the body sweep in the same order (the slot sums lane by lane in
-// slot order, the same divisions), so every result is the scalar one bit for bit. A group with a
-// particle near a wall, or a free particle with a fixed degree of freedom, is handed back
+// slot order, the same divisions), so every result is the scalar one bit for bit. A particle near
+// a wall adds the walls' forces to its slot sum through the World's own scalar function, as the
+// scalar sweep does. A group with a free particle with a fixed degree of freedom is handed back
 // untouched to the scalar sweep; so are all groups when the step fixes rotations
 // (SolverSettings::fix_rotation). Chosen as pair_lanes.h: AVX2 and BPM2D_SIMD not "0".
 #pragma once
@@ -34,10 +35,14 @@ struct FreeParticleArrays {
   const ForceSlot* slots = nullptr;
   double dt = 0.0;
   double alpha = 0.0;  ///< local damping
+  /// Adds the forces of the walls particle i is near (wall_mask[i] != 0) to f and m: World's
+  /// wall_forces, called with `world`.
+  void (*wall_forces)(void* world, std::int32_t i, Vec2& f, double& m) = nullptr;
+  void* world = nullptr;
 };
 
 /// Particles idx[0..3]: true when done in the lanes, with d2[j] the squared displacement of
-/// idx[j] since the build; false when nothing was written (a wall near, a fixed degree).
+/// idx[j] since the build; false when nothing was written (a fixed degree of freedom).
 using FreeParticlesX4 = bool (*)(const FreeParticleArrays& s, const std::int32_t* idx, double* d2);
 
 /// Largest squared displacement since the last neighbour build, and whether one is not a number
@@ -99,10 +104,9 @@ inline void place_members(const ClumpArrays& s, std::int32_t c, const Vec2& x, c
   }
 }
 
-/// Clumps ~bodies[0..3]: true when done in the lanes (members' slot sums, the four poses in lanes,
-/// the members placed), their displacements added to disp; false when nothing was written (a
-/// member near a wall). Not for steps that fix rotations.
-using ClumpsX4 = bool (*)(const ClumpArrays& s, const std::int32_t* bodies, Displacement& disp);
+/// Clumps ~bodies[0..3] in the lanes (members' slot sums and walls, the four poses in lanes, the
+/// members placed), their displacements added to disp. Not for steps that fix rotations.
+using ClumpsX4 = void (*)(const ClumpArrays& s, const std::int32_t* bodies, Displacement& disp);
 
 /// The lanes' kernels when this CPU has AVX2 and BPM2D_SIMD is not "0", else nullptr.
 FreeParticlesX4 free_particles_x4();

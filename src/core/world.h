@@ -396,6 +396,8 @@ class World {
   void sweep_bodies(double& maxd2, int& nonfinite, int t, int nt);
   /// Adds the forces of the walls particle i is near (wall_mask_) to f and m.
   void wall_forces(std::int64_t i, Vec2& f, double& m);
+  /// wall_forces of the World at `world`, as the body lanes call it (FreeParticleArrays).
+  static void add_wall_forces(void* world, std::int32_t i, Vec2& f, double& m);
   [[noreturn]] void throw_blowup(bool nonfinite, double dmax) const;
   void build_bodies();
   void update_clump_mass();

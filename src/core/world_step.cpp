@@ -246,6 +246,10 @@ inline double damped(double force, double velocity, double alpha) {
 
 }  // namespace
 
+void World::add_wall_forces(void* world, std::int32_t i, Vec2& f, double& m) {
+  static_cast<World*>(world)->wall_forces(i, f, m);
+}
+
 void World::wall_forces(std::int64_t i, Vec2& f, double& m) {
   const std::size_t nw = walls.size();
   const double dt = dt_;
@@ -314,8 +318,7 @@ void World::sweep_bodies(double& maxd2, int& nonfinite, int t, int nt) {
                      p.moment.data(),  p.rot.data(),        p.mass.data(),  p.inertia.data(),
                      p.scale_t.data(), p.scale_r.data(),    p.fixed.data(), wall_mask_.data(),
                      x_build_.data(),  slot_offset_.data(), slots_.data()};
-  const double dt = dt_;
-  const double alpha = step_.damping;
+  const double dt = dt_, alpha = step_.damping;
   const bool fix_rotation = step_.fix_rotation;
   Displacement disp{maxd2, nonfinite};
   // A particle's force and moment: its slots in order (fixed, whatever the threads), contacts'
@@ -363,9 +366,11 @@ void World::sweep_bodies(double& maxd2, int& nonfinite, int t, int nt) {
     disp.add((xi - a.x_build[i]).squaredNorm());
   };
   // Four at a time: the lanes when they can (body_lanes.h), else one by one.
-  const FreeParticleArrays lanes{a.x,       a.v,           a.f,       a.w,       a.moment, a.rot,
-                                 a.mass,    a.inertia,     a.scale_t, a.scale_r, a.fixed,  a.wall_mask,
-                                 a.x_build, a.slot_offset, a.slots,   dt,        alpha};
+  const FreeParticleArrays lanes{
+      a.x,       a.v,           a.f,       a.w,       a.moment, a.rot,
+      a.mass,    a.inertia,     a.scale_t, a.scale_r, a.fixed,  a.wall_mask,
+      a.x_build, a.slot_offset, a.slots,   dt,        alpha,    &World::add_wall_forces,
+      this};
   const FreeParticlesX4 x4 = fix_rotation ? nullptr : free_x4_;
   const std::int64_t groups = (nfree + 3) / 4;
   const auto [p0, p1] = split_.range(1, t, nt, groups);
@@ -420,8 +425,10 @@ void World::sweep_bodies(double& maxd2, int& nonfinite, int t, int nt) {
   const auto [c0, c1] = split_.range(1, t, nt, clump_groups);
   for (std::int64_t g = c0; g < c1; ++g) {
     const std::int64_t k0 = nfree + 4 * g, k1 = std::min(k0 + 4, nbody);
-    if (clumps_x4 != nullptr && k1 - k0 == 4 && clumps_x4(grains, &bodies_[k0], disp)) continue;
-    for (std::int64_t k = k0; k < k1; ++k) clump(~bodies_[k]);
+    if (clumps_x4 != nullptr && k1 - k0 == 4)
+      clumps_x4(grains, &bodies_[k0], disp);
+    else
+      for (std::int64_t k = k0; k < k1; ++k) clump(~bodies_[k]);
   }
   maxd2 = disp.max2;
   nonfinite = disp.nonfinite;
