@@ -11,16 +11,11 @@
 
 #include "core/avx2.h"
 #include "core/blowup.h"
+#include "core/work_split.h"
 
 namespace bpm2d {
 
 namespace {
-
-/// Thread t's contiguous share [lo, hi) of n items split among nt threads.
-std::pair<std::int32_t, std::int32_t> share(std::int32_t n, int t, int nt) {
-  const auto lo = static_cast<std::int64_t>(n) * t / nt, hi = static_cast<std::int64_t>(n) * (t + 1) / nt;
-  return {static_cast<std::int32_t>(lo), static_cast<std::int32_t>(hi)};
-}
 
 /// The cell-ordered particles and the rows of one cell's 3 x 3 block, [begin, end) each.
 struct Block {
@@ -161,7 +156,7 @@ void NeighborGrid::bin(const std::vector<Vec2>& x, const std::vector<double>& r,
   const std::size_t ncell = cell_start_.size() - 1;
   std::vector<std::int32_t>& count = parts_[static_cast<std::size_t>(t)].count;
   count.assign(ncell, 0);
-  const auto [i0, i1] = share(n, t, nt);
+  const auto [i0, i1] = even_range(n, t, nt);
   for (std::int32_t i = i0; i < i1; ++i) {
     const auto cx = std::clamp(static_cast<std::int32_t>((x[i].x() - xmin_) / cell_), 0, nx_ - 1);
     const auto cy = std::clamp(static_cast<std::int32_t>((x[i].y() - ymin_) / cell_), 0, ny_ - 1);
@@ -201,8 +196,8 @@ void NeighborGrid::search(double skin, int t, int nt) {
   part.partners.clear();
   const Candidates candidates = vector_search_ && avx2::wanted() ? &candidates_avx2 : &candidates_scalar;
   const std::size_t ncell = cell_start_.size() - 1;
-  const auto [s0, s1] = share(cell_start_[ncell], t, nt);
-  const auto first = [&](std::int32_t s) {
+  const auto [s0, s1] = even_range(cell_start_[ncell], t, nt);
+  const auto first = [&](std::int64_t s) {
     return static_cast<std::int32_t>(std::lower_bound(cell_start_.begin(), cell_start_.end() - 1, s) -
                                      cell_start_.begin());
   };
@@ -245,7 +240,7 @@ void NeighborGrid::search(double skin, int t, int nt) {
 void NeighborGrid::join(std::vector<std::int32_t>& a, std::vector<std::int32_t>& b, int t, int nt) {
   // Each thread's id range, in order: its pairs' place follows from the ranges before it.
   Part& part = parts_[static_cast<std::size_t>(t)];
-  const auto [i0, i1] = share(static_cast<std::int32_t>(item_of_.size()), t, nt);
+  const auto [i0, i1] = even_range(static_cast<std::int32_t>(item_of_.size()), t, nt);
   part.pairs = 0;
   for (std::int32_t i = i0; i < i1; ++i) part.pairs += found_count_[item_of_[i]];
 #pragma omp barrier

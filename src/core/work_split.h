@@ -20,6 +20,12 @@
 
 namespace bpm2d {
 
+/// Thread t's contiguous share [lo, hi) of n items split evenly among `threads`: adjacent threads
+/// compute their common edge alike, so the shares cover [0, n) exactly.
+inline std::pair<std::int64_t, std::int64_t> even_range(std::int64_t n, int t, int threads) {
+  return {n * t / threads, n * (t + 1) / threads};
+}
+
 class WorkSplit {
  public:
   static constexpr int kMaxThreads = 64;  ///< more threads than this split evenly
@@ -30,7 +36,7 @@ class WorkSplit {
   /// Thread t's half-open range of n items in `phase` when `threads` threads run it.
   std::pair<std::int64_t, std::int64_t> range(int phase, int t, int threads, std::int64_t n) const {
     if (threads <= 1) return {0, n};
-    if (threads != threads_ || threads > kMaxThreads) return {n * t / threads, n * (t + 1) / threads};
+    if (threads != threads_ || threads > kMaxThreads) return even_range(n, t, threads);
     return {bound(edge(phase, t), n), t + 1 == threads ? n : bound(edge(phase, t + 1), n)};
   }
 

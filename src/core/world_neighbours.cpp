@@ -46,8 +46,8 @@ void World::rebuild_neighbours() {
   const auto ranges = static_cast<std::int64_t>(threads);
 #pragma omp parallel for num_threads(threads) schedule(static, 1) if (threads > 1)
   for (std::int64_t t = 0; t < ranges; ++t) {
-    const auto k0 = static_cast<std::size_t>(static_cast<std::int64_t>(m) * t / ranges);
-    const auto k1 = static_cast<std::size_t>(static_cast<std::int64_t>(m) * (t + 1) / ranges);
+    const auto [r0, r1] = even_range(static_cast<std::int64_t>(m), static_cast<int>(t), threads);
+    const auto k0 = static_cast<std::size_t>(r0), k1 = static_cast<std::size_t>(r1);
     if (k0 >= k1) continue;
     std::size_t lo = 0, hi = contacts.size();  // the first old pair not before pair k0
     while (lo < hi) {
@@ -212,9 +212,8 @@ void World::build_slots() {
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    const std::size_t i0 = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
-    const std::size_t i1 = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
-    for (std::size_t i = i0; i < i1; ++i) {
+    const auto [i0, i1] = even_range(static_cast<std::int64_t>(n), t, nt);
+    for (auto i = static_cast<std::size_t>(i0); i < static_cast<std::size_t>(i1); ++i) {
       std::int32_t pos = contact_adj_.offset[i] + bond_adj_.offset[i];
       slot_offset_[i] = pos;
       for (std::int32_t s = contact_adj_.offset[i]; s < contact_adj_.offset[i + 1]; ++s)
@@ -226,9 +225,10 @@ void World::build_slots() {
         law_slot[static_cast<int>(ref.law)][2 * ref.k + (e & 1)] = pos++;
       }
     }
-    const std::size_t s0 = slots_.size() * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
-    const std::size_t s1 = slots_.size() * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
-    if (s1 > s0) std::memset(static_cast<void*>(slots_.data() + s0), 0, (s1 - s0) * sizeof(Slot));
+    const auto [s0, s1] = even_range(static_cast<std::int64_t>(slots_.size()), t, nt);
+    if (s1 > s0)
+      std::memset(static_cast<void*>(slots_.data() + s0), 0,
+                  static_cast<std::size_t>(s1 - s0) * sizeof(Slot));
   }
   std::size_t q = 0;
   for (int l = 0; l < 3; ++l)
