@@ -416,6 +416,10 @@ class World {
   bool parallel_worthwhile() const {
     return p.size() >= static_cast<std::size_t>(step_.parallel_min_particles);
   }
+  /// The most threads the settings allow (solver.threads; 0: every core OpenMP offers).
+  int most_threads() const;
+  /// Threads for the neighbour rebuild's parallel parts: most_threads() where worthwhile, else 1.
+  int rebuild_threads() const { return parallel_worthwhile() ? most_threads() : 1; }
 
   SolverSettings step_;
   ThreadGovernor governor_;

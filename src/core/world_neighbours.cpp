@@ -10,6 +10,8 @@
 
 namespace bpm2d {
 
+int World::most_threads() const { return step_.threads > 0 ? step_.threads : omp_get_max_threads(); }
+
 void World::rebuild_neighbours() {
   const std::size_t n = p.size();
   if (rmax_ <= 0.0) return;
@@ -19,7 +21,7 @@ void World::rebuild_neighbours() {
   // Candidates that are bonded pairs are swept with their bond; the rest are merged with the old
   // list (all sorted by (a, b)) so that existing contacts keep their shear force.
   Contacts next;
-  const int threads = parallel_worthwhile() ? (step_.threads > 0 ? step_.threads : omp_get_max_threads()) : 1;
+  const int threads = rebuild_threads();
   grid_.find_pairs(p.x, p.r, rmax_, skin_, pair_a_, pair_b_, threads);
   // The lists' order: pair (a0, b0) before (a1, b1).
   const auto before = [](std::int32_t a0, std::int32_t b0, std::int32_t a1, std::int32_t b1) {
@@ -208,7 +210,7 @@ void World::build_slots() {
   slot_offset_[n] = contact_adj_.offset[n] + bond_adj_.offset[n];
   static_assert(std::is_standard_layout_v<Slot> && std::is_trivially_destructible_v<Slot>);
   slots_.resize(static_cast<std::size_t>(slot_offset_[n]));
-  const int threads = parallel_worthwhile() ? (step_.threads > 0 ? step_.threads : omp_get_max_threads()) : 1;
+  const int threads = rebuild_threads();
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();

@@ -21,7 +21,7 @@ void World::step() {
   // at the barrier: README, Speed). Every result is independent of which thread computed it, so
   // the split changes no bit.
   const bool par = parallel_worthwhile();
-  const int most = step_.threads > 0 ? step_.threads : omp_get_max_threads();
+  const int most = most_threads();
   const bool adapt = par && step_.adapt_threads && most > 1;
   const int threads = adapt ? governor_.next(most) : most;
   const auto t0 = adapt ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
