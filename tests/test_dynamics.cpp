@@ -223,6 +223,35 @@ TEST(WallFriction, RollingKeepsAngularMomentumAboutTheContactAndNeverExceedsMuFn
   EXPECT_GT(vmin, (2.0 / 3.0) * v0 * 0.9);
 }
 
+TEST(WallFriction, ARenumberingCarriesEachDisksWallShearForceWithIt) {
+  // Two disks far apart on one frictional floor, pressed in by different depths and pushed at
+  // different speeds, so their stored wall shear forces differ. Renumbering them (reversed) is a
+  // relabelling: every disk must then move exactly as in the run that was not renumbered.
+  const auto make = [] {
+    World w = disk_on_floor(0.4, false);
+    w.add_particle(Vec2(20 * kR, kR - 3e-9), kR, 0);
+    w.p.fixed[1] = 2;
+    w.p.v[0] = Vec2(0.05, 0);
+    w.p.v[1] = Vec2(-1e-4, 0);
+    w.update_dt();
+    for (int i = 0; i < 50; ++i) w.step();
+    return w;
+  };
+  World plain = make(), renumbered = make();
+  renumbered.permute({1, 0});
+  for (int i = 0; i < 200; ++i) {
+    plain.step();
+    renumbered.step();
+  }
+  ASSERT_NE(plain.p.v[0].x(), plain.p.v[1].x());
+  for (int k = 0; k < 2; ++k) {
+    const int from = 1 - k;
+    EXPECT_EQ(renumbered.p.x[k].x(), plain.p.x[from].x()) << "disk " << from;
+    EXPECT_EQ(renumbered.p.v[k].x(), plain.p.v[from].x()) << "disk " << from;
+    EXPECT_EQ(renumbered.p.w[k], plain.p.w[from]) << "disk " << from;
+  }
+}
+
 }  // namespace
 }  // namespace bpm2d
 

@@ -90,6 +90,15 @@ void World::permute(const std::vector<std::int32_t>& order) {
   pick(p.x_ref);
   pick(p.clump);
   pick(p.layer);
+  // Each particle's stored wall shear forces go with it ([w * N + i]; the next rebuild keeps them
+  // for the particles still within reach of each wall).
+  if (!wall_fs_.empty() && wall_fs_.size() == walls.size() * n) {
+    std::vector<double> fs(walls.size() * order.size());
+    for (std::size_t w = 0; w < walls.size(); ++w)
+      for (std::size_t k = 0; k < order.size(); ++k)
+        fs[w * order.size() + k] = wall_fs_[w * n + static_cast<std::size_t>(order[k])];
+    wall_fs_ = std::move(fs);
+  }
   // Bonded pairs keep their state; renumbered pairs are re-sorted by (a, b) with a < b.
   {
     const PairRenumber r = renumber_pairs(bonds.a, bonds.b, remap);
