@@ -223,6 +223,46 @@ TEST(WallFriction, RollingKeepsAngularMomentumAboutTheContactAndNeverExceedsMuFn
   EXPECT_GT(vmin, (2.0 / 3.0) * v0 * 0.9);
 }
 
+TEST(ContactFriction, ARenumberingKeepsAnUnbondedContactsShearForce) {
+  // Two unbonded disks pressed together along x (held there) and sheared along y below the
+  // friction limit: the stored shear force is elastic, so dropping it would change the motion.
+  // Reversing the numbering flips the pair (n -> -n, t -> -t); each disk must still move exactly
+  // as in the run that was not renumbered.
+  const auto make = [] {
+    World w;
+    SolverSettings st;
+    st.damping = 0.0;
+    st.threads = 1;
+    MaterialSettings m = test_material(1e6, 1e6);
+    m.mu = 0.5;
+    w.add_material(m);
+    w.set_step_settings(st);
+    w.add_particle(Vec2(0, 0), kR, 0);
+    w.add_particle(Vec2(2 * kR - 1e-7, 0), kR, 0);
+    w.p.fixed[0] = 1;
+    w.p.fixed[1] = 1;
+    w.p.v[1] = Vec2(0, 1e-4);
+    w.update_dt();
+    for (int i = 0; i < 50; ++i) w.step();
+    return w;
+  };
+  World plain = make(), renumbered = make();
+  ASSERT_EQ(plain.contacts.size(), 1u);
+  ASSERT_NE(plain.contacts.fs[0], 0.0);
+  ASSERT_LT(std::fabs(plain.contacts.fs[0]), 0.5 * plain.contacts.fn[0]) << "elastic, below the limit";
+  renumbered.permute({1, 0});
+  for (int i = 0; i < 200; ++i) {
+    plain.step();
+    renumbered.step();
+  }
+  for (int k = 0; k < 2; ++k) {
+    const int from = 1 - k;
+    EXPECT_EQ(renumbered.p.x[k].y(), plain.p.x[from].y()) << "disk " << from;
+    EXPECT_EQ(renumbered.p.v[k].y(), plain.p.v[from].y()) << "disk " << from;
+    EXPECT_EQ(renumbered.p.w[k], plain.p.w[from]) << "disk " << from;
+  }
+}
+
 TEST(WallFriction, ARenumberingCarriesEachDisksWallShearForceWithIt) {
   // Two disks far apart on one frictional floor, pressed in by different depths and pushed at
   // different speeds, so their stored wall shear forces differ. Renumbering them (reversed) is a

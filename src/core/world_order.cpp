@@ -146,8 +146,15 @@ void World::permute(const std::vector<std::int32_t>& order) {
     }
     d.broke.assign(d.size(), FlatJointBreaks{});
   }
+  {
+    // Unbonded contacts keep their shear force as bonded pairs do (a flipped pair's fs is unchanged,
+    // as above); the next rebuild merges them with the candidates it finds.
+    const PairRenumber r = renumber_pairs(contacts.a, contacts.b, remap);
+    contacts.a = r.a;
+    contacts.b = r.b;
+    r.pick(contacts.law, contacts.fs, contacts.fn);
+  }
   order_bonds();
-  contacts = Contacts{};
   contact_slot_.clear();
   cracks.clear();
   need_rebuild_ = true;
