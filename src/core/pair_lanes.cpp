@@ -1,5 +1,6 @@
 #include "core/pair_lanes.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
@@ -119,28 +120,46 @@ BPM2D_AVX2 inline void scatter4(const std::int32_t* so, ForceSlot* slot_base, __
   _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[7]), b3);
 }
 
-/// The contact sweep's four pairs: zero where the disks are apart, else the linear contact.
-BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t k) {
-  if (s.skip_apart) {
-    // Apart now (kinematics4's `near` false in every lane) and apart at the last sweep: a zero
-    // result, already stored. fn > 0 wherever a pair touched (kn > 0), so fn = fs = +0 means apart.
-    const std::int32_t *ia = s.a + k, *ib = s.b + k;
-    __m256d xa, ya, xb, yb;
-    gather_vec2(s.p.x, ia, xa, ya);
-    gather_vec2(s.p.x, ib, xb, yb);
-    const __m256d reach = _mm256_add_pd(gather(s.p.r, ia), gather(s.p.r, ib));
-    const __m256d dx = _mm256_sub_pd(xb, xa), dy = _mm256_sub_pd(yb, ya);
-    const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
-    const __m256d near = _mm256_cmp_pd(d2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ);
-    const __m256i stored = _mm256_or_si256(_mm256_castpd_si256(_mm256_loadu_pd(s.fn + k)),
-                                           _mm256_castpd_si256(_mm256_loadu_pd(s.fs + k)));
-    if (_mm256_movemask_pd(near) == 0 && _mm256_testz_si256(stored, stored) != 0) return;
+/// Whether the contact sweep's four pairs k .. k+3 may be skipped: apart now (kinematics4's `near`
+/// false in every lane) and apart at the last sweep, so their zero result is already stored (fn > 0
+/// wherever a pair touched, kn > 0, so fn = fs = +0 means apart).
+BPM2D_AVX2 inline bool apart4(const ContactArrays& s, std::int64_t k) {
+  const std::int32_t *ia = s.a + k, *ib = s.b + k;
+  __m256d xa, ya, xb, yb;
+  gather_vec2(s.p.x, ia, xa, ya);
+  gather_vec2(s.p.x, ib, xb, yb);
+  const __m256d reach = _mm256_add_pd(gather(s.p.r, ia), gather(s.p.r, ib));
+  const __m256d dx = _mm256_sub_pd(xb, xa), dy = _mm256_sub_pd(yb, ya);
+  const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+  const __m256d near = _mm256_cmp_pd(d2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ);
+  const __m256i stored = _mm256_or_si256(_mm256_castpd_si256(_mm256_loadu_pd(s.fn + k)),
+                                         _mm256_castpd_si256(_mm256_loadu_pd(s.fs + k)));
+  return _mm256_movemask_pd(near) == 0 && _mm256_testz_si256(stored, stored) != 0;
+}
+
+/// Groups g0 .. g1 - 1 of the contact sweep (zero where the disks are apart, else the linear
+/// contact), in blocks as the bonded pairs: every group's kinematics, then every group's law. The
+/// operations are those of one pass, so the results are the same bits.
+BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t g0, std::int64_t g1) {
+  Kinematics4 kin[kParallelBondBlock];
+  std::int64_t live[kParallelBondBlock];
+  for (std::int64_t b0 = g0; b0 < g1; b0 += kParallelBondBlock) {
+    const int groups = static_cast<int>(std::min<std::int64_t>(kParallelBondBlock, g1 - b0));
+    int n = 0;
+    for (int g = 0; g < groups; ++g) {
+      const std::int64_t k = 4 * (b0 + g);
+      if (s.skip_apart && apart4(s, k)) continue;
+      kin[n] = kinematics4(s.p, s.a + k, s.b + k);
+      live[n++] = k;
+    }
+    for (int j = 0; j < n; ++j) {
+      const std::int64_t k = live[j];
+      const Contact4 c = contact4(s.law + k, s.fs + k, kin[j], kin[j].near);
+      _mm256_storeu_pd(s.fs + k, c.fs);
+      _mm256_storeu_pd(s.fn + k, c.fn);
+      scatter4(s.slot_of + 2 * k, s.p.slots, c.fx, c.fy, c.ma, c.mb);
+    }
   }
-  const Kinematics4 kin = kinematics4(s.p, s.a + k, s.b + k);
-  const Contact4 c = contact4(s.law + k, s.fs + k, kin, kin.near);
-  _mm256_storeu_pd(s.fs + k, c.fs);
-  _mm256_storeu_pd(s.fn + k, c.fn);
-  scatter4(s.slot_of + 2 * k, s.p.slots, c.fx, c.fy, c.ma, c.mb);
 }
 
 /// The bonded pairs' kinematics as pass 1 stores it (tx = -ny and ty = nx are rebuilt exactly).

@@ -66,8 +66,8 @@ struct ContactArrays {
   bool skip_apart = false;
 };
 
-/// Contacts k .. k+3, always done in the lanes.
-using LinearContactsX4 = void (*)(const ContactArrays& s, std::int64_t k);
+/// Contacts 4 g0 .. 4 g1 - 1, four at a time, always done in the lanes.
+using LinearContactsX4 = void (*)(const ContactArrays& s, std::int64_t g0, std::int64_t g1);
 
 /// The most groups of four bonded pairs one call of ParallelBondsX4 takes.
 inline constexpr int kParallelBondBlock = 16;

@@ -142,7 +142,7 @@ void World::sweep_interactions(std::int64_t& breaks, int t, int nt) {
   const LinearContactsX4 contacts_x4 = contacts_x4_;
   const std::int64_t contact_groups = contacts_x4 != nullptr ? nc / 4 : 0;
   const auto [g0, g1] = split_.range(0, t, nt, contact_groups);
-  for (std::int64_t g = g0; g < g1; ++g) contacts_x4(contact_lanes, 4 * g);
+  if (g1 > g0) contacts_x4(contact_lanes, g0, g1);
   const auto [r0, r1] = split_.range(0, t, nt, nc - 4 * contact_groups);
   for (std::int64_t k = 4 * contact_groups + r0; k < 4 * contact_groups + r1; ++k) {
     const std::int32_t a = contacts.a[k], b = contacts.b[k];
