@@ -37,9 +37,9 @@ BPM2D_AVX2 inline __m256d sum_slots(const FreeParticleArrays& s, std::int32_t i)
   return acc;
 }
 
-BPM2D_AVX2 bool free_particles_avx2(const FreeParticleArrays& s, const std::int32_t* idx, double* d2_out) {
-  const std::int32_t i0 = idx[0], i1 = idx[1], i2 = idx[2], i3 = idx[3];
-  if ((s.fixed[i0] | s.fixed[i1] | s.fixed[i2] | s.fixed[i3]) != 0) return false;
+/// Particles idx[0..3] (none with a fixed degree of freedom): their squared displacements since
+/// the build.
+BPM2D_AVX2 inline __m256d free_particles4(const FreeParticleArrays& s, const std::int32_t* idx) {
   // Each particle's slots in order and its walls, (f.x, f.y, m, padding) at once: the scalar sweep's.
   __m256d sum[4];
   for (int j = 0; j < 4; ++j) sum[j] = sum_slots(s, idx[j]);
@@ -67,8 +67,27 @@ BPM2D_AVX2 bool free_particles_avx2(const FreeParticleArrays& s, const std::int3
   scatter(s.w, idx, w);
   scatter(s.rot, idx, rot);
   const __m256d dx = _mm256_sub_pd(x, xb), dy = _mm256_sub_pd(y, yb);
-  _mm256_storeu_pd(d2_out, _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)));
-  return true;
+  return _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+}
+
+BPM2D_AVX2 std::int64_t free_particles_avx2(const FreeParticleArrays& s, const std::int32_t* bodies,
+                                            std::int64_t g0, std::int64_t g1, Displacement& disp) {
+  // Displacement::add over the lanes: the largest d2 (max_pd keeps `most` where d2 is not a
+  // number) and whether one is not a number.
+  __m256d most = _mm256_set1_pd(disp.max2), bad = _mm256_setzero_pd();
+  std::int64_t g = g0;
+  for (; g < g1; ++g) {
+    const std::int32_t* idx = bodies + 4 * g;
+    if ((s.fixed[idx[0]] | s.fixed[idx[1]] | s.fixed[idx[2]] | s.fixed[idx[3]]) != 0) break;
+    const __m256d d2 = free_particles4(s, idx);
+    most = _mm256_max_pd(d2, most);
+    bad = _mm256_or_pd(bad, _mm256_cmp_pd(d2, d2, _CMP_UNORD_Q));
+  }
+  alignas(32) double lanes[4];
+  _mm256_store_pd(lanes, most);
+  for (double d : lanes) disp.add(d);
+  if (_mm256_movemask_pd(bad) != 0) disp.nonfinite = 1;
+  return g;
 }
 
 BPM2D_AVX2 void clumps_avx2(const ClumpArrays& s, const std::int32_t* bodies, Displacement& disp) {

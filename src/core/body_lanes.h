@@ -41,9 +41,13 @@ struct FreeParticleArrays {
   void* world = nullptr;
 };
 
-/// Particles idx[0..3]: true when done in the lanes, with d2[j] the squared displacement of
-/// idx[j] since the build; false when nothing was written (a fixed degree of freedom).
-using FreeParticlesX4 = bool (*)(const FreeParticleArrays& s, const std::int32_t* idx, double* d2);
+struct Displacement;
+
+/// The free particles bodies[4 g .. 4 g + 3] for groups g = g0 .. g1 - 1 in the lanes, their
+/// displacements added to disp; returns the first group not done (g1, or a group with a fixed
+/// degree of freedom, of which nothing was written).
+using FreeParticlesX4 = std::int64_t (*)(const FreeParticleArrays& s, const std::int32_t* bodies,
+                                         std::int64_t g0, std::int64_t g1, Displacement& disp);
 
 /// Largest squared displacement since the last neighbour build, and whether one is not a number
 /// (either order of adding gives the same: a maximum and an or).

@@ -256,10 +256,11 @@ class World {
   std::int32_t add_wall(const Wall& w);
   /// Set a particle's radius (genesis), updating mass, inertia and neighbour bookkeeping.
   void set_radius(std::int32_t i, double r);
-  /// Keep only particles with keep[i] != 0, remapping bonds; contacts are rebuilt.
+  /// Keep only particles with keep[i] != 0, remapping bonds and contacts (permute).
   void compact(const std::vector<std::uint8_t>& keep);
   /// Renumber: new particle k is old particle order[k] (a subset drops the others and their
-  /// bonds). Contacts are rebuilt and the crack log cleared; for genesis only.
+  /// pairs). Every pair and each particle's wall shear forces keep their state, the neighbour list
+  /// is rebuilt at the next step and the crack log cleared; for genesis only.
   void permute(const std::vector<std::int32_t>& order);
   /// Renumber particles along a Z-order curve so that neighbours in space are near in memory.
   void sort_spatially();

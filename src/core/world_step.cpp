@@ -374,13 +374,15 @@ void World::sweep_bodies(double& maxd2, int& nonfinite, int t, int nt) {
   const FreeParticlesX4 x4 = fix_rotation ? nullptr : free_x4_;
   const std::int64_t groups = (nfree + 3) / 4;
   const auto [p0, p1] = split_.range(1, t, nt, groups);
+  // The lanes take the range's full groups up to one with a fixed degree of freedom; that group
+  // (and a last one of fewer than four) goes one by one.
+  const std::int64_t full = std::min(p1, nfree / 4);
   for (std::int64_t g = p0; g < p1; ++g) {
-    const std::int64_t k0 = 4 * g, k1 = std::min(k0 + 4, nfree);
-    double d2[4];
-    if (x4 != nullptr && k1 - k0 == 4 && x4(lanes, &bodies_[k0], d2)) {
-      for (double d : d2) disp.add(d);
-      continue;
+    if (x4 != nullptr && g < full) {
+      g = x4(lanes, bodies_.data(), g, full, disp);
+      if (g >= p1) break;
     }
+    const std::int64_t k0 = 4 * g, k1 = std::min(k0 + 4, nfree);
     for (std::int64_t k = k0; k < k1; ++k) free_particle(bodies_[k]);
   }
   const ClumpArrays grains{lanes,
