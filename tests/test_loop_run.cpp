@@ -133,7 +133,9 @@ void expect_refused_at(const std::function<void()>& f, const std::string& where,
 // --- key-value targets files ------------------------------------------------------------------
 
 KeyTargets targets_of(const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / "bpm2d_targets_t.toml";
+  // In this process's own folder: ctest runs the tests side by side as separate processes, and
+  // two of them writing one file in /tmp made each read the other's text now and then.
+  const fs::path p = temp_dir() / "bpm2d_targets_t.toml";
   std::ofstream(p) << text;
   return read_key_targets(p);
 }

@@ -41,14 +41,6 @@ struct FreeParticleArrays {
   void* world = nullptr;
 };
 
-struct Displacement;
-
-/// The free particles bodies[4 g .. 4 g + 3] for groups g = g0 .. g1 - 1 in the lanes, their
-/// displacements added to disp; returns the first group not done (g1, or a group with a fixed
-/// degree of freedom, of which nothing was written).
-using FreeParticlesX4 = std::int64_t (*)(const FreeParticleArrays& s, const std::int32_t* bodies,
-                                         std::int64_t g0, std::int64_t g1, Displacement& disp);
-
 /// Largest squared displacement since the last neighbour build, and whether one is not a number
 /// (either order of adding gives the same: a maximum and an or).
 struct Displacement {
@@ -63,6 +55,12 @@ struct Displacement {
     }
   }
 };
+
+/// The free particles bodies[4 g .. 4 g + 3] for groups g = g0 .. g1 - 1 in the lanes, their
+/// displacements added to disp; returns the first group not done (g1, or a group with a fixed
+/// degree of freedom, of which nothing was written).
+using FreeParticlesX4 = std::int64_t (*)(const FreeParticleArrays& s, const std::int32_t* bodies,
+                                         std::int64_t g0, std::int64_t g1, Displacement& disp);
 
 /// What the clump sweep reads and writes: the members' (particles') arrays as for free particles,
 /// and the clumps' own.

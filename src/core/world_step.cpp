@@ -365,7 +365,8 @@ void World::sweep_bodies(double& maxd2, int& nonfinite, int t, int nt) {
     }
     disp.add((xi - a.x_build[i]).squaredNorm());
   };
-  // Four at a time: the lanes when they can (body_lanes.h), else one by one.
+  // Four at a time: the lanes when they can (body_lanes.h) up to a group with a fixed degree of
+  // freedom, which (as a last group of fewer than four) goes one by one.
   const FreeParticleArrays lanes{
       a.x,       a.v,           a.f,       a.w,       a.moment, a.rot,
       a.mass,    a.inertia,     a.scale_t, a.scale_r, a.fixed,  a.wall_mask,
@@ -374,14 +375,10 @@ void World::sweep_bodies(double& maxd2, int& nonfinite, int t, int nt) {
   const FreeParticlesX4 x4 = fix_rotation ? nullptr : free_x4_;
   const std::int64_t groups = (nfree + 3) / 4;
   const auto [p0, p1] = split_.range(1, t, nt, groups);
-  // The lanes take the range's full groups up to one with a fixed degree of freedom; that group
-  // (and a last one of fewer than four) goes one by one.
   const std::int64_t full = std::min(p1, nfree / 4);
   for (std::int64_t g = p0; g < p1; ++g) {
-    if (x4 != nullptr && g < full) {
-      g = x4(lanes, bodies_.data(), g, full, disp);
-      if (g >= p1) break;
-    }
+    if (x4 != nullptr && g < full) g = x4(lanes, bodies_.data(), g, full, disp);
+    if (g >= p1) break;
     const std::int64_t k0 = 4 * g, k1 = std::min(k0 + 4, nfree);
     for (std::int64_t k = k0; k < k1; ++k) free_particle(bodies_[k]);
   }
