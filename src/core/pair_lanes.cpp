@@ -141,10 +141,10 @@ BPM2D_AVX2 inline bool apart4(const ContactArrays& s, std::int64_t k) {
 /// contact), in blocks as the bonded pairs: every group's kinematics, then every group's law. The
 /// operations are those of one pass, so the results are the same bits.
 BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t g0, std::int64_t g1) {
-  Kinematics4 kin[kParallelBondBlock];
-  std::int64_t live[kParallelBondBlock];
-  for (std::int64_t b0 = g0; b0 < g1; b0 += kParallelBondBlock) {
-    const int groups = static_cast<int>(std::min<std::int64_t>(kParallelBondBlock, g1 - b0));
+  Kinematics4 kin[kPairBlock];
+  std::int64_t live[kPairBlock];
+  for (std::int64_t b0 = g0; b0 < g1; b0 += kPairBlock) {
+    const int groups = static_cast<int>(std::min<std::int64_t>(kPairBlock, g1 - b0));
     int n = 0;
     for (int g = 0; g < groups; ++g) {
       const std::int64_t k = 4 * (b0 + g);
@@ -246,7 +246,7 @@ BPM2D_AVX2 inline bool parallel_bonds_law4(const ParallelBondArrays& s, std::int
 /// a long chain of latencies, now independent from group to group), then every group's laws. The
 /// operations are those of one pass, so the results are the same bits.
 BPM2D_AVX2 std::uint32_t parallel_bonds_avx2(const ParallelBondArrays& s, std::int64_t k0, int groups) {
-  StoredKinematics4 kin[kParallelBondBlock];
+  StoredKinematics4 kin[kPairBlock];
   for (int g = 0; g < groups; ++g) {
     const std::int64_t k = k0 + 4 * g;
     const Kinematics4 full = kinematics4(s.p, s.a + k, s.b + k);

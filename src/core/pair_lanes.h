@@ -69,10 +69,11 @@ struct ContactArrays {
 /// Contacts 4 g0 .. 4 g1 - 1, four at a time, always done in the lanes.
 using LinearContactsX4 = void (*)(const ContactArrays& s, std::int64_t g0, std::int64_t g1);
 
-/// The most groups of four bonded pairs one call of ParallelBondsX4 takes.
-inline constexpr int kParallelBondBlock = 16;
+/// The most groups of four pairs in one block of the lanes: one call of ParallelBondsX4, one
+/// pass of kinematics then laws in the contact lanes.
+inline constexpr int kPairBlock = 16;
 
-/// Pairs k0 .. k0 + 4 groups - 1 (groups <= kParallelBondBlock), four at a time: bit g of the
+/// Pairs k0 .. k0 + 4 groups - 1 (groups <= kPairBlock), four at a time: bit g of the
 /// result is set when group g was not done in the lanes (an intact bond of the four breaks or
 /// softens); nothing of that group was written and the caller runs its four through the scalar laws.
 using ParallelBondsX4 = std::uint32_t (*)(const ParallelBondArrays& s, std::int64_t k0, int groups);

@@ -196,10 +196,10 @@ void World::sweep_interactions(std::int64_t& breaks, int t, int nt) {
       bonds.state.data(),  bonds.contact.data(), bonds.contact_fs.data(), bonds.contact_fn.data(),
       bonds.intact.data(), bond_slot_.data()};
   const ParallelBondsX4 x4 = bonds_x4_;
-  // Blocks of kParallelBondBlock groups of four; a group the lanes hand back, and the last
+  // Blocks of kPairBlock groups of four; a group the lanes hand back, and the last
   // pairs that do not fill a group, go through the scalar laws. Every pair writes only its own
   // state and slots, so the order within a block changes no bit.
-  constexpr std::int64_t block = 4 * kParallelBondBlock;
+  constexpr std::int64_t block = 4 * kPairBlock;
   const std::int64_t blocks = (nb + block - 1) / block;
   const auto [b0, b1] = split_.range(0, t, nt, blocks);
   for (std::int64_t bk = b0; bk < b1; ++bk) {
