@@ -223,6 +223,22 @@ TEST(WallFriction, RollingKeepsAngularMomentumAboutTheContactAndNeverExceedsMuFn
   EXPECT_GT(vmin, (2.0 / 3.0) * v0 * 0.9);
 }
 
+/// Two disks, `plain` and the same world `renumbered` with its numbering reversed, stepped side
+/// by side: a renumbering is a relabelling, so each disk must move exactly as in the plain run.
+void expect_reversed_numbering_changes_nothing(World& plain, World& renumbered, int steps) {
+  renumbered.permute({1, 0});
+  for (int i = 0; i < steps; ++i) {
+    plain.step();
+    renumbered.step();
+  }
+  for (int k = 0; k < 2; ++k) {
+    const int from = 1 - k;
+    EXPECT_EQ(renumbered.p.x[k], plain.p.x[from]) << "disk " << from;
+    EXPECT_EQ(renumbered.p.v[k], plain.p.v[from]) << "disk " << from;
+    EXPECT_EQ(renumbered.p.w[k], plain.p.w[from]) << "disk " << from;
+  }
+}
+
 TEST(ContactFriction, ARenumberingKeepsAnUnbondedContactsShearForce) {
   // Two unbonded disks pressed together along x (held there) and sheared along y below the
   // friction limit: the stored shear force is elastic, so dropping it would change the motion.
@@ -250,17 +266,7 @@ TEST(ContactFriction, ARenumberingKeepsAnUnbondedContactsShearForce) {
   ASSERT_EQ(plain.contacts.size(), 1u);
   ASSERT_NE(plain.contacts.fs[0], 0.0);
   ASSERT_LT(std::fabs(plain.contacts.fs[0]), 0.5 * plain.contacts.fn[0]) << "elastic, below the limit";
-  renumbered.permute({1, 0});
-  for (int i = 0; i < 200; ++i) {
-    plain.step();
-    renumbered.step();
-  }
-  for (int k = 0; k < 2; ++k) {
-    const int from = 1 - k;
-    EXPECT_EQ(renumbered.p.x[k].y(), plain.p.x[from].y()) << "disk " << from;
-    EXPECT_EQ(renumbered.p.v[k].y(), plain.p.v[from].y()) << "disk " << from;
-    EXPECT_EQ(renumbered.p.w[k], plain.p.w[from]) << "disk " << from;
-  }
+  expect_reversed_numbering_changes_nothing(plain, renumbered, 200);
 }
 
 TEST(WallFriction, ARenumberingCarriesEachDisksWallShearForceWithIt) {
@@ -278,18 +284,8 @@ TEST(WallFriction, ARenumberingCarriesEachDisksWallShearForceWithIt) {
     return w;
   };
   World plain = make(), renumbered = make();
-  renumbered.permute({1, 0});
-  for (int i = 0; i < 200; ++i) {
-    plain.step();
-    renumbered.step();
-  }
-  ASSERT_NE(plain.p.v[0].x(), plain.p.v[1].x());
-  for (int k = 0; k < 2; ++k) {
-    const int from = 1 - k;
-    EXPECT_EQ(renumbered.p.x[k].x(), plain.p.x[from].x()) << "disk " << from;
-    EXPECT_EQ(renumbered.p.v[k].x(), plain.p.v[from].x()) << "disk " << from;
-    EXPECT_EQ(renumbered.p.w[k], plain.p.w[from]) << "disk " << from;
-  }
+  expect_reversed_numbering_changes_nothing(plain, renumbered, 200);
+  ASSERT_NE(plain.p.v[0].x(), plain.p.v[1].x()) << "the two disks' motions differ";
 }
 
 }  // namespace

@@ -141,6 +141,7 @@ BPM2D_AVX2 inline bool apart4(const ContactArrays& s, std::int64_t k) {
 /// contact), in blocks as the bonded pairs: every group's kinematics, then every group's law. The
 /// operations are those of one pass, so the results are the same bits.
 BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t g0, std::int64_t g1) {
+  const bool skip_apart = s.skip_apart;
   Kinematics4 kin[kPairBlock];
   std::int64_t live[kPairBlock];
   for (std::int64_t b0 = g0; b0 < g1; b0 += kPairBlock) {
@@ -148,7 +149,7 @@ BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t g0, st
     int n = 0;
     for (int g = 0; g < groups; ++g) {
       const std::int64_t k = 4 * (b0 + g);
-      if (s.skip_apart && apart4(s, k)) continue;
+      if (skip_apart && apart4(s, k)) continue;
       kin[n] = kinematics4(s.p, s.a + k, s.b + k);
       live[n++] = k;
     }

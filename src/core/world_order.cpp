@@ -92,7 +92,7 @@ void World::permute(const std::vector<std::int32_t>& order) {
   pick(p.layer);
   // Each particle's stored wall shear forces go with it ([w * N + i]; the next rebuild keeps them
   // for the particles still within reach of each wall).
-  if (!wall_fs_.empty() && wall_fs_.size() == walls.size() * n) {
+  if (wall_fs_.size() == walls.size() * n) {
     std::vector<double> fs(walls.size() * order.size());
     for (std::size_t w = 0; w < walls.size(); ++w)
       for (std::size_t k = 0; k < order.size(); ++k)
