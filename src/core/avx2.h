@@ -56,6 +56,22 @@ BPM2D_AVX2 inline __m256d gather(const double* p, const std::int32_t* idx) {
   return _mm256_set_pd(p[idx[3]], p[idx[2]], p[idx[1]], p[idx[0]]);
 }
 
+/// gather_vec2 where idx[0..3] are i, i+1, i+2, i+3: two loads.
+BPM2D_AVX2 inline void load_vec2_run(const Vec2* p, std::int32_t i, __m256d& x, __m256d& y) {
+  const __m256d t01 = _mm256_loadu_pd(p[i].data());      // x0 y0 x1 y1
+  const __m256d t23 = _mm256_loadu_pd(p[i + 2].data());  // x2 y2 x3 y3
+  const __m256d t02 = _mm256_permute2f128_pd(t01, t23, 0x20), t13 = _mm256_permute2f128_pd(t01, t23, 0x31);
+  x = _mm256_unpacklo_pd(t02, t13);
+  y = _mm256_unpackhi_pd(t02, t13);
+}
+
+/// scatter_vec2 where idx[0..3] are i, i+1, i+2, i+3: two stores.
+BPM2D_AVX2 inline void store_vec2_run(Vec2* p, std::int32_t i, __m256d x, __m256d y) {
+  const __m256d t02 = _mm256_unpacklo_pd(x, y), t13 = _mm256_unpackhi_pd(x, y);
+  _mm256_storeu_pd(p[i].data(), _mm256_permute2f128_pd(t02, t13, 0x20));
+  _mm256_storeu_pd(p[i + 2].data(), _mm256_permute2f128_pd(t02, t13, 0x31));
+}
+
 BPM2D_AVX2 inline __m256d neg(__m256d a) { return _mm256_xor_pd(a, _mm256_set1_pd(-0.0)); }
 BPM2D_AVX2 inline __m256d abs(__m256d a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }
 

@@ -37,9 +37,43 @@ BPM2D_AVX2 inline __m256d sum_slots(const FreeParticleArrays& s, std::int32_t i)
   return acc;
 }
 
+/// How the free-particle lanes read and write the particles' arrays: at four indices, or, where
+/// the four are consecutive (Run: every group in genesis, before any clump exists), as runs of
+/// four, loads and stores instead of gathers and scatters. The same values either way.
+template <bool Run>
+struct Lanes4 {
+  const std::int32_t* idx;
+  BPM2D_AVX2 __m256d get(const double* p) const {
+    if constexpr (Run)
+      return _mm256_loadu_pd(p + idx[0]);
+    else
+      return gather(p, idx);
+  }
+  BPM2D_AVX2 void get(const Vec2* p, __m256d& x, __m256d& y) const {
+    if constexpr (Run)
+      load_vec2_run(p, idx[0], x, y);
+    else
+      gather_vec2(p, idx, x, y);
+  }
+  BPM2D_AVX2 void put(double* p, __m256d a) const {
+    if constexpr (Run)
+      _mm256_storeu_pd(p + idx[0], a);
+    else
+      scatter(p, idx, a);
+  }
+  BPM2D_AVX2 void put(Vec2* p, __m256d x, __m256d y) const {
+    if constexpr (Run)
+      store_vec2_run(p, idx[0], x, y);
+    else
+      scatter_vec2(p, idx, x, y);
+  }
+};
+
 /// Particles idx[0..3] (none with a fixed degree of freedom): their squared displacements since
 /// the build.
+template <bool Run>
 BPM2D_AVX2 inline __m256d free_particles4(const FreeParticleArrays& s, const std::int32_t* idx) {
+  const Lanes4<Run> at{idx};
   // Each particle's slots in order and its walls, (f.x, f.y, m, padding) at once: the scalar sweep's.
   __m256d sum[4];
   for (int j = 0; j < 4; ++j) sum[j] = sum_slots(s, idx[j]);
@@ -47,25 +81,24 @@ BPM2D_AVX2 inline __m256d free_particles4(const FreeParticleArrays& s, const std
   const __m256d fx = sum[0], fy = sum[1], m = sum[2];
   const __m256d dt = _mm256_set1_pd(s.dt), alpha = _mm256_set1_pd(s.alpha);
   __m256d vx, vy, x, y, xb, yb;
-  gather_vec2(s.v, idx, vx, vy);
-  gather_vec2(s.x, idx, x, y);
-  gather_vec2(s.x_build, idx, xb, yb);
+  at.get(s.v, vx, vy);
+  at.get(s.x, x, y);
+  at.get(s.x_build, xb, yb);
   // v += damped(f) * (1 / (m scale_t)) dt; x += v dt
-  const __m256d inv_m =
-      _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_mul_pd(gather(s.mass, idx), gather(s.scale_t, idx)));
+  const __m256d inv_m = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_mul_pd(at.get(s.mass), at.get(s.scale_t)));
   vx = _mm256_add_pd(vx, _mm256_mul_pd(_mm256_mul_pd(damped4(fx, vx, alpha), inv_m), dt));
   vy = _mm256_add_pd(vy, _mm256_mul_pd(_mm256_mul_pd(damped4(fy, vy, alpha), inv_m), dt));
   x = _mm256_add_pd(x, _mm256_mul_pd(vx, dt));
   y = _mm256_add_pd(y, _mm256_mul_pd(vy, dt));
   // w += damped(M) / (I scale_r) dt; rot += w dt
-  __m256d w = gather(s.w, idx);
-  const __m256d rot_inertia = _mm256_mul_pd(gather(s.inertia, idx), gather(s.scale_r, idx));
+  __m256d w = at.get(s.w);
+  const __m256d rot_inertia = _mm256_mul_pd(at.get(s.inertia), at.get(s.scale_r));
   w = _mm256_add_pd(w, _mm256_mul_pd(_mm256_div_pd(damped4(m, w, alpha), rot_inertia), dt));
-  const __m256d rot = _mm256_add_pd(gather(s.rot, idx), _mm256_mul_pd(w, dt));
-  scatter_vec2(s.v, idx, vx, vy);
-  scatter_vec2(s.x, idx, x, y);
-  scatter(s.w, idx, w);
-  scatter(s.rot, idx, rot);
+  const __m256d rot = _mm256_add_pd(at.get(s.rot), _mm256_mul_pd(w, dt));
+  at.put(s.v, vx, vy);
+  at.put(s.x, x, y);
+  at.put(s.w, w);
+  at.put(s.rot, rot);
   const __m256d dx = _mm256_sub_pd(x, xb), dy = _mm256_sub_pd(y, yb);
   return _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
 }
@@ -79,7 +112,8 @@ BPM2D_AVX2 std::int64_t free_particles_avx2(const FreeParticleArrays& s, const s
   for (; g < g1; ++g) {
     const std::int32_t* idx = bodies + 4 * g;
     if ((s.fixed[idx[0]] | s.fixed[idx[1]] | s.fixed[idx[2]] | s.fixed[idx[3]]) != 0) break;
-    const __m256d d2 = free_particles4(s, idx);
+    const bool run = idx[1] == idx[0] + 1 && idx[2] == idx[0] + 2 && idx[3] == idx[0] + 3;
+    const __m256d d2 = run ? free_particles4<true>(s, idx) : free_particles4<false>(s, idx);
     most = _mm256_max_pd(d2, most);
     bad = _mm256_or_pd(bad, _mm256_cmp_pd(d2, d2, _CMP_UNORD_Q));
   }
