@@ -162,8 +162,11 @@ void bench_scaling(const BenchOptions& opt) {
   const int threads = opt.threads.back();
   std::printf("\nScaling: blocks of %zu-particle small_ucs tiles (no bonds across the seams), %d threads\n",
               base.p.size(), threads);
-  std::printf("%9s %7s %9s %8s %14s %14s\n", "particles", "tiles", "steps", "wall(s)", "ns/particle-st",
-              "B/particle");
+  // Main memory's read bandwidth on these threads: the floor a block whose data does not fit in
+  // the caches cannot go below (its counted traffic read once, as in the limit table).
+  const double dram = measure_bandwidth(threads, std::size_t(256) << 20);
+  std::printf("%9s %7s %9s %8s %14s %14s %8s %9s\n", "particles", "tiles", "steps", "wall(s)",
+              "ns/particle-st", "B/particle", "B/p-st", "x dram");
   // nx x ny tiles of 10 x 20 mm: nearly square blocks of about 1e3, 1e4, 1e5 and 1e6 particles.
   const std::pair<int, int> blocks[] = {{2, 1}, {7, 3}, {21, 10}, {65, 33}};
   for (const auto& [nx, ny] : blocks) {
@@ -185,11 +188,18 @@ void bench_scaling(const BenchOptions& opt) {
     w.run(steps);
     const double sec = seconds_since(t0);
     const double bytes = (resident_bytes() - rss0) / np;
-    std::printf("%9zu %7d %9lld %8.3f %14.1f %14.0f\n", w.p.size(), nx * ny, static_cast<long long>(steps),
-                sec, 1e9 * sec / (static_cast<double>(steps) * np), bytes);
+    const double ns = 1e9 * sec / (static_cast<double>(steps) * np), traffic = bytes_per_step(w) / np;
+    std::printf("%9zu %7d %9lld %8.3f %14.1f %14.0f %8.0f %9.2f\n", w.p.size(), nx * ny,
+                static_cast<long long>(steps), sec, ns, bytes, traffic,
+                dram > 0.0 ? ns / (traffic / dram) : 0.0);
     std::fflush(stdout);
   }
-  std::printf("B/particle = growth of resident memory over the block's construction and its first steps\n");
+  std::printf(
+      "B/particle = growth of resident memory over the block's construction and its first steps;"
+      " B/p-st = traffic per particle-step counted from the code; x dram = measured / the time that"
+      " traffic takes at main memory's read bandwidth (%.1f GB/s here): a block whose data is in the"
+      " caches may run below 1, one in main memory cannot\n",
+      dram);
 }
 
 /// One specimen: genesis once, then the same loading steps timed on each thread count.
