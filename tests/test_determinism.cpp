@@ -4,7 +4,8 @@
 // (solver.adapt_threads). Each variant takes other laws: parallel bonds and
 // contacts; clumps and joint planes with per-body density scaling; smooth joints, flat joints and
 // flaws with platen friction. The same runs with the AVX2 lanes switched off (the scalar laws
-// alone: World::set_vector_kernels, pair_lanes.h, body_lanes.h) give the same state too.
+// alone: World::set_vector_kernels, pair_lanes.h, body_lanes.h) give the same state too, and so
+// do the lanes writing the force slots with non-temporal stores (World::set_stream_slots_bytes).
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -26,12 +27,14 @@ struct Outcome {
   int probes = 0;  ///< thread-count probes the governor made
 };
 
-Outcome run(Scenario s, int threads, bool adapt = false, bool vector_lanes = true) {
+Outcome run(Scenario s, int threads, bool adapt = false, bool vector_lanes = true,
+            bool stream_slots = false) {
   s.solver.threads = threads;
   s.solver.adapt_threads = adapt;       // off: exactly `threads` on every step
   s.solver.parallel_min_particles = 0;  // the parallel path, whatever the size
   World w;
   w.set_vector_kernels(vector_lanes);
+  if (stream_slots) w.set_stream_slots_bytes(0);  // the lanes' slots past the caches, whatever the size
   build_specimen(w, s);
   const PlatenTestResult r = run_platen_test(w, s.test, SampleObserver{});
   Fnv1a h;
@@ -59,6 +62,8 @@ void expect_same_on_1_2_3_threads(const Scenario& s) {
   if (parallel_bonds_x4() == nullptr) std::printf("note: no AVX2 here, every run took the scalar laws\n");
   const Outcome scalar = run(s, 2, false, false);
   EXPECT_EQ(scalar.hash, one.hash) << "scalar laws only";
+  const Outcome streamed = run(s, 2, false, true, true);
+  EXPECT_EQ(streamed.hash, one.hash) << "slots written with non-temporal stores";
 }
 
 TEST(Determinism, BondsAndContactsOn123Threads) {

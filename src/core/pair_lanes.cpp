@@ -102,22 +102,33 @@ BPM2D_AVX2 inline Contact4 contact4(const LinearContact* law, const double* stor
   return c;
 }
 
+/// One slot's four doubles: stored, or streamed past the caches (two 16-byte non-temporal stores:
+/// a slot is 16-byte aligned; PairParticles::stream).
+BPM2D_AVX2 inline void put_slot(double* at, __m256d v, bool stream) {
+  if (stream) {
+    _mm_stream_pd(at, _mm256_castpd256_pd128(v));
+    _mm_stream_pd(at + 2, _mm256_extractf128_pd(v, 1));
+  } else {
+    _mm256_storeu_pd(at, v);
+  }
+}
+
 /// Slots: B gets (force_b, moment_b), A (-force_b, moment_a); the fourth double is padding.
 BPM2D_AVX2 inline void scatter4(const std::int32_t* so, ForceSlot* slot_base, __m256d fx, __m256d fy,
-                                __m256d ma, __m256d mb) {
+                                __m256d ma, __m256d mb, bool stream) {
   __m256d b0 = fx, b1 = fy, b2 = mb, b3 = ma;
   transpose4(b0, b1, b2, b3);
   __m256d a0 = neg(fx), a1 = neg(fy), a2 = ma, a3 = mb;
   transpose4(a0, a1, a2, a3);
   double* slots = &slot_base->f.x();
-  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[0]), a0);
-  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[1]), b0);
-  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[2]), a1);
-  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[3]), b1);
-  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[4]), a2);
-  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[5]), b2);
-  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[6]), a3);
-  _mm256_storeu_pd(slots + 4 * static_cast<std::ptrdiff_t>(so[7]), b3);
+  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[0]), a0, stream);
+  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[1]), b0, stream);
+  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[2]), a1, stream);
+  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[3]), b1, stream);
+  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[4]), a2, stream);
+  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[5]), b2, stream);
+  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[6]), a3, stream);
+  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[7]), b3, stream);
 }
 
 /// Whether the contact sweep's four pairs k .. k+3 may be skipped: apart now (kinematics4's `near`
@@ -158,9 +169,10 @@ BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t g0, st
       const Contact4 c = contact4(s.law + k, s.fs + k, kin[j], kin[j].near);
       _mm256_storeu_pd(s.fs + k, c.fs);
       _mm256_storeu_pd(s.fn + k, c.fn);
-      scatter4(s.slot_of + 2 * k, s.p.slots, c.fx, c.fy, c.ma, c.mb);
+      scatter4(s.slot_of + 2 * k, s.p.slots, c.fx, c.fy, c.ma, c.mb, s.p.stream);
     }
   }
+  if (s.p.stream) _mm_sfence();
 }
 
 /// The bonded pairs' kinematics as pass 1 stores it (tx = -ny and ty = nx are rebuilt exactly).
@@ -239,7 +251,7 @@ BPM2D_AVX2 inline bool parallel_bonds_law4(const ParallelBondArrays& s, std::int
   const __m256d fy = _mm256_blendv_pd(c.fy, _mm256_add_pd(c.fy, bfy), intact);
   const __m256d mb = _mm256_blendv_pd(c.mb, _mm256_add_pd(c.mb, bmb), intact);
   const __m256d ma = _mm256_blendv_pd(c.ma, _mm256_add_pd(c.ma, bma), intact);
-  scatter4(s.slot_of + 2 * k, s.p.slots, fx, fy, ma, mb);
+  scatter4(s.slot_of + 2 * k, s.p.slots, fx, fy, ma, mb, s.p.stream);
   return true;
 }
 
@@ -257,6 +269,7 @@ BPM2D_AVX2 std::uint32_t parallel_bonds_avx2(const ParallelBondArrays& s, std::i
   std::uint32_t handed = 0;
   for (int g = 0; g < groups; ++g)
     if (!parallel_bonds_law4(s, k0 + 4 * g, unpack(kin[g]))) handed |= 1u << g;
+  if (s.p.stream) _mm_sfence();
   return handed;
 }
 

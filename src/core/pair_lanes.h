@@ -34,6 +34,9 @@ struct PairParticles {
   const double* r = nullptr;
   double dt = 0.0;
   ForceSlot* slots = nullptr;
+  /// Write the slots with non-temporal stores (the lanes end with a store fence): for slots too
+  /// many for the caches, which the body sweep reads back from memory anyway; the same values.
+  bool stream = false;
 };
 
 /// What the bonded-pair sweep reads and writes (World::bonds).

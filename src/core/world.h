@@ -290,6 +290,15 @@ class World {
     step_.threads = threads;
     step_.adapt_threads = adapt;
   }
+  /// The force slots of a step are written past the caches (non-temporal stores) when they take
+  /// at least this many bytes (default kStreamSlotsBytes); the same results either way.
+  void set_stream_slots_bytes(std::size_t bytes) { stream_slots_bytes_ = bytes; }
+  /// Slots of a million-particle block (about 160 MB) go to main memory before the body sweep
+  /// reads them back, and streaming them saves the reads that ordinary stores make first (a
+  /// million particles 20.0-20.5 -> 17.7-18.2 ns per particle-step); 100,000 particles' slots
+  /// (16 MB) are still in the cache when read, and streaming them cost 12 -> 16 ns (src/core/README.md,
+  /// Speed).
+  static constexpr std::size_t kStreamSlotsBytes = std::size_t(64) << 20;
   /// Whether the contact, bonded-pair, free-particle and clump sweeps may use the CPU's vector lanes
   /// (pair_lanes.h, body_lanes.h; on by default where the CPU has them). Results are the same bit for bit
   /// either way.
@@ -465,6 +474,7 @@ class World {
   LinearContactsX4 contacts_x4_ = linear_contacts_x4();  ///< the same for the contact sweep
   FreeParticlesX4 free_x4_ = free_particles_x4();        ///< and for the free particles (body_lanes.h)
   ClumpsX4 clumps_x4_ = clumps_x4();                     ///< and for the clumps
+  std::size_t stream_slots_bytes_ = kStreamSlotsBytes;
   /// Writes interaction k's result into its two slots (slot_of: the law's *_slot_).
   void scatter(const std::int32_t* slot_of, std::int64_t k, const PairForce& f);
   /// Interaction k's result read back from its slots (exactly what scatter wrote: force_b is the

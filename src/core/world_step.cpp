@@ -135,7 +135,8 @@ void World::sweep_interactions(std::int64_t& breaks, int t, int nt) {
   if (smooth_joints.size() > 0 && joint_planes.empty())
     throw std::logic_error("smooth joints without a joint plane: their normal is undefined");
   const Vec2 nj0 = joint_planes.empty() ? Vec2(0.0, 1.0) : joint_planes.front().normal;
-  const PairParticles particles{x, v, w, r, dt, slots_.data()};
+  const PairParticles particles{
+      x, v, w, r, dt, slots_.data(), slots_.size() * sizeof(Slot) >= stream_slots_bytes_};
   const ContactArrays contact_lanes{
       particles,          contacts.a.data(),  contacts.b.data(),    contacts.law.data(),
       contacts.fs.data(), contacts.fn.data(), contact_slot_.data(), contact_skip_ == ContactSkip::Yes};
