@@ -103,9 +103,11 @@ BPM2D_AVX2 inline Contact4 contact4(const LinearContact* law, const double* stor
 }
 
 /// One slot's four doubles: stored, or streamed past the caches (two 16-byte non-temporal stores:
-/// a slot is 16-byte aligned; PairParticles::stream).
-BPM2D_AVX2 inline void put_slot(double* at, __m256d v, bool stream) {
-  if (stream) {
+/// a slot is 16-byte aligned; PairParticles::stream). A template argument, so that the choice,
+/// made once per call of the lanes, costs the loops nothing.
+template <bool Stream>
+BPM2D_AVX2 inline void put_slot(double* at, __m256d v) {
+  if constexpr (Stream) {
     _mm_stream_pd(at, _mm256_castpd256_pd128(v));
     _mm_stream_pd(at + 2, _mm256_extractf128_pd(v, 1));
   } else {
@@ -114,21 +116,22 @@ BPM2D_AVX2 inline void put_slot(double* at, __m256d v, bool stream) {
 }
 
 /// Slots: B gets (force_b, moment_b), A (-force_b, moment_a); the fourth double is padding.
+template <bool Stream>
 BPM2D_AVX2 inline void scatter4(const std::int32_t* so, ForceSlot* slot_base, __m256d fx, __m256d fy,
-                                __m256d ma, __m256d mb, bool stream) {
+                                __m256d ma, __m256d mb) {
   __m256d b0 = fx, b1 = fy, b2 = mb, b3 = ma;
   transpose4(b0, b1, b2, b3);
   __m256d a0 = neg(fx), a1 = neg(fy), a2 = ma, a3 = mb;
   transpose4(a0, a1, a2, a3);
   double* slots = &slot_base->f.x();
-  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[0]), a0, stream);
-  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[1]), b0, stream);
-  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[2]), a1, stream);
-  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[3]), b1, stream);
-  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[4]), a2, stream);
-  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[5]), b2, stream);
-  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[6]), a3, stream);
-  put_slot(slots + 4 * static_cast<std::ptrdiff_t>(so[7]), b3, stream);
+  put_slot<Stream>(slots + 4 * static_cast<std::ptrdiff_t>(so[0]), a0);
+  put_slot<Stream>(slots + 4 * static_cast<std::ptrdiff_t>(so[1]), b0);
+  put_slot<Stream>(slots + 4 * static_cast<std::ptrdiff_t>(so[2]), a1);
+  put_slot<Stream>(slots + 4 * static_cast<std::ptrdiff_t>(so[3]), b1);
+  put_slot<Stream>(slots + 4 * static_cast<std::ptrdiff_t>(so[4]), a2);
+  put_slot<Stream>(slots + 4 * static_cast<std::ptrdiff_t>(so[5]), b2);
+  put_slot<Stream>(slots + 4 * static_cast<std::ptrdiff_t>(so[6]), a3);
+  put_slot<Stream>(slots + 4 * static_cast<std::ptrdiff_t>(so[7]), b3);
 }
 
 /// Whether the contact sweep's four pairs k .. k+3 may be skipped: apart now (kinematics4's `near`
@@ -148,6 +151,19 @@ BPM2D_AVX2 inline bool apart4(const ContactArrays& s, std::int64_t k) {
   return _mm256_movemask_pd(near) == 0 && _mm256_testz_si256(stored, stored) != 0;
 }
 
+/// The contact sweep's laws for the groups at live[0 .. n) from their kinematics.
+template <bool Stream>
+BPM2D_AVX2 inline void contact_laws4(const ContactArrays& s, const Kinematics4* kin, const std::int64_t* live,
+                                     int n) {
+  for (int j = 0; j < n; ++j) {
+    const std::int64_t k = live[j];
+    const Contact4 c = contact4(s.law + k, s.fs + k, kin[j], kin[j].near);
+    _mm256_storeu_pd(s.fs + k, c.fs);
+    _mm256_storeu_pd(s.fn + k, c.fn);
+    scatter4<Stream>(s.slot_of + 2 * k, s.p.slots, c.fx, c.fy, c.ma, c.mb);
+  }
+}
+
 /// Groups g0 .. g1 - 1 of the contact sweep (zero where the disks are apart, else the linear
 /// contact), in blocks as the bonded pairs: every group's kinematics, then every group's law. The
 /// operations are those of one pass, so the results are the same bits.
@@ -164,13 +180,10 @@ BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t g0, st
       kin[n] = kinematics4(s.p, s.a + k, s.b + k);
       live[n++] = k;
     }
-    for (int j = 0; j < n; ++j) {
-      const std::int64_t k = live[j];
-      const Contact4 c = contact4(s.law + k, s.fs + k, kin[j], kin[j].near);
-      _mm256_storeu_pd(s.fs + k, c.fs);
-      _mm256_storeu_pd(s.fn + k, c.fn);
-      scatter4(s.slot_of + 2 * k, s.p.slots, c.fx, c.fy, c.ma, c.mb, s.p.stream);
-    }
+    if (s.p.stream)
+      contact_laws4<true>(s, kin, live, n);
+    else
+      contact_laws4<false>(s, kin, live, n);
   }
   if (s.p.stream) _mm_sfence();
 }
@@ -198,6 +211,7 @@ BPM2D_AVX2 inline Kinematics4 unpack(const StoredKinematics4& st) {
 
 /// The bonded pairs k .. k+3 from their kinematics: the linear contact and, where intact, the
 /// brittle parallel bond; false (nothing written) when a bond breaks or softens.
+template <bool Stream>
 BPM2D_AVX2 inline bool parallel_bonds_law4(const ParallelBondArrays& s, std::int64_t k,
                                            const Kinematics4& kin) {
   const __m256d zero = _mm256_setzero_pd();
@@ -251,7 +265,7 @@ BPM2D_AVX2 inline bool parallel_bonds_law4(const ParallelBondArrays& s, std::int
   const __m256d fy = _mm256_blendv_pd(c.fy, _mm256_add_pd(c.fy, bfy), intact);
   const __m256d mb = _mm256_blendv_pd(c.mb, _mm256_add_pd(c.mb, bmb), intact);
   const __m256d ma = _mm256_blendv_pd(c.ma, _mm256_add_pd(c.ma, bma), intact);
-  scatter4(s.slot_of + 2 * k, s.p.slots, fx, fy, ma, mb, s.p.stream);
+  scatter4<Stream>(s.slot_of + 2 * k, s.p.slots, fx, fy, ma, mb);
   return true;
 }
 
@@ -267,9 +281,14 @@ BPM2D_AVX2 std::uint32_t parallel_bonds_avx2(const ParallelBondArrays& s, std::i
         StoredKinematics4{full.nx, full.ny, full.overlap, full.la, full.lb, full.dun, full.dus, full.dtheta};
   }
   std::uint32_t handed = 0;
-  for (int g = 0; g < groups; ++g)
-    if (!parallel_bonds_law4(s, k0 + 4 * g, unpack(kin[g]))) handed |= 1u << g;
-  if (s.p.stream) _mm_sfence();
+  if (s.p.stream) {
+    for (int g = 0; g < groups; ++g)
+      if (!parallel_bonds_law4<true>(s, k0 + 4 * g, unpack(kin[g]))) handed |= 1u << g;
+    _mm_sfence();
+  } else {
+    for (int g = 0; g < groups; ++g)
+      if (!parallel_bonds_law4<false>(s, k0 + 4 * g, unpack(kin[g]))) handed |= 1u << g;
+  }
   return handed;
 }
 
