@@ -33,12 +33,14 @@ TEST(ThreadGovernor, FollowsTheFasterCountAndProbesAgain) {
   EXPECT_EQ(g.chosen(), 2);
   // A competing process: two threads now take longer than one (the run's next window shows it).
   drive(g, 0.5, 2e-3, 5e-3);
-  EXPECT_EQ(g.probes(), 2);
+  EXPECT_GE(g.probes(), 2);
+  EXPECT_LE(g.probes(), 3);  // (one more where a window held steps from before the change)
   EXPECT_EQ(g.chosen(), 1);
   EXPECT_EQ(g.next(2), 1);
   // It ends: the next probe goes back to two.
+  const int loaded = g.probes();
   drive(g, 1.5, 2e-3, 1e-3);
-  EXPECT_EQ(g.probes(), 3);
+  EXPECT_EQ(g.probes(), loaded + 1);
   EXPECT_EQ(g.chosen(), 2);
 }
 
@@ -70,17 +72,30 @@ TEST(ThreadGovernor, OneLuckyProbeCostsOneWindow) {
 
 TEST(ThreadGovernor, ProbesCostLittleAndGrowRarer) {
   // Idle, two threads twice as fast: each probe's steps on one thread take 1 ms longer than on
-  // two. Each probe that keeps two threads doubles the period, up to kLongestPeriodSeconds.
+  // two. Each probe that keeps two threads doubles the period, up to kLongestPeriodSeconds, and
+  // ends after its first timed steps (hopeless), not after kProbeSeconds.
   ThreadGovernor g;
   int one = 0;
   auto idle = [&](int threads) { return threads == 1 ? (++one, 2e-3) : 1e-3; };
   drive(g, 10.0, idle);
   EXPECT_EQ(g.chosen(), 2);
-  EXPECT_EQ(g.probes(), 4);  // at 0.1, 1.2, 3.3 and 7.4 s
-  EXPECT_LT((2e-3 - 1e-3) * one, 0.025 * 10.0);
+  EXPECT_EQ(g.probes(), 4);  // at 0.1, 1.1, 3.2 and 7.3 s
+  const int per_probe = ThreadGovernor::kSettle + ThreadGovernor::kProbeMinSteps;
+  EXPECT_EQ(one, 4 * per_probe);
   drive(g, 50.0, idle);
   EXPECT_EQ(g.probes(), 10);  // then every 8 s
-  EXPECT_LT((2e-3 - 1e-3) * one, 0.012 * 60.0);
+  EXPECT_EQ(one, 10 * per_probe);
+  EXPECT_LT((2e-3 - 1e-3) * one, 0.005 * 60.0);  // 0.012 when each probe ran 0.1 s
+}
+
+TEST(ThreadGovernor, AProbeThatIsCloseRunsItsWholeTime) {
+  // One thread 30 % slower than two (below kHopeless): the probe is timed for kProbeSeconds.
+  ThreadGovernor g;
+  int one = 0;
+  drive(g, 0.3, [&](int threads) { return threads == 1 ? (++one, 1.3e-3) : 1e-3; });
+  ASSERT_EQ(g.probes(), 1);
+  EXPECT_EQ(g.chosen(), 2);
+  EXPECT_GE(one * 1.3e-3, ThreadGovernor::kProbeSeconds);
 }
 
 TEST(ThreadGovernor, ALoadThatArrivesIsSeenBeforeThePeriodEnds) {

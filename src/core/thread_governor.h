@@ -19,7 +19,10 @@
 // The first run lasts as long as a probe, so a run started beside a busy process leaves two
 // threads within a fifth of a second. A load that arrives later is seen sooner than the period:
 // the run also times itself in windows as long as a probe, and a window whose mean step is
-// kChange slower than the mean the choice was made on ends the run and probes at once. Means are
+// kChange slower than the mean the choice was made on ends the run and probes at once. A probe
+// that is kHopeless slower than the run's mean after its first kProbeMinSteps steps ends there,
+// keeping the choice: on an idle machine a one-thread probe is about half as fast, and timing it
+// for the whole kProbeSeconds cost genesis 4-9 % (README, Speed). Means are
 // of time per unit of work (took's `work`: the step's particles and interactions), so a step
 // that costs more because it does more, as in genesis while the packing's contacts form, is not
 // taken for a load that arrives.
@@ -36,9 +39,10 @@ class ThreadGovernor {
   static constexpr double kPeriodSeconds = 1.0;           ///< run between probes after a switch
   static constexpr double kLongestPeriodSeconds = 8.0;    ///< ... doubled by each probe that keeps it
   static constexpr int kProbeMinSteps = 20;               ///< and at least this many steps
-  static constexpr int kSettle = 2;        ///< untimed steps after a switch (threads waking up)
-  static constexpr double kMargin = 0.05;  ///< a probe must beat the run's mean by this fraction
-  static constexpr double kChange = 0.3;   ///< a run's window this much slower probes at once
+  static constexpr int kSettle = 2;         ///< untimed steps after a switch (threads waking up)
+  static constexpr double kMargin = 0.05;   ///< a probe must beat the run's mean by this fraction
+  static constexpr double kChange = 0.3;    ///< a run's window this much slower probes at once
+  static constexpr double kHopeless = 0.4;  ///< a probe this much slower than the run ends early
 
   /// Thread count for the next step, given the most the settings allow.
   int next(int max_threads) {
@@ -77,8 +81,9 @@ class ThreadGovernor {
       }
       return;
     }
-    if (sum_ >= kProbeSeconds && n_ >= kProbeMinSteps) {
-      const double probe_mean = rate_sum_ / n_;
+    if (n_ < kProbeMinSteps) return;
+    const double probe_mean = rate_sum_ / n_;
+    if (sum_ >= kProbeSeconds || probe_mean > (1.0 + kHopeless) * run_mean_) {
       if (probe_mean < (1.0 - kMargin) * run_mean_) {
         single_ = !single_;
         reference_ = probe_mean;
