@@ -33,23 +33,46 @@ struct Kinematics4 {
   __m256d near, nx, ny, tx, ty, overlap, la, lb, dun, dus, dtheta;
 };
 
+/// The four pairs' separation and radii: what the contact sweep's test before the kinematics
+/// reads, and the start of the kinematics (computed once for both).
+struct Reach4 {
+  __m256d dx, dy, d2, ra, rb;
+};
+
+BPM2D_AVX2 inline Reach4 reach4(const PairParticles& p, const std::int32_t* ia, const std::int32_t* ib) {
+  __m256d xa, ya, xb, yb;
+  gather_vec2(p.x, ia, xa, ya);
+  gather_vec2(p.x, ib, xb, yb);
+  Reach4 q;
+  q.ra = gather(p.r, ia);
+  q.rb = gather(p.r, ib);
+  q.dx = _mm256_sub_pd(xb, xa);
+  q.dy = _mm256_sub_pd(yb, ya);
+  q.d2 = _mm256_add_pd(_mm256_mul_pd(q.dx, q.dx), _mm256_mul_pd(q.dy, q.dy));
+  return q;
+}
+
+/// The scalar contact sweep's test before the kinematics, |xb - xa|^2 >= (ra + rb)^2: its lanes
+/// are where d2 < reach^2 or not a number.
+BPM2D_AVX2 inline __m256d near4(const Reach4& q) {
+  const __m256d reach = _mm256_add_pd(q.ra, q.rb);
+  return _mm256_cmp_pd(q.d2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ);
+}
+
 BPM2D_AVX2 inline Kinematics4 kinematics4(const PairParticles& p, const std::int32_t* ia,
-                                          const std::int32_t* ib) {
-  const Vec2 *x = p.x, *v = p.v;
-  const double *w = p.w, *r = p.r;
+                                          const std::int32_t* ib, const Reach4& q) {
+  const Vec2* v = p.v;
+  const double* w = p.w;
   const __m256d zero = _mm256_setzero_pd();
   Kinematics4 k;
-  __m256d xa, ya, xb, yb, vxa, vya, vxb, vyb;
-  gather_vec2(x, ia, xa, ya);
-  gather_vec2(x, ib, xb, yb);
+  __m256d vxa, vya, vxb, vyb;
   gather_vec2(v, ia, vxa, vya);
   gather_vec2(v, ib, vxb, vyb);
   const __m256d wa = gather(w, ia), wb = gather(w, ib);
-  const __m256d ra = gather(r, ia), rb = gather(r, ib);
+  const __m256d ra = q.ra, rb = q.rb;
   const __m256d dt = _mm256_set1_pd(p.dt);
-  const __m256d dx = _mm256_sub_pd(xb, xa), dy = _mm256_sub_pd(yb, ya);
-  const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
-  const __m256d d = _mm256_sqrt_pd(d2);
+  const __m256d dx = q.dx, dy = q.dy;
+  const __m256d d = _mm256_sqrt_pd(q.d2);
   const __m256d apart = _mm256_cmp_pd(d, zero, _CMP_GT_OQ);  // d > 0 ? dx / d : (1, 0)
   k.nx = _mm256_blendv_pd(_mm256_set1_pd(1.0), _mm256_div_pd(dx, d), apart);
   k.ny = _mm256_and_pd(apart, _mm256_div_pd(dy, d));
@@ -65,11 +88,13 @@ BPM2D_AVX2 inline Kinematics4 kinematics4(const PairParticles& p, const std::int
   k.dun = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(vrx, k.nx), _mm256_mul_pd(vry, k.ny)), dt);
   k.dus = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(vrx, k.tx), _mm256_mul_pd(vry, k.ty)), dt);
   k.dtheta = _mm256_mul_pd(_mm256_sub_pd(wb, wa), dt);
-  // The scalar contact sweep's test before the kinematics, |xb - xa|^2 >= (ra + rb)^2, reads the
-  // same d2: its lanes are where d2 < reach^2 or not a number.
-  const __m256d reach = _mm256_add_pd(ra, rb);
-  k.near = _mm256_cmp_pd(d2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ);
+  k.near = near4(q);
   return k;
+}
+
+BPM2D_AVX2 inline Kinematics4 kinematics4(const PairParticles& p, const std::int32_t* ia,
+                                          const std::int32_t* ib) {
+  return kinematics4(p, ia, ib, reach4(p, ia, ib));
 }
 
 /// linear_contact for four pairs: the force and moments (zero where u <= 0, or outside `live`),
@@ -137,15 +162,8 @@ BPM2D_AVX2 inline void scatter4(const std::int32_t* so, ForceSlot* slot_base, __
 /// Whether the contact sweep's four pairs k .. k+3 may be skipped: apart now (kinematics4's `near`
 /// false in every lane) and apart at the last sweep, so their zero result is already stored (fn > 0
 /// wherever a pair touched, kn > 0, so fn = fs = +0 means apart).
-BPM2D_AVX2 inline bool apart4(const ContactArrays& s, std::int64_t k) {
-  const std::int32_t *ia = s.a + k, *ib = s.b + k;
-  __m256d xa, ya, xb, yb;
-  gather_vec2(s.p.x, ia, xa, ya);
-  gather_vec2(s.p.x, ib, xb, yb);
-  const __m256d reach = _mm256_add_pd(gather(s.p.r, ia), gather(s.p.r, ib));
-  const __m256d dx = _mm256_sub_pd(xb, xa), dy = _mm256_sub_pd(yb, ya);
-  const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
-  const __m256d near = _mm256_cmp_pd(d2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ);
+BPM2D_AVX2 inline bool apart4(const ContactArrays& s, std::int64_t k, const Reach4& q) {
+  const __m256d near = near4(q);
   const __m256i stored = _mm256_or_si256(_mm256_castpd_si256(_mm256_loadu_pd(s.fn + k)),
                                          _mm256_castpd_si256(_mm256_loadu_pd(s.fs + k)));
   return _mm256_movemask_pd(near) == 0 && _mm256_testz_si256(stored, stored) != 0;
@@ -176,8 +194,9 @@ BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t g0, st
     int n = 0;
     for (int g = 0; g < groups; ++g) {
       const std::int64_t k = 4 * (b0 + g);
-      if (skip_apart && apart4(s, k)) continue;
-      kin[n] = kinematics4(s.p, s.a + k, s.b + k);
+      const Reach4 q = reach4(s.p, s.a + k, s.b + k);
+      if (skip_apart && apart4(s, k, q)) continue;
+      kin[n] = kinematics4(s.p, s.a + k, s.b + k, q);
       live[n++] = k;
     }
     if (s.p.stream)
