@@ -159,8 +159,8 @@ BPM2D_AVX2 inline void scatter4(const std::int32_t* so, ForceSlot* slot_base, __
   put_slot<Stream>(slots + 4 * static_cast<std::ptrdiff_t>(so[7]), b3);
 }
 
-/// Whether the contact sweep's four pairs k .. k+3 may be skipped: apart now (kinematics4's `near`
-/// false in every lane) and apart at the last sweep, so their zero result is already stored (fn > 0
+/// Whether the contact sweep's four pairs k .. k+3 may be skipped: apart now (near4 false in every
+/// lane) and apart at the last sweep, so their zero result is already stored (fn > 0
 /// wherever a pair touched, kn > 0, so fn = fs = +0 means apart).
 BPM2D_AVX2 inline bool apart4(const ContactArrays& s, std::int64_t k, const Reach4& q) {
   const __m256d near = near4(q);
