@@ -28,9 +28,9 @@ namespace {
 
 using namespace avx2;
 
-/// pair_kinematics for four pairs; `near` is the contact sweep's test before the kinematics.
+/// pair_kinematics for four pairs.
 struct Kinematics4 {
-  __m256d near, nx, ny, tx, ty, overlap, la, lb, dun, dus, dtheta;
+  __m256d nx, ny, tx, ty, overlap, la, lb, dun, dus, dtheta;
 };
 
 /// The four pairs' separation and radii: what the contact sweep's test before the kinematics
@@ -88,7 +88,6 @@ BPM2D_AVX2 inline Kinematics4 kinematics4(const PairParticles& p, const std::int
   k.dun = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(vrx, k.nx), _mm256_mul_pd(vry, k.ny)), dt);
   k.dus = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(vrx, k.tx), _mm256_mul_pd(vry, k.ty)), dt);
   k.dtheta = _mm256_mul_pd(_mm256_sub_pd(wb, wa), dt);
-  k.near = near4(q);
   return k;
 }
 
@@ -159,23 +158,27 @@ BPM2D_AVX2 inline void scatter4(const std::int32_t* so, ForceSlot* slot_base, __
   put_slot<Stream>(slots + 4 * static_cast<std::ptrdiff_t>(so[7]), b3);
 }
 
-/// Whether the contact sweep's four pairs k .. k+3 may be skipped: apart now (near4 false in every
-/// lane) and apart at the last sweep, so their zero result is already stored (fn > 0
-/// wherever a pair touched, kn > 0, so fn = fs = +0 means apart).
-BPM2D_AVX2 inline bool apart4(const ContactArrays& s, std::int64_t k, const Reach4& q) {
-  const __m256d near = near4(q);
+/// Whether the contact sweep's four pairs k .. k+3 may be skipped: apart now (`near`, near4's
+/// mask, false in every lane) and apart at the last sweep, so their zero result is already stored
+/// (fn > 0 wherever a pair touched, kn > 0, so fn = fs = +0 means apart).
+BPM2D_AVX2 inline bool apart4(const ContactArrays& s, std::int64_t k, __m256d near) {
   const __m256i stored = _mm256_or_si256(_mm256_castpd_si256(_mm256_loadu_pd(s.fn + k)),
                                          _mm256_castpd_si256(_mm256_loadu_pd(s.fs + k)));
   return _mm256_movemask_pd(near) == 0 && _mm256_testz_si256(stored, stored) != 0;
 }
 
-/// The contact sweep's laws for the groups at live[0 .. n) from their kinematics.
+/// The store fence after a lanes call whose slots were streamed (put_slot).
+BPM2D_AVX2 inline void fence_streamed(const PairParticles& p) {
+  if (p.stream) _mm_sfence();
+}
+
+/// The contact sweep's laws for the groups at live[0 .. n) from their kinematics and near4 masks.
 template <bool Stream>
-BPM2D_AVX2 inline void contact_laws4(const ContactArrays& s, const Kinematics4* kin, const std::int64_t* live,
-                                     int n) {
+BPM2D_AVX2 inline void contact_laws4(const ContactArrays& s, const Kinematics4* kin, const __m256d* near,
+                                     const std::int64_t* live, int n) {
   for (int j = 0; j < n; ++j) {
     const std::int64_t k = live[j];
-    const Contact4 c = contact4(s.law + k, s.fs + k, kin[j], kin[j].near);
+    const Contact4 c = contact4(s.law + k, s.fs + k, kin[j], near[j]);
     _mm256_storeu_pd(s.fs + k, c.fs);
     _mm256_storeu_pd(s.fn + k, c.fn);
     scatter4<Stream>(s.slot_of + 2 * k, s.p.slots, c.fx, c.fy, c.ma, c.mb);
@@ -188,6 +191,7 @@ BPM2D_AVX2 inline void contact_laws4(const ContactArrays& s, const Kinematics4* 
 BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t g0, std::int64_t g1) {
   const bool skip_apart = s.skip_apart;
   Kinematics4 kin[kPairBlock];
+  __m256d near[kPairBlock];
   std::int64_t live[kPairBlock];
   for (std::int64_t b0 = g0; b0 < g1; b0 += kPairBlock) {
     const int groups = static_cast<int>(std::min<std::int64_t>(kPairBlock, g1 - b0));
@@ -195,16 +199,17 @@ BPM2D_AVX2 void linear_contacts_avx2(const ContactArrays& s, std::int64_t g0, st
     for (int g = 0; g < groups; ++g) {
       const std::int64_t k = 4 * (b0 + g);
       const Reach4 q = reach4(s.p, s.a + k, s.b + k);
-      if (skip_apart && apart4(s, k, q)) continue;
+      near[n] = near4(q);
+      if (skip_apart && apart4(s, k, near[n])) continue;
       kin[n] = kinematics4(s.p, s.a + k, s.b + k, q);
       live[n++] = k;
     }
     if (s.p.stream)
-      contact_laws4<true>(s, kin, live, n);
+      contact_laws4<true>(s, kin, near, live, n);
     else
-      contact_laws4<false>(s, kin, live, n);
+      contact_laws4<false>(s, kin, near, live, n);
   }
-  if (s.p.stream) _mm_sfence();
+  fence_streamed(s.p);
 }
 
 /// The bonded pairs' kinematics as pass 1 stores it (tx = -ny and ty = nx are rebuilt exactly).
@@ -224,7 +229,6 @@ BPM2D_AVX2 inline Kinematics4 unpack(const StoredKinematics4& st) {
   k.dun = st.dun;
   k.dus = st.dus;
   k.dtheta = st.dtheta;
-  k.near = _mm256_setzero_pd();  // unused for bonded pairs
   return k;
 }
 
@@ -288,6 +292,18 @@ BPM2D_AVX2 inline bool parallel_bonds_law4(const ParallelBondArrays& s, std::int
   return true;
 }
 
+/// The laws of a block's groups from their stored kinematics: bit g set where group g was handed
+/// back (parallel_bonds_law4).
+template <bool Stream>
+BPM2D_AVX2 inline std::uint32_t parallel_bonds_laws4(const ParallelBondArrays& s,
+                                                     const StoredKinematics4* kin, std::int64_t k0,
+                                                     int groups) {
+  std::uint32_t handed = 0;
+  for (int g = 0; g < groups; ++g)
+    if (!parallel_bonds_law4<Stream>(s, k0 + 4 * g, unpack(kin[g]))) handed |= 1u << g;
+  return handed;
+}
+
 /// A block of groups in two passes: every group's kinematics (gathers, square root, divisions:
 /// a long chain of latencies, now independent from group to group), then every group's laws. The
 /// operations are those of one pass, so the results are the same bits.
@@ -299,15 +315,9 @@ BPM2D_AVX2 std::uint32_t parallel_bonds_avx2(const ParallelBondArrays& s, std::i
     kin[g] =
         StoredKinematics4{full.nx, full.ny, full.overlap, full.la, full.lb, full.dun, full.dus, full.dtheta};
   }
-  std::uint32_t handed = 0;
-  if (s.p.stream) {
-    for (int g = 0; g < groups; ++g)
-      if (!parallel_bonds_law4<true>(s, k0 + 4 * g, unpack(kin[g]))) handed |= 1u << g;
-    _mm_sfence();
-  } else {
-    for (int g = 0; g < groups; ++g)
-      if (!parallel_bonds_law4<false>(s, k0 + 4 * g, unpack(kin[g]))) handed |= 1u << g;
-  }
+  const std::uint32_t handed = s.p.stream ? parallel_bonds_laws4<true>(s, kin, k0, groups)
+                                          : parallel_bonds_laws4<false>(s, kin, k0, groups);
+  fence_streamed(s.p);
   return handed;
 }
 
