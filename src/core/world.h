@@ -294,10 +294,9 @@ class World {
   /// at least this many bytes (default kStreamSlotsBytes); the same results either way.
   void set_stream_slots_bytes(std::size_t bytes) { stream_slots_bytes_ = bytes; }
   /// Slots of a million-particle block (about 160 MB) go to main memory before the body sweep
-  /// reads them back, and streaming them saves the reads that ordinary stores make first (a
-  /// million particles 20.0-20.5 -> 17.7-18.2 ns per particle-step); 100,000 particles' slots
-  /// (16 MB) are still in the cache when read, and streaming them cost 12 -> 16 ns (src/core/README.md,
-  /// Speed).
+  /// reads them back, and streaming them saves the reads that ordinary stores make first; 100,000
+  /// particles' slots (16 MB) are still in the cache when read, and streaming them is slower (the
+  /// measurements and their command: src/core/README.md, Speed).
   static constexpr std::size_t kStreamSlotsBytes = std::size_t(64) << 20;
   /// Whether the contact, bonded-pair, free-particle and clump sweeps may use the CPU's vector lanes
   /// (pair_lanes.h, body_lanes.h; on by default where the CPU has them). Results are the same bit for bit
