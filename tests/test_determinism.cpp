@@ -3,9 +3,10 @@
 // same state bit for bit on 1, 2 and 3 threads, and with the thread count switching within the run
 // (solver.adapt_threads). Each variant takes other laws: parallel bonds and
 // contacts; clumps and joint planes with per-body density scaling; smooth joints, flat joints and
-// flaws with platen friction. The same runs with the AVX2 lanes switched off (the scalar laws
+// flaws with platen friction. The same runs with the vector lanes switched off (the scalar laws
 // alone: World::set_vector_kernels, pair_lanes.h, body_lanes.h) give the same state too, and so
-// do the lanes writing the force slots with non-temporal stores (World::set_stream_slots_bytes).
+// do the pair lanes four doubles wide where the CPU has eight (World::set_pair_lane_width), and
+// the lanes writing the force slots with non-temporal stores (World::set_stream_slots_bytes).
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -27,13 +28,15 @@ struct Outcome {
   int probes = 0;  ///< thread-count probes the governor made
 };
 
-Outcome run(Scenario s, int threads, bool adapt = false, bool vector_lanes = true,
-            bool stream_slots = false) {
+/// lane_width: the pair lanes' width in doubles (4 or 8, pair_lanes.h), 0 for the scalar laws alone
+/// (the body sweep's lanes off too), -1 for the widest this CPU has.
+Outcome run(Scenario s, int threads, bool adapt = false, int lane_width = -1, bool stream_slots = false) {
   s.solver.threads = threads;
   s.solver.adapt_threads = adapt;       // off: exactly `threads` on every step
   s.solver.parallel_min_particles = 0;  // the parallel path, whatever the size
   World w;
-  w.set_vector_kernels(vector_lanes);
+  w.set_vector_kernels(lane_width != 0);
+  if (lane_width > 0) w.set_pair_lane_width(lane_width);
   if (stream_slots) w.set_stream_slots_bytes(0);  // the lanes' slots past the caches, whatever the size
   build_specimen(w, s);
   const PlatenTestResult r = run_platen_test(w, s.test, SampleObserver{});
@@ -58,11 +61,17 @@ void expect_same_on_1_2_3_threads(const Scenario& s) {
   const Outcome a = run(s, 2, true);
   EXPECT_GT(a.probes, 0);
   EXPECT_EQ(a.hash, one.hash) << "adaptive threads";
-  // The scalar laws alone: where the CPU has vector lanes, the runs above used them.
+  // The scalar laws alone, and the pair lanes at four doubles where the runs above took eight.
   if (parallel_bonds_x4() == nullptr) std::printf("note: no AVX2 here, every run took the scalar laws\n");
-  const Outcome scalar = run(s, 2, false, false);
+  const Outcome scalar = run(s, 2, false, 0);
   EXPECT_EQ(scalar.hash, one.hash) << "scalar laws only";
-  const Outcome streamed = run(s, 2, false, true, true);
+  if (pair_lane_width() == 8) {
+    const Outcome four = run(s, 2, false, 4);
+    EXPECT_EQ(four.hash, one.hash) << "pair lanes four doubles wide";
+  } else {
+    std::printf("note: no AVX-512 here, the pair lanes took four doubles in every run\n");
+  }
+  const Outcome streamed = run(s, 2, false, -1, true);
   EXPECT_EQ(streamed.hash, one.hash) << "slots written with non-temporal stores";
 }
 

@@ -277,8 +277,8 @@ void bench_specimen(const std::string& label, Scenario s, const BenchOptions& op
 int run_bench(const BenchOptions& opt) {
   std::printf(
       "bpm2d bench: uniaxial loading, %lld timed steps after %d warm-up samples; %d cores"
-      " available\n",
-      static_cast<long long>(opt.steps), 20, omp_get_num_procs());
+      " available; pair lanes %d doubles wide\n",
+      static_cast<long long>(opt.steps), 20, omp_get_num_procs(), pair_lane_width());
   limits_.clear();
   std::printf("%-28s %9s %9s %8s %10s %14s %14s %10s %s\n", "specimen", "particles", "contacts", "threads",
               "wall(s)", "ns/particle-st", "ns/contact-st", "genesis(s)", "same result");
@@ -293,7 +293,8 @@ int run_bench(const BenchOptions& opt) {
   std::printf(
       "contacts = entries of the contact list (pairs within the neighbour skin) + intact bonds;"
       " a = adaptive (solver.adapt_threads: up to that many threads, one where it times faster);"
-      " s = scalar laws only (the pair sweeps' AVX2 lanes off; BPM2D_SIMD=0 does the same);"
+      " s = scalar laws only (the sweeps' vector lanes off; BPM2D_SIMD=0 does the same; BPM2D_SIMD=avx2"
+      " keeps the pair lanes at 4 doubles where the CPU has 8);"
       " +L = beside one competing busy process from the warm-up on; same result = state hash equal"
       " to the first row's of the specimen\n");
   if (opt.scaling) bench_scaling(opt);

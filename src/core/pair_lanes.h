@@ -1,4 +1,4 @@
-// Four pairs at once in AVX2 lanes (World::sweep_interactions): the contact sweep's linear
+// Four or eight pairs at once in vector lanes (World::sweep_interactions): the contact sweep's linear
 // contacts, and the bonded pairs' linear contact with its parallel bond.
 //
 // The lanes do exactly the scalar operations of pair_kinematics, linear_contact and
@@ -6,9 +6,12 @@
 // selects for the branches; no fused multiply-add, as everywhere: -ffp-contract=off), so every
 // result is the scalar one bit for bit. What the lanes do not do they hand back: a group in which
 // a bond breaks this step or softens (ParallelBond::softening > 0) is left untouched and the caller
-// runs its four pairs through the scalar laws. The CPU is asked once whether it has AVX2; without
-// it, or with BPM2D_SIMD=0 in the environment, or World::set_vector_kernels(false), every pair
-// takes the scalar path (tests/test_determinism.cpp compares the two). Contacts never hand back.
+// runs its four pairs through the scalar laws. The CPU is asked once whether it has AVX-512 or
+// AVX2: the kernels then take eight or four pairs a vector (pair_lanes_kernels.h, simd.h; the
+// interface stays in groups of four, and a vector of eight hands back both its groups). Without
+// either, or with BPM2D_SIMD=0 in the environment, or World::set_vector_kernels(false), every pair
+// takes the scalar path; BPM2D_SIMD=avx2 keeps the lanes at four (tests/test_determinism.cpp
+// compares all three). Contacts never hand back.
 #pragma once
 
 #include <cstdint>
@@ -81,8 +84,13 @@ inline constexpr int kPairBlock = 16;
 /// softens); nothing of that group was written and the caller runs its four through the scalar laws.
 using ParallelBondsX4 = std::uint32_t (*)(const ParallelBondArrays& s, std::int64_t k0, int groups);
 
-/// The lanes' kernels when this CPU has AVX2 and BPM2D_SIMD is not "0", else nullptr.
-ParallelBondsX4 parallel_bonds_x4();
-LinearContactsX4 linear_contacts_x4();
+/// The widest lanes this CPU has and the environment allows, in doubles: 8 (AVX-512 F, VL and
+/// DQ), 4 (AVX2, or BPM2D_SIMD=avx2 in the environment), or 0 (neither, or BPM2D_SIMD=0).
+int pair_lane_width();
+
+/// The lanes' kernels at `width` doubles (4 or 8), or nullptr when the CPU or the environment
+/// does not allow that width (pair_lane_width) or width is 0. Every width gives the same bits.
+ParallelBondsX4 parallel_bonds_x4(int width = pair_lane_width());
+LinearContactsX4 linear_contacts_x4(int width = pair_lane_width());
 
 }  // namespace bpm2d

@@ -307,6 +307,12 @@ class World {
     free_x4_ = on ? free_particles_x4() : nullptr;
     clumps_x4_ = on ? clumps_x4() : nullptr;
   }
+  /// The pair sweeps' lanes at `width` doubles (4 or 8, pair_lanes.h; nullptr where the CPU lacks
+  /// them), for the tests and the bench that compare the widths; the same bits at each.
+  void set_pair_lane_width(int width) {
+    bonds_x4_ = parallel_bonds_x4(width);
+    contacts_x4_ = linear_contacts_x4(width);
+  }
   bool vector_kernels() const { return bonds_x4_ != nullptr; }
   void set_wall_settings(const WallSettings& s) { wall_settings_ = s; }
   const WallSettings& wall_settings() const { return wall_settings_; }
