@@ -308,7 +308,7 @@ class World {
     clumps_x4_ = on ? clumps_x4() : nullptr;
   }
   /// The pair sweeps' lanes at `width` doubles (4 or 8, pair_lanes.h; nullptr where the CPU lacks
-  /// them), for the tests and the bench that compare the widths; the same bits at each.
+  /// them), for the tests that compare the widths; the same bits at each.
   void set_pair_lane_width(int width) {
     bonds_x4_ = parallel_bonds_x4(width);
     contacts_x4_ = linear_contacts_x4(width);
