@@ -1,5 +1,6 @@
 #include "app/bench.h"
 
+#include <malloc.h>
 #include <omp.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -14,6 +15,7 @@
 #include <utility>
 
 #include "app/run.h"
+#include "core/pair_lanes.h"
 #include "core/state_hash.h"
 #include "lab/specimen_block.h"
 
@@ -51,29 +53,30 @@ void stop_process(pid_t pid) {
 }
 
 /// The least memory traffic of one step, counted from the arrays the step reads or writes once
-/// each: per interaction its pair, law, state, result and two gather slots (each bond law with its
-/// own sizes); per particle its hot state, properties and slots' offsets. Particle data read
-/// through the pairs is assumed cached.
+/// each: per interaction its pair, law, state and its two gather slots with their indices (each
+/// bond law with its own sizes; the slots are the pair's only record of its force, so no result
+/// array besides them); per particle its hot state, properties and slots' offsets. Particle data
+/// read through the pairs is assumed cached.
 double bytes_per_step(const World& w) {
   const double nb = static_cast<double>(w.bonds.size());
   const double nc = static_cast<double>(w.contacts.size());
   const double np = static_cast<double>(w.p.size());
-  const double slot = sizeof(Vec2) + sizeof(double);
+  const double slot = sizeof(ForceSlot);  // (f, m) and its padding: one aligned 32-byte store
   const double per_bond = 2 * sizeof(std::int32_t) + sizeof(ParallelBond) + sizeof(ParallelBondState) +
                           sizeof(LinearContact) + 2 * sizeof(double) + 3 * sizeof(std::uint8_t) +
-                          sizeof(PairForce) + 2 * (sizeof(std::int32_t) + slot);
+                          2 * (sizeof(std::int32_t) + slot);
   const double per_contact = 2 * sizeof(std::int32_t) + sizeof(LinearContact) + 2 * sizeof(double) +
-                             sizeof(PairForce) + 2 * (sizeof(std::int32_t) + slot);
+                             2 * (sizeof(std::int32_t) + slot);
   // read x, v, w, r, mass, inertia, two scales, x_build, fixed, clump, slot offset, wall mask;
   // write x, v, w, rot, f, moment (read-modify-write counted twice)
   const double per_particle = 4 * sizeof(Vec2) + 7 * sizeof(double) + 2 * sizeof(std::int32_t) +
                               2 * sizeof(std::uint8_t) + 2 * (2 * sizeof(Vec2) + 3 * sizeof(double));
   const double per_smooth = 2 * sizeof(std::int32_t) + sizeof(ParallelBond) + sizeof(LinearContact) +
                             sizeof(ParallelBondState) + sizeof(double) + 3 * sizeof(std::uint8_t) +
-                            sizeof(PairForce) + 2 * (sizeof(std::int32_t) + slot);
+                            2 * (sizeof(std::int32_t) + slot);
   const double per_flat = 2 * sizeof(std::int32_t) + sizeof(FlatJoint) + sizeof(FlatJointState) +
                           sizeof(FlatJointBreaks) + sizeof(ParallelBondState) + sizeof(double) +
-                          sizeof(std::uint8_t) + sizeof(PairForce) + 2 * (sizeof(std::int32_t) + slot);
+                          sizeof(std::uint8_t) + 2 * (sizeof(std::int32_t) + slot);
   return nb * per_bond + static_cast<double>(w.smooth_joints.size()) * per_smooth +
          static_cast<double>(w.flat_joints.size()) * per_flat + nc * per_contact + np * per_particle;
 }
@@ -153,6 +156,13 @@ double resident_bytes() {
   return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE));
 }
 
+/// Bytes the allocator holds for the program (in use, huge-page blocks with their rounding):
+/// unlike resident memory it does not hide a block that reuses pages an earlier one freed.
+double heap_bytes() {
+  const struct mallinfo2 m = mallinfo2();
+  return static_cast<double>(m.uordblks) + static_cast<double>(m.hblkhd);
+}
+
 /// Time per particle-step and memory per particle from about 1,000 to 1,000,000 particles: blocks
 /// of the small biotite specimen, loaded by platens, on the largest thread count asked for.
 void bench_scaling(const BenchOptions& opt) {
@@ -165,12 +175,12 @@ void bench_scaling(const BenchOptions& opt) {
   // Main memory's read bandwidth on these threads: the floor a block whose data does not fit in
   // the caches cannot go below (its counted traffic read once, as in the limit table).
   const double dram = measure_bandwidth(threads, std::size_t(256) << 20);
-  std::printf("%9s %7s %9s %8s %14s %14s %8s %9s\n", "particles", "tiles", "steps", "wall(s)",
-              "ns/particle-st", "B/particle", "B/p-st", "x dram");
+  std::printf("%9s %7s %9s %8s %14s %10s %10s %8s %9s\n", "particles", "tiles", "steps", "wall(s)",
+              "ns/particle-st", "B/p held", "B/p rss", "B/p-st", "x dram");
   // nx x ny tiles of 10 x 20 mm: nearly square blocks of about 1e3, 1e4, 1e5 and 1e6 particles.
   const std::pair<int, int> blocks[] = {{2, 1}, {7, 3}, {21, 10}, {65, 33}};
   for (const auto& [nx, ny] : blocks) {
-    const double rss0 = resident_bytes();
+    const double rss0 = resident_bytes(), heap0 = heap_bytes();
     World w = tiled(base, nx, ny);
     SolverSettings st = w.step_settings();
     st.threads = threads;
@@ -187,15 +197,17 @@ void bench_scaling(const BenchOptions& opt) {
     const auto t0 = std::chrono::steady_clock::now();
     w.run(steps);
     const double sec = seconds_since(t0);
-    const double bytes = (resident_bytes() - rss0) / np;
+    const double held = (heap_bytes() - heap0) / np, rss = (resident_bytes() - rss0) / np;
     const double ns = 1e9 * sec / (static_cast<double>(steps) * np), traffic = bytes_per_step(w) / np;
-    std::printf("%9zu %7d %9lld %8.3f %14.1f %14.0f %8.0f %9.2f\n", w.p.size(), nx * ny,
-                static_cast<long long>(steps), sec, ns, bytes, traffic,
+    std::printf("%9zu %7d %9lld %8.3f %14.1f %10.0f %10.0f %8.0f %9.2f\n", w.p.size(), nx * ny,
+                static_cast<long long>(steps), sec, ns, held, rss, traffic,
                 dram > 0.0 ? ns / (traffic / dram) : 0.0);
     std::fflush(stdout);
   }
   std::printf(
-      "B/particle = growth of resident memory over the block's construction and its first steps;"
+      "B/p held = growth of the allocator's bytes in use over the block's construction and its first"
+      " steps (the block alive); B/p rss = growth of resident memory over the same (lower where the"
+      " block reuses pages an earlier block freed);"
       " B/p-st = traffic per particle-step counted from the code; x dram = measured / the time that"
       " traffic takes at main memory's read bandwidth (%.1f GB/s here): a block whose data is in the"
       " caches may run below 1, one in main memory cannot\n",
