@@ -62,21 +62,19 @@ double bytes_per_step(const World& w) {
   const double nc = static_cast<double>(w.contacts.size());
   const double np = static_cast<double>(w.p.size());
   const double slot = sizeof(ForceSlot);  // (f, m) and its padding: one aligned 32-byte store
-  const double per_bond = 2 * sizeof(std::int32_t) + sizeof(ParallelBond) + sizeof(ParallelBondState) +
-                          sizeof(LinearContact) + 2 * sizeof(double) + 3 * sizeof(std::uint8_t) +
-                          2 * (sizeof(std::int32_t) + slot);
-  const double per_contact = 2 * sizeof(std::int32_t) + sizeof(LinearContact) + 2 * sizeof(double) +
-                             2 * (sizeof(std::int32_t) + slot);
+  // Every interaction, whatever its law: its two ends, and its two slots with their indices.
+  const double pair = 2 * sizeof(std::int32_t) + 2 * (sizeof(std::int32_t) + slot);
+  const double per_bond = pair + sizeof(ParallelBond) + sizeof(ParallelBondState) + sizeof(LinearContact) +
+                          2 * sizeof(double) + 3 * sizeof(std::uint8_t);
+  const double per_contact = pair + sizeof(LinearContact) + 2 * sizeof(double);
   // read x, v, w, r, mass, inertia, two scales, x_build, fixed, clump, slot offset, wall mask;
   // write x, v, w, rot, f, moment (read-modify-write counted twice)
   const double per_particle = 4 * sizeof(Vec2) + 7 * sizeof(double) + 2 * sizeof(std::int32_t) +
                               2 * sizeof(std::uint8_t) + 2 * (2 * sizeof(Vec2) + 3 * sizeof(double));
-  const double per_smooth = 2 * sizeof(std::int32_t) + sizeof(ParallelBond) + sizeof(LinearContact) +
-                            sizeof(ParallelBondState) + sizeof(double) + 3 * sizeof(std::uint8_t) +
-                            2 * (sizeof(std::int32_t) + slot);
-  const double per_flat = 2 * sizeof(std::int32_t) + sizeof(FlatJoint) + sizeof(FlatJointState) +
-                          sizeof(FlatJointBreaks) + sizeof(ParallelBondState) + sizeof(double) +
-                          sizeof(std::uint8_t) + 2 * (sizeof(std::int32_t) + slot);
+  const double per_smooth = pair + sizeof(ParallelBond) + sizeof(LinearContact) + sizeof(ParallelBondState) +
+                            sizeof(double) + 3 * sizeof(std::uint8_t);
+  const double per_flat = pair + sizeof(FlatJoint) + sizeof(FlatJointState) + sizeof(FlatJointBreaks) +
+                          sizeof(ParallelBondState) + sizeof(double) + sizeof(std::uint8_t);
   return nb * per_bond + static_cast<double>(w.smooth_joints.size()) * per_smooth +
          static_cast<double>(w.flat_joints.size()) * per_flat + nc * per_contact + np * per_particle;
 }
@@ -156,8 +154,9 @@ double resident_bytes() {
   return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE));
 }
 
-/// Bytes the allocator holds for the program (in use, huge-page blocks with their rounding):
-/// unlike resident memory it does not hide a block that reuses pages an earlier one freed.
+/// Bytes the allocator holds for the program (in use in every arena, and the huge-page blocks
+/// mapped apart, with their rounding): unlike resident memory it does not hide a block that reuses
+/// pages an earlier one freed.
 double heap_bytes() {
   const struct mallinfo2 m = mallinfo2();
   return static_cast<double>(m.uordblks) + static_cast<double>(m.hblkhd);
