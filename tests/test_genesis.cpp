@@ -3,6 +3,7 @@
 
 #include <cstring>
 
+#include "core/checkpoint.h"
 #include "core/genesis.h"
 #include "lab/platen_test.h"
 #include "test_support.h"
@@ -58,6 +59,91 @@ TEST(Genesis, ALooserRestBeforeJammingShortensTheExpansionOnly) {
   EXPECT_NEAR(static_cast<double>(c.bonds), static_cast<double>(a.bonds),
               0.05 * static_cast<double>(a.bonds));
   EXPECT_LT(loose.unbalanced_force_ratio(), 1e-3);
+}
+
+TEST(DynamicRelaxation, EveryParticleTakesTheStiffestOnesStepAndInertShearSpringsDoNotCount) {
+  // Three disks in a row, small - large - medium, each just touching the next, frictionless as
+  // genesis packs them. The small one has the shortest step, sqrt(m / kn) of its one contact.
+  World w;
+  w.add_material(test::test_material(1e6, 1e6));
+  SolverSettings st;
+  st.threads = 1;
+  w.set_step_settings(st);
+  const double r0 = 0.3e-3, r1 = 0.6e-3, r2 = 0.45e-3, lap = 1e-6;
+  w.add_particle(Vec2(0, 0), r0, 0);
+  w.add_particle(Vec2(r0 + r1 - lap, 0), r1, 0);
+  w.add_particle(Vec2(r0 + 2 * r1 + r2 - 2 * lap, 0), r2, 0);
+  w.set_friction_override(0.0);
+  w.rebuild_neighbours();
+  ASSERT_EQ(w.contacts.size(), 2u);  // the small and the medium disk are far apart
+  const double kn = w.contacts.law[0].kn, ks = w.contacts.law[0].ks;
+  ASSERT_EQ(w.contacts.law[1].kn, kn);
+  ASSERT_GT(ks, 0.0);
+  const double k[3] = {kn, 2 * kn, kn};  // normal springs only
+  const double ref = std::sqrt(w.p.mass[0] / kn);
+  w.set_dynamic_relaxation(true);
+  w.update_dt();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(std::sqrt(w.p.mass[i] * w.p.scale_t[i] / k[i]), ref, 1e-12 * ref) << i;
+    EXPECT_EQ(w.p.scale_r[i], 1.0) << i << ": no rotational spring acts without friction";
+  }
+  EXPECT_EQ(w.p.scale_t[0], 1.0);
+  // Masses go as r^2: the large disk (two contacts, four times the mass) at 1/2, the medium 1/2.25.
+  EXPECT_NEAR(w.p.scale_t[1], 2.0 * r0 * r0 / (r1 * r1), 1e-12);
+  EXPECT_NEAR(w.p.scale_t[2], r0 * r0 / (r2 * r2), 1e-12);
+  EXPECT_NEAR(w.critical_dt(), ref, 1e-12 * ref);
+  EXPECT_NEAR(w.dt(), st.dt_safety * ref, 1e-12 * ref);
+  // Off: every body its own mass, and the bound counts the shear spring, which a friction makes act.
+  w.set_dynamic_relaxation(false);
+  w.update_dt();
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(w.p.scale_t[i], 1.0);
+  const double bound = std::sqrt(w.p.mass[0] / (kn + ks));
+  EXPECT_NEAR(w.critical_dt(), bound, 1e-12 * bound);
+  w.set_friction_override(-1.0);
+  w.set_dynamic_relaxation(true);
+  w.update_dt();
+  EXPECT_NEAR(w.critical_dt(), bound, 1e-12 * bound);
+}
+
+TEST(DynamicRelaxation, GenesisPacksALikeSpecimenInFewerStepsAndResumesBitForBit) {
+  // specimen.genesis_density_scaling: the expansion and the isotropic stress reach their criteria
+  // in fewer steps; the specimen is packed, stressed, bonded and at rest as without it, and the
+  // test gets the true masses back.
+  SolverSettings st;
+  st.threads = 1;
+  SpecimenSettings g = small_box();
+  PairRules rules;
+  rules.materials = {MaterialSettings{}};
+  World plain;
+  const GenesisReport a = generate_specimen(plain, g, rules, st, WallSettings{}, 3);
+  g.genesis_density_scaling = true;
+  World fast;
+  std::string saved;
+  GenesisCursor cursor;
+  const GenesisReport b = generate_specimen(fast, g, rules, st, WallSettings{}, 3, {},
+                                            [&](const World& w, const GenesisCursor& c) {
+                                              if (c.stage == 1 && c.index == 3)
+                                                saved = serialize_world(w), cursor = c;
+                                            });
+  EXPECT_LT(b.steps_expansion + b.steps_isotropic,
+            0.8 * static_cast<double>(a.steps_expansion + a.steps_isotropic));
+  EXPECT_NEAR(b.isotropic_stress, g.isotropic_stress, g.isotropic_tolerance * g.isotropic_stress);
+  EXPECT_NEAR(b.porosity, a.porosity, 0.005);
+  EXPECT_NEAR(static_cast<double>(b.bonds), static_cast<double>(a.bonds),
+              0.05 * static_cast<double>(a.bonds));
+  EXPECT_LE(b.floaters, b.particles / 50);
+  EXPECT_LT(fast.unbalanced_force_ratio(), 1e-3);
+  EXPECT_FALSE(fast.dynamic_relaxation());
+  for (const double s : fast.p.scale_t) EXPECT_EQ(s, 1.0);
+  // From the checkpoint after the third expansion stage, in a World restored from its bytes.
+  ASSERT_FALSE(saved.empty());
+  World resumed;
+  resumed.rules = rules;
+  deserialize_world(saved, resumed);
+  const GenesisReport c = resume_specimen(resumed, g, rules, st, 3, cursor);
+  EXPECT_EQ(c.steps(), b.steps());
+  EXPECT_EQ(resumed.p.x, fast.p.x);
+  EXPECT_EQ(resumed.p.r, fast.p.r);
 }
 
 TEST(Genesis, ReportsProgressAtLeastEvery200StepsSoAStopRequestIsAnsweredSoon) {

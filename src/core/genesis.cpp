@@ -213,6 +213,8 @@ std::int64_t cycle_to_equilibrium(World& world, EquilibriumMeasure measure, doub
     world.run(every);
     done += every;
     if (world.unbalanced_force_ratio(measure) < ratio) break;
+    // The fictitious masses follow the contacts the packing gains (World::set_dynamic_relaxation).
+    if (world.dynamic_relaxation()) world.update_dt();
     if (between) between();
   }
   return done;
@@ -380,6 +382,8 @@ GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRu
   };
   GenesisReport rep = from ? from->rep : GenesisReport{};
   const Box box = box_of(g);
+  // Until bonding genesis solves a static problem: with the key, by dynamic relaxation.
+  world.set_dynamic_relaxation(g.genesis_density_scaling);
   const int stages = 5;
   // Resumed: the World's bytes hold everything up to the cursor (walls, settings, packing).
   const int first_stage = !from ? 1 : from->stage == 1 ? from->index + 1 : stages + 1;
@@ -439,6 +443,7 @@ GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRu
   }
 
   // 5. Bonds, installed with zero force, each with the properties of what it joins.
+  world.set_dynamic_relaxation(false);
   world.set_friction_override(-1.0);
   rep.bonds = world.install_bonds(g.bond_gap_ratio, seed);
 

@@ -124,6 +124,13 @@ struct SpecimenSettings {
   /// packing and the bonds are the same; the relaxed state is another one at rest. Off: the
   /// specimens made before, bit for bit.
   bool relax_with_body_scaling = false;
+  /// Genesis before bonding (expansion, isotropic stress) as a dynamic relaxation: each particle's
+  /// mass and inertia scaled, lighter or heavier, so that all share the stiffest particle's critical
+  /// step, and the frictionless packing's inert shear springs left out of that step (about 16 %
+  /// longer); the masses are fictitious there, as the packing is a static answer. DanBa, 60 seeds:
+  /// these stages' 30,800 steps become 19,400 (src/core/README.md, "Genesis by dynamic
+  /// relaxation"). Off: the specimens made before, bit for bit.
+  bool genesis_density_scaling = false;
   /// The unbalanced-force ratio that ends each radius-expansion stage but the last (genesis.cpp,
   /// stage 2). Below the last stage the packing is looser than jammed (DanBa: wall stress under
   /// 8 kPa, against 17.7 MPa after the last stage and 0.1 MPa installed): a stage only lets the

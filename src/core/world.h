@@ -282,6 +282,14 @@ class World {
   /// Turn per-body density scaling on or off (SolverSettings::body_scaling); the next update_dt
   /// sets the scales, nothing else changes.
   void set_body_scaling(bool on) { step_.body_scaling = on; }
+  /// Genesis's dynamic relaxation (SpecimenSettings::genesis_density_scaling): while on, update_dt
+  /// scales every body's mass and inertia, lighter as well as heavier, to the one critical step of
+  /// the stiffest particle (fictitious masses of a static solve, as in Underwood's dynamic
+  /// relaxation), and a contact without friction counts no shear stiffness in the critical step
+  /// (its shear spring carries no force). For the unbonded packing only; not saved in a
+  /// checkpoint (genesis sets it again when it resumes). Off: SolverSettings::body_scaling's rule.
+  void set_dynamic_relaxation(bool on) { dynamic_relaxation_ = on; }
+  bool dynamic_relaxation() const { return dynamic_relaxation_; }
   /// How many threads the step uses, and whether it may switch (SolverSettings::threads,
   /// adapt_threads). Results do not depend on either, so a restored World (checkpoint.h) may take
   /// other values than the World that was saved; set_step_settings would also recompute masses
@@ -326,7 +334,8 @@ class World {
   double critical_dt_now() const;
   /// Set dt from the settings (fixed or safety * critical). With body_scaling, first sets each
   /// body's density scaling so that its critical step is at least the smallest translational one
-  /// of an unclumped particle. Throws UnstableTimeStep when a fixed step is above the critical one.
+  /// of an unclumped particle (with set_dynamic_relaxation, exactly that one). Throws
+  /// UnstableTimeStep when a fixed step is above the critical one.
   void update_dt();
   double dt() const { return dt_; }
   void set_dt(double dt) { dt_ = dt; }
@@ -448,6 +457,7 @@ class World {
   double rmin_ = 0.0;  ///< smallest radius at the last neighbour build
   bool blowup_guard_ = true;
   double friction_override_ = -1.0;
+  bool dynamic_relaxation_ = false;  ///< set_dynamic_relaxation
   bool need_rebuild_ = true;
   bool breaks_pending_ = false;  ///< a bond broke in the last sweep
   double max_disp2_ = 0.0;       ///< largest squared particle displacement since the last build

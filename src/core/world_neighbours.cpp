@@ -124,11 +124,15 @@ void World::stiffness_sums(std::vector<double>& ktran, std::vector<double>& krot
   krot.assign(n, 0.0);
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     const auto a = contacts.a[k], b = contacts.b[k];
-    const double kk = contacts.law[k].kn + contacts.law[k].ks;
+    // Without friction the shear spring carries no force (linear_contact caps it at mu fn); the
+    // bound keeps it except in genesis's dynamic relaxation (the specimens before it, bit for bit).
+    const bool inert = dynamic_relaxation_ && contacts.law[k].mu == 0.0;
+    const double ks = inert ? 0.0 : contacts.law[k].ks;
+    const double kk = contacts.law[k].kn + ks;
     ktran[a] += kk;
     ktran[b] += kk;
-    krot[a] += contacts.law[k].ks * p.r[a] * p.r[a];
-    krot[b] += contacts.law[k].ks * p.r[b] * p.r[b];
+    krot[a] += ks * p.r[a] * p.r[a];
+    krot[b] += ks * p.r[b] * p.r[b];
   }
   // In bond order (the sums' order fixes their last bits). A flat joint keeps its stiffness in
   // compression after its elements break; a smooth joint counts as the bond and contact it has
@@ -274,9 +278,13 @@ void World::compute_body_scaling() {
       ref = std::min(ref, std::sqrt(p.mass[i] / ktran[i]));
       any = true;
     }
-  // Scale s = (ref / own step)^2 = ref^2 k / m where above 1, so that sqrt(s m / k) = ref.
+  // Scale s = (ref / own step)^2 = ref^2 k / m where above 1, so that sqrt(s m / k) = ref; in
+  // the dynamic relaxation below 1 as well (lighter), so that every body has that step.
   const double ref2 = any ? ref * ref : 0.0;
-  auto scale = [ref2](double inertia, double k) { return k > 0.0 ? std::max(1.0, ref2 * k / inertia) : 1.0; };
+  const double least = dynamic_relaxation_ ? 0.0 : 1.0;
+  auto scale = [ref2, least](double inertia, double k) {
+    return k > 0.0 ? std::max(least, ref2 * k / inertia) : 1.0;
+  };
   for (std::size_t i = 0; i < p.size(); ++i) {
     p.scale_t[i] = p.clump[i] < 0 ? scale(p.mass[i], ktran[i]) : 1.0;
     p.scale_r[i] = p.clump[i] < 0 ? scale(p.inertia[i], krot[i]) : 1.0;
@@ -290,7 +298,7 @@ void World::compute_body_scaling() {
 }
 
 void World::update_dt() {
-  if (step_.body_scaling) {
+  if (step_.body_scaling || dynamic_relaxation_) {
     compute_body_scaling();
   } else {
     std::fill(p.scale_t.begin(), p.scale_t.end(), 1.0);

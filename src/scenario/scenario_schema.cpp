@@ -255,6 +255,12 @@ std::vector<KeySpec> build_schema() {
                          "rest; the same packing and bonds, another relaxed state)",
                          BPM2D_KEY_FIELD(specimen.relax_with_body_scaling)));
   t.push_back(
+      bool_key<Scenario>("specimen.genesis_density_scaling",
+                         "expansion and isotropic stress by dynamic relaxation: every particle's mass "
+                         "scaled to one critical step (fewer steps; another packing of the same "
+                         "statistics)",
+                         BPM2D_KEY_FIELD(specimen.genesis_density_scaling)));
+  t.push_back(
       real_key<Scenario>("specimen.expansion_rest_ratio", "-", 0, between('(', 0, 0.5, ']'),
                          "unbalanced-force ratio that ends each radius-expansion stage but the "
                          "last (the packing is not yet jammed there; 0.01 = the specimens made before)",
