@@ -42,6 +42,12 @@ Box box_now(const World& w) {
   return {w.walls[3].point.x() - w.walls[2].point.x(), w.walls[1].point.y() - w.walls[0].point.y()};
 }
 
+/// A static answer has no velocities: every particle's velocity and spin set to zero.
+void come_to_rest(World& w) {
+  for (auto& v : w.p.v) v.setZero();
+  for (auto& spin : w.p.w) spin = 0.0;
+}
+
 void scale_radii(World& w, double factor) {
   for (std::size_t i = 0; i < w.p.size(); ++i) w.set_radius(static_cast<std::int32_t>(i), w.p.r[i] * factor);
 }
@@ -425,6 +431,10 @@ GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRu
     if (checkpoint) checkpoint(world, GenesisCursor{2, it, modulus, sigma, rep});
   }
 
+  // The dynamic relaxation's packing is its static answer: its residual velocities, larger than the
+  // true masses' (lighter bodies, the same forces), go before the floaters are re-seated, which
+  // otherwise lose their tangent contacts in the next step (DanBa: 215 floaters, 12 without them).
+  if (world.dynamic_relaxation()) come_to_rest(world);
   eliminate_floaters_and_measure(world, g, rep, report_progress);
   report_progress("bonding", 0.85);
 
@@ -462,8 +472,7 @@ GenesisReport genesis_from(World& world, const SpecimenSettings& g, const PairRu
   world.set_body_scaling(g.relax_with_body_scaling);
   world.update_dt();
   rep.steps_relaxation += cycle_to_equilibrium(world, g.equilibrium, 1e-3, 20000, 200, tick);
-  for (auto& v : world.p.v) v.setZero();
-  for (auto& w : world.p.w) w = 0.0;
+  come_to_rest(world);
   // Relaxation may break a few bonds: counted in the report (before a removal, which clears the
   // log with the particles it renumbers), while the test starts with an empty log.
   rep.relaxation_breaks = world.cracks.size();
@@ -489,8 +498,7 @@ void finish_specimen(World& world, const SpecimenSettings& g, const FlawSettings
     rep.steps_relaxation += cycle_to_equilibrium(world, g.equilibrium, 1e-3, 20000, 200, [&] {
       if (progress) progress("settling after the flaws", 1.0);
     });
-    for (auto& v : world.p.v) v.setZero();
-    for (auto& w : world.p.w) w = 0.0;
+    come_to_rest(world);
     rep.bonds = world.intact_bond_count();
     world.cracks.clear();
   }

@@ -127,7 +127,8 @@ struct SpecimenSettings {
   /// Genesis before bonding (expansion, isotropic stress) as a dynamic relaxation: each particle's
   /// mass and inertia scaled, lighter or heavier, so that all share the stiffest particle's critical
   /// step, and the frictionless packing's inert shear springs left out of that step (about 16 %
-  /// longer); the masses are fictitious there, as the packing is a static answer. DanBa, 60 seeds:
+  /// longer); the masses are fictitious there, as the packing is a static answer, so its residual
+  /// velocities are zeroed before the floaters are re-seated. DanBa, 60 seeds:
   /// these stages' 30,800 steps become 19,400 (src/core/README.md, "Genesis by dynamic
   /// relaxation"). Off: the specimens made before, bit for bit.
   bool genesis_density_scaling = false;
